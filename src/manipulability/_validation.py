@@ -1,0 +1,162 @@
+"""Input checks shared by the public functions (``check_*`` helpers).
+
+Each helper converts with :func:`numpy.asarray` and raises :class:`InputError`
+with a message that names the argument, what was expected and what arrived.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import InputError
+
+FloatArray = NDArray[np.float64]
+
+
+def _describe_shape(shape: tuple[int, ...]) -> str:
+    return "(" + ", ".join(str(s) for s in shape) + (",)" if len(shape) == 1 else ")")
+
+
+def check_finite_array(x: ArrayLike, name: str) -> FloatArray:
+    """Convert ``x`` to a float array and reject NaN or infinite entries."""
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name} must be an array of real numbers; got {type(x).__name__}") from exc
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))[0]
+        where = "[" + ", ".join(str(int(i)) for i in bad) + "]"
+        raise InputError(
+            f"{name} must contain only finite numbers; found {arr[tuple(bad)]} at index {where}"
+        )
+    return arr
+
+
+def check_matrix_stack(x: ArrayLike, name: str, *, rows: int | None = None,
+                       cols: int | None = None) -> FloatArray:
+    """A finite float array of shape ``(*batch, rows, cols)``."""
+    arr = check_finite_array(x, name)
+    if arr.ndim < 2:
+        raise InputError(
+            f"{name} must have shape (*batch, rows, cols) with at least 2 dimensions; "
+            f"got shape {_describe_shape(arr.shape)}"
+        )
+    if rows is not None and arr.shape[-2] != rows:
+        raise InputError(
+            f"{name} must have {rows} rows (shape (*batch, {rows}, n)); "
+            f"got shape {_describe_shape(arr.shape)}"
+        )
+    if cols is not None and arr.shape[-1] != cols:
+        raise InputError(
+            f"{name} must have {cols} columns (shape (*batch, m, {cols})); "
+            f"got shape {_describe_shape(arr.shape)}"
+        )
+    return arr
+
+
+def check_vector(x: ArrayLike, name: str, *, size: int | None = None) -> FloatArray:
+    """A finite float array of shape ``(*batch, size)``."""
+    arr = check_finite_array(x, name)
+    if arr.ndim < 1:
+        raise InputError(f"{name} must be a vector of shape (*batch, n); got a scalar")
+    if size is not None and arr.shape[-1] != size:
+        raise InputError(
+            f"{name} must have shape (*batch, {size}); got shape {_describe_shape(arr.shape)}"
+        )
+    return arr
+
+
+def check_active(active: Any, n: int, name: str = "active") -> NDArray[np.intp]:
+    """Normalise ``active`` (indices in any order, or a boolean mask) to sorted indices.
+
+    Returns the active indices in the order the user gave them (which fixes the
+    order of the active rates and torques in every result).
+    """
+    try:
+        arr = np.asarray(active)
+    except Exception as exc:  # pragma: no cover - numpy accepts nearly anything
+        raise InputError(f"{name} must be a sequence of joint indices or a boolean mask") from exc
+    if arr.dtype == bool:
+        if arr.shape != (n,):
+            raise InputError(
+                f"{name} as a boolean mask must have shape ({n},), one entry per joint; "
+                f"got shape {_describe_shape(arr.shape)}"
+            )
+        return np.flatnonzero(arr).astype(np.intp)
+    if arr.ndim != 1:
+        raise InputError(
+            f"{name} must be a 1-D sequence of joint indices or a boolean mask of shape ({n},); "
+            f"got shape {_describe_shape(arr.shape)}"
+        )
+    if arr.size == 0:
+        return np.zeros(0, dtype=np.intp)
+    if not np.issubdtype(arr.dtype, np.integer):
+        if np.issubdtype(arr.dtype, np.floating) and np.all(arr == np.round(arr)):
+            arr = arr.astype(np.intp)
+        else:
+            raise InputError(f"{name} must hold integer joint indices; got dtype {arr.dtype}")
+    idx = arr.astype(np.intp)
+    out_of_range = idx[(idx < 0) | (idx >= n)]
+    if out_of_range.size:
+        raise InputError(
+            f"{name} index {int(out_of_range[0])} is out of range; expected indices in 0..{n - 1} "
+            f"for {n} joints"
+        )
+    uniq, counts = np.unique(idx, return_counts=True)
+    if np.any(counts > 1):
+        raise InputError(f"{name} index {int(uniq[counts > 1][0])} is repeated; each joint at most once")
+    return idx
+
+
+def check_spd(w: ArrayLike | None, size: int, name: str) -> FloatArray | None:
+    """A symmetric positive-definite ``(size, size)`` weight, a positive vector taken as its
+    diagonal, or ``None``. Returns the matrix (or ``None``)."""
+    if w is None:
+        return None
+    arr = check_finite_array(w, name)
+    if arr.ndim == 1:
+        if arr.shape != (size,):
+            raise InputError(
+                f"{name} as a diagonal must have shape ({size},); got shape {_describe_shape(arr.shape)}"
+            )
+        arr = np.diag(arr)
+    if arr.shape != (size, size):
+        raise InputError(
+            f"{name} must be a symmetric positive-definite matrix of shape ({size}, {size}); "
+            f"got shape {_describe_shape(arr.shape)}"
+        )
+    scale = max(float(np.max(np.abs(arr))), np.finfo(float).tiny)
+    if not np.allclose(arr, arr.T, rtol=0.0, atol=1e-12 * scale):
+        raise InputError(f"{name} must be symmetric; it differs from its transpose by "
+                         f"{float(np.max(np.abs(arr - arr.T))):.3g}")
+    eig_min = float(np.linalg.eigvalsh(arr).min()) if size else 1.0
+    if eig_min <= 0.0:
+        raise InputError(f"{name} must be positive definite; its smallest eigenvalue is {eig_min:.3g}")
+    return 0.5 * (arr + arr.T)
+
+
+def check_rtol(rtol: float | None, default: float, name: str = "rtol") -> float:
+    """A relative tolerance in [0, 1)."""
+    if rtol is None:
+        return default
+    try:
+        val = float(rtol)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name} must be a number; got {type(rtol).__name__}") from exc
+    if not np.isfinite(val) or val < 0.0 or val >= 1.0:
+        raise InputError(f"{name} must be a finite number in [0, 1); got {val}")
+    return val
+
+
+def check_labels(labels: Sequence[str] | None, size: int, name: str) -> tuple[str, ...] | None:
+    """Optional component labels, one string per component."""
+    if labels is None:
+        return None
+    out = tuple(str(s) for s in labels)
+    if len(out) != size:
+        raise InputError(f"{name} must name each of the {size} components; got {len(out)} labels")
+    return out

@@ -1,0 +1,922 @@
+"""The core analysis of a constrained mechanism (paper Section III), on matrices.
+
+Input: a constraint Jacobian ``J_C`` (``J_C θ̇ = 0``, eq. 1), a task Jacobian
+``J_T`` (``v_T = J_T θ̇``, eq. 2) and which joints are active. Output: an
+immutable :class:`Analysis` holding the velocity and force manipulability
+ellipsoids, the manipulability Jacobian ``J̄_T`` (eq. 24), the singularity
+classification with the directions that prove each finding, statics
+(eqs. 12–18, 26) and the internal-force and virtual-velocity ellipsoids
+(eqs. 29–30).
+
+How it is computed (see ``docs/theory.md``):
+
+* **Motion side, through the null space of ``J_C``.** Definition (20) is taken
+  literally: the feasible motions are ``θ̇ = P_N x`` with ``P_N`` the orthogonal
+  projector onto ``N(J_C)``; with ``B = (P_N)_{active rows}`` the ellipsoid is
+  ``{J_T P_N x : ‖B x‖ ≤ 1}``. The null space of ``B`` contains the motions with
+  every actuator locked; ``J_T`` maps them to the *unstable* directions (infinite
+  axes). The range of ``B`` is the set of *feasible* active rates (the unit ball
+  is taken over it); the bounded part of the ellipsoid is the image of that ball
+  under ``G = J_T P_N B⁺`` projected off the unstable directions. This is right in
+  every case, including ``J_Cp`` tall or empty.
+* **Force side, through ``J_Cp`` (eqs. 12–18, 24–27).** The closed form
+  ``J̄_T = J_Ta − J_Tp J_Cp⁺ J_Ca`` (eq. 24) and the hyperstatic internal forces
+  ``N(J_Cpᵀ)``. ``J̄_T`` is reported as a closed form of the ellipsoid only where
+  it is one: ``J_Cp`` of full column rank and every active rate feasible
+  (:attr:`Analysis.closed_form_valid`).
+
+Weights: ``active_weight`` ``W_a`` measures active rates by ``θ̇_aᵀ W_a θ̇_a``
+and, dually, actuator torques by ``τᵀ W_a⁻¹ τ``; ``task_weight`` ``W_T`` measures
+task twists by ``vᵀ W_T v`` and task wrenches by ``fᵀ W_T⁻¹ f``. With these
+duals the force ellipsoid is exactly the polar of the velocity ellipsoid.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._validation import (
+    check_active,
+    check_labels,
+    check_matrix_stack,
+    check_rtol,
+    check_spd,
+    check_vector,
+)
+from .ellipsoid import Ellipsoid, _stacked_axes
+from .errors import InputError
+from .linalg import (
+    DEFAULT_RTOL,
+    RankDecision,
+    column_mask,
+    decide_rank,
+    masked_pinv,
+    orth,
+    svd,
+)
+
+FloatArray = NDArray[np.float64]
+
+__all__ = [
+    "Analysis",
+    "Finding",
+    "ForceSolution",
+    "SingularityKind",
+    "Statics",
+    "analyze",
+    "force_ellipsoid",
+    "internal_force_ellipsoid",
+    "manipulability_jacobian",
+    "velocity_ellipsoid",
+    "virtual_velocity_ellipsoid",
+]
+
+
+def _ro(a: np.ndarray) -> np.ndarray:
+    a = np.array(a, order="C")
+    a.setflags(write=False)
+    return a
+
+
+def _t(a: FloatArray) -> FloatArray:
+    return np.swapaxes(a, -1, -2)
+
+
+class SingularityKind(str, enum.Enum):
+    """The classes of Section III (plus the structural ones it names)."""
+
+    #: ``J̄_T`` loses rank: the task cannot move in some directions (degenerate
+    #: velocity ellipsoid, infinite force ellipsoid).
+    UNMANIPULABLE = "unmanipulable"
+    #: ``J_Tp N(J_Cp) ≠ 0``: the task moves with every actuator locked (infinite
+    #: velocity ellipsoid, degenerate force ellipsoid).
+    UNSTABLE = "unstable"
+    #: ``N(J_Cp) ≠ 0`` without task motion (a leg spinning about its own axis).
+    PASSIVE_INTERNAL_MOTION = "passive_internal_motion"
+    #: ``N(J_Cpᵀ) ≠ 0``: internal forces the task load does not determine.
+    HYPERSTATIC = "hyperstatic"
+    #: The constraints restrict the active rates; the ellipsoid is taken over the
+    #: feasible ones (always paired with actuated hyperstatic internal forces).
+    OVER_ACTUATED = "over_actuated"
+    #: ``J_Cp`` is fat: passive motion with the actuators locked always exists.
+    UNDER_CONSTRAINED = "under_constrained"
+
+
+@dataclass(frozen=True, eq=False)
+class Finding:
+    """One singularity finding of one configuration.
+
+    Attributes
+    ----------
+    kind : SingularityKind
+    message : str
+        One plain-language sentence.
+    basis : ndarray, shape (d, r)
+        Orthonormal columns spanning the subspace that proves the finding.
+    space : str
+        What ``basis`` lives in: ``"task twist"``, ``"joint rate"``,
+        ``"active joint rate"`` or ``"constraint force"``.
+    decision : RankDecision
+        The rank decision behind the finding (tolerance and margin).
+    details : dict
+        Extra bases: for UNSTABLE ``"joint_motions"`` (joint rates, actuators
+        locked, producing each basis direction); for HYPERSTATIC ``"actuated"``
+        and ``"indeterminate"`` constraint-force bases.
+    """
+
+    kind: SingularityKind
+    message: str
+    basis: FloatArray
+    space: str
+    decision: RankDecision
+    details: dict[str, FloatArray] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "kind": self.kind.value,
+            "message": self.message,
+            "space": self.space,
+            "dimension": int(self.basis.shape[1]),
+            "basis": self.basis.T.tolist(),
+            "details": {k: v.T.tolist() for k, v in self.details.items()},
+            "decision": self.decision.to_dict(),
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class Statics:
+    """Force balance for a task wrench (eqs. 12–18, 26), batched.
+
+    ``[τ; 0] = J_Tᵀ f_T + J_Cᵀ f_C`` (eq. 16) with ``f_T`` the wrench the
+    mechanism exerts at the task frame.
+
+    Attributes
+    ----------
+    f_T : ndarray, shape (*batch, m)
+        The task wrench asked for.
+    tau : ndarray, shape (*batch, n_a)
+        Actuator torques of least (weighted) norm balancing the resisted part of
+        ``f_T``; in the order of ``active``.
+    f_C : ndarray, shape (*batch, k)
+        Constraint (internal) forces that go with ``tau``.
+    unresisted : ndarray, shape (*batch, m)
+        Part of ``f_T`` along the unstable directions, which no torque can
+        balance (eq. 26); zero away from unstable singularities.
+    residual : ndarray, shape (*batch,)
+        Norm of the violation of eq. (16) by ``(tau, f_C)`` and the resisted part.
+    n_indeterminate : ndarray of int, shape (*batch,)
+        Dimension of the internal forces left free (``N(J_Cpᵀ)``); add any
+        combination ``f_C + Y c`` with ``tau + J_Caᵀ Y c`` (see
+        :attr:`Analysis.internal_forces`).
+    """
+
+    f_T: FloatArray
+    tau: FloatArray
+    f_C: FloatArray
+    unresisted: FloatArray
+    residual: FloatArray
+    n_indeterminate: NDArray[np.intp]
+
+
+@dataclass(frozen=True, eq=False)
+class ForceSolution:
+    """Task and constraint forces produced by given actuator torques, batched.
+
+    Attributes
+    ----------
+    tau : ndarray, shape (*batch, n_a)
+    f_T : ndarray, shape (*batch, m)
+        Least-norm task wrench balancing ``tau``.
+    f_C : ndarray, shape (*batch, k)
+    residual : ndarray, shape (*batch,)
+        Norm of the part of ``[τ; 0]`` that no ``(f_T, f_C)`` balances (the
+        mechanism would accelerate).
+    n_indeterminate : ndarray of int, shape (*batch,)
+        Dimension of the ``(f_T, f_C)`` combinations that need no torque (task
+        forces along unmanipulable directions, redundant-constraint forces).
+    decision : RankDecision
+    """
+
+    tau: FloatArray
+    f_T: FloatArray
+    f_C: FloatArray
+    residual: FloatArray
+    n_indeterminate: NDArray[np.intp]
+    decision: RankDecision
+
+
+def _broadcast_inputs(j_c: FloatArray, j_t: FloatArray) -> tuple[FloatArray, FloatArray]:
+    if j_c.shape[-1] != j_t.shape[-1]:
+        raise InputError(
+            f"J_C and J_T must have the same number of columns (one per joint); "
+            f"got J_C with {j_c.shape[-1]} and J_T with {j_t.shape[-1]}"
+        )
+    try:
+        batch = np.broadcast_shapes(j_c.shape[:-2], j_t.shape[:-2])
+    except ValueError as exc:
+        raise InputError(
+            f"J_C and J_T batch shapes {j_c.shape[:-2]} and {j_t.shape[:-2]} do not broadcast"
+        ) from exc
+    return (np.broadcast_to(j_c, (*batch, *j_c.shape[-2:])),
+            np.broadcast_to(j_t, (*batch, *j_t.shape[-2:])))
+
+
+class Analysis:
+    """Everything Section III says about one mechanism at one configuration (or a
+    batch of them). Create with :func:`analyze`. Immutable; computed lazily."""
+
+    def __init__(
+        self,
+        J_C: FloatArray,
+        J_T: FloatArray,
+        active: NDArray[np.intp],
+        *,
+        active_weight: FloatArray | None,
+        task_weight: FloatArray | None,
+        rtol: float,
+        task_labels: tuple[str, ...] | None,
+        kind: tuple[str, str] = ("velocity", "force"),
+    ) -> None:
+        self._J_C = _ro(J_C)
+        self._J_T = _ro(J_T)
+        n = J_C.shape[-1]
+        self._active = _ro(active)
+        self._passive = _ro(np.setdiff1d(np.arange(n), active).astype(np.intp))
+        self._wa = None if active_weight is None else _ro(active_weight)
+        self._wt = None if task_weight is None else _ro(task_weight)
+        self._rtol = rtol
+        self._labels = task_labels
+        self._kind = kind
+
+    # ------------------------------------------------------------ inputs
+    @property
+    def J_C(self) -> FloatArray:
+        """Constraint Jacobian ``(*batch, k, n)``."""
+        return self._J_C
+
+    @property
+    def J_T(self) -> FloatArray:
+        """Task Jacobian ``(*batch, m, n)``."""
+        return self._J_T
+
+    @property
+    def active(self) -> NDArray[np.intp]:
+        """Active joint indices, in the order the rates and torques use."""
+        return self._active
+
+    @property
+    def passive(self) -> NDArray[np.intp]:
+        """Passive joint indices, ascending."""
+        return self._passive
+
+    @property
+    def rtol(self) -> float:
+        """Relative tolerance of every rank decision of this analysis."""
+        return self._rtol
+
+    @property
+    def active_weight(self) -> FloatArray | None:
+        return self._wa
+
+    @property
+    def task_weight(self) -> FloatArray | None:
+        return self._wt
+
+    @property
+    def task_labels(self) -> tuple[str, ...] | None:
+        return self._labels
+
+    @property
+    def batch_shape(self) -> tuple[int, ...]:
+        return tuple(self._J_C.shape[:-2])
+
+    @property
+    def shape(self) -> dict[str, int]:
+        """Sizes: constraints ``k``, task components ``m``, joints ``n``, active
+        ``n_a``, passive ``n_p``."""
+        k, n = self._J_C.shape[-2:]
+        return {"k": k, "m": self._J_T.shape[-2], "n": n,
+                "n_a": len(self._active), "n_p": len(self._passive)}
+
+    def __getitem__(self, index: object) -> Analysis:
+        if not self.batch_shape:
+            raise IndexError("this Analysis is not batched")
+        idx = index if isinstance(index, tuple) else (index,)
+        return Analysis(
+            np.array(self._J_C[idx]), np.array(self._J_T[idx]),
+            self._active, active_weight=self._wa, task_weight=self._wt, rtol=self._rtol,
+            task_labels=self._labels, kind=self._kind,
+        )
+
+    # ----------------------------------------------------- scaled matrices
+    @cached_property
+    def _scaling(self) -> SimpleNamespace:
+        n_a = len(self._active)
+        m = self._J_T.shape[-2]
+        # W_a = L Lᵀ; scaled active rates β = Lᵀ θ̇_a. W_T = Rᵀ R; scaled task y = R v.
+        lower = np.eye(n_a) if self._wa is None else np.linalg.cholesky(self._wa)
+        upper = np.eye(m) if self._wt is None else np.linalg.cholesky(self._wt).T
+        lower_inv_t = np.linalg.inv(lower).T
+        perm = np.concatenate([self._active, self._passive])
+        jc = np.array(self._J_C[..., perm])
+        jt = np.array(self._J_T[..., perm])
+        jc[..., :n_a] = jc[..., :n_a] @ lower_inv_t
+        jt[..., :n_a] = jt[..., :n_a] @ lower_inv_t
+        jt = upper @ jt
+        return SimpleNamespace(L=lower, L_inv_t=lower_inv_t, R=upper, jc=jc, jt=jt, perm=perm)
+
+    def _joint_rates_to_original(self, x: FloatArray) -> FloatArray:
+        """Scaled, permuted joint-rate columns (n, r) → original joint rates (n, r)."""
+        s = self._scaling
+        n_a = len(self._active)
+        out = np.zeros_like(x)
+        out[self._active] = s.L_inv_t @ x[:n_a]
+        out[self._passive] = x[n_a:]
+        return out
+
+    # ------------------------------------------------------------ J_Cp route
+    @cached_property
+    def _jcp(self) -> SimpleNamespace:
+        s = self._scaling
+        jc, jt = s.jc, s.jt
+        n_a = len(self._active)
+        k, n = jc.shape[-2:]
+        n_p = n - n_a
+        uc, sc, vhc = svd(jc)
+        d_c = decide_rank("rank of J_C", sc, self._rtol)
+        jca, jcp = jc[..., :n_a], jc[..., n_a:]
+        up, sp, vhp = svd(jcp)
+        d_p = decide_rank("rank of J_Cp", sp, self._rtol, scale=d_c.scale)
+        jcp_pinv = masked_pinv(up, sp, vhp, d_p.rank)
+        jbar_s = jt[..., :n_a] - jt[..., n_a:] @ (jcp_pinv @ jca)
+        # passive-only motions N(J_Cp) (masked columns) and the hyperstatic forces N(J_Cpᵀ)
+        ntp = _t(vhp) * column_mask(d_p.rank, n_p, null=True)[..., None, :]
+        y_m = up * column_mask(d_p.rank, k, null=True)[..., None, :]
+        return SimpleNamespace(uc=uc, sc=sc, vhc=vhc, d_c=d_c, up=up, sp=sp, vhp=vhp,
+                               d_p=d_p, jcp_pinv=jcp_pinv, jbar_s=jbar_s, ntp=ntp, y_m=y_m)
+
+    # ----------------------------------------------------------- motion side
+    @cached_property
+    def _motion(self) -> SimpleNamespace:
+        s, c = self._scaling, self._jcp
+        jt = s.jt
+        n = jt.shape[-1]
+        m = jt.shape[-2]
+        n_a = len(self._active)
+        rtol = self._rtol
+        # 1. unstable directions: J_Tp on N(J_Cp), the motions with every actuator locked
+        tu = jt[..., n_a:] @ c.ntp
+        uu, su, vhu = svd(tu)
+        jt_scale = (np.linalg.norm(jt, ord=2, axis=(-2, -1)) if jt.size
+                    else np.zeros(jt.shape[:-2]))
+        d_u = decide_rank("rank of J_Tp on N(J_Cp) (task motion with every actuator locked)",
+                          su, rtol, scale=jt_scale)
+        u_inf = uu * column_mask(d_u.rank, m, null=False)[..., None, :]
+        # 2. definition (20) through the null space N of J_C: θ̇ = N ξ, θ̇_a = N_a ξ
+        null = _t(c.vhc) * column_mask(c.d_c.rank, n, null=True)[..., None, :]
+        na = null[..., :n_a, :]
+        ub, sb, vhb = svd(na)
+        d_f = decide_rank("rank of the feasible active rates (N(J_C) on the active joints)",
+                          sb, rtol, scale=np.ones(sb.shape[:-1]))
+        g = jt @ (null @ masked_pinv(ub, sb, vhb, d_f.rank))
+        # 3. bounded part, off the unstable directions
+        gp = g - u_inf @ (_t(u_inf) @ g)
+        s_gp = (np.linalg.svd(gp, compute_uv=False) if gp.size
+                else np.zeros((*gp.shape[:-2], 0)))
+        d_m = decide_rank("rank of the manipulability Jacobian off the unstable directions",
+                          s_gp, rtol)
+        axes_s, lengths = _stacked_axes(g, u_inf, d_u.rank, rtol)
+        n_fin = np.minimum(d_m.rank, m - d_u.rank)
+        idx = np.arange(m)
+        lengths = np.where(idx >= (d_u.rank + n_fin)[..., None], 0.0, lengths)
+        dim_k = (n - n_a) - c.d_p.rank
+        return SimpleNamespace(d_f=d_f, d_u=d_u, d_m=d_m, ub=ub, uu=uu, su=su, vhu=vhu,
+                               u_inf=u_inf, g=g, gp=gp, axes_s=axes_s, lengths=lengths,
+                               dim_k=dim_k)
+
+    # ------------------------------------------------------------ force side
+    @cached_property
+    def _force(self) -> SimpleNamespace:
+        s, c = self._scaling, self._jcp
+        n_a = len(self._active)
+        z = _t(c.y_m) @ s.jc[..., :n_a]
+        uz, sz, vhz = svd(z)
+        d_z = decide_rank("rank of J_Ca on the hyperstatic forces N(J_Cpᵀ)", sz, self._rtol,
+                          scale=c.d_c.scale)
+        return SimpleNamespace(z=z, uz=uz, sz=sz, vhz=vhz, d_z=d_z)
+
+    # ------------------------------------------------------------- results
+    @cached_property
+    def velocity_ellipsoid(self) -> Ellipsoid:
+        """The velocity manipulability ellipsoid of definition (20) (eq. 25 where it
+        holds), with the task weight as metric."""
+        mo = self._motion
+        axes = mo.axes_s if self._wt is None else np.linalg.solve(self._scaling.R, mo.axes_s)
+        return Ellipsoid(np.ascontiguousarray(axes), np.ascontiguousarray(mo.lengths),
+                         self._wt, self._kind[0], self._labels)
+
+    @cached_property
+    def force_ellipsoid(self) -> Ellipsoid:
+        """The force manipulability ellipsoid (eq. 28): the wrenches ``f_T`` the
+        actuators can balance with ``τᵀ W_a⁻¹ τ ≤ 1``; the polar of the velocity
+        ellipsoid (same axes, reciprocal lengths)."""
+        return self.velocity_ellipsoid.dual().with_kind(self._kind[1])
+
+    @cached_property
+    def jbar(self) -> FloatArray:
+        """The manipulability Jacobian of eq. (24), ``J_Ta − J_Tp J_Cp⁺ J_Ca``,
+        shape (*batch, m, n_a), in original units. Equals the ellipsoid's generator
+        only where :attr:`closed_form_valid`."""
+        s = self._scaling
+        jb = self._jcp.jbar_s @ s.L.T
+        if self._wt is not None:
+            jb = np.linalg.solve(s.R, jb)
+        return _ro(jb)
+
+    @cached_property
+    def manipulability_jacobian(self) -> FloatArray:
+        """The map from *feasible* active rates to task twists that the ellipsoid is
+        the image of (``J_T P_N B⁺``, off the unstable directions), shape
+        (*batch, m, n_a). Equal to :attr:`jbar` where the closed form is valid."""
+        s = self._scaling
+        jb = self._motion.gp @ s.L.T
+        if self._wt is not None:
+            jb = np.linalg.solve(s.R, jb)
+        return _ro(jb)
+
+    @cached_property
+    def closed_form_valid(self) -> NDArray[np.bool_]:
+        """Whether eq. (24) is the ellipsoid's closed form: ``J_Cp`` of full column
+        rank and every active rate feasible."""
+        return _ro(np.asarray((self._jcp.d_p.rank == len(self._passive))
+                              & (self._force.d_z.rank == 0)))
+
+    @property
+    def decisions(self) -> dict[str, RankDecision]:
+        """Every rank decision of this analysis, by short name."""
+        mo, c = self._motion, self._jcp
+        return {"J_C": c.d_c, "J_Cp": c.d_p, "unstable": mo.d_u, "feasible_active": mo.d_f,
+                "manipulability": mo.d_m, "actuated_internal": self._force.d_z}
+
+    # --------------------------------------------------------- classification
+    @cached_property
+    def n_unstable(self) -> NDArray[np.intp]:
+        """Number of unstable task directions, (*batch,)."""
+        return _ro(np.asarray(self._motion.d_u.rank))
+
+    @cached_property
+    def n_degenerate(self) -> NDArray[np.intp]:
+        """Number of degenerate (zero-length) velocity axes, (*batch,)."""
+        return _ro(np.asarray(self.velocity_ellipsoid.n_degenerate))
+
+    @cached_property
+    def n_passive_internal(self) -> NDArray[np.intp]:
+        """Dimension of passive motions with actuators locked and no task motion."""
+        mo = self._motion
+        return _ro(np.asarray(mo.dim_k - mo.d_u.rank))
+
+    @cached_property
+    def n_infeasible_active(self) -> NDArray[np.intp]:
+        """Dimension of the active-rate combinations the constraints forbid."""
+        return _ro(np.asarray(len(self._active) - self._motion.d_f.rank))
+
+    @cached_property
+    def n_hyperstatic(self) -> NDArray[np.intp]:
+        """``dim N(J_Cpᵀ)``: internal forces not determined by the task load."""
+        return _ro(np.asarray(self._J_C.shape[-2] - self._jcp.d_p.rank))
+
+    @cached_property
+    def n_redundant_constraints(self) -> NDArray[np.intp]:
+        """``dim N(J_Cᵀ)``: internal forces not determined even given the torques."""
+        return _ro(np.asarray(self._J_C.shape[-2] - self._jcp.d_c.rank))
+
+    @property
+    def is_unstable(self) -> NDArray[np.bool_]:
+        return self.n_unstable > 0
+
+    @property
+    def is_unmanipulable(self) -> NDArray[np.bool_]:
+        return self.n_degenerate > 0
+
+    @property
+    def has_passive_internal_motion(self) -> NDArray[np.bool_]:
+        return self.n_passive_internal > 0
+
+    @property
+    def is_over_actuated(self) -> NDArray[np.bool_]:
+        return self.n_infeasible_active > 0
+
+    @property
+    def is_hyperstatic(self) -> NDArray[np.bool_]:
+        return self.n_hyperstatic > 0
+
+    @property
+    def has_redundant_constraints(self) -> NDArray[np.bool_]:
+        return self.n_redundant_constraints > 0
+
+    @property
+    def is_under_constrained(self) -> NDArray[np.bool_]:
+        k, n_p = self._J_C.shape[-2], len(self._passive)
+        return np.full(self.batch_shape, k < n_p)
+
+    @property
+    def is_singular(self) -> NDArray[np.bool_]:
+        """Unstable or unmanipulable (the two singularities of the paper's title)."""
+        return self.is_unstable | self.is_unmanipulable
+
+    # --------------------------------------------------------------- bases
+    def _require_single(self, what: str) -> None:
+        if self.batch_shape:
+            raise InputError(f"{what} is defined per configuration; index the batch first "
+                             f"(result[i]); batch shape is {self.batch_shape}")
+
+    @cached_property
+    def unstable_directions(self) -> FloatArray:
+        """Orthonormal basis (m, u) of the task twists reachable with every actuator
+        locked (original task coordinates)."""
+        self._require_single("unstable_directions")
+        u = int(self.n_unstable)
+        basis = self._motion.uu[:, :u]
+        if self._wt is not None:
+            basis = np.linalg.solve(self._scaling.R, basis)
+        return _ro(orth(basis, rtol=0.0) if u else np.zeros((basis.shape[0], 0)))
+
+    @cached_property
+    def unstable_joint_motions(self) -> FloatArray:
+        """Joint rates (n, u), every actuator locked, whose task twists span
+        :attr:`unstable_directions` (column ``j`` produces direction ``j`` in the
+        scaled coordinates)."""
+        self._require_single("unstable_joint_motions")
+        mo = self._motion
+        u = int(self.n_unstable)
+        n_a = len(self._active)
+        xp = self._jcp.ntp @ _t(mo.vhu)[:, :u] / mo.su[:u]
+        x = np.concatenate([np.zeros((n_a, u)), xp], axis=0)
+        return _ro(self._joint_rates_to_original(x))
+
+    @cached_property
+    def locked_motions(self) -> FloatArray:
+        """Orthonormal basis (n, d) of joint rates with every actuator locked that
+        the constraints allow (``[0; N(J_Cp)]``)."""
+        self._require_single("locked_motions")
+        c = self._jcp
+        rho = int(c.d_p.rank)
+        n_a = len(self._active)
+        xp = _t(c.vhp)[:, rho:]
+        x = np.concatenate([np.zeros((n_a, xp.shape[1])), xp], axis=0)
+        return _ro(self._joint_rates_to_original(x))
+
+    @cached_property
+    def passive_internal_motions(self) -> FloatArray:
+        """Orthonormal basis (n, d) of locked-actuator motions with no task motion."""
+        self._require_single("passive_internal_motions")
+        locked = self.locked_motions
+        if locked.shape[1] == 0:
+            return locked
+        jt = self._J_T if self._wt is None else self._scaling.R @ self._J_T
+        tm = jt @ locked
+        _, s, vh = svd(tm)
+        scale = float(self._motion.d_u.scale)
+        r = int(np.sum(s > self._rtol * scale))
+        return _ro(orth(locked @ vh[r:].T, rtol=0.0) if r < locked.shape[1]
+                   else np.zeros((locked.shape[0], 0)))
+
+    @cached_property
+    def infeasible_active_rates(self) -> FloatArray:
+        """Orthonormal basis (n_a, d) of active-rate combinations the constraints
+        forbid (in the order of ``active``)."""
+        self._require_single("infeasible_active_rates")
+        mo = self._motion
+        f = int(mo.d_f.rank)
+        feasible = mo.ub[:, :f]
+        n_a = len(self._active)
+        comp = np.eye(n_a) - feasible @ feasible.T
+        basis = self._scaling.L_inv_t @ comp
+        return _ro(orth(basis, rtol=1e-8) if n_a - f else np.zeros((n_a, 0)))
+
+    @cached_property
+    def internal_forces(self) -> SimpleNamespace:
+        """Bases of the hyperstatic internal forces (constraint-force space, k-dim):
+        ``all`` (``N(J_Cpᵀ)``), ``actuated`` (those the actuator torques produce and
+        control: ``J_Caᵀ f_C ≠ 0``) and ``indeterminate`` (``N(J_Cᵀ)``: not fixed even
+        by the torques)."""
+        self._require_single("internal_forces")
+        c = self._jcp
+        rho = int(c.d_p.rank)
+        y = c.up[:, rho:]
+        zeta = int(self._force.d_z.rank)
+        uz, _, _ = svd(y.T @ self._scaling.jc[:, : len(self._active)])
+        act = y @ uz[:, :zeta]
+        ind = y @ uz[:, zeta:]
+        return SimpleNamespace(all=_ro(y), actuated=_ro(act), indeterminate=_ro(ind))
+
+    @cached_property
+    def singularities(self) -> tuple[Finding, ...]:
+        """Every finding of Section III for this configuration, with its witnesses."""
+        self._require_single("singularities")
+        mo = self._motion
+        out: list[Finding] = []
+        k, n_p, n_a = self._J_C.shape[-2], len(self._passive), len(self._active)
+        m = self._J_T.shape[-2]
+        u = int(self.n_unstable)
+        if u:
+            out.append(Finding(
+                SingularityKind.UNSTABLE,
+                f"unstable: the task frame can move in {u} direction(s) with every actuator "
+                "locked, and task forces along them cannot be resisted (eq. 26)",
+                self.unstable_directions, "task twist", mo.d_u,
+                {"joint_motions": self.unstable_joint_motions}))
+        d = int(self.n_degenerate)
+        if d:
+            e = self.velocity_ellipsoid
+            basis = orth(np.asarray(e.axes)[:, m - d:], rtol=0.0)
+            structural = int(mo.d_f.rank) < m - u
+            extra = (f"; structurally so: only {int(mo.d_f.rank)} feasible active rate(s) for "
+                     f"{m - u} bounded task component(s), so restrict the task components"
+                     if structural else "")
+            out.append(Finding(
+                SingularityKind.UNMANIPULABLE,
+                f"unmanipulable: the task frame cannot move in {d} direction(s) (degenerate "
+                f"velocity ellipsoid; task forces along them need no actuator torque){extra}",
+                basis, "task twist", mo.d_m))
+        pim = int(self.n_passive_internal)
+        if pim:
+            out.append(Finding(
+                SingularityKind.PASSIVE_INTERNAL_MOTION,
+                f"passive internal motion: {pim} motion(s) of the passive joints with every "
+                "actuator locked and no task motion (like a leg spinning about its own axis)",
+                self.passive_internal_motions, "joint rate", self._jcp.d_p))
+        inf = int(self.n_infeasible_active)
+        if inf:
+            out.append(Finding(
+                SingularityKind.OVER_ACTUATED,
+                f"over-actuated: the constraints forbid {inf} combination(s) of active rates; "
+                "the ellipsoid is taken over the feasible active rates only, and torques in "
+                "these combinations only load the constraints",
+                self.infeasible_active_rates, "active joint rate", mo.d_f))
+        h = int(self.n_hyperstatic)
+        if h:
+            forces = self.internal_forces
+            na_ = forces.actuated.shape[1]
+            ni_ = forces.indeterminate.shape[1]
+            out.append(Finding(
+                SingularityKind.HYPERSTATIC,
+                f"hyperstatic: {h} internal force(s) are not determined by the task load "
+                f"(N(J_Cpᵀ) ≠ 0); the actuators control {na_} of them and {ni_} stay "
+                "indeterminate even given the actuator torques (redundant constraints)",
+                forces.all, "constraint force", self._jcp.d_p,
+                {"actuated": forces.actuated, "indeterminate": forces.indeterminate}))
+        if k < n_p:
+            out.append(Finding(
+                SingularityKind.UNDER_CONSTRAINED,
+                f"under-constrained: J_Cp is fat ({k} constraint(s) for {n_p} passive joint(s)), "
+                "so the passive joints can move with every actuator locked",
+                self.locked_motions, "joint rate", self._jcp.d_p))
+        del n_a
+        return tuple(out)
+
+    @property
+    def kinds(self) -> frozenset[SingularityKind]:
+        """The set of finding kinds (unbatched)."""
+        return frozenset(f.kind for f in self.singularities)
+
+    # --------------------------------------------------------------- statics
+    def statics(self, f_T: ArrayLike) -> Statics:
+        """Actuator torques and constraint forces balancing a task wrench (eqs. 12–18).
+
+        Parameters
+        ----------
+        f_T : array_like, shape (*batch, m)
+            Wrench the mechanism exerts at the task frame (eq. 16 sign convention).
+        """
+        m = self._J_T.shape[-2]
+        f = check_vector(f_T, "f_T", size=m)
+        s, mo, fo, c = self._scaling, self._motion, self._force, self._jcp
+        n_a = len(self._active)
+        f_s = np.linalg.solve(_t(s.R), f[..., None])[..., 0]
+        f_s = np.broadcast_to(f_s, (*self.batch_shape, m)) if self.batch_shape else f_s
+        unres_s = (mo.u_inf @ (_t(mo.u_inf) @ f_s[..., None]))[..., 0]
+        res_s = f_s - unres_s
+        jca, jcp = s.jc[..., :n_a], s.jc[..., n_a:]
+        jtp = s.jt[..., n_a:]
+        f_c0 = -(_t(c.jcp_pinv) @ (_t(jtp) @ res_s[..., None]))[..., 0]
+        tau0 = (_t(c.jbar_s) @ res_s[..., None])[..., 0]
+        # least-norm torque: remove the components that only load the constraints
+        zeta = fo.d_z.rank
+        rows = column_mask(zeta, n_a, null=False)[..., :, None] * fo.vhz
+        excess = (_t(rows) @ (rows @ tau0[..., None]))[..., 0]
+        z_pinv = masked_pinv(fo.uz, fo.sz, fo.vhz, zeta)
+        w = -(_t(z_pinv) @ excess[..., None])[..., 0]
+        f_c = f_c0 + (c.y_m @ w[..., None])[..., 0]
+        tau_s = tau0 - excess
+        lhs_a = (_t(s.jt[..., :n_a]) @ res_s[..., None])[..., 0] + (_t(jca) @ f_c[..., None])[..., 0]
+        lhs_p = (_t(jtp) @ res_s[..., None])[..., 0] + (_t(jcp) @ f_c[..., None])[..., 0]
+        residual = np.sqrt(np.sum((lhs_a - tau_s) ** 2, axis=-1) + np.sum(lhs_p**2, axis=-1))
+        tau = (s.L @ tau_s[..., None])[..., 0]
+        unres = (_t(s.R) @ unres_s[..., None])[..., 0]
+        return Statics(_ro(f), _ro(tau), _ro(f_c), _ro(unres), _ro(residual),
+                       _ro(np.asarray(self.n_hyperstatic)))
+
+    def forces_from_torques(self, tau: ArrayLike) -> ForceSolution:
+        """Task wrench and constraint forces produced by actuator torques ``tau``.
+
+        Solves ``[τ; 0] = J_Tᵀ f_T + J_Cᵀ f_C`` in the least-norm sense.
+
+        Parameters
+        ----------
+        tau : array_like, shape (*batch, n_a)
+            In the order of ``active``.
+        """
+        n_a = len(self._active)
+        t_in = check_vector(tau, "tau", size=n_a)
+        s = self._scaling
+        m, n = self._J_T.shape[-2], self._J_T.shape[-1]
+        t_s = np.linalg.solve(s.L, t_in[..., None])[..., 0]
+        rhs = np.zeros((*np.broadcast_shapes(t_s.shape[:-1], self.batch_shape), n))
+        rhs[..., :n_a] = t_s
+        q = np.concatenate([_t(s.jt), _t(s.jc)], axis=-1)
+        u, sv, vh = svd(q)
+        dec = decide_rank("rank of [J_Tᵀ J_Cᵀ]", sv, self._rtol)
+        x = (masked_pinv(u, sv, vh, dec.rank) @ rhs[..., None])[..., 0]
+        residual = np.linalg.norm((q @ x[..., None])[..., 0] - rhs, axis=-1)
+        f_s, f_c = x[..., :m], x[..., m:]
+        f_t = (_t(s.R) @ f_s[..., None])[..., 0]
+        return ForceSolution(_ro(t_in), _ro(f_t), _ro(f_c), _ro(residual),
+                             _ro(np.asarray(q.shape[-1] - dec.rank)), dec)
+
+    # -------------------------------------------------- internal / virtual
+    @cached_property
+    def virtual_velocity_ellipsoid(self) -> Ellipsoid:
+        """Eq. (29): ``{J_C θ̇ : J_T θ̇ = 0, ‖θ̇_a‖ ≤ 1}`` (constraint-space, k-dim)."""
+        return self._swapped.velocity_ellipsoid
+
+    def internal_force_ellipsoid(self, *, task: str = "held") -> Ellipsoid:
+        """Internal-force ellipsoid (constraint-force space, k-dim).
+
+        Parameters
+        ----------
+        task : {"held", "unloaded"}
+            ``"held"`` (default): eq. (30), the dual of eq. (29) — the task frame is
+            held fixed and may react; the polar of :attr:`virtual_velocity_ellipsoid`.
+            ``"unloaded"``: the task wrench is zero (``f_T = 0``), so only the
+            hyperstatic forces ``N(J_Cpᵀ)`` are possible; lengths are infinite along
+            ``N(J_Cᵀ)`` (forces needing no torque) and zero outside ``N(J_Cpᵀ)``.
+        """
+        if task == "held":
+            return self._swapped.force_ellipsoid
+        if task == "unloaded":
+            return self._unloaded.force_ellipsoid
+        raise InputError(f"unknown task {task!r}; expected one of: held, unloaded")
+
+    @cached_property
+    def _swapped(self) -> Analysis:
+        return Analysis(np.asarray(self._J_T), np.asarray(self._J_C), self._active,
+                        active_weight=self._wa, task_weight=None, rtol=self._rtol,
+                        task_labels=None, kind=("virtual velocity", "internal force"))
+
+    @cached_property
+    def _unloaded(self) -> Analysis:
+        n = self._J_C.shape[-1]
+        empty = np.zeros((*self.batch_shape, 0, n))
+        return Analysis(empty, np.asarray(self._J_C), self._active, active_weight=self._wa,
+                        task_weight=None, rtol=self._rtol, task_labels=None,
+                        kind=("constraint velocity", "internal force"))
+
+    # ------------------------------------------------------------ reporting
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary of one configuration."""
+        self._require_single("to_dict")
+        return {
+            "shape": self.shape,
+            "active": [int(i) for i in self._active],
+            "rtol": self._rtol,
+            "velocity_ellipsoid": _ellipsoid_dict(self.velocity_ellipsoid),
+            "force_ellipsoid": _ellipsoid_dict(self.force_ellipsoid),
+            "closed_form_valid": bool(self.closed_form_valid),
+            "jbar": np.asarray(self.jbar).tolist(),
+            "singularities": [f.to_dict() for f in self.singularities],
+            "decisions": {k: d.to_dict() for k, d in self.decisions.items()},
+        }
+
+    def __repr__(self) -> str:
+        sh = self.shape
+        b = f", batch={self.batch_shape}" if self.batch_shape else ""
+        return (f"Analysis(k={sh['k']}, m={sh['m']}, n={sh['n']}, n_a={sh['n_a']}, "
+                f"n_p={sh['n_p']}{b})")
+
+
+def _num(value: Any) -> float | str:
+    x = float(value)
+    if np.isinf(x):
+        return "inf" if x > 0 else "-inf"
+    if np.isnan(x):
+        return "nan"
+    return x
+
+
+def _ellipsoid_dict(e: Ellipsoid) -> dict[str, Any]:
+    return {
+        "kind": e.kind,
+        "labels": list(e.labels) if e.labels else None,
+        "lengths": [_num(v) for v in e.lengths],
+        "axes": np.asarray(e.axes).T.tolist(),
+        "measure": _num(e.measure),
+        "volume": _num(e.volume),
+        "condition_number": _num(e.condition_number),
+        "isotropy": _num(e.isotropy),
+    }
+
+
+def analyze(
+    J_C: ArrayLike,
+    J_T: ArrayLike,
+    active: Sequence[int] | ArrayLike,
+    *,
+    active_weight: ArrayLike | None = None,
+    task_weight: ArrayLike | None = None,
+    rtol: float | None = None,
+    task_labels: Sequence[str] | None = None,
+) -> Analysis:
+    """Analyse a constrained mechanism given its Jacobians (paper Section III).
+
+    Parameters
+    ----------
+    J_C : array_like, shape (*batch, k, n)
+        Constraint Jacobian, ``J_C θ̇ = 0`` (eq. 1). ``k`` may be 0.
+    J_T : array_like, shape (*batch, m, n)
+        Task Jacobian, ``v_T = J_T θ̇`` (eq. 2), at the task point and in the frame
+        the caller chose (twists ``[ω; v]``).
+    active : sequence of int or boolean mask of shape (n,)
+        Active (actuated) joints, in any order; that order is the order of the
+        active rates and torques in every result. The others are passive.
+    active_weight : array_like, shape (n_a, n_a) or (n_a,), optional
+        SPD weight ``W_a`` of the active rates (a vector is a diagonal); torques
+        are measured by ``W_a⁻¹``.
+    task_weight : array_like, shape (m, m) or (m,), optional
+        SPD weight ``W_T`` of the task twists; wrenches are measured by ``W_T⁻¹``.
+    rtol : float, optional
+        Relative tolerance of every rank decision (default
+        :data:`manipulability.linalg.DEFAULT_RTOL`, ``1e-9``).
+    task_labels : sequence of str, optional
+        Names of the ``m`` task components.
+
+    Returns
+    -------
+    Analysis
+
+    Raises
+    ------
+    InputError
+        On mismatched shapes, non-finite entries, bad active indices, weights that
+        are not SPD, or a tolerance outside ``[0, 1)``.
+    """
+    j_c = check_matrix_stack(J_C, "J_C")
+    j_t = check_matrix_stack(J_T, "J_T")
+    j_c, j_t = _broadcast_inputs(j_c, j_t)
+    n = j_c.shape[-1]
+    idx = check_active(active, n)
+    wa = check_spd(active_weight, len(idx), "active_weight")
+    wt = check_spd(task_weight, j_t.shape[-2], "task_weight")
+    tol = check_rtol(rtol, DEFAULT_RTOL)
+    labels = check_labels(task_labels, j_t.shape[-2], "task_labels")
+    return Analysis(np.array(j_c), np.array(j_t), idx, active_weight=wa, task_weight=wt,
+                    rtol=tol, task_labels=labels)
+
+
+def manipulability_jacobian(J_C: ArrayLike, J_T: ArrayLike, active: Sequence[int] | ArrayLike,
+                            **kwargs: Any) -> FloatArray:
+    """Eq. (24), ``J̄_T = J_Ta − J_Tp J_Cp⁺ J_Ca``; see :func:`analyze`."""
+    return analyze(J_C, J_T, active, **kwargs).jbar
+
+
+def velocity_ellipsoid(J_C: ArrayLike, J_T: ArrayLike, active: Sequence[int] | ArrayLike,
+                       **kwargs: Any) -> Ellipsoid:
+    """The velocity ellipsoid of definition (20); see :func:`analyze`."""
+    return analyze(J_C, J_T, active, **kwargs).velocity_ellipsoid
+
+
+def force_ellipsoid(J_C: ArrayLike, J_T: ArrayLike, active: Sequence[int] | ArrayLike,
+                    **kwargs: Any) -> Ellipsoid:
+    """The force ellipsoid of eq. (28); see :func:`analyze`."""
+    return analyze(J_C, J_T, active, **kwargs).force_ellipsoid
+
+
+def virtual_velocity_ellipsoid(J_C: ArrayLike, J_T: ArrayLike,
+                               active: Sequence[int] | ArrayLike, **kwargs: Any) -> Ellipsoid:
+    """The virtual-velocity ellipsoid of eq. (29); see :func:`analyze`."""
+    return analyze(J_C, J_T, active, **kwargs).virtual_velocity_ellipsoid
+
+
+def internal_force_ellipsoid(J_C: ArrayLike, J_T: ArrayLike,
+                             active: Sequence[int] | ArrayLike, *, task: str = "held",
+                             **kwargs: Any) -> Ellipsoid:
+    """The internal-force ellipsoid (eq. 30); see :meth:`Analysis.internal_force_ellipsoid`."""
+    return analyze(J_C, J_T, active, **kwargs).internal_force_ellipsoid(task=task)

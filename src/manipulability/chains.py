@@ -1,0 +1,746 @@
+"""Serial kinematic chains: forward kinematics and geometric Jacobians.
+
+A :class:`SerialChain` is an immutable description of a spatial serial chain of
+one-degree-of-freedom joints, stored as a space-frame product of exponentials
+(Lynch & Park, *Modern Robotics*, ch. 4)::
+
+    T_world_tip(q) = exp([S_1] q_1) exp([S_2] q_2) ... exp([S_n] q_n) M
+
+with screw axes ``S_i = [ω_i; v_i]`` (angular first, as everywhere in this library)
+expressed in the world frame at ``q = 0`` and ``M`` the tip pose at ``q = 0``.
+It can be built from screws, from Denavit–Hartenberg parameters (standard or
+modified) or from a URDF file (root link to tip link, through ``yourdfpy``).
+Configurations are separate: every method takes ``q`` of shape ``(*batch, n)``.
+
+A :class:`PlanarChain` is the planar counterpart (revolute and prismatic joints in
+the plane), with planar twists ``[ω, v_x, v_y]``.
+
+Frames and points
+-----------------
+``world`` is the frame the chain is described in (for DH chains the frame in which
+``base`` is given; for URDF chains the frame of ``root_link``). Jacobians give the
+twist of one body of the chain (by default the tip body) *at a stated point*, the
+point given in world coordinates; nothing defaults to the world origin.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._validation import check_finite_array, check_vector
+from .errors import InputError, ModelError
+from .spatial import check_transform, exp_twist, skew
+
+FloatArray = NDArray[np.float64]
+
+__all__ = [
+    "JOINT_TYPES",
+    "PlanarChain",
+    "SerialChain",
+    "dh_transform",
+]
+
+#: Joint types a :class:`SerialChain` or :class:`PlanarChain` may contain.
+JOINT_TYPES = ("revolute", "prismatic")
+
+#: Tolerance on unit screw axes (``| |ω| - 1 |`` or ``| |v| - 1 |``).
+_UNIT_ATOL = 1e-9
+#: Pitch ``ω·v`` above which a screw with ``|ω| = 1`` is not a revolute joint.
+_PITCH_ATOL = 1e-9
+
+Frame = Literal["world", "tip"]
+Convention = Literal["standard", "modified"]
+
+
+def _readonly(a: ArrayLike) -> FloatArray:
+    out = np.array(a, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
+def _check_q(q: ArrayLike, n: int) -> FloatArray:
+    arr = check_finite_array(q, "q")
+    if arr.ndim < 1 or arr.shape[-1] != n:
+        raise InputError(
+            f"q must have shape (*batch, {n}): one value per joint of this {n}-joint chain; "
+            f"got shape {arr.shape}"
+        )
+    return arr
+
+
+def _check_joint_types(joint_types: Sequence[str] | None, n: int) -> tuple[str, ...]:
+    if joint_types is None:
+        return ("revolute",) * n
+    if isinstance(joint_types, str):
+        raise InputError(
+            "joint_types must be a sequence of joint type names, one per joint "
+            f"(e.g. ['revolute', 'prismatic']); got the single string {joint_types!r}"
+        )
+    out = tuple(joint_types)
+    if len(out) != n:
+        raise InputError(f"joint_types must give one type per joint ({n}); got {len(out)}")
+    for i, t in enumerate(out):
+        if t not in JOINT_TYPES:
+            raise InputError(
+                f"unknown joint type {t!r} for joint {i}; expected one of: {', '.join(JOINT_TYPES)}"
+            )
+    return out
+
+
+def _check_names(names: Sequence[str] | None, n: int, what: str, default: str) -> tuple[str, ...]:
+    if names is None:
+        return tuple(f"{default}{i}" for i in range(n))
+    if isinstance(names, str):
+        raise InputError(
+            f"{what} must be a sequence of {n} strings; got the single string {names!r}"
+        )
+    out = tuple(str(s) for s in names)
+    if len(out) != n:
+        raise InputError(f"{what} must give {n} names; got {len(out)}")
+    if len(set(out)) != len(out):
+        dup = next(s for s in out if out.count(s) > 1)
+        raise InputError(f"{what} must be unique; {dup!r} appears more than once")
+    return out
+
+
+def _check_point(point: ArrayLike, name: str = "point") -> FloatArray:
+    return check_vector(point, name, size=3)
+
+
+def _rot_x(angle: FloatArray) -> FloatArray:
+    c, s = np.cos(angle), np.sin(angle)
+    out = np.zeros((*np.shape(angle), 4, 4))
+    out[..., 0, 0] = 1.0
+    out[..., 1, 1], out[..., 1, 2] = c, -s
+    out[..., 2, 1], out[..., 2, 2] = s, c
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def _rot_z(angle: FloatArray) -> FloatArray:
+    c, s = np.cos(angle), np.sin(angle)
+    out = np.zeros((*np.shape(angle), 4, 4))
+    out[..., 0, 0], out[..., 0, 1] = c, -s
+    out[..., 1, 0], out[..., 1, 1] = s, c
+    out[..., 2, 2] = 1.0
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def _trans(axis: int, dist: FloatArray) -> FloatArray:
+    out = np.zeros((*np.shape(dist), 4, 4))
+    out[..., :, :] = np.eye(4)
+    out[..., axis, 3] = dist
+    return out
+
+
+def dh_transform(d: ArrayLike, theta: ArrayLike, a: ArrayLike, alpha: ArrayLike, *,
+                 convention: Convention = "standard") -> FloatArray:
+    """The transform between consecutive Denavit–Hartenberg frames.
+
+    * ``"standard"`` (Denavit–Hartenberg, Spong):
+      ``T_{i-1,i} = Rot_z(θ_i) Trans_z(d_i) Trans_x(a_i) Rot_x(α_i)``.
+    * ``"modified"`` (Craig): ``T_{i-1,i} = Rot_x(α_{i-1}) Trans_x(a_{i-1})
+      Rot_z(θ_i) Trans_z(d_i)``; here ``a`` and ``alpha`` are ``a_{i-1}`` and
+      ``α_{i-1}``.
+
+    Parameters
+    ----------
+    d, theta, a, alpha : array_like, shape (*batch,)
+        Broadcast against each other. Angles in radians.
+    convention : {"standard", "modified"}
+
+    Returns
+    -------
+    ndarray, shape (*batch, 4, 4)
+    """
+    dd, th, aa, al = np.broadcast_arrays(
+        *(check_finite_array(x, nm) for x, nm in ((d, "d"), (theta, "theta"), (a, "a"),
+                                                    (alpha, "alpha")))
+    )
+    if convention == "standard":
+        return _rot_z(th) @ _trans(2, dd) @ _trans(0, aa) @ _rot_x(al)
+    if convention == "modified":
+        return _rot_x(al) @ _trans(0, aa) @ _rot_z(th) @ _trans(2, dd)
+    raise InputError(f"unknown DH convention {convention!r}; expected one of: standard, modified")
+
+
+@dataclass(frozen=True, eq=False)
+class SerialChain:
+    """A spatial serial chain of revolute and prismatic joints (immutable).
+
+    Build one with :meth:`from_screws`, :meth:`from_dh` or :meth:`from_urdf`.
+
+    Attributes
+    ----------
+    screws : ndarray, shape (n, 6), read-only
+        Screw axes ``S_i = [ω_i; v_i]`` of the joints in world coordinates at
+        ``q = 0`` (linear part at the world origin). Revolute: ``|ω| = 1`` and
+        ``ω·v = 0``, ``v = -ω × r`` for a point ``r`` of the axis. Prismatic:
+        ``ω = 0``, ``|v| = 1`` (the sliding direction).
+    link_homes : ndarray, shape (n + 1, 4, 4), read-only
+        World poses at ``q = 0`` of the frames reported by :meth:`link_transforms`:
+        entry 0 the base (fixed) body, entry ``i`` (1 ≤ i ≤ n) the body moved by joint
+        ``i`` (1-based), entry ``n`` the tip frame (``home``).
+    joint_types : tuple of str, length n
+        ``"revolute"`` or ``"prismatic"`` per joint.
+    joint_names : tuple of str, length n
+    link_names : tuple of str, length n + 1
+        Names of the bodies: the base, then the body moved by each joint (the last is
+        the tip body).
+
+    Notes
+    -----
+    Forward kinematics: ``T_world_tip(q) = exp([S_1] q_1) ... exp([S_n] q_n) M``.
+    Units: ``q`` in radians (revolute) or in the length unit of the model
+    (prismatic).
+    """
+
+    screws: FloatArray
+    link_homes: FloatArray
+    joint_types: tuple[str, ...]
+    joint_names: tuple[str, ...]
+    link_names: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        s = check_finite_array(self.screws, "screws")
+        if s.ndim != 2 or s.shape[1] != 6:
+            raise ModelError(
+                f"screws must have shape (n, 6), one [ω; v] row per joint; got shape {s.shape}"
+            )
+        n = s.shape[0]
+        homes = check_transform(self.link_homes, "link_homes")
+        if homes.shape != (n + 1, 4, 4):
+            raise ModelError(
+                f"link_homes must have shape ({n + 1}, 4, 4) for {n} joints; "
+                f"got shape {homes.shape}"
+            )
+        types = _check_joint_types(self.joint_types, n)
+        w = s[:, :3]
+        v = s[:, 3:]
+        wn = np.linalg.norm(w, axis=1)
+        vn = np.linalg.norm(v, axis=1)
+        for i, t in enumerate(types):
+            if t == "revolute":
+                if abs(wn[i] - 1.0) > _UNIT_ATOL:
+                    raise ModelError(
+                        f"revolute joint {i} needs a unit angular part |ω| = 1; "
+                        f"got |ω| = {wn[i]:.12g}"
+                    )
+                pitch = float(w[i] @ v[i])
+                if abs(pitch) > _PITCH_ATOL * max(1.0, vn[i]):
+                    raise ModelError(
+                        f"revolute joint {i} needs a screw of zero pitch (ω·v = 0); got ω·v = "
+                        f"{pitch:.3g} (a helical joint, not supported)"
+                    )
+            else:
+                if wn[i] > _UNIT_ATOL or abs(vn[i] - 1.0) > _UNIT_ATOL:
+                    raise ModelError(
+                        f"prismatic joint {i} needs ω = 0 and a unit direction |v| = 1; got "
+                        f"|ω| = {wn[i]:.3g}, |v| = {vn[i]:.12g}"
+                    )
+        jn = _check_names(self.joint_names, n, "joint_names", "joint")
+        ln = _check_names(self.link_names, n + 1, "link_names", "link")
+        object.__setattr__(self, "screws", _readonly(s))
+        object.__setattr__(self, "link_homes", _readonly(homes))
+        object.__setattr__(self, "joint_types", types)
+        object.__setattr__(self, "joint_names", jn)
+        object.__setattr__(self, "link_names", ln)
+
+    # ------------------------------------------------------------------ builders
+
+    @classmethod
+    def from_screws(cls, screws: ArrayLike, home: ArrayLike, *,
+                    names: Sequence[str] | None = None,
+                    link_homes: ArrayLike | None = None) -> SerialChain:
+        """A chain from its space-frame product of exponentials.
+
+        Parameters
+        ----------
+        screws : array_like, shape (n, 6)
+            Joint screw axes ``[ω; v]`` in world coordinates at ``q = 0``. A row with
+            ``|ω| = 1`` (and zero pitch) is a revolute joint, a row with ``ω = 0`` and
+            ``|v| = 1`` a prismatic joint. Anything else raises :class:`ModelError`.
+        home : array_like, shape (4, 4)
+            ``M``, the world pose of the tip frame at ``q = 0``.
+        names : sequence of str, optional
+            Joint names (default ``joint0``, ``joint1``, ...).
+        link_homes : array_like, shape (n - 1, 4, 4), optional
+            World poses at ``q = 0`` of frames fixed to the intermediate bodies 1..n-1
+            (reported by :meth:`link_transforms`). By default each is ``home``: the
+            frame fixed to that body that coincides with the tip frame at ``q = 0``.
+
+        Returns
+        -------
+        SerialChain
+
+        Raises
+        ------
+        ModelError
+            Screws that are neither unit revolute nor unit prismatic axes, a
+            non-rigid ``home``, wrong shapes.
+        """
+        s = check_finite_array(screws, "screws")
+        if s.ndim != 2 or s.shape[1] != 6:
+            raise ModelError(
+                f"screws must have shape (n, 6), one [ω; v] row per joint; got shape {s.shape}"
+            )
+        n = s.shape[0]
+        if n == 0:
+            raise ModelError("a serial chain needs at least one joint; got screws of shape (0, 6)")
+        m = check_transform(home, "home")
+        if m.shape != (4, 4):
+            raise ModelError(f"home must have shape (4, 4); got shape {m.shape}")
+        if link_homes is None:
+            mid = np.broadcast_to(m, (max(n - 1, 0), 4, 4))
+        else:
+            mid = check_transform(link_homes, "link_homes")
+            if mid.shape != (max(n - 1, 0), 4, 4):
+                raise ModelError(
+                    f"link_homes must have shape ({max(n - 1, 0)}, 4, 4): one pose per "
+                    f"intermediate body; got shape {mid.shape}"
+                )
+        homes = np.concatenate([np.eye(4)[None], mid, m[None]], axis=0)
+        wn = np.linalg.norm(s[:, :3], axis=1)
+        types = tuple("prismatic" if wn[i] <= _UNIT_ATOL else "revolute" for i in range(n))
+        return cls(
+            screws=s,
+            link_homes=homes,
+            joint_types=types,
+            joint_names=_check_names(names, n, "names", "joint"),
+            link_names=("base", *(f"link{i}" for i in range(1, n)), "tip"),
+        )
+
+    @classmethod
+    def from_dh(cls, params: ArrayLike, *, convention: Convention = "standard",
+                joint_types: Sequence[str] | None = None, base: ArrayLike | None = None,
+                tool: ArrayLike | None = None,
+                names: Sequence[str] | None = None) -> SerialChain:
+        """A chain from Denavit–Hartenberg parameters.
+
+        Parameters
+        ----------
+        params : array_like, shape (n, 4)
+            One row per joint ``i = 1..n``.
+
+            * ``convention="standard"``: columns ``(d_i, θ_offset_i, a_i, α_i)``;
+              ``T_{i-1,i} = Rot_z(θ_i) Trans_z(d_i) Trans_x(a_i) Rot_x(α_i)``. Joint
+              ``i`` moves along / about the ``z`` axis of frame ``i-1``.
+            * ``convention="modified"`` (Craig): columns
+              ``(α_{i-1}, a_{i-1}, θ_offset_i, d_i)``;
+              ``T_{i-1,i} = Rot_x(α_{i-1}) Trans_x(a_{i-1}) Rot_z(θ_i) Trans_z(d_i)``.
+              Joint ``i`` moves along / about the ``z`` axis of frame ``i``.
+
+            A revolute joint adds ``q_i`` to ``θ_i = θ_offset_i + q_i``; a prismatic
+            joint to ``d_i + q_i``. Angles in radians.
+        convention : {"standard", "modified"}
+        joint_types : sequence of {"revolute", "prismatic"}, optional
+            Default: all revolute.
+        base : array_like, shape (4, 4), optional
+            World pose of DH frame 0. Default identity.
+        tool : array_like, shape (4, 4), optional
+            Pose of the tip frame in DH frame ``n``. Default identity.
+        names : sequence of str, optional
+            Joint names.
+
+        Returns
+        -------
+        SerialChain
+            Its :meth:`link_transforms` are ``base`` (entry 0), the world poses of DH
+            frames ``1..n-1`` and the tip (DH frame ``n`` times ``tool``).
+
+        Raises
+        ------
+        InputError
+            Unknown convention or joint type, wrong shapes, non-finite values.
+        """
+        if convention not in ("standard", "modified"):
+            raise InputError(
+                f"unknown DH convention {convention!r}; expected one of: standard, modified"
+            )
+        p = check_finite_array(params, "params")
+        if p.ndim != 2 or p.shape[1] != 4 or p.shape[0] == 0:
+            cols = ("(d, theta_offset, a, alpha)" if convention == "standard"
+                    else "(alpha_prev, a_prev, theta_offset, d)")
+            raise InputError(
+                f"params must have shape (n, 4) with n >= 1 and columns {cols} for the "
+                f"{convention} convention; got shape {p.shape}"
+            )
+        n = p.shape[0]
+        types = _check_joint_types(joint_types, n)
+        t0 = np.eye(4) if base is None else check_transform(base, "base")
+        tt = np.eye(4) if tool is None else check_transform(tool, "tool")
+        for nm, t in (("base", t0), ("tool", tt)):
+            if t.shape != (4, 4):
+                raise InputError(f"{nm} must have shape (4, 4); got shape {t.shape}")
+        if convention == "standard":
+            d, th, a, al = p[:, 0], p[:, 1], p[:, 2], p[:, 3]
+        else:
+            al, a, th, d = p[:, 0], p[:, 1], p[:, 2], p[:, 3]
+        steps = dh_transform(d, th, a, al, convention=convention)
+        frames = [t0]
+        for i in range(n):
+            frames.append(frames[-1] @ steps[i])
+        screws = np.zeros((n, 6))
+        for i in range(n):
+            # standard: joint i+1 acts about z of frame i; modified: about z of frame i+1
+            f = frames[i] if convention == "standard" else frames[i + 1]
+            z, o = f[:3, 2], f[:3, 3]
+            if types[i] == "revolute":
+                screws[i, :3] = z
+                screws[i, 3:] = np.cross(o, z)  # v = -ω × r
+            else:
+                screws[i, 3:] = z
+        homes = np.stack([*frames[:n], frames[n] @ tt])
+        return cls(
+            screws=screws,
+            link_homes=homes,
+            joint_types=types,
+            joint_names=_check_names(names, n, "names", "joint"),
+            link_names=("base", *(f"link{i}" for i in range(1, n)), "tip"),
+        )
+
+    @classmethod
+    def from_urdf(cls, path_or_string: str | os.PathLike[str], *, root_link: str,
+                  tip_link: str) -> SerialChain:
+        """The chain of joints from ``root_link`` to ``tip_link`` of a URDF model.
+
+        Needs the optional dependency ``yourdfpy`` (``pip install
+        "manipulability[urdf]"``). See :func:`manipulability.urdf.load_chain`.
+
+        Parameters
+        ----------
+        path_or_string : str or path-like
+            A URDF file, or the URDF XML itself (a string containing ``<robot``).
+        root_link, tip_link : str
+            World is the frame of ``root_link``; the tip frame is ``tip_link``'s.
+
+        Returns
+        -------
+        SerialChain
+
+        Raises
+        ------
+        ImportError
+            ``yourdfpy`` is not installed.
+        ModelError
+            Unknown links, ``tip_link`` not below ``root_link``, unsupported joints.
+        """
+        from .urdf import load_chain
+
+        return load_chain(path_or_string, root_link=root_link, tip_link=tip_link)
+
+    # ------------------------------------------------------------------ queries
+
+    @property
+    def n(self) -> int:
+        """Number of joints (degrees of freedom)."""
+        return int(self.screws.shape[0])
+
+    @property
+    def home(self) -> FloatArray:
+        """``M``: world pose of the tip frame at ``q = 0``, shape (4, 4)."""
+        return self.link_homes[-1]
+
+    def _prefix(self, q: FloatArray) -> FloatArray:
+        """``P_i = exp([S_1] q_1) ... exp([S_i] q_i)`` for i = 0..n: (*batch, n+1, 4, 4)."""
+        e = exp_twist(self.screws, q)  # (*batch, n, 4, 4)
+        out = np.empty((*q.shape[:-1], self.n + 1, 4, 4))
+        out[..., 0, :, :] = np.eye(4)
+        for i in range(self.n):
+            out[..., i + 1, :, :] = out[..., i, :, :] @ e[..., i, :, :]
+        return out
+
+    def forward(self, q: ArrayLike) -> FloatArray:
+        """World pose of the tip frame, ``T_world_tip``.
+
+        Parameters
+        ----------
+        q : array_like, shape (*batch, n)
+
+        Returns
+        -------
+        ndarray, shape (*batch, 4, 4)
+        """
+        qq = _check_q(q, self.n)
+        return self._prefix(qq)[..., -1, :, :] @ self.home
+
+    def link_transforms(self, q: ArrayLike) -> FloatArray:
+        """World poses of the frames fixed to each body of the chain.
+
+        Entry 0 is the base body (does not depend on ``q``), entry ``i`` (1 ≤ i ≤ n)
+        the body moved by joint ``i`` (1-based; ``q[..., i-1]``), whose frame is the
+        one whose home pose is ``link_homes[i]``: for DH chains DH frame ``i``, for
+        URDF chains the frame of the child link of the ``i``-th movable joint, for
+        :meth:`from_screws` chains the given ``link_homes`` (default: the frame that
+        coincides with the tip at ``q = 0``). Entry ``n`` is always the tip frame,
+        equal to :meth:`forward`.
+
+        Parameters
+        ----------
+        q : array_like, shape (*batch, n)
+
+        Returns
+        -------
+        ndarray, shape (*batch, n + 1, 4, 4)
+        """
+        qq = _check_q(q, self.n)
+        return self._prefix(qq) @ self.link_homes
+
+    def _link_index(self, link: int | str) -> int:
+        if isinstance(link, str):
+            if link not in self.link_names:
+                raise InputError(
+                    f"unknown link {link!r}; expected one of: {', '.join(self.link_names)}"
+                )
+            return self.link_names.index(link)
+        if isinstance(link, (bool, np.bool_)) or not isinstance(link, (int, np.integer)):
+            raise InputError(f"link must be an index in 0..{self.n} or a link name; got {link!r}")
+        idx = int(link)
+        if not 0 <= idx <= self.n:
+            raise InputError(f"link index must be in 0..{self.n}; got {idx}")
+        return idx
+
+    def space_jacobian(self, q: ArrayLike) -> FloatArray:
+        """The space Jacobian: joint screws at configuration ``q`` in world coordinates.
+
+        Column ``i`` is ``Ad(P_{i-1}) S_i`` with ``P_{i-1}`` the product of the first
+        ``i - 1`` exponentials: the twist ``[ω; v]`` of body ``i`` relative to body
+        ``i - 1`` per unit joint rate, linear part at the **world origin**.
+
+        Parameters
+        ----------
+        q : array_like, shape (*batch, n)
+
+        Returns
+        -------
+        ndarray, shape (*batch, 6, n)
+        """
+        qq = _check_q(q, self.n)
+        return self._space_columns(self._prefix(qq))
+
+    def _space_columns(self, prefix: FloatArray) -> FloatArray:
+        r = prefix[..., :-1, :3, :3]  # (*b, n, 3, 3)
+        p = prefix[..., :-1, :3, 3]  # (*b, n, 3)
+        w = (r @ self.screws[:, :3, None])[..., 0]
+        v = (r @ self.screws[:, 3:, None])[..., 0] + np.cross(p, w)
+        return np.swapaxes(np.concatenate([w, v], axis=-1), -1, -2)
+
+    def jacobian(self, q: ArrayLike, *, point: ArrayLike | None = None,
+                 frame: Frame = "world") -> FloatArray:
+        """Geometric Jacobian of the tip body's twist ``[ω; v]`` at ``point``.
+
+        ``J(q) @ qdot`` is the angular velocity of the tip body and the velocity of
+        the tip-body point that is currently at ``point``.
+
+        Parameters
+        ----------
+        q : array_like, shape (*batch, n)
+        point : array_like, shape (*batch, 3), optional
+            World coordinates of the reference point (for both values of ``frame``).
+            Default: the tip frame's origin at ``q``.
+        frame : {"world", "tip"}
+            Axes the twist is expressed in: world axes, or the tip frame's axes at
+            ``q`` (``[R^T ω; R^T v]``, ``R`` the tip rotation).
+
+        Returns
+        -------
+        ndarray, shape (*batch, 6, n)
+        """
+        return self.link_jacobian(q, self.n, point=point, frame=frame)
+
+    def link_jacobian(self, q: ArrayLike, link: int | str, *, point: ArrayLike | None = None,
+                      frame: Literal["world", "link"] | Frame = "world") -> FloatArray:
+        """Geometric Jacobian of the twist of any body of the chain at ``point``.
+
+        Columns of joints beyond ``link`` are zero; ``link = n`` (or the tip's name)
+        gives :meth:`jacobian`.
+
+        Parameters
+        ----------
+        q : array_like, shape (*batch, n)
+        link : int or str
+            Body index in ``0..n`` (as in :meth:`link_transforms`) or its name in
+            :attr:`link_names`.
+        point : array_like, shape (*batch, 3), optional
+            World coordinates of the reference point. Default: the origin of that
+            body's frame (``link_transforms(q)[..., link, :3, 3]``).
+        frame : {"world", "link"}
+            Axes: world axes, or that body's frame axes (``"tip"`` is accepted as a
+            synonym of ``"link"``).
+
+        Returns
+        -------
+        ndarray, shape (*batch, 6, n)
+        """
+        if frame not in ("world", "link", "tip"):
+            raise InputError(f"unknown frame {frame!r}; expected one of: world, tip (or link)")
+        idx = self._link_index(link)
+        qq = _check_q(q, self.n)
+        prefix = self._prefix(qq)
+        jac = self._space_columns(prefix)
+        jac[..., :, idx:] = 0.0
+        pose = prefix[..., idx, :, :] @ self.link_homes[idx]
+        pt = pose[..., :3, 3] if point is None else _check_point(point)
+        # v_point = v_origin + ω × point  ==  v_origin - skew(point) @ ω
+        lin = jac[..., 3:, :] - skew(pt) @ jac[..., :3, :]
+        ang, lin = np.broadcast_arrays(jac[..., :3, :], lin)
+        out = np.concatenate([ang, lin], axis=-2)
+        if frame != "world":
+            rt = np.swapaxes(pose[..., :3, :3], -1, -2)
+            out = np.concatenate([rt @ out[..., :3, :], rt @ out[..., 3:, :]], axis=-2)
+        return out
+
+
+@dataclass(frozen=True, eq=False)
+class PlanarChain:
+    """A planar serial chain of revolute and prismatic joints (immutable).
+
+    Link ``i`` (1-based) starts at joint ``i`` and ends at joint ``i + 1`` (the last
+    ends at the tip). A revolute joint ``i`` turns link ``i`` by ``q_i`` relative to
+    link ``i - 1``; a prismatic joint ``i`` lengthens link ``i`` to ``lengths[i-1] +
+    q_i`` along its direction. The absolute angle of link ``i`` is
+    ``φ_i = base_angle + Σ_{j ≤ i, revolute} q_j``.
+
+    Parameters
+    ----------
+    lengths : array_like, shape (n,)
+        Link lengths (for a prismatic joint, its link length at ``q = 0``).
+    base : array_like, shape (2,)
+        Position of joint 1 in the world plane.
+    base_angle : float
+        Direction of link 1 at ``q = 0`` (radians, from the world ``x`` axis).
+    joint_types : sequence of {"revolute", "prismatic"}, optional
+        Default: all revolute.
+    """
+
+    lengths: FloatArray
+    base: FloatArray = field(default_factory=lambda: np.zeros(2))
+    base_angle: float = 0.0
+    joint_types: tuple[str, ...] = ()
+
+    def __init__(self, lengths: ArrayLike, *, base: ArrayLike = (0.0, 0.0),
+                 base_angle: float = 0.0, joint_types: Sequence[str] | None = None) -> None:
+        ln = check_finite_array(lengths, "lengths")
+        if ln.ndim != 1 or ln.size == 0:
+            raise InputError(
+                "lengths must be a 1-D array with one length per link (n >= 1); "
+                f"got shape {ln.shape}"
+            )
+        b = check_vector(base, "base", size=2)
+        if b.shape != (2,):
+            raise InputError(f"base must have shape (2,); got shape {b.shape}")
+        ang = check_finite_array(base_angle, "base_angle")
+        if ang.shape != ():
+            raise InputError(f"base_angle must be a scalar (radians); got shape {ang.shape}")
+        object.__setattr__(self, "lengths", _readonly(ln))
+        object.__setattr__(self, "base", _readonly(b))
+        object.__setattr__(self, "base_angle", float(ang))
+        object.__setattr__(self, "joint_types", _check_joint_types(joint_types, ln.size))
+
+    @property
+    def n(self) -> int:
+        """Number of joints (degrees of freedom)."""
+        return int(self.lengths.size)
+
+    def _geometry(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        qq = _check_q(q, self.n)
+        rev = np.array([t == "revolute" for t in self.joint_types])
+        phi = self.base_angle + np.cumsum(np.where(rev, qq, 0.0), axis=-1)  # (*b, n)
+        length = self.lengths + np.where(rev, 0.0, qq)
+        steps = length[..., None] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)
+        pos = np.concatenate(
+            [np.broadcast_to(self.base, (*qq.shape[:-1], 1, 2)),
+             self.base + np.cumsum(steps, axis=-2)], axis=-2)
+        return pos, phi
+
+    def joint_positions(self, q: ArrayLike) -> FloatArray:
+        """Positions of joints ``1..n`` and of the tip.
+
+        Parameters
+        ----------
+        q : array_like, shape (*batch, n)
+
+        Returns
+        -------
+        ndarray, shape (*batch, n + 1, 2)
+            Entry 0 is joint 1 (= ``base``), entry ``i`` joint ``i + 1``, entry ``n``
+            the tip.
+        """
+        return self._geometry(q)[0]
+
+    def forward(self, q: ArrayLike) -> FloatArray:
+        """Tip pose ``(x, y, φ)``, ``φ`` the absolute angle of the last link.
+
+        Parameters
+        ----------
+        q : array_like, shape (*batch, n)
+
+        Returns
+        -------
+        ndarray, shape (*batch, 3)
+        """
+        pos, phi = self._geometry(q)
+        return np.concatenate([pos[..., -1, :], phi[..., -1:]], axis=-1)
+
+    def jacobian(self, q: ArrayLike, *, point: ArrayLike | None = None) -> FloatArray:
+        """Jacobian of the tip body's planar twist ``[ω, v_x, v_y]`` at ``point``.
+
+        Parameters
+        ----------
+        q : array_like, shape (*batch, n)
+        point : array_like, shape (*batch, 2), optional
+            World coordinates of the reference point. Default: the tip.
+
+        Returns
+        -------
+        ndarray, shape (*batch, 3, n)
+            Revolute column ``i``: ``[1, -(p_y - r_y), p_x - r_x]`` with ``r`` the
+            joint position; prismatic column: ``[0, cos φ_i, sin φ_i]``.
+        """
+        return self.link_jacobian(q, self.n, point=point)
+
+    def link_jacobian(self, q: ArrayLike, link: int, *,
+                      point: ArrayLike | None = None) -> FloatArray:
+        """Jacobian of the planar twist ``[ω, v_x, v_y]`` of body ``link`` at ``point``.
+
+        Body 0 is the (fixed) base, body ``i`` (1 ≤ i ≤ n) is link ``i``, moved by
+        joints ``1..i``; columns of joints beyond ``link`` are zero.
+        ``link_jacobian(q, n)`` is :meth:`jacobian`.
+
+        Parameters
+        ----------
+        q : array_like, shape (*batch, n)
+        link : int
+            Body index in ``0..n``.
+        point : array_like, shape (*batch, 2), optional
+            World coordinates of the reference point. Default: the end of that link,
+            ``joint_positions(q)[..., link, :]`` (the tip for ``link = n``, the base
+            for ``link = 0``).
+
+        Returns
+        -------
+        ndarray, shape (*batch, 3, n)
+        """
+        if isinstance(link, (bool, np.bool_)) or not isinstance(link, (int, np.integer)):
+            raise InputError(f"link must be an index in 0..{self.n}; got {link!r}")
+        idx = int(link)
+        if not 0 <= idx <= self.n:
+            raise InputError(f"link index must be in 0..{self.n}; got {idx}")
+        pos, phi = self._geometry(q)
+        pt = pos[..., idx, :] if point is None else check_vector(point, "point", size=2)
+        rev = np.array([t == "revolute" for t in self.joint_types])
+        d = pt[..., None, :] - pos[..., :-1, :]  # (*b, n, 2)
+        d, c, s = np.broadcast_arrays(d, np.cos(phi)[..., None], np.sin(phi)[..., None])
+        w = np.broadcast_to(rev.astype(float), d.shape[:-1])
+        vx = np.where(rev, -d[..., 1], c[..., 0])
+        vy = np.where(rev, d[..., 0], s[..., 0])
+        out = np.stack([w, vx, vy], axis=-2)
+        out[..., :, idx:] = 0.0
+        return out

@@ -1,0 +1,230 @@
+"""Batched linear algebra with one rank-decision policy.
+
+Every rank decision in the library goes through :func:`decide_rank`:
+
+* the singular values ``σ_1 ≥ σ_2 ≥ …`` of the matrix in question are compared
+  with an absolute threshold ``tol = rtol * scale``;
+* ``scale`` is the largest singular value of a *reference* matrix named in the
+  decision (usually the matrix itself; for "is this product zero?" questions it
+  is the matrix the product came from, so that a product that is small compared
+  with its factors counts as zero);
+* ``σ_i <= tol`` counts as zero, so a zero matrix has rank 0 even when its scale
+  is zero;
+* the default ``rtol`` is :data:`DEFAULT_RTOL` (``1e-9``): loose enough that a
+  singular pose computed from trigonometric functions or a Newton solve
+  (relative errors of 1e-12 to 1e-14) is recognised as singular, tight enough
+  that a pose 1e-6 away from a singularity is reported as near-singular rather
+  than singular.
+
+Each decision is returned as a :class:`RankDecision` that records the threshold
+and *how close the call was*: ``margin`` is the factor by which the singular
+value nearest the threshold would have to change to flip the decision.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.intp]
+
+#: Default relative tolerance of every rank decision (see the module docstring).
+DEFAULT_RTOL = 1e-9
+
+__all__ = [
+    "DEFAULT_RTOL",
+    "RankDecision",
+    "decide_rank",
+    "masked_pinv",
+    "null_space",
+    "orth",
+    "svd",
+]
+
+
+def _readonly(*arrays: np.ndarray) -> None:
+    for a in arrays:
+        a.setflags(write=False)
+
+
+@dataclass(frozen=True, eq=False)
+class RankDecision:
+    """The outcome of one rank decision, batched over leading dimensions.
+
+    Attributes
+    ----------
+    name : str
+        What was decided, e.g. ``"rank of J_Cp"``.
+    singular_values : ndarray, shape (*batch, s)
+        All singular values of the matrix, descending.
+    scale : ndarray, shape (*batch,)
+        Reference magnitude the tolerance is relative to.
+    rtol : float
+        Relative tolerance.
+    tol : ndarray, shape (*batch,)
+        Absolute threshold ``rtol * scale``; ``σ <= tol`` counts as zero.
+    rank : ndarray of int, shape (*batch,)
+        Number of singular values above the threshold.
+    """
+
+    name: str
+    singular_values: FloatArray
+    scale: FloatArray
+    rtol: float
+    tol: FloatArray
+    rank: IntArray
+
+    @property
+    def batch_shape(self) -> tuple[int, ...]:
+        return tuple(self.rank.shape)
+
+    @property
+    def nearest(self) -> FloatArray:
+        """The singular value nearest the threshold (in ratio), ``nan`` if there are none."""
+        s = self.singular_values
+        if s.shape[-1] == 0:
+            return np.full(self.batch_shape, np.nan)
+        ratio = self._log_ratio()
+        idx = np.argmin(ratio, axis=-1)
+        return np.take_along_axis(s, idx[..., None], axis=-1)[..., 0]
+
+    def _log_ratio(self) -> FloatArray:
+        s = self.singular_values
+        tol = self.tol[..., None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = np.abs(np.log(np.where(s > 0, s, 0.0) / tol))
+        # exact zeros against a zero threshold are unambiguous; against a positive
+        # threshold they are infinitely far
+        r = np.where((s == 0) & (tol == 0), np.inf, r)
+        return np.where(np.isnan(r), np.inf, r)
+
+    @property
+    def margin(self) -> FloatArray:
+        """Factor (``>= 1``) by which the singular value nearest the threshold would
+        have to change to flip the decision; ``inf`` when no value is near (or none
+        exists)."""
+        s = self.singular_values
+        if s.shape[-1] == 0:
+            return np.full(self.batch_shape, np.inf)
+        return np.exp(np.min(self._log_ratio(), axis=-1))
+
+    def __getitem__(self, index: object) -> RankDecision:
+        if not self.batch_shape:
+            raise IndexError("this RankDecision is not batched")
+        idx = index if isinstance(index, tuple) else (index,)
+        out = RankDecision(
+            self.name,
+            np.asarray(self.singular_values[idx]),
+            np.asarray(self.scale[idx]),
+            self.rtol,
+            np.asarray(self.tol[idx]),
+            np.asarray(self.rank[idx]),
+        )
+        _readonly(out.singular_values, out.scale, out.tol, out.rank)
+        return out
+
+    def describe(self) -> str:
+        """One line: the decision, the threshold and how close the call was."""
+        if self.batch_shape:
+            return f"{self.name}: batched over {self.batch_shape}; index it for details"
+        s = self.singular_values
+        size = s.shape[-1]
+        margin = float(self.margin)
+        near = float(self.nearest) if size else float("nan")
+        rel = near / float(self.scale) if size and float(self.scale) > 0 else float("nan")
+        return (
+            f"{self.name} = {int(self.rank)} of {size} "
+            f"(tol {float(self.tol):.3g} = {self.rtol:.1e} x scale {float(self.scale):.3g}; "
+            f"nearest singular value {near:.3g} (relative {rel:.3g}), margin x{margin:.3g})"
+        )
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-ready summary (unbatched decisions only)."""
+        if self.batch_shape:
+            raise ValueError("to_dict needs an unbatched decision; index it first")
+        return {
+            "name": self.name,
+            "rank": int(self.rank),
+            "size": int(self.singular_values.shape[-1]),
+            "rtol": self.rtol,
+            "tol": float(self.tol),
+            "scale": float(self.scale),
+            "singular_values": [float(x) for x in self.singular_values],
+            "margin": float(self.margin),
+        }
+
+
+def svd(a: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Full SVD ``a = U diag(s) Vh`` batched over leading dimensions (empty-safe)."""
+    return np.linalg.svd(a, full_matrices=True)
+
+
+def decide_rank(
+    name: str,
+    s: FloatArray,
+    rtol: float,
+    scale: FloatArray | None = None,
+) -> RankDecision:
+    """Decide a rank from singular values ``s`` (*batch, p), descending.
+
+    ``scale`` defaults to the largest singular value itself.
+    """
+    s = np.asarray(s, dtype=float)
+    if scale is None:
+        scale = s[..., 0] if s.shape[-1] else np.zeros(s.shape[:-1])
+    scale = np.asarray(scale, dtype=float)
+    tol = rtol * scale
+    rank = np.sum(s > tol[..., None], axis=-1).astype(np.intp)
+    dec = RankDecision(name, s.copy(), scale.copy(), float(rtol), np.asarray(tol), rank)
+    _readonly(dec.singular_values, dec.scale, dec.tol, dec.rank)
+    return dec
+
+
+def spectral_norm(a: FloatArray) -> FloatArray:
+    """Largest singular value of each matrix in a stack (0 for empty matrices)."""
+    if a.shape[-1] == 0 or a.shape[-2] == 0:
+        return np.zeros(a.shape[:-2])
+    return np.linalg.norm(a, ord=2, axis=(-2, -1))
+
+
+def column_mask(rank: IntArray, size: int, *, null: bool) -> FloatArray:
+    """``(*batch, size)`` float mask selecting the first ``rank`` columns (``null=False``)
+    or the remaining ones (``null=True``)."""
+    idx = np.arange(size)
+    keep = idx >= rank[..., None] if null else idx < rank[..., None]
+    return keep.astype(float)
+
+
+def masked_pinv(u: FloatArray, s: FloatArray, vh: FloatArray, rank: IntArray) -> FloatArray:
+    """Pseudo-inverse ``V diag(1/s_i for i < rank) Uᵀ`` from a full SVD of an
+    ``(*batch, k, n)`` matrix; returns ``(*batch, n, k)``."""
+    k, n = u.shape[-1], vh.shape[-1]
+    p = s.shape[-1]
+    mask = column_mask(rank, p, null=False)
+    with np.errstate(divide="ignore"):
+        inv = np.where(mask > 0, 1.0 / np.where(s > 0, s, 1.0), 0.0)
+    return np.swapaxes(vh[..., :p, :], -1, -2) @ (inv[..., :, None] * np.swapaxes(u[..., :, :p], -1, -2)) \
+        if p else np.zeros((*s.shape[:-1], n, k))
+
+
+def null_space(a: FloatArray, *, rtol: float = DEFAULT_RTOL) -> FloatArray:
+    """Orthonormal basis (columns) of the null space of one matrix ``(k, n)``."""
+    a = np.asarray(a, dtype=float)
+    if a.ndim != 2:
+        raise ValueError("null_space works on one matrix; index a batch first")
+    _, s, vh = svd(a)
+    dec = decide_rank("rank", s, rtol)
+    return np.ascontiguousarray(vh[int(dec.rank):].T)
+
+
+def orth(a: FloatArray, *, rtol: float = DEFAULT_RTOL, scale: float | None = None) -> FloatArray:
+    """Orthonormal basis (columns) of the range of one matrix ``(k, n)``."""
+    a = np.asarray(a, dtype=float)
+    if a.ndim != 2:
+        raise ValueError("orth works on one matrix; index a batch first")
+    u, s, _ = svd(a)
+    dec = decide_rank("rank", s, rtol, None if scale is None else np.asarray(scale))
+    return np.ascontiguousarray(u[:, : int(dec.rank)])

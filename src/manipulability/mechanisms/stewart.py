@@ -1,0 +1,853 @@
+"""Gough–Stewart platforms of any geometry (paper Section II-A-2, eqs. 8–11 and 37).
+
+A :class:`GoughStewart` is an immutable description of a six-leg platform: six
+base anchors (world coordinates) and six platform anchors (platform coordinates),
+leg ``i`` joining ``base_anchors[i]`` to ``platform_anchors[i]``. Any pairing is
+allowed; repeated anchors describe 6-3 and 3-3 platforms (the octahedral platform
+of the paper's Fig. 3 and Section IV-C is a 3-3 platform built with
+:meth:`GoughStewart.from_nodes`).
+
+A *pose* is a platform position ``r`` (world coordinates of the platform frame's
+origin) and a rotation ``R`` (platform axes in world coordinates): a platform
+anchor ``p`` sits at ``r + R p`` in the world.
+
+Two ways to get the manipulability of a pose are provided, and they agree:
+
+* :meth:`GoughStewart.constrained_jacobians` — the paper's general formulation
+  with 42 joint rates (eq. 8), ``J θ̇ = A v_T`` (eqs. 9–10) and the leg-spin
+  constraints (eq. 11); returns ``(J_C, J_T, active)`` for
+  :func:`manipulability.analyze`.
+* :meth:`GoughStewart.inverse_jacobian` — the classical 6×6 closed form
+  ``ḋ = J_inv v_T``, whose inverse is the manipulability Jacobian.
+
+Twists are ``[ω; v]`` in world axes unless ``frame="platform"`` is asked for;
+the linear part is the velocity of the named task point.
+
+The task Jacobian of eq. (37) as printed
+----------------------------------------
+Eq. (37) writes the task rows as ``[e_i, -d_i e_i×, 0] θ̇ = I v_T`` for every leg,
+i.e. ``J_T = A_p^+ J_trans`` with ``A_p = [I; …; I]``: it drops the ``L_it × ω``
+terms of eq. (4). On the constraint manifold this is the *mean of the six leg-tip
+velocities*, which is the velocity of the centroid of the leg tips (each node
+counted once per leg attached to it), not of the task point the paper names
+("the half way point of the line perpendicular to the base of the isosceles
+platform"). ``task="translation"`` (the default) builds the velocity of the task
+point the caller names through the ``A_i`` of eq. (4); ``task="as_printed"``
+reproduces eq. (37) literally. The two coincide when the task point is the
+centroid of the leg tips or when the platform does not rotate.
+
+The unit-ball bound
+-------------------
+With unit-norm leg rates, the pure translation ``v = u`` (``|u| = 1``, ``ω = 0``)
+needs ``ḋ_i = e_i · u`` with ``|ḋ|² = uᵀ(Σ e_i e_iᵀ)u ≤ tr(Σ e_i e_iᵀ) = 6``; so
+``u/|ḋ|`` lies in the translational velocity ellipsoid and every principal axis
+of that ellipsoid is at least ``1/√6 ≈ 0.408`` long, for any geometry, pose and
+task point (see :func:`translational_axis_lower_bound`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._validation import check_finite_array, check_vector
+from ..errors import AssemblyError, InputError, ManipulabilityError, ModelError
+from ..spatial import rotation_about, skew, twist_transform
+
+FloatArray = NDArray[np.float64]
+
+__all__ = [
+    "PAPER_IV_C_LENGTHS",
+    "GoughStewart",
+    "LegState",
+    "PaperStewartCase",
+    "StewartJacobians",
+    "paper_stewart_cases",
+    "translational_axis_lower_bound",
+]
+
+StewartTask = Literal["translation", "twist", "as_printed"]
+TaskFrame = Literal["world", "platform"]
+_TASKS = ("translation", "twist", "as_printed")
+_FRAMES = ("world", "platform")
+
+#: Principal-axis lengths printed in Section IV-C for the three cases.
+PAPER_IV_C_LENGTHS: tuple[tuple[float, float, float], ...] = (
+    (1.78, 1.43, 0.81),
+    (2.31, 1.62, 0.29),
+    (5.62, 1.69, 1.49),
+)
+
+#: Rotation tolerance: ``|RᵀR - I|`` and ``|det R - 1|`` above this are rejected.
+ROTATION_ATOL = 1e-8
+
+
+def translational_axis_lower_bound(n_legs: int = 6) -> float:
+    """Smallest possible principal-axis length of a translational velocity ellipsoid.
+
+    For a platform driven by ``n_legs`` prismatic legs with unit-norm leg rates,
+    every axis of the ellipsoid of task-point translations is at least
+    ``1/sqrt(n_legs)`` long (proof in the module docstring): ``1/√6 ≈ 0.408``
+    for a Gough–Stewart platform.
+    """
+    if n_legs < 1:
+        raise InputError(f"n_legs must be a positive integer; got {n_legs}")
+    return 1.0 / float(np.sqrt(n_legs))
+
+
+def _readonly(a: ArrayLike) -> FloatArray:
+    arr = np.array(a, dtype=float, copy=True)
+    arr.setflags(write=False)
+    return arr
+
+
+def _check_anchors(x: ArrayLike, name: str) -> FloatArray:
+    arr = check_finite_array(x, name)
+    if arr.shape != (6, 3):
+        raise ModelError(
+            f"{name} must have shape (6, 3), one 3-D point per leg (repeat a node for "
+            f"6-3 or 3-3 platforms); got shape {arr.shape}"
+        )
+    return arr
+
+
+def _check_rotation(rotation: ArrayLike, name: str = "rotation") -> FloatArray:
+    rot = check_finite_array(rotation, name)
+    if rot.ndim < 2 or rot.shape[-2:] != (3, 3):
+        raise InputError(f"{name} must have shape (*batch, 3, 3); got shape {rot.shape}")
+    err = np.abs(np.swapaxes(rot, -1, -2) @ rot - np.eye(3)).max(axis=(-2, -1), initial=0.0)
+    det = np.linalg.det(rot) if rot.size else np.ones(rot.shape[:-2])
+    bad = (err > ROTATION_ATOL) | (np.abs(det - 1.0) > ROTATION_ATOL)
+    if np.any(bad):
+        idx = tuple(int(i) for i in np.argwhere(np.atleast_1d(bad))[0]) if bad.ndim else ()
+        e = float(np.atleast_1d(err)[idx] if bad.ndim else err)
+        d = float(np.atleast_1d(det)[idx] if bad.ndim else det)
+        where = f" at batch index {idx}" if idx else ""
+        raise InputError(
+            f"{name} must be a proper rotation matrix (RᵀR = I, det R = +1, to {ROTATION_ATOL:g})"
+            f"{where}; got |RᵀR - I| = {e:.3g}, det R = {d:.6g}"
+        )
+    return rot
+
+
+def _exp_so3(phi: FloatArray) -> FloatArray:
+    """Rotation matrix of the rotation vector ``phi`` (*batch, 3); safe at zero."""
+    th = np.linalg.norm(phi, axis=-1)[..., None, None]
+    k = skew(phi)
+    small = th < 1e-8
+    safe = np.where(small, 1.0, th)
+    a = np.where(small, 1.0 - th**2 / 6.0, np.sin(safe) / safe)
+    b = np.where(small, 0.5 - th**2 / 24.0, (1.0 - np.cos(safe)) / safe**2)
+    return np.eye(3) + a * k + b * (k @ k)
+
+
+def _orthonormalize(rot: FloatArray) -> FloatArray:
+    u, _, vt = np.linalg.svd(rot)
+    out: FloatArray = u @ vt
+    return out
+
+
+@dataclass(frozen=True)
+class LegState:
+    """Inverse kinematics of one pose (or a batch of poses).
+
+    Attributes
+    ----------
+    platform_points : ndarray, shape (*batch, 6, 3)
+        World coordinates of the leg tips ``r + R p_i``.
+    vectors : ndarray, shape (*batch, 6, 3)
+        Leg vectors ``l_i = tip_i - base_i`` (world).
+    lengths : ndarray, shape (*batch, 6)
+        Leg lengths ``d_i = |l_i|``.
+    unit_vectors : ndarray, shape (*batch, 6, 3)
+        ``e_i = l_i / d_i``.
+    """
+
+    platform_points: FloatArray
+    vectors: FloatArray
+    lengths: FloatArray
+    unit_vectors: FloatArray
+
+
+@dataclass(frozen=True)
+class StewartJacobians:
+    """The paper's constrained formulation of one pose, ready for :func:`manipulability.analyze`.
+
+    Joint rates are ordered as in eq. (8): ``[ḋ_1 … ḋ_6, ω_1, W_1, …, ω_6, W_6]``
+    (42 rates; ``ω_i`` the world angular velocity of leg ``i``, ``W_i`` the angular
+    velocity of the platform relative to leg ``i``).
+
+    Attributes
+    ----------
+    J_C : ndarray, shape (*batch, 36, 42) or (*batch, 30, 42)
+        Eq. (11): the six leg-spin rows ``e_iᵀ ω_i = 0`` (when ``spin_constraints``)
+        over ``Ã J`` (30 rows; ``Ã`` the annihilator of ``A``).
+    J_T : ndarray, shape (*batch, m, 42)
+        Task Jacobian (``m = 6`` for ``"twist"``, ``3`` otherwise).
+    active : ndarray of int, shape (6,)
+        The leg rates ``0 … 5``.
+    task_point : ndarray, shape (*batch, 3)
+        World coordinates of the point whose velocity the task rows give (for
+        ``"as_printed"``: the centroid of the leg tips, which is what eq. (37) gives).
+    task, frame : str
+        What ``J_T`` measures and in which axes.
+    spin_constraints : bool
+    joint_labels, task_labels : tuple of str
+    """
+
+    J_C: FloatArray
+    J_T: FloatArray
+    active: NDArray[np.intp]
+    task_point: FloatArray
+    task: str
+    frame: str
+    spin_constraints: bool
+    joint_labels: tuple[str, ...] = field(repr=False)
+    task_labels: tuple[str, ...] = field(repr=False)
+
+    def analyze(self, **kwargs: Any) -> Any:
+        """``manipulability.analyze(J_C, J_T, active, task_labels=…, **kwargs)``."""
+        from .. import analyze  # imported here: the mechanisms layer sits above analysis
+
+        kwargs.setdefault("task_labels", self.task_labels)
+        return analyze(self.J_C, self.J_T, self.active, **kwargs)
+
+
+def _joint_labels() -> tuple[str, ...]:
+    labels = [f"d{i + 1}" for i in range(6)]
+    for i in range(6):
+        labels += [f"omega{i + 1}_{c}" for c in "xyz"]
+        labels += [f"W{i + 1}_{c}" for c in "xyz"]
+    return tuple(labels)
+
+
+_JOINT_LABELS = _joint_labels()
+
+
+@dataclass(frozen=True)
+class GoughStewart:
+    """Immutable description of a six-leg Gough–Stewart platform.
+
+    Parameters
+    ----------
+    base_anchors : array_like, shape (6, 3)
+        World coordinates of the base joint of each leg.
+    platform_anchors : array_like, shape (6, 3)
+        Platform-frame coordinates of the platform joint of each leg.
+    name : str, optional
+
+    Raises
+    ------
+    ModelError
+        (an :class:`~manipulability.errors.InputError`) for arrays of the wrong
+        shape, non-finite entries, or two legs joining the same pair of points.
+    """
+
+    base_anchors: FloatArray
+    platform_anchors: FloatArray
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        b = _check_anchors(self.base_anchors, "base_anchors")
+        p = _check_anchors(self.platform_anchors, "platform_anchors")
+        scale = max(float(np.abs(b).max()), float(np.abs(p).max()), 1.0)
+        for i in range(6):
+            for j in range(i + 1, 6):
+                same_b = np.linalg.norm(b[i] - b[j]) <= 1e-12 * scale
+                same_p = np.linalg.norm(p[i] - p[j]) <= 1e-12 * scale
+                if same_b and same_p:
+                    raise ModelError(
+                        f"legs {i} and {j} join the same base and platform points; "
+                        "every leg must join a distinct pair of anchors"
+                    )
+        object.__setattr__(self, "base_anchors", _readonly(b))
+        object.__setattr__(self, "platform_anchors", _readonly(p))
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def from_nodes(
+        cls,
+        base_nodes: ArrayLike,
+        platform_nodes: ArrayLike,
+        legs: Sequence[tuple[int, int]],
+        *,
+        name: str = "",
+    ) -> GoughStewart:
+        """Build a platform from node lists and a leg pairing (6-6, 6-3, 3-3, …).
+
+        Parameters
+        ----------
+        base_nodes : array_like, shape (n_b, 3)
+            World coordinates of the base nodes.
+        platform_nodes : array_like, shape (n_p, 3)
+            Platform-frame coordinates of the platform nodes.
+        legs : sequence of 6 pairs ``(base_node, platform_node)``
+            Node indices joined by each leg.
+        """
+        bn = check_finite_array(base_nodes, "base_nodes")
+        pn = check_finite_array(platform_nodes, "platform_nodes")
+        for arr, nm in ((bn, "base_nodes"), (pn, "platform_nodes")):
+            if arr.ndim != 2 or arr.shape[1] != 3 or arr.shape[0] < 1:
+                raise ModelError(f"{nm} must have shape (n, 3); got shape {arr.shape}")
+        pairs = list(legs)
+        if len(pairs) != 6:
+            raise ModelError(f"legs must list 6 (base_node, platform_node) pairs; got {len(pairs)}")
+        bi, pi = [], []
+        for k, pair in enumerate(pairs):
+            try:
+                b_idx, p_idx = (int(v) for v in pair)
+            except (TypeError, ValueError) as exc:
+                raise ModelError(f"legs[{k}] must be a pair of node indices; got {pair!r}") from exc
+            if not (0 <= b_idx < bn.shape[0]) or not (0 <= p_idx < pn.shape[0]):
+                raise ModelError(
+                    f"legs[{k}] = ({b_idx}, {p_idx}) is out of range; base nodes "
+                    f"0..{bn.shape[0] - 1}, platform nodes 0..{pn.shape[0] - 1}"
+                )
+            bi.append(b_idx)
+            pi.append(p_idx)
+        return cls(bn[bi], pn[pi], name=name)
+
+    @classmethod
+    def paper_iv_c(cls) -> GoughStewart:
+        """The 3-3 octahedral platform of the paper's Section IV-C.
+
+        Base nodes ``x1 = (-1, -1, 0)``, ``x2 = (1, -1, 0)``, ``x3 = (0, 1, 0)`` (as
+        printed). The paper gives the top plate only as an isosceles triangle with
+        sides 1.12, 1.12 and 1; the medial triangle of the base has exactly these
+        sides (``√5/2 = 1.118``, ``1.118``, ``1``), and placing each top node over the
+        midpoint of a base edge and joining it to both ends of that edge gives the
+        octahedron of the paper's Fig. 3 — our choice, stated because the paper
+        omits the pairing. The platform frame has its origin at the task point (the
+        midpoint of the isosceles triangle's altitude, on the altitude from the apex
+        over edge x1–x2) and axes parallel to the world's in the home pose.
+
+        Platform nodes (platform frame): apex ``(0, -0.5, 0)`` over edge x1–x2,
+        ``(0.5, 0.5, 0)`` over x2–x3 and ``(-0.5, 0.5, 0)`` over x3–x1.
+        """
+        base = np.array([[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [0.0, 1.0, 0.0]])
+        plat = np.array([[0.0, -0.5, 0.0], [0.5, 0.5, 0.0], [-0.5, 0.5, 0.0]])
+        legs = [(0, 0), (1, 0), (1, 1), (2, 1), (2, 2), (0, 2)]
+        return cls.from_nodes(base, plat, legs, name="paper IV-C octahedral 3-3")
+
+    @staticmethod
+    def paper_iv_c_home_position(height: float = 1.0) -> FloatArray:
+        """World position of the IV-C platform frame (the task point) in the home pose.
+
+        The task point sits over the midpoint ``(0, -0.5)`` of the base's medial
+        triangle's altitude, ``height`` above the base plane.
+        """
+        return np.array([0.0, -0.5, float(height)])
+
+    @classmethod
+    def symmetric_6_6(
+        cls,
+        *,
+        base_radius: float,
+        platform_radius: float,
+        base_half_angle: float,
+        platform_half_angle: float,
+    ) -> GoughStewart:
+        """A 6-6 platform with three-fold and mirror symmetry (Fichter's geometry).
+
+        Angles in radians. For ``k = 0, 1, 2`` the platform has a pair of anchors at
+        ``120°k + 60° ∓ platform_half_angle`` on a circle of ``platform_radius``;
+        they are joined to the base anchors at ``120°k + base_half_angle`` and
+        ``120°(k+1) − base_half_angle`` on a circle of ``base_radius`` (so the base
+        anchors come in pairs around 0°, 120°, 240°). Legs are ordered
+        ``k = 0, 1, 2``, two per pair. With the identity rotation the pose is
+        mirror-symmetric about the x–z plane (the *home* orientation); rotating
+        the platform by ±90° about its normal from there is Fichter's singularity,
+        at any height.
+        """
+        vals = {}
+        for nm, v in (("base_radius", base_radius), ("platform_radius", platform_radius),
+                      ("base_half_angle", base_half_angle),
+                      ("platform_half_angle", platform_half_angle)):
+            try:
+                fv = float(v)
+            except (TypeError, ValueError) as exc:
+                raise ModelError(f"{nm} must be a number; got {type(v).__name__}") from exc
+            if not np.isfinite(fv):
+                raise ModelError(f"{nm} must be finite; got {fv}")
+            vals[nm] = fv
+        if vals["base_radius"] <= 0 or vals["platform_radius"] <= 0:
+            raise ModelError(
+                f"radii must be positive; got base_radius={vals['base_radius']}, "
+                f"platform_radius={vals['platform_radius']}"
+            )
+        b, p = [], []
+        ab, ap = vals["base_half_angle"], vals["platform_half_angle"]
+        for k in range(3):
+            centre = np.deg2rad(120.0 * k + 60.0)
+            for sign, bang in ((-1.0, np.deg2rad(120.0 * k) + ab),
+                               (1.0, np.deg2rad(120.0 * (k + 1)) - ab)):
+                rb = vals["base_radius"]
+                b.append([rb * np.cos(bang), rb * np.sin(bang), 0.0])
+                pang = centre + sign * ap
+                p.append([vals["platform_radius"] * np.cos(pang),
+                          vals["platform_radius"] * np.sin(pang), 0.0])
+        return cls(np.array(b), np.array(p), name="symmetric 6-6")
+
+    # ------------------------------------------------------------------ kinematics
+    def _pose(self, position: ArrayLike, rotation: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        pos = check_vector(position, "position", size=3)
+        rot = _check_rotation(rotation)
+        try:
+            batch = np.broadcast_shapes(pos.shape[:-1], rot.shape[:-2])
+        except ValueError as exc:
+            raise InputError(
+                f"position (*batch, 3) and rotation (*batch, 3, 3) must have compatible batch "
+                f"shapes; got {pos.shape} and {rot.shape}"
+            ) from exc
+        return (np.broadcast_to(pos, (*batch, 3)), np.broadcast_to(rot, (*batch, 3, 3)))
+
+    def inverse_kinematics(self, position: ArrayLike, rotation: ArrayLike) -> LegState:
+        """Leg vectors, lengths and unit vectors of a pose.
+
+        Parameters
+        ----------
+        position : array_like, shape (*batch, 3)
+            World position of the platform frame's origin.
+        rotation : array_like, shape (*batch, 3, 3)
+            Platform axes in world coordinates (a proper rotation).
+
+        Returns
+        -------
+        LegState
+
+        Raises
+        ------
+        InputError
+            Wrong shapes, a rotation that is not orthonormal with determinant +1, or
+            a pose that makes a leg length (numerically) zero.
+        """
+        pos, rot = self._pose(position, rotation)
+        tips = pos[..., None, :] + np.einsum("...ij,kj->...ki", rot, self.platform_anchors)
+        vec = tips - self.base_anchors
+        lengths = np.linalg.norm(vec, axis=-1)
+        scale = max(float(np.abs(self.base_anchors).max()),
+                    float(np.abs(self.platform_anchors).max()), 1.0)
+        tiny = lengths <= 1e-9 * scale
+        if np.any(tiny):
+            where = np.argwhere(tiny)[0]
+            at = f" at batch index {tuple(int(i) for i in where[:-1])}" if where.size > 1 else ""
+            raise InputError(
+                f"the pose makes leg {int(where[-1])} length {float(lengths[tuple(where)]):.3g}"
+                f"{at} (its two joints coincide); leg lengths must be positive"
+            )
+        return LegState(
+            platform_points=_readonly(tips),
+            vectors=_readonly(vec),
+            lengths=_readonly(lengths),
+            unit_vectors=_readonly(vec / lengths[..., None]),
+        )
+
+    def leg_lengths(self, position: ArrayLike, rotation: ArrayLike) -> FloatArray:
+        """Leg lengths ``(*batch, 6)`` of a pose (see :meth:`inverse_kinematics`)."""
+        return self.inverse_kinematics(position, rotation).lengths
+
+    def _task_point_world(self, pos: FloatArray, rot: FloatArray,
+                          task_point: ArrayLike | None) -> FloatArray:
+        if task_point is None:
+            return np.array(pos, dtype=float)
+        tp = check_vector(task_point, "task_point", size=3)
+        return pos + np.einsum("...ij,...j->...i", rot, tp)
+
+    def inverse_jacobian(self, position: ArrayLike, rotation: ArrayLike, *,
+                         task_point: ArrayLike | None = None) -> FloatArray:
+        """Classical closed form ``ḋ = J_inv v_T`` (rows ``[((tip_i - t) × e_i)ᵀ, e_iᵀ]``).
+
+        Parameters
+        ----------
+        position, rotation : pose, see :meth:`inverse_kinematics`
+        task_point : array_like, shape (3,) or (*batch, 3), optional
+            Task point in *platform* coordinates (default: the platform frame's
+            origin). ``v_T = [ω; v_t]`` in world axes, ``v_t`` the velocity of the
+            task point.
+
+        Returns
+        -------
+        ndarray, shape (*batch, 6, 6)
+        """
+        pos, rot = self._pose(position, rotation)
+        legs = self.inverse_kinematics(pos, rot)
+        t = self._task_point_world(pos, rot, task_point)
+        e = legs.unit_vectors
+        moment = np.cross(legs.platform_points - t[..., None, :], e)
+        return np.concatenate([moment, e], axis=-1)
+
+    def closed_form_jacobian(self, position: ArrayLike, rotation: ArrayLike, *,
+                             task_point: ArrayLike | None = None,
+                             task: Literal["translation", "twist"] = "translation",
+                             frame: TaskFrame = "world") -> FloatArray:
+        """Manipulability Jacobian from the closed form: rows of ``J_inv⁻¹``.
+
+        Returns
+        -------
+        ndarray, shape (*batch, 6, 6) for ``task="twist"``, (*batch, 3, 6) for
+        ``"translation"``.
+
+        Raises
+        ------
+        ManipulabilityError
+            At a singular pose (``J_inv`` numerically singular), where no finite
+            Jacobian exists; use :meth:`constrained_jacobians` with
+            :func:`manipulability.analyze` to classify it.
+        """
+        if task not in ("translation", "twist"):
+            raise InputError(f"unknown task {task!r}; expected one of: translation, twist")
+        _check_frame(frame)
+        jinv = self.inverse_jacobian(position, rotation, task_point=task_point)
+        s = np.linalg.svd(jinv, compute_uv=False)
+        if np.any(s[..., -1] <= 1e-12 * s[..., 0]):
+            raise ManipulabilityError(
+                "the pose is singular (the 6x6 inverse Jacobian has rank < 6); no finite "
+                "closed-form Jacobian exists there. Use constrained_jacobians(...).analyze() "
+                "to classify the singularity"
+            )
+        jf: FloatArray = np.asarray(np.linalg.inv(jinv), dtype=float)
+        if frame == "platform":
+            _, rot = self._pose(position, rotation)
+            rt = np.swapaxes(rot, -1, -2)
+            jf = np.concatenate([rt @ jf[..., :3, :], rt @ jf[..., 3:, :]], axis=-2)
+        out: FloatArray = jf if task == "twist" else jf[..., 3:, :]
+        return out
+
+    def forward_kinematics(
+        self,
+        lengths: ArrayLike,
+        *,
+        initial_position: ArrayLike,
+        initial_rotation: ArrayLike | None = None,
+        tol: float = 1e-12,
+        max_iter: int = 50,
+    ) -> tuple[FloatArray, FloatArray]:
+        """Pose from leg lengths by Newton's method with the 6×6 inverse Jacobian.
+
+        A Gough–Stewart platform has up to 40 assembly modes; Newton returns the one
+        its iteration reaches from the initial guess. The returned pose always
+        reproduces the given lengths to ``tol`` (relative to the largest length);
+        otherwise :class:`~manipulability.errors.AssemblyError` is raised.
+
+        Parameters
+        ----------
+        lengths : array_like, shape (*batch, 6)
+            Positive leg lengths.
+        initial_position : array_like, shape (*batch, 3) or (3,)
+        initial_rotation : array_like, shape (*batch, 3, 3) or (3, 3), optional
+            Default: identity.
+        tol : float
+            Convergence tolerance on ``max |d(pose) - lengths| / max(lengths)``.
+        max_iter : int
+
+        Returns
+        -------
+        position : ndarray, shape (*batch, 3)
+        rotation : ndarray, shape (*batch, 3, 3)
+
+        Raises
+        ------
+        InputError
+            Non-positive or non-finite lengths, bad shapes.
+        AssemblyError
+            Newton did not converge (lengths not reachable near the guess, or the
+            iteration met a singular pose).
+        """
+        d = check_vector(lengths, "lengths", size=6)
+        if np.any(d <= 0):
+            raise InputError(f"lengths must be positive; got minimum {float(d.min()):.3g}")
+        if not (np.isfinite(tol) and tol > 0):
+            raise InputError(f"tol must be a positive number; got {tol}")
+        if int(max_iter) < 1:
+            raise InputError(f"max_iter must be at least 1; got {max_iter}")
+        rot0 = np.eye(3) if initial_rotation is None else initial_rotation
+        pos, rot = self._pose(initial_position, rot0)
+        batch = np.broadcast_shapes(d.shape[:-1], pos.shape[:-1])
+        pos = np.array(np.broadcast_to(pos, (*batch, 3)))
+        rot = np.array(np.broadcast_to(rot, (*batch, 3, 3)))
+        d = np.broadcast_to(d, (*batch, 6))
+        scale = d.max(axis=-1)
+        p_anchor = self.platform_anchors
+        resid = np.full(batch, np.inf)
+        for _ in range(int(max_iter)):
+            tips = pos[..., None, :] + np.einsum("...ij,kj->...ki", rot, p_anchor)
+            vec = tips - self.base_anchors
+            cur = np.linalg.norm(vec, axis=-1)
+            r = cur - d
+            resid = np.abs(r).max(axis=-1) / scale
+            if np.all(resid <= tol):
+                break
+            e = vec / np.where(cur > 0, cur, 1.0)[..., None]
+            jinv = np.concatenate([np.cross(tips - pos[..., None, :], e), e], axis=-1)
+            try:
+                step = np.linalg.solve(jinv, -r[..., None])[..., 0]
+            except np.linalg.LinAlgError as exc:
+                raise AssemblyError(
+                    "forward kinematics met a singular pose (6x6 inverse Jacobian not "
+                    "invertible); try another initial guess"
+                ) from exc
+            if not np.all(np.isfinite(step)):
+                raise AssemblyError("forward kinematics diverged (non-finite Newton step)")
+            # limit the step to keep Newton in its basin
+            norm = np.linalg.norm(step, axis=-1, keepdims=True)
+            step = step * np.minimum(1.0, 0.5 * scale[..., None] / np.maximum(norm, 1e-300))
+            rot = _orthonormalize(_exp_so3(step[..., :3]) @ rot)
+            pos = pos + step[..., 3:]
+        else:
+            tips = pos[..., None, :] + np.einsum("...ij,kj->...ki", rot, p_anchor)
+            resid = np.abs(np.linalg.norm(tips - self.base_anchors, axis=-1) - d).max(-1) / scale
+        if not np.all(resid <= tol):
+            worst = float(np.max(resid))
+            raise AssemblyError(
+                f"forward kinematics did not converge in {max_iter} iterations: the largest "
+                f"relative leg-length error is {worst:.3g} (tolerance {tol:g}); the lengths "
+                "may be unreachable, or the initial guess is too far from a solution"
+            )
+        return pos, rot
+
+    # ------------------------------------------------------------------ the paper's formulation
+    def constrained_jacobians(
+        self,
+        position: ArrayLike,
+        rotation: ArrayLike,
+        *,
+        task_point: ArrayLike | None = None,
+        task: StewartTask = "translation",
+        frame: TaskFrame = "world",
+        spin_constraints: bool = True,
+    ) -> StewartJacobians:
+        """The 42-rate formulation of eqs. (8)–(11) at a pose.
+
+        Per leg (eq. 8–9): ``[ω_i + W_i; ḋ_i e_i − d_i e_i × ω_i] = A_i v_T`` with
+        ``A_i`` of eq. (4), ``L_it = t − tip_i`` (``t`` the task point). Stacked:
+        ``J θ̇ = A v_T``; ``J_C = [J_c1; Ã J]`` (eq. 11) with ``J_c1`` the leg-spin
+        rows ``e_iᵀ ω_i = 0`` and ``Ã`` the annihilator of ``A`` whose block row
+        ``k`` is ``A_{k+1}⁻¹ x_{k+1} − A_0⁻¹ x_0`` (``k = 0 … 4``; "the twist at the
+        task point computed from leg ``k+1`` equals that from leg 0").
+
+        Parameters
+        ----------
+        position, rotation : pose, see :meth:`inverse_kinematics`
+        task_point : array_like, shape (3,) or (*batch, 3), optional
+            Task point in platform coordinates (default: the platform frame origin).
+        task : {"translation", "twist", "as_printed"}
+            ``"twist"``: ``J_T = A⁺ J`` (6 rows, ``[ω; v_t]``); ``"translation"``:
+            its last three rows (velocity of the task point); ``"as_printed"``:
+            eq. (37) literally, the mean leg-tip velocity (velocity of the centroid
+            of the leg tips; see the module docstring).
+        frame : {"world", "platform"}
+            Axes in which the task rows are expressed.
+        spin_constraints : bool
+            Include the six rows ``e_iᵀ ω_i = 0``. Without them each leg can spin
+            about its own axis with all actuators locked — a passive internal
+            motion that does not move the platform, so the ellipsoid is unchanged.
+
+        Returns
+        -------
+        StewartJacobians
+        """
+        if task not in _TASKS:
+            raise InputError(f"unknown task {task!r}; expected one of: {', '.join(_TASKS)}")
+        _check_frame(frame)
+        pos, rot = self._pose(position, rotation)
+        legs = self.inverse_kinematics(pos, rot)
+        t = self._task_point_world(pos, rot, task_point)
+        batch = np.broadcast_shapes(t.shape[:-1], legs.lengths.shape[:-1])
+        t = np.broadcast_to(t, (*batch, 3))
+        e = np.broadcast_to(legs.unit_vectors, (*batch, 6, 3))
+        dl = np.broadcast_to(legs.lengths, (*batch, 6))
+        tips = np.broadcast_to(legs.platform_points, (*batch, 6, 3))
+
+        # J of eq. (9): (*batch, 36, 42)
+        jac = np.zeros((*batch, 36, 42))
+        eye = np.eye(3)
+        for i in range(6):
+            r0, c_w = 6 * i, 6 + 6 * i
+            jac[..., r0:r0 + 3, c_w:c_w + 3] = eye
+            jac[..., r0:r0 + 3, c_w + 3:c_w + 6] = eye
+            jac[..., r0 + 3:r0 + 6, i] = e[..., i, :]
+            jac[..., r0 + 3:r0 + 6, c_w:c_w + 3] = -dl[..., i, None, None] * skew(e[..., i, :])
+        # A of eq. (10) and its structured annihilator
+        lever = t[..., None, :] - tips                                   # L_it = t - tip_i
+        a_blocks = twist_transform(lever)                                # (*batch, 6, 6, 6)
+        a_inv = twist_transform(-lever)
+        a_mat = a_blocks.reshape(*batch, 36, 6)
+        ann = np.zeros((*batch, 30, 36))
+        for k in range(5):
+            ann[..., 6 * k:6 * k + 6, 6 * (k + 1):6 * (k + 2)] = a_inv[..., k + 1, :, :]
+            ann[..., 6 * k:6 * k + 6, 0:6] = -a_inv[..., 0, :, :]
+        jc_rest = ann @ jac
+        if spin_constraints:
+            spin = np.zeros((*batch, 6, 42))
+            for i in range(6):
+                spin[..., i, 6 + 6 * i:9 + 6 * i] = e[..., i, :]
+            j_c = np.concatenate([spin, jc_rest], axis=-2)
+        else:
+            j_c = jc_rest
+
+        if task == "as_printed":
+            trans_rows = jac.reshape(*batch, 6, 6, 42)[..., 3:, :]        # (*b, 6 legs, 3, 42)
+            j_t = trans_rows.mean(axis=-3)
+            t_rep = tips.mean(axis=-2)
+            labels: tuple[str, ...] = ("vx", "vy", "vz")
+        else:
+            j_t = np.linalg.pinv(a_mat) @ jac
+            if task == "translation":
+                j_t = j_t[..., 3:, :]
+                labels = ("vx", "vy", "vz")
+            else:
+                labels = ("wx", "wy", "wz", "vx", "vy", "vz")
+            t_rep = np.array(t)
+        if frame == "platform":
+            rt = np.broadcast_to(np.swapaxes(rot, -1, -2), (*batch, 3, 3))
+            if j_t.shape[-2] == 6:
+                j_t = np.concatenate([rt @ j_t[..., :3, :], rt @ j_t[..., 3:, :]], axis=-2)
+            else:
+                j_t = rt @ j_t
+        active = np.arange(6, dtype=np.intp)
+        active.setflags(write=False)
+        return StewartJacobians(
+            J_C=_readonly(j_c),
+            J_T=_readonly(j_t),
+            active=active,
+            task_point=_readonly(t_rep),
+            task=task,
+            frame=frame,
+            spin_constraints=bool(spin_constraints),
+            joint_labels=_JOINT_LABELS,
+            task_labels=labels,
+        )
+
+    def joint_rates_from_twist(self, position: ArrayLike, rotation: ArrayLike,
+                               twist: ArrayLike, *,
+                               task_point: ArrayLike | None = None) -> FloatArray:
+        """The 42 joint rates (eq. 8) that move the platform with twist ``v_T``, no leg spin.
+
+        ``ḋ_i = e_i · v_i``, ``ω_i = e_i × v_i / d_i``, ``W_i = ω − ω_i`` with
+        ``v_i = v_t + ω × (tip_i − t)`` the velocity of tip ``i``. Useful to check
+        ``J_C θ̇ = 0`` and ``J_T θ̇ = v_T``.
+
+        Parameters
+        ----------
+        twist : array_like, shape (*batch, 6)
+            ``[ω; v_t]`` in world axes, ``v_t`` the velocity of ``task_point``.
+
+        Returns
+        -------
+        ndarray, shape (*batch, 42)
+        """
+        pos, rot = self._pose(position, rotation)
+        tw = check_vector(twist, "twist", size=6)
+        legs = self.inverse_kinematics(pos, rot)
+        t = self._task_point_world(pos, rot, task_point)
+        w, v = tw[..., :3], tw[..., 3:]
+        vt = v[..., None, :] + np.cross(w[..., None, :], legs.platform_points - t[..., None, :])
+        e = legs.unit_vectors
+        ddot = np.einsum("...ij,...ij->...i", e, vt)
+        w_leg = np.cross(e, vt) / legs.lengths[..., None]
+        w_rel = w[..., None, :] - w_leg
+        batch = ddot.shape[:-1]
+        per_leg = np.concatenate([w_leg, w_rel], axis=-1).reshape(*batch, 36)
+        return np.concatenate([ddot, per_leg], axis=-1)
+
+
+def _check_frame(frame: str) -> None:
+    if frame not in _FRAMES:
+        raise InputError(f"unknown frame {frame!r}; expected one of: {', '.join(_FRAMES)}")
+
+
+# ---------------------------------------------------------------------- Section IV-C
+@dataclass(frozen=True)
+class PaperStewartCase:
+    """One of the three configurations of the paper's Section IV-C.
+
+    Attributes
+    ----------
+    name, description : str
+    position : ndarray, shape (3,)
+        World position of the task point (the platform frame origin).
+    rotation : ndarray, shape (3, 3)
+    jacobians : StewartJacobians
+        Task: translation of the task point, world axes, spin constraints on.
+    paper_lengths : tuple of float
+        Principal-axis lengths printed in the paper.
+    """
+
+    name: str
+    description: str
+    platform: GoughStewart
+    position: FloatArray
+    rotation: FloatArray
+    jacobians: StewartJacobians
+    paper_lengths: tuple[float, float, float]
+
+    @property
+    def J_C(self) -> FloatArray:
+        return self.jacobians.J_C
+
+    @property
+    def J_T(self) -> FloatArray:
+        return self.jacobians.J_T
+
+    @property
+    def active(self) -> NDArray[np.intp]:
+        return self.jacobians.active
+
+    def closed_form_lengths(self) -> FloatArray:
+        """Principal-axis lengths from the closed form (singular values of ``J_inv⁻¹`` rows)."""
+        jf = self.platform.closed_form_jacobian(self.position, self.rotation, task="translation")
+        out = np.linalg.svd(jf, compute_uv=False)
+        return np.asarray(out, dtype=float)
+
+
+def paper_stewart_cases(*, height: float = 1.0,
+                        task: StewartTask = "translation") -> tuple[PaperStewartCase, ...]:
+    """The three configurations of Section IV-C as ``(J_C, J_T, active)`` carriers.
+
+    Choices (the paper omits them; none is fitted to the printed numbers):
+
+    * platform and pairing: :meth:`GoughStewart.paper_iv_c` (medial-triangle
+      octahedron);
+    * home pose: platform horizontal, its task point over ``(0, -0.5)`` at
+      ``height`` (default 1, the base's half-width) above the base plane;
+    * cases 2 and 3 rotate the platform about its task point (the task frame is
+      attached to the platform): 45° about ``[0.71, 0.71, 0]`` and 22.5° about
+      ``[0, 0, 1]``.
+
+    Parameters
+    ----------
+    height : float
+        Height of the task point above the base plane in the home pose.
+    task : {"translation", "twist", "as_printed"}
+        Task rows (see :meth:`GoughStewart.constrained_jacobians`).
+
+    Returns
+    -------
+    tuple of 3 PaperStewartCase
+    """
+    try:
+        h = float(height)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"height must be a number; got {type(height).__name__}") from exc
+    if not np.isfinite(h) or h <= 0:
+        raise InputError(f"height must be a positive finite number; got {h}")
+    plat = GoughStewart.paper_iv_c()
+    pos = GoughStewart.paper_iv_c_home_position(h)
+    specs = (
+        ("case 1", "platform horizontal", np.eye(3)),
+        ("case 2", "task frame rotated 45° about [0.71, 0.71, 0]",
+         rotation_about([0.71, 0.71, 0.0], np.pi / 4)),
+        ("case 3", "task frame rotated 22.5° about [0, 0, 1]",
+         rotation_about([0.0, 0.0, 1.0], np.pi / 8)),
+    )
+    out = []
+    for (name, desc, rot), lengths in zip(specs, PAPER_IV_C_LENGTHS, strict=True):
+        jac = plat.constrained_jacobians(pos, rot, task=task)
+        out.append(PaperStewartCase(name=name, description=desc, platform=plat,
+                                    position=_readonly(pos), rotation=_readonly(rot),
+                                    jacobians=jac, paper_lengths=lengths))
+    return tuple(out)

@@ -1,0 +1,604 @@
+"""Spatial-vector algebra in the paper's convention.
+
+Twists are ``[ω; v]`` (angular first) and wrenches ``[τ; f]`` (torque first), so
+that power is ``wrench @ twist``. Planar twists are ``[ω, v_x, v_y]`` and planar
+wrenches ``[τ, f_x, f_y]``. Points are rows; every function broadcasts over
+leading batch dimensions.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._validation import check_finite_array, check_matrix_stack, check_vector
+from .errors import InputError
+
+FloatArray = NDArray[np.float64]
+
+__all__ = [
+    "ROTATION_ATOL",
+    "adjoint",
+    "check_rotation",
+    "check_transform",
+    "compose",
+    "exp_twist",
+    "invert_transform",
+    "log_transform",
+    "make_transform",
+    "planar_twist_transform",
+    "planar_wrench_transform",
+    "rotate_jacobian",
+    "rotate_spatial",
+    "rotation_about",
+    "shift_jacobian",
+    "shift_twist",
+    "shift_wrench",
+    "skew",
+    "transform_points",
+    "twist_transform",
+    "unskew",
+    "wrench_adjoint",
+    "wrench_transform",
+]
+
+
+def skew(v: ArrayLike) -> FloatArray:
+    """Cross-product matrix: ``skew(a) @ b == np.cross(a, b)``.
+
+    Parameters
+    ----------
+    v : array_like, shape (*batch, 3)
+
+    Returns
+    -------
+    ndarray, shape (*batch, 3, 3)
+    """
+    a = check_vector(v, "v", size=3)
+    out = np.zeros((*a.shape[:-1], 3, 3))
+    x, y, z = a[..., 0], a[..., 1], a[..., 2]
+    out[..., 0, 1], out[..., 0, 2] = -z, y
+    out[..., 1, 0], out[..., 1, 2] = z, -x
+    out[..., 2, 0], out[..., 2, 1] = -y, x
+    return out
+
+
+def unskew(m: ArrayLike) -> FloatArray:
+    """Inverse of :func:`skew` (the antisymmetric part's axial vector)."""
+    a = np.asarray(m, dtype=float)
+    if a.shape[-2:] != (3, 3):
+        raise InputError(f"m must have shape (*batch, 3, 3); got shape {a.shape}")
+    return 0.5 * np.stack(
+        [a[..., 2, 1] - a[..., 1, 2], a[..., 0, 2] - a[..., 2, 0], a[..., 1, 0] - a[..., 0, 1]],
+        axis=-1,
+    )
+
+
+def twist_transform(lever: ArrayLike) -> FloatArray:
+    """The matrix ``A`` of eq. (4): the twist at a point ``p`` from the twist at ``t``.
+
+    ``A = [[I, 0], [skew(L), I]]`` with ``L = t - p`` the vector *from* ``p`` *to*
+    the reference point ``t`` (the paper's ``L_it``, "from the i-th tip to the task
+    frame"). Both twists are expressed in the same (world) frame:
+    ``v_p = v_t + ω × (p - t) = v_t + L × ω``.
+
+    Parameters
+    ----------
+    lever : array_like, shape (*batch, 3)
+        ``L = t - p``.
+
+    Returns
+    -------
+    ndarray, shape (*batch, 6, 6)
+    """
+    lv = check_vector(lever, "lever", size=3)
+    out = np.zeros((*lv.shape[:-1], 6, 6))
+    out[..., :3, :3] = np.eye(3)
+    out[..., 3:, 3:] = np.eye(3)
+    out[..., 3:, :3] = skew(lv)
+    return out
+
+
+def wrench_transform(lever: ArrayLike) -> FloatArray:
+    """The dual of :func:`twist_transform`: ``A.T`` maps a wrench applied at ``p`` to
+    the equivalent wrench at ``t`` (eq. 17, ``f_T = A^T f``), with ``L = t - p``."""
+    return np.swapaxes(twist_transform(lever), -1, -2)
+
+
+def planar_twist_transform(lever: ArrayLike) -> FloatArray:
+    """Planar counterpart of :func:`twist_transform` for twists ``[ω, v_x, v_y]``.
+
+    ``v_p = v_t + ω ẑ × (p - t)`` with ``L = t - p``, i.e.
+    ``A = [[1, 0, 0], [L_y, 1, 0], [-L_x, 0, 1]]``.
+
+    Parameters
+    ----------
+    lever : array_like, shape (*batch, 2)
+    """
+    lv = check_vector(lever, "lever", size=2)
+    out = np.zeros((*lv.shape[:-1], 3, 3))
+    out[..., 0, 0] = out[..., 1, 1] = out[..., 2, 2] = 1.0
+    out[..., 1, 0] = lv[..., 1]
+    out[..., 2, 0] = -lv[..., 0]
+    return out
+
+
+def planar_wrench_transform(lever: ArrayLike) -> FloatArray:
+    """Dual of :func:`planar_twist_transform` (wrench at ``p`` → wrench at ``t``)."""
+    return np.swapaxes(planar_twist_transform(lever), -1, -2)
+
+
+def rotation_about(axis: ArrayLike, angle: ArrayLike) -> FloatArray:
+    """Rotation matrix of ``angle`` radians about ``axis`` (Rodrigues' formula).
+
+    Parameters
+    ----------
+    axis : array_like, shape (*batch, 3)
+        Need not be unit length; must not be zero.
+    angle : array_like, shape (*batch,)
+
+    Returns
+    -------
+    ndarray, shape (*batch, 3, 3)
+    """
+    ax = check_vector(axis, "axis", size=3)
+    norm = np.linalg.norm(ax, axis=-1, keepdims=True)
+    if np.any(norm == 0.0):
+        raise InputError("axis must not have zero length; got the zero vector")
+    k = skew(ax / norm)
+    th = np.asarray(angle, dtype=float)[..., None, None]
+    return np.eye(3) + np.sin(th) * k + (1.0 - np.cos(th)) * (k @ k)
+
+
+# ---------------------------------------------------------------------------
+# Rigid transforms
+# ---------------------------------------------------------------------------
+
+#: Default absolute tolerance of :func:`check_rotation` on ``|R^T R - I|`` and ``|det R - 1|``.
+ROTATION_ATOL = 1e-9
+
+
+def check_rotation(rotation: ArrayLike, name: str = "rotation", *,
+                   atol: float = ROTATION_ATOL) -> FloatArray:
+    """Validate a stack of rotation matrices.
+
+    Parameters
+    ----------
+    rotation : array_like, shape (*batch, 3, 3)
+    name : str
+        Argument name used in error messages.
+    atol : float, optional
+        Largest accepted entry of ``|R^T R - I|`` and largest accepted ``|det R - 1|``.
+
+    Returns
+    -------
+    ndarray, shape (*batch, 3, 3)
+        The rotations as a float array (not re-orthonormalised).
+
+    Raises
+    ------
+    InputError
+        If the shape is not ``(*batch, 3, 3)``, an entry is not finite, a matrix is not
+        orthonormal, or a matrix is a reflection (``det R = -1``). The message gives
+        the deviation found.
+    """
+    r = check_finite_array(rotation, name)
+    if r.ndim < 2 or r.shape[-2:] != (3, 3):
+        raise InputError(f"{name} must have shape (*batch, 3, 3); got shape {r.shape}")
+    dev = np.abs(np.swapaxes(r, -1, -2) @ r - np.eye(3)).max(axis=(-2, -1))
+    worst = float(np.max(dev)) if dev.size else 0.0
+    if worst > atol:
+        raise InputError(
+            f"{name} must be orthonormal (R^T R = I); the largest entry of |R^T R - I| is "
+            f"{worst:.3g}, above the tolerance {atol:.3g}"
+        )
+    # An orthonormal matrix has det = ±1; a negative determinant is a reflection.
+    det = np.linalg.det(r)
+    if det.size and float(np.min(det)) < 0.0:
+        bad = float(np.min(det))
+        raise InputError(
+            f"{name} must be a proper rotation with det R = +1; got det R = {bad:.6g} "
+            "(a reflection)"
+        )
+    return r
+
+
+def check_transform(transform: ArrayLike, name: str = "transform", *,
+                    atol: float = ROTATION_ATOL) -> FloatArray:
+    """Validate a stack of homogeneous rigid transforms.
+
+    Parameters
+    ----------
+    transform : array_like, shape (*batch, 4, 4)
+        ``[[R, p], [0, 0, 0, 1]]`` with ``R`` a rotation.
+    name : str
+        Argument name used in error messages.
+    atol : float, optional
+        Tolerance on the rotation block (see :func:`check_rotation`) and on the last row.
+
+    Returns
+    -------
+    ndarray, shape (*batch, 4, 4)
+
+    Raises
+    ------
+    InputError
+        Wrong shape, non-finite entries, a last row other than ``[0, 0, 0, 1]`` or a
+        rotation block that is not a proper rotation.
+    """
+    t = check_finite_array(transform, name)
+    if t.ndim < 2 or t.shape[-2:] != (4, 4):
+        raise InputError(f"{name} must have shape (*batch, 4, 4); got shape {t.shape}")
+    row_dev = np.abs(t[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0]))
+    if row_dev.size and float(np.max(row_dev)) > atol:
+        raise InputError(
+            f"{name} must have last row [0, 0, 0, 1]; it deviates by {float(np.max(row_dev)):.3g}"
+        )
+    check_rotation(t[..., :3, :3], f"the rotation block of {name}", atol=atol)
+    return t
+
+
+def make_transform(rotation: ArrayLike | None = None,
+                   translation: ArrayLike | None = None) -> FloatArray:
+    """Homogeneous transform ``[[R, p], [0, 1]]``.
+
+    Parameters
+    ----------
+    rotation : array_like, shape (*batch, 3, 3), optional
+        Defaults to the identity. Checked with :func:`check_rotation`.
+    translation : array_like, shape (*batch, 3), optional
+        Defaults to zero.
+
+    Returns
+    -------
+    ndarray, shape (*batch, 4, 4)
+        ``rotation`` and ``translation`` batch dimensions broadcast.
+    """
+    r = np.eye(3) if rotation is None else check_rotation(rotation)
+    p = np.zeros(3) if translation is None else check_vector(translation, "translation", size=3)
+    batch = np.broadcast_shapes(r.shape[:-2], p.shape[:-1])
+    out = np.zeros((*batch, 4, 4))
+    out[..., :3, :3] = r
+    out[..., :3, 3] = p
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def invert_transform(transform: ArrayLike) -> FloatArray:
+    """Inverse of rigid transforms: ``[[R^T, -R^T p], [0, 1]]``.
+
+    Parameters
+    ----------
+    transform : array_like, shape (*batch, 4, 4)
+
+    Returns
+    -------
+    ndarray, shape (*batch, 4, 4)
+    """
+    t = check_transform(transform)
+    rt = np.swapaxes(t[..., :3, :3], -1, -2)
+    out = np.zeros(t.shape)
+    out[..., :3, :3] = rt
+    out[..., :3, 3] = -(rt @ t[..., :3, 3, None])[..., 0]
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def compose(*transforms: ArrayLike) -> FloatArray:
+    """Product ``T_1 @ T_2 @ ... @ T_k`` of rigid transforms (batch dims broadcast).
+
+    ``compose(T_a_b, T_b_c)`` is ``T_a_c``. With no arguments, the identity.
+
+    Returns
+    -------
+    ndarray, shape (*batch, 4, 4)
+    """
+    out: FloatArray = np.eye(4)
+    for i, t in enumerate(transforms):
+        out = out @ check_transform(t, f"transforms[{i}]")
+    return out
+
+
+def transform_points(transform: ArrayLike, points: ArrayLike) -> FloatArray:
+    """Apply rigid transforms to points (rows): ``R p + t``.
+
+    Parameters
+    ----------
+    transform : array_like, shape (*batch, 4, 4)
+    points : array_like, shape (*batch, 3)
+
+    Returns
+    -------
+    ndarray, shape (*batch, 3)
+    """
+    t = check_transform(transform)
+    p = check_vector(points, "points", size=3)
+    return (t[..., :3, :3] @ p[..., None])[..., 0] + t[..., :3, 3]
+
+
+# ---------------------------------------------------------------------------
+# Adjoints, changes of reference point and of frame
+# ---------------------------------------------------------------------------
+
+
+def adjoint(transform: ArrayLike) -> FloatArray:
+    """Adjoint of a rigid transform acting on twists ``[ω; v]``.
+
+    For ``T = T_a_b`` (pose of frame ``b`` in frame ``a``, rotation ``R``, origin ``p``),
+    ``Ad(T) = [[R, 0], [skew(p) R, R]]`` maps a twist expressed in ``b`` axes with its
+    linear part at ``b``'s origin to the same twist expressed in ``a`` axes with its
+    linear part at ``a``'s origin.
+
+    Parameters
+    ----------
+    transform : array_like, shape (*batch, 4, 4)
+
+    Returns
+    -------
+    ndarray, shape (*batch, 6, 6)
+    """
+    t = check_transform(transform)
+    r = t[..., :3, :3]
+    out = np.zeros((*t.shape[:-2], 6, 6))
+    out[..., :3, :3] = r
+    out[..., 3:, 3:] = r
+    out[..., 3:, :3] = skew(t[..., :3, 3]) @ r
+    return out
+
+
+def wrench_adjoint(transform: ArrayLike) -> FloatArray:
+    """Dual of :func:`adjoint` acting on wrenches ``[τ; f]``: ``Ad(T)^{-T}``.
+
+    For ``T = T_a_b``, ``[[R, skew(p) R], [0, R]]`` maps a wrench expressed in ``b``
+    axes with its torque about ``b``'s origin to the same wrench in ``a`` axes with its
+    torque about ``a``'s origin. Power is preserved:
+    ``(wrench_adjoint(T) @ w) @ (adjoint(T) @ v) == w @ v``.
+
+    Parameters
+    ----------
+    transform : array_like, shape (*batch, 4, 4)
+
+    Returns
+    -------
+    ndarray, shape (*batch, 6, 6)
+    """
+    t = check_transform(transform)
+    r = t[..., :3, :3]
+    out = np.zeros((*t.shape[:-2], 6, 6))
+    out[..., :3, :3] = r
+    out[..., 3:, 3:] = r
+    out[..., :3, 3:] = skew(t[..., :3, 3]) @ r
+    return out
+
+
+def _spatial_axis_first(x: ArrayLike, name: str, axis: int) -> FloatArray:
+    arr = check_finite_array(x, name)
+    if arr.ndim < 1 or arr.shape[axis] != 6:
+        raise InputError(
+            f"{name} must have 6 components [angular; linear] along axis {axis}; "
+            f"got shape {arr.shape}"
+        )
+    return np.moveaxis(arr, axis, -1)
+
+
+def shift_twist(twist: ArrayLike, *, from_point: ArrayLike, to_point: ArrayLike) -> FloatArray:
+    """Move the reference point of twists ``[ω; v]`` (same axes before and after).
+
+    ``v_to = v_from + ω × (to_point - from_point)``; ``ω`` is unchanged. Equivalent to
+    ``twist_transform(from_point - to_point) @ twist``.
+
+    Parameters
+    ----------
+    twist : array_like, shape (*batch, 6)
+    from_point, to_point : array_like, shape (*batch, 3)
+        Coordinates in the axes the twist is expressed in.
+
+    Returns
+    -------
+    ndarray, shape (*batch, 6)
+    """
+    tw = _spatial_axis_first(twist, "twist", -1)
+    a = check_vector(from_point, "from_point", size=3)
+    b = check_vector(to_point, "to_point", size=3)
+    w = tw[..., :3]
+    v = tw[..., 3:] + np.cross(w, b - a)
+    return np.concatenate(np.broadcast_arrays(w, v), axis=-1)
+
+
+def shift_wrench(wrench: ArrayLike, *, from_point: ArrayLike, to_point: ArrayLike) -> FloatArray:
+    """Move the reference point of wrenches ``[τ; f]`` (same axes before and after).
+
+    ``τ_to = τ_from + (from_point - to_point) × f``; ``f`` is unchanged, so that
+    ``shift_wrench(w) @ shift_twist(v) == w @ v``.
+
+    Parameters
+    ----------
+    wrench : array_like, shape (*batch, 6)
+    from_point, to_point : array_like, shape (*batch, 3)
+
+    Returns
+    -------
+    ndarray, shape (*batch, 6)
+    """
+    wr = _spatial_axis_first(wrench, "wrench", -1)
+    a = check_vector(from_point, "from_point", size=3)
+    b = check_vector(to_point, "to_point", size=3)
+    f = wr[..., 3:]
+    tau = wr[..., :3] + np.cross(a - b, f)
+    return np.concatenate(np.broadcast_arrays(tau, f), axis=-1)
+
+
+def shift_jacobian(jacobian: ArrayLike, *, from_point: ArrayLike,
+                   to_point: ArrayLike) -> FloatArray:
+    """Move the reference point of a twist Jacobian ``(*batch, 6, n)`` (rows ``[ω; v]``).
+
+    Every column is a twist; see :func:`shift_twist`.
+
+    Parameters
+    ----------
+    jacobian : array_like, shape (*batch, 6, n)
+    from_point, to_point : array_like, shape (*batch, 3)
+
+    Returns
+    -------
+    ndarray, shape (*batch, 6, n)
+    """
+    jac = check_matrix_stack(jacobian, "jacobian", rows=6)
+    a = check_vector(from_point, "from_point", size=3)
+    b = check_vector(to_point, "to_point", size=3)
+    # v_to = v_from + ω × d = v_from - d × ω  (columnwise)
+    d = b - a
+    lin = jac[..., 3:, :] - skew(d) @ jac[..., :3, :]
+    ang, lin = np.broadcast_arrays(jac[..., :3, :], lin)
+    return np.concatenate([ang, lin], axis=-2)
+
+
+def rotate_spatial(x: ArrayLike, rotation: ArrayLike, *, axis: int = -1) -> FloatArray:
+    """Re-express twists or wrenches in other axes: ``[R ω; R v]`` (or ``[R τ; R f]``).
+
+    Only the axes change; the reference point stays the same physical point. With
+    ``R = R_a_b`` a vector expressed in ``b`` axes becomes expressed in ``a`` axes;
+    use ``R.T`` (``np.swapaxes(R, -1, -2)``) for the opposite direction.
+
+    Parameters
+    ----------
+    x : array_like, shape (..., 6, ...)
+        Spatial vectors along ``axis``; use ``axis=-2`` for the rows of a Jacobian
+        ``(*batch, 6, n)``.
+    rotation : array_like, shape (*batch, 3, 3)
+    axis : int, optional
+        The axis of ``x`` holding the 6 components.
+
+    Returns
+    -------
+    ndarray
+        Same layout as ``x`` (batch dimensions broadcast).
+    """
+    r = check_rotation(rotation)
+    arr = check_finite_array(x, "x")
+    if arr.ndim < 1 or not -arr.ndim <= axis < arr.ndim or arr.shape[axis] != 6:
+        raise InputError(
+            f"x must have 6 components [angular; linear] along axis {axis}; got shape {arr.shape}"
+        )
+    if axis in (-2, arr.ndim - 2) and arr.ndim >= 2:
+        top = r @ arr[..., :3, :]
+        bot = r @ arr[..., 3:, :]
+        return np.concatenate([top, bot], axis=-2)
+    v = np.moveaxis(arr, axis, -1)
+    top = (r @ v[..., :3, None])[..., 0]
+    bot = (r @ v[..., 3:, None])[..., 0]
+    out = np.concatenate([top, bot], axis=-1)
+    return np.moveaxis(out, -1, axis)
+
+
+def rotate_jacobian(jacobian: ArrayLike, rotation: ArrayLike) -> FloatArray:
+    """Re-express the rows ``[ω; v]`` of a Jacobian ``(*batch, 6, n)`` in other axes.
+
+    ``rotate_spatial(jacobian, rotation, axis=-2)``; see :func:`rotate_spatial`.
+    """
+    check_matrix_stack(jacobian, "jacobian", rows=6)
+    return rotate_spatial(jacobian, rotation, axis=-2)
+
+
+# ---------------------------------------------------------------------------
+# Exponential map (product of exponentials)
+# ---------------------------------------------------------------------------
+
+
+def exp_twist(screw: ArrayLike, theta: ArrayLike | None = None) -> FloatArray:
+    """Matrix exponential ``exp([S] θ)`` of twists ``S = [ω; v]`` on SE(3).
+
+    For a unit screw axis (``|ω| = 1``, or ``ω = 0`` and ``|v| = 1``) and joint value
+    ``θ`` this is the rigid motion of the product-of-exponentials formula (Lynch & Park,
+    eq. 3.88). ``ω`` need not be unit: the exponential of the twist ``S θ`` is computed
+    for any ``S`` (Rodrigues' formula with the angle ``|ω| θ``).
+
+    Parameters
+    ----------
+    screw : array_like, shape (*batch, 6)
+    theta : array_like, shape (*batch,), optional
+        Defaults to 1 (the exponential of ``screw`` itself).
+
+    Returns
+    -------
+    ndarray, shape (*batch, 4, 4)
+    """
+    s = _spatial_axis_first(screw, "screw", -1)
+    if theta is not None:
+        th = check_finite_array(theta, "theta")
+        s = s * th[..., None]
+    w = s[..., :3]
+    v = s[..., 3:]
+    ang = np.linalg.norm(w, axis=-1)
+    # Coefficients of skew(w) and skew(w)^2 (unnormalised w), in forms free of
+    # cancellation, with Taylor series where the closed form would cancel.
+    tiny = ang < 1e-8
+    small = ang < 0.05
+    safe = np.where(tiny, 1.0, ang)
+    a2 = ang * ang
+    c1 = np.where(tiny, 1.0 - a2 / 6.0, np.sin(safe) / safe)                      # sin/θ
+    half = np.sin(0.5 * safe) / safe
+    c2 = np.where(tiny, 0.5 - a2 / 24.0, 2.0 * half * half)                       # (1-cos)/θ²
+    c3 = np.where(small,
+                  1.0 / 6.0 - a2 / 120.0 + a2 * a2 / 5040.0 - a2 * a2 * a2 / 362880.0,
+                  (safe - np.sin(safe)) / (safe * safe * safe))                     # (θ-sin)/θ³
+    k = skew(w)
+    k2 = k @ k
+    eye = np.eye(3)
+    rot = eye + c1[..., None, None] * k + c2[..., None, None] * k2
+    g = eye + c2[..., None, None] * k + c3[..., None, None] * k2
+    out = np.zeros((*s.shape[:-1], 4, 4))
+    out[..., :3, :3] = rot
+    out[..., :3, 3] = (g @ v[..., None])[..., 0]
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def log_transform(transform: ArrayLike) -> FloatArray:
+    """Matrix logarithm of rigid transforms: the twist ``S`` with ``exp_twist(S) == T``.
+
+    Returns the twist with rotation angle ``|ω|`` in ``[0, π]``. Near ``π`` the axis
+    is recovered from the symmetric part of ``R``; the result is accurate but the
+    logarithm is not unique at exactly ``π``.
+
+    Parameters
+    ----------
+    transform : array_like, shape (*batch, 4, 4)
+
+    Returns
+    -------
+    ndarray, shape (*batch, 6)
+        ``[ω; v]``.
+    """
+    t = check_transform(transform)
+    r = t[..., :3, :3]
+    p = t[..., :3, 3]
+    cos = np.clip((np.trace(r, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
+    axial = unskew(r)  # sin(θ) * unit axis, accurate to machine precision absolutely
+    sin = np.linalg.norm(axial, axis=-1)
+    ang = np.arctan2(sin, cos)
+    tiny = ang < 1e-8
+    near_pi = ang > np.pi - 1e-2
+    safe_sin = np.where(sin < 1e-300, 1.0, sin)
+    w = np.where(tiny[..., None], axial, axial * (ang / safe_sin)[..., None])
+    if np.any(near_pi):
+        # R + R^T - 2 cos θ I = 2 (1 - cos θ) u u^T: the axis from the symmetric part,
+        # its sign from the antisymmetric part.
+        sym = 0.5 * (r + np.swapaxes(r, -1, -2)) - cos[..., None, None] * np.eye(3)
+        sym = sym / np.maximum(1.0 - cos, 1e-300)[..., None, None]
+        col = np.argmax(np.diagonal(sym, axis1=-2, axis2=-1), axis=-1)
+        u = np.take_along_axis(sym, col[..., None, None].repeat(3, axis=-2), axis=-1)[..., 0]
+        u = u / np.linalg.norm(u, axis=-1, keepdims=True)
+        sgn = np.where(np.sum(u * axial, axis=-1) < 0, -1.0, 1.0)
+        w = np.where(near_pi[..., None], u * (sgn * ang)[..., None], w)
+    a2 = ang * ang
+    small = ang < 0.05
+    safe = np.where(small, 1.0, ang)
+    # G^{-1} = I - K/2 + coef K², K = skew(w) (unnormalised),
+    # coef = (1 - (θ/2) cot(θ/2)) / θ²
+    coef = np.where(small, 1.0 / 12.0 + a2 / 720.0 + a2 * a2 / 30240.0,
+                    (1.0 - 0.5 * safe / np.tan(0.5 * safe)) / (safe * safe))
+    k = skew(w)
+    ginv = np.eye(3) - 0.5 * k + coef[..., None, None] * (k @ k)
+    v = (ginv @ p[..., None])[..., 0]
+    return np.concatenate([w, v], axis=-1)

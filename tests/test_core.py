@@ -1,0 +1,423 @@
+"""The core analysis (paper Section III) on hand-built and random mechanisms."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import manipulability as mp
+from manipulability import SingularityKind as K
+
+SETTINGS = settings(max_examples=40, deadline=None,
+                    suppress_health_check=[HealthCheck.too_slow])
+
+
+def planar_2r(q1, q2, l1=1.0, l2=0.7):
+    """Translational Jacobian of a planar 2R arm (closed form)."""
+    s1, c1 = np.sin(q1), np.cos(q1)
+    s12, c12 = np.sin(q1 + q2), np.cos(q1 + q2)
+    j = np.empty((*np.shape(q1), 2, 2))
+    j[..., 0, 0] = -l1 * s1 - l2 * s12
+    j[..., 0, 1] = -l2 * s12
+    j[..., 1, 0] = l1 * c1 + l2 * c12
+    j[..., 1, 1] = l2 * c12
+    return j
+
+
+def shape_matrix(e: mp.Ellipsoid) -> np.ndarray:
+    """A diag(l²) Aᵀ of the bounded part (independent of the axis sign/order)."""
+    lengths = np.where(np.isfinite(e.lengths), e.lengths, 0.0)
+    return (e.axes * lengths[..., None, :] ** 2) @ np.swapaxes(e.axes, -1, -2)
+
+
+# ----------------------------------------------------------------- serial case
+def test_planar_2r_measure_matches_closed_form_over_many_angles():
+    # reference: Yoshikawa's measure of a planar 2R arm is l1 l2 |sin q2|
+    rng = np.random.default_rng(0)
+    q = rng.uniform(-np.pi, np.pi, size=(200, 2))
+    j = planar_2r(q[:, 0], q[:, 1])
+    res = mp.analyze(np.zeros((200, 0, 2)), j, [0, 1])
+    np.testing.assert_allclose(res.velocity_ellipsoid.measure, 1.0 * 0.7 * np.abs(np.sin(q[:, 1])),
+                               rtol=1e-12, atol=1e-14)
+    assert not np.any(res.is_singular)
+
+
+@pytest.mark.parametrize("q2", [0.0, np.pi, -np.pi])
+def test_planar_2r_singular_poses_are_unmanipulable_only(q2):
+    q1 = 0.3
+    res = mp.analyze(np.zeros((0, 2)), planar_2r(q1, q2), [0, 1])
+    assert res.kinds == {K.UNMANIPULABLE}
+    (finding,) = res.singularities
+    # the arm cannot move along itself: the witness is the radial direction
+    radial = np.array([np.cos(q1), np.sin(q1)])
+    assert finding.basis.shape == (2, 1)
+    assert abs(abs(finding.basis[:, 0] @ radial) - 1.0) < 1e-12
+    assert res.velocity_ellipsoid.lengths[1] == 0.0
+    assert res.force_ellipsoid.lengths[0] == np.inf
+    assert finding.decision.margin > 1e6   # an exact singularity: far from the threshold
+
+
+def test_unconstrained_equals_yoshikawa_with_weights():
+    rng = np.random.default_rng(1)
+    j = rng.normal(size=(4, 6))
+    wa = np.diag(rng.uniform(0.5, 2.0, 6))
+    wt = np.diag(rng.uniform(0.5, 2.0, 4))
+    res = mp.analyze(np.zeros((0, 6)), j, np.arange(6), active_weight=wa, task_weight=wt)
+    # reference: singular values of W_T^{1/2} J W_a^{-1/2}
+    ref = np.linalg.svd(np.sqrt(wt) @ j @ np.linalg.inv(np.sqrt(wa)), compute_uv=False)
+    np.testing.assert_allclose(res.velocity_ellipsoid.lengths, ref, rtol=1e-12)
+    np.testing.assert_allclose(res.force_ellipsoid.lengths, 1.0 / ref[::-1], rtol=1e-12)
+    # axes are W_T-orthonormal
+    a = res.velocity_ellipsoid.axes
+    np.testing.assert_allclose(a.T @ wt @ a, np.eye(4), atol=1e-12)
+    np.testing.assert_allclose(res.jbar, j, atol=1e-14)
+
+
+# ----------------------------------------------- constraints restricting actives
+def test_constraints_restricting_active_rates_degenerate_ellipsoid_not_jta():
+    # two actives, no passive joints, constraint θ̇1 = θ̇2, task v = θ̇
+    jc = np.array([[1.0, -1.0]])
+    jt = np.eye(2)
+    res = mp.analyze(jc, jt, [0, 1])
+    np.testing.assert_allclose(res.jbar, np.eye(2))            # eq. (24) alone: J_Ta, full rank
+    assert not res.closed_form_valid
+    e = res.velocity_ellipsoid
+    # definition (20): unit feasible rate (1,1)/√2 gives v = (1,1)/√2: length 1, then 0
+    np.testing.assert_allclose(e.lengths, [1.0, 0.0], atol=1e-15)
+    assert abs(abs(e.axes[:, 0] @ np.array([1, 1]) / np.sqrt(2)) - 1) < 1e-12
+    assert res.kinds == {K.OVER_ACTUATED, K.HYPERSTATIC, K.UNMANIPULABLE}
+
+
+def two_finger_rigid_bar(q=(1.1, 0.9, 2.0, -0.9), l=1.0):
+    """Two planar 2R fingers welded to a bar; task = translation of the bar midpoint.
+
+    Full planar twists [ω, vx, vy] of each tip body. With no passive joints, the
+    weld at finger 2 requires finger 2's tip twist to equal the bar's twist
+    (carried by finger 1) at contact 2: 3 constraints on 4 actives.
+    """
+    def fk(qa, qb, base):
+        p1 = base + l * np.array([np.cos(qa), np.sin(qa)])
+        p2 = p1 + l * np.array([np.cos(qa + qb), np.sin(qa + qb)])
+        return p1, p2
+
+    def twist_jac(qa, qb, base, point):
+        # planar geometric Jacobian at `point`: column j = [1, -(point - joint_j)_y, (point - joint_j)_x]
+        p1, _ = fk(qa, qb, base)
+        cols = []
+        for joint in (base, p1):
+            r = point - joint
+            cols.append([1.0, -r[1], r[0]])
+        return np.array(cols).T
+
+    b1, b2 = np.array([0.0, 0.0]), np.array([2.5, 0.0])
+    _, tip1 = fk(q[0], q[1], b1)
+    _, tip2 = fk(q[2], q[3], b2)
+    mid = 0.5 * (tip1 + tip2)
+    j1_at_2 = twist_jac(q[0], q[1], b1, tip2)
+    j2_at_2 = twist_jac(q[2], q[3], b2, tip2)
+    jc = np.hstack([j1_at_2, -j2_at_2])
+    jt = np.hstack([twist_jac(q[0], q[1], b1, mid)[1:], np.zeros((2, 2))])
+    return jc, jt
+
+
+def test_two_fingers_rigidly_holding_a_bar_is_degenerate_by_definition_20():
+    jc, jt = two_finger_rigid_bar()
+    res = mp.analyze(jc, jt, [0, 1, 2, 3])
+    # eq. (24) alone: J_Ta of finger 1, which has full rank 2
+    assert np.linalg.matrix_rank(res.jbar) == 2
+    # independent computation: N(J_C) is one-dimensional; the unit active ball maps
+    # to the segment ±J_T n / ‖n‖
+    n = sla.null_space(jc)
+    assert n.shape == (4, 1)
+    v = jt @ n[:, 0] / np.linalg.norm(n[:, 0])
+    e = res.velocity_ellipsoid
+    np.testing.assert_allclose(e.lengths, [np.linalg.norm(v), 0.0], atol=1e-12)
+    assert abs(abs(e.axes[:, 0] @ v) / np.linalg.norm(v) - 1.0) < 1e-12
+    assert K.UNMANIPULABLE in res.kinds and K.OVER_ACTUATED in res.kinds
+
+
+# ------------------------------------------------------------ classification
+def test_unstable_with_square_jcp_reports_witness_and_selfstress():
+    # joint 0 active, joints 1, 2 passive. Constraint rows: θ̇1 - θ̇0 = 0, 0·θ̇ (J_Cp
+    # square 2x2 of rank 1). Task: v = [θ̇0, θ̇2]: θ̇2 free with the actuator locked.
+    jc = np.array([[-1.0, 1.0, 0.0], [0.0, 0.0, 0.0]])
+    jt = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    res = mp.analyze(jc, jt, [0])
+    assert res.kinds == {K.UNSTABLE, K.HYPERSTATIC}
+    (unstable,) = [f for f in res.singularities if f.kind is K.UNSTABLE]
+    np.testing.assert_allclose(np.abs(unstable.basis[:, 0]), [0.0, 1.0], atol=1e-14)
+    motion = unstable.details["joint_motions"][:, 0]
+    np.testing.assert_allclose(jc @ motion, 0.0, atol=1e-14)      # allowed by the constraints
+    assert motion[0] == 0.0                                      # actuator locked
+    np.testing.assert_allclose(np.abs(jt @ motion), [0.0, 1.0], atol=1e-14)
+    assert np.isinf(res.velocity_ellipsoid.lengths[0])
+    assert res.force_ellipsoid.lengths[-1] == 0.0
+    # statics: a task force along the unstable direction cannot be resisted
+    st_ = res.statics([2.0, 3.0])
+    np.testing.assert_allclose(st_.unresisted, [0.0, 3.0], atol=1e-14)
+    np.testing.assert_allclose(st_.tau, [2.0], atol=1e-14)
+
+
+def test_unstable_under_constrained():
+    jt = np.array([[1.0, 0.0], [0.0, 1.0]])
+    res = mp.analyze(np.zeros((0, 2)), jt, [0])
+    assert res.kinds == {K.UNSTABLE, K.UNDER_CONSTRAINED}
+
+
+def test_passive_internal_motion_only_with_under_constrained():
+    # a leg that may spin (passive joint 1) without moving the task
+    jc = np.zeros((0, 2))
+    jt = np.array([[1.0, 0.0]])
+    res = mp.analyze(jc, jt, [0])
+    assert res.kinds == {K.PASSIVE_INTERNAL_MOTION, K.UNDER_CONSTRAINED}
+    (pim,) = [f for f in res.singularities if f.kind is K.PASSIVE_INTERNAL_MOTION]
+    np.testing.assert_allclose(np.abs(pim.basis[:, 0]), [0.0, 1.0])
+    np.testing.assert_allclose(res.velocity_ellipsoid.lengths, [1.0])
+
+
+def test_hyperstatic_redundant_constraint_only():
+    # a passive slider held by the same constraint twice: θ̇1 = θ̇0 (twice)
+    jc = np.array([[-1.0, 1.0], [-1.0, 1.0]])
+    jt = np.array([[0.0, 1.0]])
+    res = mp.analyze(jc, jt, [0])
+    assert res.kinds == {K.HYPERSTATIC}
+    (h,) = res.singularities
+    ind = h.details["indeterminate"]
+    assert ind.shape == (2, 1) and h.details["actuated"].shape == (2, 0)
+    np.testing.assert_allclose(np.abs(ind[:, 0]), [1 / np.sqrt(2)] * 2)
+    np.testing.assert_allclose(jc.T @ ind, 0.0, atol=1e-15)       # N(J_Cᵀ)
+    assert int(res.n_redundant_constraints) == 1
+    np.testing.assert_allclose(res.velocity_ellipsoid.lengths, [1.0])
+
+
+def test_over_actuated_pairs_with_actuated_internal_force():
+    # two actives pushing one passive slider: θ̇2 = θ̇0 and θ̇2 = θ̇1
+    jc = np.array([[-1.0, 0.0, 1.0], [0.0, -1.0, 1.0]])
+    jt = np.array([[0.0, 0.0, 1.0]])
+    res = mp.analyze(jc, jt, [0, 1])
+    assert res.kinds == {K.OVER_ACTUATED, K.HYPERSTATIC}
+    over = next(f for f in res.singularities if f.kind is K.OVER_ACTUATED)
+    np.testing.assert_allclose(np.abs(over.basis[:, 0]), [1 / np.sqrt(2)] * 2)
+    hyp = next(f for f in res.singularities if f.kind is K.HYPERSTATIC)
+    assert hyp.details["actuated"].shape == (2, 1)
+    # ellipsoid over feasible rates (1,1)/√2 only: v = θ̇2 = 1/√2
+    np.testing.assert_allclose(res.velocity_ellipsoid.lengths, [1 / np.sqrt(2)])
+
+
+def test_findings_carry_tolerance_and_margin_text():
+    res = mp.analyze(np.zeros((0, 2)), planar_2r(0.3, 1e-7), [0, 1])
+    # near-singular but above the default threshold: not singular, and the call is close
+    assert res.kinds == frozenset()
+    dec = res.decisions["manipulability"]
+    assert dec.rank == 2 and dec.margin < 1e3
+    text = dec.describe()
+    assert "tol" in text and "margin" in text
+    res2 = mp.analyze(np.zeros((0, 2)), planar_2r(0.3, 1e-7), [0, 1], rtol=1e-6)
+    assert res2.kinds == {K.UNMANIPULABLE}
+    assert res2.singularities[0].decision.rtol == 1e-6
+
+
+# ------------------------------------------------------------------- statics
+def test_statics_pure_serial_is_jacobian_transpose():
+    j = planar_2r(0.4, 1.3)
+    res = mp.analyze(np.zeros((0, 2)), j, [0, 1])
+    f = np.array([0.3, -1.2])
+    np.testing.assert_allclose(res.statics(f).tau, j.T @ f, atol=1e-14)
+    sol = res.forces_from_torques(j.T @ f)
+    np.testing.assert_allclose(sol.f_T, f, atol=1e-12)
+    assert sol.residual < 1e-12
+
+
+def test_virtual_velocity_and_internal_force_ellipsoids_exchange_t_and_c():
+    jc, jt = two_finger_rigid_bar()
+    res = mp.analyze(jc, jt, [0, 1, 2, 3])
+    swapped = mp.analyze(jt, jc, [0, 1, 2, 3])
+    np.testing.assert_allclose(res.virtual_velocity_ellipsoid.lengths,
+                               swapped.velocity_ellipsoid.lengths)
+    e = res.internal_force_ellipsoid()
+    np.testing.assert_allclose(e.lengths, swapped.force_ellipsoid.lengths)
+    assert e.kind == "internal force" and e.dim == 3
+    # unloaded: f_T = 0, so f_C ∈ N(J_Cpᵀ) = everything (no passive joints) and
+    # τ = J_Caᵀ f_C; independent check: the gauge of f_C is ‖J_Caᵀ f_C‖
+    un = res.internal_force_ellipsoid(task="unloaded")
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        fc = rng.normal(size=3)
+        np.testing.assert_allclose(un.gauge(fc), np.linalg.norm(jc.T @ fc), rtol=1e-10)
+    with pytest.raises(mp.InputError, match="unknown task 'free'; expected one of: held, unloaded"):
+        res.internal_force_ellipsoid(task="free")
+
+
+# ------------------------------------------------------------ random mechanisms
+@st.composite
+def mechanisms(draw, *, near_singular=False):
+    """Random (J_C, J_T, active) with square J_Cp (the typical case)."""
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    n_p = draw(st.integers(0, 4))
+    n_a = draw(st.integers(1, 4))
+    m = draw(st.integers(1, n_a))
+    k = n_p
+    n = n_a + n_p
+    jc = rng.normal(size=(k, n))
+    if near_singular and n_p:
+        u, s, vh = np.linalg.svd(jc[:, n_a:])
+        s[-1] = 1e-6
+        jc[:, n_a:] = u @ np.diag(s) @ vh
+    jt = rng.normal(size=(m, n))
+    order = rng.permutation(n)
+    return jc[:, order], jt[:, order], np.argsort(order)[:n_a], rng
+
+
+def _check_invariants(jc, jt, active, rng):
+    res = mp.analyze(jc, jt, active)
+    e = res.velocity_ellipsoid
+    # annihilator choice: J_C → S J_C with S invertible
+    s_mat = rng.normal(size=(jc.shape[0],) * 2) + 3 * np.eye(jc.shape[0])
+    res_s = mp.analyze(s_mat @ jc, jt, active)
+    np.testing.assert_allclose(res_s.jbar, res.jbar, rtol=1e-6, atol=1e-8 * (1 + np.abs(res.jbar).max()))
+    np.testing.assert_allclose(shape_matrix(res_s.velocity_ellipsoid), shape_matrix(e),
+                               rtol=1e-6, atol=1e-8 * (1 + np.abs(shape_matrix(e)).max()))
+    # reordering the joints (and the active list with them)
+    perm = rng.permutation(jc.shape[1])
+    inv = np.argsort(perm)
+    res_p = mp.analyze(jc[:, perm], jt[:, perm], inv[active])
+    np.testing.assert_allclose(res_p.jbar, res.jbar, rtol=1e-6, atol=1e-8 * (1 + np.abs(res.jbar).max()))
+    # closed form (24) agrees with the null-space route where it applies
+    if res.closed_form_valid:
+        sv = np.linalg.svd(res.jbar, compute_uv=False)
+        sv = np.concatenate([sv, np.zeros(e.dim - sv.size)])
+        np.testing.assert_allclose(e.lengths, sv, rtol=1e-7, atol=1e-9 * sv.max())
+    # rotating the task frame rotates the ellipsoid
+    q, _ = np.linalg.qr(rng.normal(size=(e.dim, e.dim)))
+    res_r = mp.analyze(jc, q @ jt, active)
+    np.testing.assert_allclose(shape_matrix(res_r.velocity_ellipsoid), q @ shape_matrix(e) @ q.T,
+                               rtol=1e-6, atol=1e-8 * (1 + np.abs(shape_matrix(e)).max()))
+    # virtual work: τ·θ̇_a = f_T·v_T for a feasible motion and a resisted force
+    nul = sla.null_space(jc) if jc.shape[0] else np.eye(jc.shape[1])
+    if nul.shape[1]:
+        qd = nul @ rng.normal(size=nul.shape[1])
+        f = rng.normal(size=e.dim)
+        stat = res.statics(f)
+        resisted = f - stat.unresisted
+        assert stat.residual < 1e-8 * (1 + np.abs(res.jbar).max()) * (1 + np.abs(f).max())
+        lhs = stat.tau @ qd[active]
+        rhs = resisted @ (jt @ qd)
+        assert abs(lhs - rhs) <= 1e-7 * (1 + abs(lhs) + abs(rhs)) * (1 + np.abs(res.jbar).max())
+    # force lengths are the reciprocals along the same axes: the wrench a_i / l_i
+    # needs least-norm torque of norm exactly 1 (computed by the statics path)
+    fe = res.force_ellipsoid
+    for i in range(e.dim):
+        li = e.lengths[i]
+        if 0 < li < np.inf:
+            f = e.axes[:, i] / li
+            assert abs(np.linalg.norm(res.statics(f).tau) - 1.0) < 1e-6
+            assert abs(fe.gauge(f) - 1.0) < 1e-6
+    # N(J̃_Ca) = {0} ⇔ N(J_Cp) = {0} (Section III-B)
+    passive = np.setdiff1d(np.arange(jc.shape[1]), active)
+    jcp = jc[:, passive]
+    null_cp = sla.null_space(jcp, rcond=1e-9).shape[1] if passive.size else 0
+    jt_ca = nul[active]
+    null_tca = jt_ca.shape[1] - np.linalg.matrix_rank(jt_ca, tol=1e-9) if jt_ca.size else nul.shape[1]
+    assert (null_cp == 0) == (null_tca == 0)
+
+
+@SETTINGS
+@given(mechanisms())
+def test_invariants_on_random_mechanisms(mech):
+    _check_invariants(*mech)
+
+
+@SETTINGS
+@given(mechanisms(near_singular=True))
+def test_invariants_on_near_singular_mechanisms(mech):
+    jc, jt, active, rng = mech
+    res = mp.analyze(jc, jt, active)
+    assert not res.is_unstable        # 1e-6 is near, not at, the threshold 1e-9
+    _check_invariants(jc, jt, active, rng)
+
+
+@pytest.mark.parametrize("batch", [(), (1,), (3, 2)])
+def test_batch_shapes_match_per_configuration(batch):
+    rng = np.random.default_rng(7)
+    n_a, n_p, m = 3, 2, 2
+    jc = rng.normal(size=(*batch, n_p, n_a + n_p))
+    jt = rng.normal(size=(*batch, m, n_a + n_p))
+    if batch:
+        jt.reshape(-1, m, n_a + n_p)[0, :, n_a:] = 5.0   # vary the samples
+        jc.reshape(-1, n_p, n_a + n_p)[-1, :, n_a + 1] = 0.0  # an unstable sample
+    res = mp.analyze(jc, jt, [0, 1, 2])
+    assert res.velocity_ellipsoid.lengths.shape == (*batch, m)
+    assert res.jbar.shape == (*batch, m, n_a)
+    assert np.shape(res.is_unstable) == batch
+    f = np.array([1.0, -2.0])
+    stat = res.statics(f)
+    assert stat.tau.shape == (*batch, n_a)
+    for idx in np.ndindex(*batch):
+        one = mp.analyze(jc[idx], jt[idx], [0, 1, 2])
+        sub = res[idx] if batch else res
+        np.testing.assert_allclose(sub.velocity_ellipsoid.lengths, one.velocity_ellipsoid.lengths)
+        np.testing.assert_allclose(res.velocity_ellipsoid.lengths[idx],
+                                   one.velocity_ellipsoid.lengths)
+        assert bool(res.is_unstable[idx]) == bool(one.is_unstable)
+        np.testing.assert_allclose(stat.tau[idx], one.statics(f).tau, atol=1e-12)
+    if batch:
+        assert bool(res.is_unstable.reshape(-1)[-1])
+
+
+def test_batched_result_refuses_per_configuration_reports():
+    res = mp.analyze(np.zeros((2, 0, 2)), np.stack([np.eye(2)] * 2), [0, 1])
+    with pytest.raises(mp.InputError, match="index the batch first"):
+        _ = res.singularities
+    assert res[1].kinds == frozenset()
+
+
+# ------------------------------------------------------------------ bad input
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"J_C": np.zeros((1, 3)), "J_T": np.zeros((2, 2)), "active": [0]},
+         "J_C and J_T must have the same number of columns (one per joint); got J_C with 3 and J_T with 2"),
+        ({"J_C": np.zeros(3), "J_T": np.zeros((2, 3)), "active": [0]},
+         "J_C must have shape (*batch, rows, cols) with at least 2 dimensions; got shape (3,)"),
+        ({"J_C": [[np.nan, 0, 0]], "J_T": np.zeros((2, 3)), "active": [0]},
+         "J_C must contain only finite numbers; found nan at index [0, 0]"),
+        ({"J_C": np.zeros((1, 3)), "J_T": [[0, np.inf, 0]], "active": [0]},
+         "J_T must contain only finite numbers; found inf at index [0, 1]"),
+        ({"J_C": np.zeros((1, 3)), "J_T": np.zeros((2, 3)), "active": [0, 3]},
+         "active index 3 is out of range; expected indices in 0..2 for 3 joints"),
+        ({"J_C": np.zeros((1, 3)), "J_T": np.zeros((2, 3)), "active": [1, 1]},
+         "active index 1 is repeated; each joint at most once"),
+        ({"J_C": np.zeros((1, 3)), "J_T": np.zeros((2, 3)), "active": [True, False]},
+         "active as a boolean mask must have shape (3,), one entry per joint; got shape (2,)"),
+        ({"J_C": np.zeros((1, 3)), "J_T": np.zeros((2, 3)), "active": [0], "rtol": -1e-3},
+         "rtol must be a finite number in [0, 1); got -0.001"),
+        ({"J_C": np.zeros((1, 3)), "J_T": np.zeros((2, 3)), "active": [0, 1],
+          "active_weight": [[1.0, 2.0], [2.0, 1.0]]},
+         "active_weight must be positive definite; its smallest eigenvalue is -1"),
+        ({"J_C": np.zeros((1, 3)), "J_T": np.zeros((2, 3)), "active": [0, 1],
+          "active_weight": [[1.0, 0.5], [0.0, 1.0]]},
+         "active_weight must be symmetric; it differs from its transpose by 0.5"),
+        ({"J_C": np.zeros((1, 3)), "J_T": np.zeros((2, 3)), "active": [0],
+          "task_weight": np.eye(3)},
+         "task_weight must be a symmetric positive-definite matrix of shape (2, 2); got shape (3, 3)"),
+        ({"J_C": np.zeros((2, 1, 3)), "J_T": np.zeros((3, 2, 3)), "active": [0]},
+         "J_C and J_T batch shapes (2,) and (3,) do not broadcast"),
+    ],
+)
+def test_bad_input_messages(kwargs, message):
+    with pytest.raises(mp.InputError) as info:
+        mp.analyze(**kwargs)
+    assert str(info.value) == message
+    assert isinstance(info.value, ValueError)
+
+
+def test_bad_statics_input():
+    res = mp.analyze(np.zeros((0, 2)), np.eye(2), [0, 1])
+    with pytest.raises(mp.InputError, match=r"f_T must have shape \(\*batch, 2\); got shape \(3,\)"):
+        res.statics([1.0, 2.0, 3.0])
+    with pytest.raises(mp.InputError, match=r"tau must contain only finite numbers"):
+        res.forces_from_torques([np.nan, 0.0])
