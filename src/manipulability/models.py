@@ -71,28 +71,14 @@ def register(name: str, summary: str) -> Callable[[Callable[[], Problem]], Calla
 
 def names() -> dict[str, str]:
     """Built-in model names with a one-line summary each."""
-    _load_plugins()
     return {k: v[0] for k, v in sorted(_REGISTRY.items())}
 
 
 def get(name: str) -> Problem:
     """The built-in model ``name``."""
-    _load_plugins()
     if name not in _REGISTRY:
         raise InputError(f"unknown model {name!r}; expected one of: {', '.join(sorted(_REGISTRY))}")
     return _REGISTRY[name][1]()
-
-
-def _load_plugins() -> None:
-    """Import the mechanism modules that register models of their own."""
-    import importlib
-
-    for mod in ("manipulability.mechanisms.stewart", "manipulability.mechanisms.planar_platform",
-                "manipulability.mechanisms.grasp"):
-        try:
-            importlib.import_module(mod)
-        except ImportError:  # pragma: no cover - module not shipped
-            continue
 
 
 def _planar_twist_jacobian(joints: FloatArray, point: FloatArray) -> FloatArray:
@@ -138,5 +124,57 @@ def two_finger_weld() -> Problem:
     )
 
 
-#: The model ``manip analyze`` uses when none is named.
-DEFAULT = "two-finger-weld"
+def _stewart_case(index: int) -> Problem:
+    from .mechanisms.stewart import paper_stewart_cases, translational_axis_lower_bound
+
+    case = paper_stewart_cases()[index]
+    jac = case.jacobians
+    return Problem(
+        f"gough-stewart-paper-case{index + 1}",
+        f"6-DOF Gough–Stewart platform of the paper's Section IV-C, {case.description}; "
+        "42 joint rates, task: translation of the task point",
+        np.asarray(jac.J_C), np.asarray(jac.J_T), tuple(int(i) for i in jac.active),
+        tuple(jac.task_labels), tuple(jac.joint_labels),
+        notes=(
+            "the paper omits the platform height, placement and leg pairing: medial-triangle "
+            "octahedron, task point at height 1 (docs/platforms.md); nothing is fitted",
+            f"every axis of a 6-leg platform's translational ellipsoid is >= 1/sqrt(6) = "
+            f"{translational_axis_lower_bound():.3f} with unit-norm leg rates",
+        ),
+        reference={"paper_lengths": {"value": list(case.paper_lengths),
+                                     "source": "Wen & Wilfinger, Section IV-C"}},
+    )
+
+
+for _i, _what in enumerate(("platform horizontal", "task frame rotated 45° about [0.71 0.71 0]",
+                            "task frame rotated 22.5° about [0 0 1]")):
+    register(f"gough-stewart-paper-case{_i + 1}",
+             f"paper IV-C Gough–Stewart, {_what} (42 joint rates)")(
+        lambda _i=_i: _stewart_case(_i))
+
+
+def _planar_platform(which: str) -> Problem:
+    from .mechanisms import planar_platform as pp
+
+    conf = {"fig6": lambda: pp.fig6_configurations()[0], "fig7": pp.fig7_configuration,
+            "fig8": lambda: pp.fig8_configurations([0.05])[0]}[which]()
+    jac = conf.jacobians()
+    return Problem(
+        f"3rpr-{which}", f"planar 3-RPR platform, {conf.name}; physical model (platform free "
+        "to rotate, lever arms included); task: linear velocity of the platform centre",
+        np.asarray(jac.J_C), np.asarray(jac.J_T), tuple(int(i) for i in jac.active),
+        tuple(jac.task_labels), tuple(getattr(jac, "joint_labels", ())),
+        notes=("geometry chosen by us: the paper prints no dimensions (docs/platforms.md)",),
+    )
+
+
+register("3rpr-fig6", "planar 3-RPR in a stable configuration (paper Fig. 6)")(
+    lambda: _planar_platform("fig6"))
+register("3rpr-fig7", "planar 3-RPR at the unstable configuration of paper Fig. 7")(
+    lambda: _planar_platform("fig7"))
+register("3rpr-fig8", "planar 3-RPR near the unstable configuration (paper Fig. 8, offset 0.05)")(
+    lambda: _planar_platform("fig8"))
+
+#: The model ``manip analyze`` uses when none is named: the paper's 6-DOF
+#: Gough–Stewart platform (Section IV-C, case 1).
+DEFAULT = "gough-stewart-paper-case1"
