@@ -421,3 +421,44 @@ def test_bad_statics_input():
         res.statics([1.0, 2.0, 3.0])
     with pytest.raises(mp.InputError, match=r"tau must contain only finite numbers"):
         res.forces_from_torques([np.nan, 0.0])
+
+
+@st.composite
+def general_mechanisms(draw):
+    """Random mechanisms with J_Cp square, tall or fat, and any task size."""
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    n_a, n_p = draw(st.integers(1, 4)), draw(st.integers(0, 4))
+    k, m = draw(st.integers(0, 6)), draw(st.integers(1, 4))
+    return rng.normal(size=(k, n_a + n_p)), rng.normal(size=(m, n_a + n_p)), np.arange(n_a)
+
+
+@SETTINGS
+@given(general_mechanisms())
+def test_ellipsoid_matches_an_independent_reference_on_general_mechanisms(mech):
+    jc, jt, active = mech
+    res = mp.analyze(jc, jt, active)
+    e = res.velocity_ellipsoid
+    # reference, from definition (20) with scipy: θ̇ = N ξ; locked motions ξ ∈ N(N_a)
+    n = sla.null_space(jc) if jc.shape[0] else np.eye(jc.shape[1])
+    na = n[active]
+    locked = sla.null_space(na, rcond=1e-9) if n.shape[1] else np.zeros((0, 0))
+    u = sla.orth(jt @ n @ locked, rcond=1e-9) if locked.size else np.zeros((jt.shape[0], 0))
+    g = jt @ n @ np.linalg.pinv(na, rcond=1e-9) if n.shape[1] else np.zeros((jt.shape[0], len(active)))
+    g = g - u @ (u.T @ g)
+    ref = np.linalg.svd(g, compute_uv=False) if g.size else np.zeros(0)
+    ref = np.concatenate([ref, np.zeros(max(0, e.dim - u.shape[1] - ref.size))])[: e.dim - u.shape[1]]
+    ref = np.where(ref <= 1e-9 * (ref.max() if ref.size else 0.0), 0.0, ref)
+    assert int(e.n_infinite) == u.shape[1]
+    np.testing.assert_allclose(e.lengths[u.shape[1]:], ref, rtol=1e-7, atol=1e-9)
+    # the finding set is consistent with the shapes
+    assert bool(res.is_under_constrained) == (jc.shape[0] < jc.shape[1] - len(active))
+
+
+def test_results_are_immutable():
+    res = mp.analyze(np.zeros((0, 2)), np.eye(2), [0, 1])
+    with pytest.raises(AttributeError, match="immutable"):
+        res.rtol = 0.5  # type: ignore[misc]
+    with pytest.raises(ValueError, match="read-only"):
+        res.jbar[0, 0] = 1.0
+    with pytest.raises(ValueError, match="read-only"):
+        res.velocity_ellipsoid.lengths[0] = 1.0

@@ -255,6 +255,12 @@ class Analysis:
         self._rtol = rtol
         self._labels = task_labels
         self._kind = kind
+        self._frozen = True
+
+    def __setattr__(self, name: str, value: object) -> None:
+        if getattr(self, "_frozen", False):
+            raise AttributeError(f"Analysis is immutable; cannot set {name!r}")
+        object.__setattr__(self, name, value)
 
     # ------------------------------------------------------------ inputs
     @property

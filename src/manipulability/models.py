@@ -7,6 +7,7 @@ and ``manip analyze NAME`` analyses one.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -150,7 +151,7 @@ for _i, _what in enumerate(("platform horizontal", "task frame rotated 45° abou
                             "task frame rotated 22.5° about [0 0 1]")):
     register(f"gough-stewart-paper-case{_i + 1}",
              f"paper IV-C Gough–Stewart, {_what} (42 joint rates)")(
-        lambda _i=_i: _stewart_case(_i))
+        functools.partial(_stewart_case, _i))
 
 
 def _planar_platform(which: str) -> Problem:
