@@ -65,7 +65,7 @@ def test_models_lists_every_builtin(capsys):
     [
         (["analyze", "nope"], "manip: error: unknown model 'nope'; expected one of:"),
         (["analyze", "--load", "1,x"], "expected numbers separated by commas"),
-        (["analyze", "--load", "1,2,3"], "manip: error: f_T must have shape (*batch, 2); got shape (3,)"),
+        (["analyze", "--load", "1,2"], "manip: error: f_T must have shape (*batch, 3); got shape (2,)"),
         (["analyze", "--rtol", "-1"], "manip: error: rtol must be a finite number in [0, 1); got -1.0"),
         (["frobnicate"], "invalid choice: 'frobnicate'"),
         (["analyze", "--colour"], "unrecognized arguments: --colour"),

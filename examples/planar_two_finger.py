@@ -1,0 +1,58 @@
+"""Paper Section IV-A (Figs. 4-5): two planar 2R fingers holding a bar.
+
+Geometry (our choice; the paper gives no numbers): finger bases at (-1, 0) and
+(1, 0), unit links, first links vertical, second links at +-45 degrees towards the
+centre, so the tips touch the underside of a horizontal bar at
+(-(1 - sqrt(2)/2), 1 + sqrt(2)/2) and (1 - sqrt(2)/2, 1 + sqrt(2)/2). The task is
+the translational velocity of the bar's midpoint between the contacts.
+
+Two models are built:
+
+* physical (``Grasp``): the bar is free to rotate, every twist is referred to one
+  point (lever arms included); contacts are planar pivots, or welded;
+* as printed (``planar_grasp_as_printed``, eqs. 31-32): A^(c) has zero orientation
+  rows, so the bar cannot rotate.
+
+Both show the paper's result: with pivoting the ellipse is 2-D (x and y); without
+pivoting it is a horizontal segment (x only) although there are no passive joints
+and eq. (24)'s J̄_T = J_Ta has full rank: the constraints restrict the finger rates
+(definition 20).
+"""
+
+import numpy as np
+
+import manipulability as mp
+from manipulability.chains import PlanarChain
+from manipulability.mechanisms.grasp import Contact, Finger, Grasp, planar_grasp_as_printed
+
+c1 = PlanarChain([1.0, 1.0], base=(-1.0, 0.0))
+c2 = PlanarChain([1.0, 1.0], base=(1.0, 0.0))
+q1 = np.array([np.pi / 2, -np.pi / 4])
+q2 = np.array([np.pi / 2, np.pi / 4])
+p1, p2 = c1.forward(q1)[:2], c2.forward(q2)[:2]
+t = 0.5 * (p1 + p2)
+np.set_printoptions(precision=4, suppress=True)
+print(f"contacts {p1}, {p2}; task point {t}")
+
+
+def report(name, res):
+    e = res.velocity_ellipsoid
+    print(f"\n{name}")
+    print(f"  ellipse semi-axes {e.lengths}, axes (columns)\n{np.round(e.axes, 4)}")
+    print(f"  rank of eq. (24) J̄_T: {np.linalg.matrix_rank(res.jbar)}")
+    print(f"  unstable {bool(res.is_unstable)}, unmanipulable {bool(res.is_unmanipulable)}, "
+          f"over-actuated {bool(res.is_over_actuated)}")
+
+
+for kind, label in (("planar_pivot", "pivoting"), ("planar_rigid", "no pivoting (welded)")):
+    g = Grasp([Finger.from_chain(c1, q1), Finger.from_chain(c2, q2)],
+              [Contact(0, p1, (0.0, 1.0), kind), Contact(1, p2, (0.0, 1.0), kind)],
+              task_point=t, task_components="translation")
+    print(f"\n[physical, {label}] passive joints: {g.matrices.n_passive}")
+    report(f"physical model, {label}", g.analyze())
+
+j1, j2 = c1.jacobian(q1)[1:], c2.jacobian(q2)[1:]
+for piv in (True, False):
+    jc, jt, act = planar_grasp_as_printed([j1, j2], [t - p1, t - p2], pivoting=piv)
+    report(f"as printed (eqs. 31-32), {'pivoting' if piv else 'no pivoting'}",
+           mp.analyze(jc, jt, act))
