@@ -17,6 +17,20 @@ from .errors import InputError
 FloatArray = NDArray[np.float64]
 
 
+def readonly(a: ArrayLike) -> NDArray[Any]:
+    """A C-contiguous read-only copy of ``a`` (dtype kept)."""
+    out = np.array(a, order="C")
+    out.setflags(write=False)
+    return out
+
+
+def readonly_float(a: ArrayLike) -> FloatArray:
+    """A C-contiguous read-only float copy of ``a``."""
+    out = np.array(a, dtype=float, order="C")
+    out.setflags(write=False)
+    return out
+
+
 def _describe_shape(shape: tuple[int, ...]) -> str:
     return "(" + ", ".join(str(s) for s in shape) + (",)" if len(shape) == 1 else ")")
 

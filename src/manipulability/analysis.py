@@ -50,6 +50,7 @@ from ._validation import (
     check_rtol,
     check_spd,
     check_vector,
+    readonly,
 )
 from .ellipsoid import Ellipsoid, _stacked_axes
 from .errors import InputError
@@ -80,10 +81,7 @@ __all__ = [
 ]
 
 
-def _ro(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, order="C")
-    a.setflags(write=False)
-    return a
+_ro = readonly
 
 
 def _t(a: FloatArray) -> FloatArray:

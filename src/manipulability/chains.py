@@ -34,6 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._validation import check_finite_array, check_vector
+from ._validation import readonly_float as _readonly
 from .errors import InputError, ModelError
 from .spatial import check_transform, exp_twist, skew
 
@@ -58,10 +59,6 @@ Frame = Literal["world", "tip"]
 Convention = Literal["standard", "modified"]
 
 
-def _readonly(a: ArrayLike) -> FloatArray:
-    out = np.array(a, dtype=float)
-    out.setflags(write=False)
-    return out
 
 
 def _check_q(q: ArrayLike, n: int) -> FloatArray:

@@ -56,6 +56,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._validation import check_finite_array, check_matrix_stack, check_vector
+from ._validation import readonly_float as _readonly
 from .errors import InputError
 from .linalg import DEFAULT_RTOL, null_space, orth
 
@@ -116,10 +117,6 @@ _UNILATERAL = _FRICTIONAL | {
 _SPATIAL_LABELS = ("t1", "t2", "n")
 
 
-def _readonly(a: FloatArray) -> FloatArray:
-    a = np.ascontiguousarray(a, dtype=float)
-    a.setflags(write=False)
-    return a
 
 
 @dataclass(frozen=True, eq=False)

@@ -44,6 +44,7 @@ from scipy.linalg import block_diag
 from scipy.optimize import linprog
 
 from .._validation import check_matrix_stack, check_vector
+from .._validation import readonly_float as _ro
 from ..contacts import (
     ContactModel,
     ContactType,
@@ -75,10 +76,6 @@ SPATIAL_COMPONENTS = ("wx", "wy", "wz", "vx", "vy", "vz")
 PLANAR_COMPONENTS = ("w", "vx", "vy")
 
 
-def _ro(a: ArrayLike) -> FloatArray:
-    out = np.array(a, dtype=float)
-    out.setflags(write=False)
-    return out
 
 
 # --------------------------------------------------------------------------- fingers

@@ -61,6 +61,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_finite_array, check_vector
+from .._validation import readonly_float as _readonly
 from ..errors import InputError, ModelError
 from ..spatial import planar_twist_transform
 
@@ -90,10 +91,6 @@ FIG7_PASSIVE_MOTION.setflags(write=False)
 _JOINT_LABELS = ("d1", "d2", "d3", "theta1", "phi1", "theta2", "phi2", "theta3", "phi3")
 
 
-def _readonly(a: ArrayLike) -> FloatArray:
-    arr = np.array(a, dtype=float, copy=True)
-    arr.setflags(write=False)
-    return arr
 
 
 def _rot2(angle: FloatArray) -> FloatArray:

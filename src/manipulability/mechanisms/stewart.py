@@ -55,6 +55,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_finite_array, check_vector
+from .._validation import readonly_float as _readonly
 from ..errors import AssemblyError, InputError, ManipulabilityError, ModelError
 from ..spatial import rotation_about, skew, twist_transform
 
@@ -99,10 +100,6 @@ def translational_axis_lower_bound(n_legs: int = 6) -> float:
     return 1.0 / float(np.sqrt(n_legs))
 
 
-def _readonly(a: ArrayLike) -> FloatArray:
-    arr = np.array(a, dtype=float, copy=True)
-    arr.setflags(write=False)
-    return arr
 
 
 def _check_anchors(x: ArrayLike, name: str) -> FloatArray:
