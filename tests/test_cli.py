@@ -78,7 +78,8 @@ def test_user_mistakes_give_one_line_and_exit_2(capsys, argv, message):
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
 
 
-@pytest.mark.parametrize("argv", [["--help"], ["analyze", "--help"], ["models", "--help"]])
+@pytest.mark.parametrize("argv", [["--help"], ["analyze", "--help"], ["models", "--help"],
+                                  ["plot", "--help"], ["paper", "--help"]])
 def test_help_has_an_example(capsys, argv):
     with pytest.raises(SystemExit) as info:
         main(argv)
@@ -91,3 +92,95 @@ def test_python_dash_m_runs_the_main_job():
                           capture_output=True, text=True, timeout=120, check=False)
     assert proc.returncode == 0, proc.stderr
     assert "Velocity manipulability" in proc.stdout
+
+
+def test_default_json_has_the_closed_form_lengths(capsys):
+    # paper IV-C case 1 with our geometry: 3√5/8, 3/4, 5/8 (closed form, docs/platforms.md)
+    code, out, _ = run(capsys, "analyze", "--format", "json")
+    assert code == 0
+    doc = json.loads(out)
+    assert doc["model"] == models.DEFAULT
+    assert doc["velocity_ellipsoid"]["lengths"] == pytest.approx(
+        [3 * np.sqrt(5) / 8, 0.75, 0.625], rel=1e-9)
+    assert doc["reference"]["paper_lengths"]["value"] == [1.78, 1.43, 0.81]
+
+
+def test_unstable_model_text_reports_infinite_axis(capsys):
+    # Fig. 7: velocity ellipse infinite along x, force ellipse zero along x (paper IV-B)
+    code, out, _ = run(capsys, "analyze", "3rpr-fig7", "--load", "1,0")
+    assert code == 0
+    import re
+
+    axis1 = re.search(r"axis 1: length\s+inf\s+direction \[([-+]1\.0000) ([-+]0\.0000)\]", out)
+    assert axis1 is not None  # the first velocity axis is infinite and along ±x
+    assert "cannot be resisted (unstable directions): [+1.0000 " in out
+
+
+def _png_ok(path, min_std=0.02):
+    from matplotlib.image import imread
+
+    img = imread(path)
+    return img.ndim == 3 and float(img[..., :3].std()) > min_std
+
+
+def test_plot_writes_png_and_infers_format(capsys, tmp_path, monkeypatch):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "f7.png"
+    code, stdout, err = run(capsys, "plot", "3rpr-fig7", "--output", str(out), "--dpi", "50")
+    assert code == 0 and err == "" and stdout.strip() == str(out)
+    assert _png_ok(out)
+    svg = tmp_path / "case3.svg"
+    assert run(capsys, "plot", "gough-stewart-paper-case3", "-o", str(svg))[0] == 0
+    assert b"<svg" in svg.read_bytes()[:2000]
+    monkeypatch.chdir(tmp_path)
+    code, stdout, _ = run(capsys, "plot", "planar-2r", "--format", "pdf")
+    assert code == 0 and (tmp_path / "planar-2r.pdf").read_bytes().startswith(b"%PDF")
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["plot", "nope"], "manip: error: unknown model 'nope'; expected one of:"),
+        (["plot"], "the following arguments are required: model"),
+        (["plot", "planar-2r", "-o", "/nonexistent-dir/x.png"], "folder '/nonexistent-dir' does not exist"),
+        (["plot", "planar-2r", "-o", "x.jpg"], "cannot tell the format of 'x.jpg'"),
+        (["plot", "planar-2r", "--format", "gif"], "invalid choice: 'gif'"),
+        (["plot", "planar-2r", "--dpi", "0"], "--dpi must be in 10..1200; got 0"),
+        (["paper", "--bogus"], "unrecognized arguments: --bogus"),
+    ],
+)
+def test_plot_and_paper_mistakes_exit_2(capsys, argv, message):
+    code, _, err = run(capsys, *argv)
+    assert code == 2
+    assert message in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_paper_into_a_file_is_a_one_line_error(capsys, tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    code, _, err = run(capsys, "paper", str(blocker / "out"))
+    assert code == 2 and err.startswith("manip: error: cannot create output folder")
+    assert len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("command", ["analyze", "plot"])
+def test_configuration_that_cannot_be_assembled_is_one_line(capsys, monkeypatch, command):
+    from manipulability.errors import AssemblyError
+
+    def unassemblable(name):
+        raise AssemblyError("forward kinematics did not converge from the guess\n(20 iterations)")
+
+    monkeypatch.setattr(models, "get", unassemblable)
+    code, _, err = run(capsys, command, "planar-2r")
+    assert code == 2
+    assert err == "manip: error: forward kinematics did not converge from the guess (20 iterations)\n"
+
+
+def test_validate_builtin_and_file_mistakes(capsys, tmp_path):
+    code, out, _ = run(capsys, "validate", "3rpr-fig7")
+    assert code == 0 and out == "3rpr-fig7: ok (built-in model)\n"
+    code, _, err = run(capsys, "validate", str(tmp_path / "missing.toml"))
+    assert code == 2 and "cannot read the model file" in err and len(err.strip().splitlines()) == 1
+    code, _, err = run(capsys, "validate", str(tmp_path / "robot.txt"))
+    assert code == 2 and "unknown model-file suffix '.txt'" in err

@@ -2,6 +2,10 @@
 
 A thin layer over the library: ``main(argv) -> int``. A user's mistake prints
 one line to stderr and returns 2; nothing here shows a traceback for it.
+
+Commands: ``analyze`` (report, text or JSON), ``plot`` (a figure of a built-in
+model), ``paper`` (every example of the paper's Section IV: figures and a table),
+``models`` (list the built-in models). See docs/cli.md.
 """
 
 from __future__ import annotations
@@ -9,7 +13,9 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import textwrap
 from collections.abc import Sequence
+from pathlib import Path
 from typing import NoReturn
 
 import numpy as np
@@ -25,7 +31,21 @@ class UsageError(Exception):
     """A command-line mistake (exit code 2)."""
 
 
+class _Formatter(argparse.HelpFormatter):
+    """Keeps the line breaks of descriptions and epilogs; never splits at hyphens."""
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        return "\n".join(textwrap.fill(line, width, initial_indent=indent,
+                                        subsequent_indent=indent,
+                                        break_on_hyphens=False, break_long_words=False)
+                         for line in text.splitlines())
+
+
 class _Parser(argparse.ArgumentParser):
+    def __init__(self, *args: object, **kwargs: object) -> None:
+        kwargs.setdefault("formatter_class", _Formatter)
+        super().__init__(*args, **kwargs)  # type: ignore[arg-type]
+
     def error(self, message: str) -> NoReturn:
         raise UsageError(f"{self.prog}: {message} (see --help)")
 
@@ -40,13 +60,14 @@ def _floats(text: str) -> list[float]:
 
 def _build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="manip", description="Kinematic manipulability of constrained mechanisms.",
-                epilog="example: manip analyze --format json")
+                epilog="examples:\n  manip analyze\n  manip analyze --format json\n  manip plot 3rpr-fig7\n"
+                       "  manip paper out/\n  manip models")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
     a = sub.add_parser(
         "analyze", help="analyse a mechanism (default: the built-in default model)",
         description="Velocity and force ellipsoids, singularity findings and statics.",
-        epilog="examples: manip analyze; manip analyze planar-2r --format json; "
-               "manip analyze two-finger-weld --load 0,1",
+        epilog="examples:\n  manip analyze\n  manip analyze planar-2r --format json\n"
+               "  manip analyze two-finger-weld --load 0,1",
     )
     a.add_argument("model", nargs="?", default=None,
                    help=f"built-in model name (see 'manip models'; default {models.DEFAULT})")
@@ -54,9 +75,92 @@ def _build_parser() -> argparse.ArgumentParser:
     a.add_argument("--load", type=_floats, default=None, metavar="F",
                    help="task wrench f_T, comma separated, for the statics section")
     a.add_argument("--rtol", type=float, default=None, help="relative rank tolerance (default 1e-9)")
+    pl = sub.add_parser(
+        "plot", help="draw a built-in model with its ellipses (PNG, SVG or PDF)",
+        description="Planar models: the mechanism with its velocity (solid) and force (dashed) "
+                    "ellipses at the task point; zero axes as segments, infinite axes as arrows. "
+                    "Spatial models: the 3-D ellipsoid with its principal-plane ellipses.",
+        epilog="examples:\n  manip plot 3rpr-fig7 --output fig7.png\n"
+               "  manip plot gough-stewart-paper-case3 --format pdf",
+    )
+    pl.add_argument("model", help="built-in model name (see 'manip models')")
+    pl.add_argument("--output", "-o", default=None, metavar="FILE",
+                    help="file to write (default MODEL.FORMAT in the current folder)")
+    pl.add_argument("--format", choices=_FIGURE_FORMATS, default=None,
+                    help="file format (default: from the --output suffix, else png)")
+    pl.add_argument("--dpi", type=int, default=120, help="resolution of PNG output (default 120)")
+    pp = sub.add_parser(
+        "paper", help="reproduce every example of the paper's Section IV (figures and a table)",
+        description="Writes Figs. 5-11 and table.md / table.csv / table.json (our numbers "
+                    "beside the paper's) into OUTDIR, each file as soon as it is finished.",
+        epilog="example: manip paper paper-figures --format svg",
+    )
+    pp.add_argument("outdir", nargs="?", default="manip-paper",
+                    help="output folder (created if missing; default ./manip-paper)")
+    pp.add_argument("--format", choices=_FIGURE_FORMATS, default="png")
+    pp.add_argument("--dpi", type=int, default=110, help="resolution of PNG output (default 110)")
+    v = sub.add_parser(
+        "validate", help="check a model file (TOML/YAML) or a built-in model",
+        description="Reads a model file (docs/models.md) and reports what is wrong, with the "
+                    "key path and line; a built-in model name is analysed once.",
+        epilog="examples:\n  manip validate my_robot.toml\n  manip validate 3rpr-fig7",
+    )
+    v.add_argument("model", help="model file (.toml, .yaml, .yml) or built-in model name")
     sub.add_parser("models", help="list the built-in models", description="List the built-in models.",
                    epilog="example: manip models")
     return p
+
+
+_FIGURE_FORMATS = ("png", "svg", "pdf")
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from .plot import model_figure
+
+    problem = models.get(args.model)
+    fmt = args.format
+    if args.output is None:
+        fmt = fmt or "png"
+        out = Path(f"{problem.name}.{fmt}")
+    else:
+        out = Path(args.output)
+        suffix = out.suffix.lower().lstrip(".")
+        if fmt is None:
+            if suffix not in _FIGURE_FORMATS:
+                raise UsageError(f"manip plot: cannot tell the format of {str(out)!r}; "
+                                 f"name it .png, .svg or .pdf or pass --format")
+            fmt = suffix
+    if not out.parent.is_dir():
+        raise UsageError(f"manip plot: error: folder {str(out.parent)!r} does not exist")
+    if not 10 <= args.dpi <= 1200:
+        raise UsageError(f"manip plot: error: --dpi must be in 10..1200; got {args.dpi}")
+    fig = model_figure(problem)
+    try:
+        fig.savefig(out, format=fmt, dpi=args.dpi)
+    except OSError as exc:
+        raise UsageError(f"manip plot: error: cannot write {str(out)!r}: {exc.strerror}") from exc
+    print(out)
+    return 0
+
+
+def _validate(args: argparse.Namespace) -> int:
+    if args.model in models.names():
+        models.get(args.model).analyze()
+        print(f"{args.model}: ok (built-in model)")
+        return 0
+    from .modelfile import load_model
+
+    mech = load_model(args.model)
+    name = getattr(mech, "name", "") or args.model
+    print(f"{args.model}: ok ({name}: {int(mech.n)} joint rates)")
+    return 0
+
+
+def _paper(args: argparse.Namespace) -> int:
+    from .paper import reproduce
+
+    reproduce(args.outdir, fmt=args.format, dpi=args.dpi, progress=lambda p: print(p, flush=True))
+    return 0
 
 
 def _analyze(args: argparse.Namespace) -> int:
@@ -73,6 +177,10 @@ def _analyze(args: argparse.Namespace) -> int:
     return 0
 
 
+def _one_line(text: str) -> str:
+    return " ".join(text.split())
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``manip`` with ``argv`` (default ``sys.argv[1:]``); return the exit code."""
     parser = _build_parser()
@@ -85,13 +193,22 @@ def main(argv: Sequence[str] | None = None) -> int:
             for name, summary in models.names().items():
                 print(f"{name:24s} {summary}")
             return 0
+        if args.command == "plot":
+            return _plot(args)
+        if args.command == "paper":
+            return _paper(args)
+        if args.command == "validate":
+            return _validate(args)
         return _analyze(args)
     except UsageError as exc:
         print(str(exc), file=sys.stderr)
         return 2
     except ManipulabilityError as exc:
-        print(f"manip: error: {exc}", file=sys.stderr)
+        print(f"manip: error: {_one_line(str(exc))}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # pragma: no cover - interactive
+        print("manip: interrupted (files already written are complete)", file=sys.stderr)
+        return 130
     except BrokenPipeError:  # pragma: no cover - e.g. `manip analyze | head`
         return 0
 

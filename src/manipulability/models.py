@@ -176,6 +176,95 @@ register("3rpr-fig7", "planar 3-RPR at the unstable configuration of paper Fig. 
 register("3rpr-fig8", "planar 3-RPR near the unstable configuration (paper Fig. 8, offset 0.05)")(
     lambda: _planar_platform("fig8"))
 
+def _library_problem(file: str, configuration: Callable[[], FloatArray],
+                     notes: tuple[str, ...] = ()) -> Problem:
+    """A model file of ``manipulability/data/models`` at an assembled configuration."""
+    from pathlib import Path
+
+    from .modelfile import load_model
+
+    mech = load_model(Path(__file__).parent / "data" / "models" / f"{file}.toml")
+    q = mech.assemble(configuration()).q
+    jac = mech.jacobians(q)
+    return Problem(
+        mech.name, mech.description, np.asarray(jac.J_C), np.asarray(jac.J_T),
+        tuple(int(i) for i in np.flatnonzero(jac.active)), jac.task_labels, jac.joint_labels,
+        notes=(f"general multibody builder (manipulability.multibody) from data/models/"
+               f"{file}.toml; configuration q = {np.round(q, 4).tolist()}", *notes),
+    )
+
+
+def _lib() -> Any:
+    from .multibody import library
+
+    return library
+
+
+def _stewart_anchors(which: str) -> tuple[FloatArray, FloatArray]:
+    if which == "3-3":
+        b, p = _lib().octahedral_legs()
+        return np.asarray(b), np.asarray(p)
+    from .mechanisms.stewart import GoughStewart
+
+    g = GoughStewart.symmetric_6_6(base_radius=1.0, platform_radius=0.6,
+                                   base_half_angle=np.deg2rad(10.0),
+                                   platform_half_angle=np.deg2rad(15.0))
+    return np.asarray(g.base_anchors), np.asarray(g.platform_anchors)
+
+
+register("five-bar", "planar five-bar linkage (general builder), end point at (0.2, 1.3)")(
+    lambda: _library_problem("five-bar", lambda: _lib().five_bar_configuration(
+        _lib().five_bar(), (0.2, 1.3))))
+register("3-rrr", "planar 3-RRR parallel robot (general builder), platform near the centre")(
+    lambda: _library_problem("3-rrr", lambda: _lib().planar_3rrr_configuration(
+        (0.05, 0.02), 0.1)))
+
+
+def _rpr_conf() -> FloatArray:
+    from .mechanisms.planar_platform import Planar3RPR
+
+    pl = Planar3RPR.fig7()
+    b = np.asarray(pl.base_points)
+    return np.asarray(_lib().planar_3rpr_configuration(b, pl.platform_points,
+                                                       b.mean(axis=0) + np.array([0.05, 0.1]), 0.2))
+
+
+register("3-rpr", "planar 3-RPR (general builder, Fig. 7 geometry) away from singularity")(
+    lambda: _library_problem("3-rpr", _rpr_conf))
+
+
+def _stewart_conf(which: str) -> FloatArray:
+    from .spatial import rotation_about
+
+    b, p = _stewart_anchors(which)
+    return np.asarray(_lib().gough_stewart_configuration(
+        b, p, (0.02, -0.03, 1.0), rotation_about((0.0, 0.0, 1.0), 0.1)))
+
+
+register("gough-stewart-6-6", "6-6 Gough–Stewart, UPS legs (general builder, 21 rates)")(
+    lambda: _library_problem("gough-stewart-6-6", lambda: _stewart_conf("6-6")))
+register("gough-stewart-3-3", "3-3 (octahedral) Gough–Stewart, UPS legs (general builder)")(
+    lambda: _library_problem("gough-stewart-3-3", lambda: _stewart_conf("3-3")))
+register("quadruped", "quadruped standing on 4 point feet: hyperstatic, over-actuated")(
+    lambda: _library_problem("quadruped", lambda: _lib().quadruped_configuration(),
+                             notes=("12 contact force components against 6 trunk DOF: "
+                                    "6 indeterminate internal forces",)))
+
+
+def _octa_conf(psi: float) -> FloatArray:
+    from .spatial import rotation_about
+
+    return np.asarray(_lib().octahedral_configuration((0.0, 0.0, 0.8),
+                                                      rotation_about((0.0, 0.0, 1.0), psi)))
+
+
+register("octahedral-truss", "octahedral variable-geometry truss (S-P-S struts), regular pose")(
+    lambda: _library_problem("octahedral-truss", lambda: _octa_conf(0.0)))
+register("octahedral-truss-singular",
+         "octahedral truss with the top turned 90°: unstable singularity")(
+    lambda: _library_problem("octahedral-truss", lambda: _octa_conf(np.pi / 2)))
+
+
 #: The model ``manip analyze`` uses when none is named: the paper's 6-DOF
 #: Gough–Stewart platform (Section IV-C, case 1).
 DEFAULT = "gough-stewart-paper-case1"

@@ -1,0 +1,969 @@
+"""Any mechanism: bodies, joints, loop closures and a task, as immutable objects.
+
+A :class:`Mechanism` is a spanning tree of :class:`Joint` objects rooted at the
+ground body, plus :class:`LoopClosure` objects (cut joints) that close the kinematic
+loops, plus a :class:`Task` (body, point, components). From joint values it computes
+the forward kinematics over the tree, the constraint Jacobian ``J_C`` of the loop
+closures and the task Jacobian ``J_T``, and hands them with the active mask to
+:func:`manipulability.analyze`. :meth:`Mechanism.assemble` solves the loop closures
+for the passive joints.
+
+Conventions
+-----------
+* Twists are ``[ω; v]`` in world axes. Body Jacobians are computed with the linear
+  part at the world origin and shifted where needed; ``J_T`` has its linear part at
+  the task point, in world axes.
+* A joint's frame sits at ``origin`` (pose in the parent body's frame). At zero joint
+  values the child body's frame coincides with the joint frame; in general
+  ``T_parent_child = origin @ M(q)``. ``axis`` (and ``axis2``) are given in the joint
+  frame and normalised.
+* Joint coordinates and joint rates, per joint type (``nq == nv`` for every type):
+
+  ==============  ====  ===========================================================
+  type            nv    coordinates ``q`` and rates
+  ==============  ====  ===========================================================
+  revolute        1     angle about ``axis``; rate ``q̇``
+  prismatic       1     displacement along ``axis``; rate ``q̇``
+  cylindrical     2     (angle, displacement) about / along ``axis``; rates ``q̇``
+  universal       2     ``M = exp(axis q1) exp(axis2 q2)``: ``axis`` fixed in the
+                        parent, ``axis2`` carried by the first rotation; rates ``q̇``
+  planar          3     (angle about the normal ``axis``, x, y) with
+                        ``M = Trans(x u + y w) Rot(axis, angle)``, ``u, w`` an
+                        orthonormal basis of the plane (:func:`plane_basis`); rates ``q̇``
+  spherical       3     exponential coordinates ``q`` (rotation vector, in the joint
+                        frame) of the child's rotation; the **rates are the relative
+                        angular velocity about the fixed joint-frame axes** x, y, z
+                        (not ``q̇``: ``Ṙ Rᵀ = skew(rates)``), so a spherical joint
+                        never adds an artificial singularity
+  fixed           0     none
+  ==============  ====  ===========================================================
+
+* Loop closures (cut joints) connect a frame ``origin`` on body ``parent`` with a
+  frame ``child_origin`` on body ``child``; closed means the two frames are related
+  by a motion the cut joint allows at zero cut-joint value: coincident frames, up
+  to rotation about the axis for a revolute, etc. Each loop contributes
+  ``6 − dof(cut joint)`` rows to ``J_C`` (``3 − dof`` for planar mechanisms): the
+  derivative of its closure residual, which at an assembled configuration is an
+  annihilator of the cut joint's motion subspace applied to the relative twist of
+  the two bodies (``W S = 0``, rows orthonormal).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..analysis import Analysis, analyze
+from ..errors import AssemblyError, InputError, ModelError
+from ..spatial import check_transform, exp_twist, log_transform
+
+FloatArray = NDArray[np.float64]
+#: Annotation of array fields: array_like when constructed, a read-only float
+#: ndarray once the object exists.
+ArrayField = Any
+
+__all__ = [
+    "JOINT_DOF",
+    "JOINT_TYPES",
+    "TASK_COMPONENTS",
+    "Assembly",
+    "Body",
+    "Joint",
+    "LoopClosure",
+    "Mechanism",
+    "MechanismJacobians",
+    "Task",
+    "plane_basis",
+]
+
+#: Degrees of freedom (number of joint rates) of each joint type.
+JOINT_DOF: dict[str, int] = {
+    "revolute": 1, "prismatic": 1, "cylindrical": 2, "universal": 2,
+    "planar": 3, "spherical": 3, "fixed": 0,
+}
+JOINT_TYPES: tuple[str, ...] = tuple(JOINT_DOF)
+#: Task components, in the order of a twist ``[ω; v]``.
+TASK_COMPONENTS: tuple[str, ...] = ("wx", "wy", "wz", "vx", "vy", "vz")
+_PLANAR_COMPONENTS = ("wz", "vx", "vy")
+_PLANAR_IDX = np.array([2, 3, 4])
+_AXIS_ATOL = 1e-12
+
+
+def _readonly(a: ArrayLike) -> FloatArray:
+    out = np.array(a, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
+def _check_type(kind: str, where: str) -> str:
+    if not isinstance(kind, str) or kind not in JOINT_DOF:
+        raise ModelError(f"{where}: unknown joint type {kind!r}; expected one of: "
+                         f"{', '.join(JOINT_TYPES)}")
+    return kind
+
+
+def _check_axis(axis: ArrayLike, where: str) -> FloatArray:
+    try:
+        a = np.asarray(axis, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ModelError(f"{where}: expected 3 real numbers; got {axis!r}") from exc
+    if a.shape != (3,):
+        raise ModelError(f"{where}: expected a vector of length 3; got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ModelError(f"{where}: expected finite numbers; got {a.tolist()}")
+    nrm = float(np.linalg.norm(a))
+    if nrm < _AXIS_ATOL:
+        raise ModelError(f"{where}: an axis must have non-zero length; got {a.tolist()}")
+    return _readonly(a / nrm)
+
+
+def _check_pose(pose: ArrayLike | None, where: str) -> FloatArray:
+    if pose is None:
+        return _readonly(np.eye(4))
+    try:
+        t = check_transform(pose, where)
+    except InputError as exc:
+        raise ModelError(f"{where}: {exc}") from exc
+    if t.shape != (4, 4):
+        raise ModelError(f"{where}: expected one 4×4 transform; got shape {t.shape}")
+    return _readonly(t)
+
+
+def plane_basis(normal: ArrayLike) -> FloatArray:
+    """An orthonormal basis ``(u, w)`` of the plane normal to ``normal``, with
+    ``u × w = n``.
+
+    ``u`` is the unit projection of the coordinate axis least aligned with ``n``
+    (x first on ties), so the basis is deterministic.
+
+    Parameters
+    ----------
+    normal : array_like, shape (3,)
+
+    Returns
+    -------
+    ndarray, shape (2, 3)
+        Rows ``u`` and ``w``.
+    """
+    n = np.asarray(normal, dtype=float)
+    n = n / np.linalg.norm(n)
+    e = np.eye(3)[int(np.argmin(np.abs(n)))]
+    u = e - (e @ n) * n
+    u /= np.linalg.norm(u)
+    return np.stack([u, np.cross(n, u)])
+
+
+@dataclass(frozen=True)
+class Body:
+    """A rigid body, known by its name.
+
+    Attributes
+    ----------
+    name : str
+    """
+
+    name: str
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise ModelError(f"body name must be a non-empty string; got {self.name!r}")
+
+
+@dataclass(frozen=True, eq=False)
+class Joint:
+    """A joint of the spanning tree: ``T_parent_child = origin @ M(q) @ inv(child_origin)``.
+
+    Parameters
+    ----------
+    name : str
+    type : str
+        One of :data:`JOINT_TYPES`.
+    parent, child : str
+        Body names.
+    origin : array_like, shape (4, 4), optional
+        Pose of the joint frame in the parent's frame (default identity).
+    axis : array_like, shape (3,), optional
+        Joint axis in the joint frame (normal of the plane for ``planar``); required
+        for revolute, prismatic, cylindrical, universal and planar; ignored for
+        spherical and fixed. Normalised; zero length is an error.
+    axis2 : array_like, shape (3,), optional
+        Second axis of a universal joint (in the joint frame at zero values); must
+        not be parallel to ``axis``.
+    active : bool
+        Whether the joint's rates are actuated (all of them, for a multi-DOF joint).
+    child_origin : array_like, shape (4, 4), optional
+        Pose of the joint frame in the child's frame (default identity):
+        ``T_parent_child = origin @ M(q) @ inv(child_origin)``.
+    """
+
+    name: str
+    type: str
+    parent: str
+    child: str
+    origin: ArrayField = field(default_factory=lambda: _readonly(np.eye(4)))
+    axis: ArrayField = None
+    axis2: ArrayField = None
+    active: bool = False
+    child_origin: ArrayField = field(default_factory=lambda: _readonly(np.eye(4)))
+
+    def __post_init__(self) -> None:
+        where = f"joint {self.name!r}"
+        if not isinstance(self.name, str) or not self.name:
+            raise ModelError(f"joint name must be a non-empty string; got {self.name!r}")
+        _check_type(self.type, f"{where}.type")
+        object.__setattr__(self, "origin", _check_pose(self.origin, f"{where}.origin"))
+        object.__setattr__(self, "child_origin",
+                           _check_pose(self.child_origin, f"{where}.child_origin"))
+        needs_axis = self.type not in ("spherical", "fixed")
+        if needs_axis:
+            if self.axis is None:
+                raise ModelError(f"{where}.axis: a {self.type} joint needs an axis "
+                                 "(3 numbers); none given")
+            object.__setattr__(self, "axis", _check_axis(self.axis, f"{where}.axis"))
+        else:
+            object.__setattr__(self, "axis", None)
+        if self.type == "universal":
+            if self.axis2 is None:
+                raise ModelError(f"{where}.axis2: a universal joint needs a second axis; "
+                                 "none given")
+            a2 = _check_axis(self.axis2, f"{where}.axis2")
+            assert self.axis is not None
+            if np.linalg.norm(np.cross(self.axis, a2)) < 1e-9:
+                raise ModelError(f"{where}.axis2: must not be parallel to axis "
+                                 f"{self.axis.tolist()}; got {a2.tolist()}")
+            object.__setattr__(self, "axis2", a2)
+        else:
+            object.__setattr__(self, "axis2", None)
+        if not isinstance(self.active, (bool, np.bool_)):
+            raise ModelError(f"{where}.active: expected true or false; got {self.active!r}")
+        object.__setattr__(self, "active", bool(self.active))
+
+    @property
+    def dof(self) -> int:
+        """Number of joint rates."""
+        return JOINT_DOF[self.type]
+
+    def motion(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Joint transform ``M(q)`` and motion subspace ``S(q)`` in the joint frame.
+
+        Parameters
+        ----------
+        q : ndarray, shape (dof,)
+
+        Returns
+        -------
+        M : ndarray, shape (4, 4)
+        S : ndarray, shape (6, dof)
+            Columns: twist of the child relative to the parent per unit rate,
+            in joint-frame axes, linear part at the joint frame's origin.
+        """
+        return _joint_motion(self.type, self.axis, self.axis2, q)
+
+
+def _joint_motion(kind: str, axis: FloatArray | None, axis2: FloatArray | None,
+                  q: FloatArray) -> tuple[FloatArray, FloatArray]:
+    z3 = np.zeros(3)
+    if kind == "fixed":
+        return np.eye(4), np.zeros((6, 0))
+    if kind == "spherical":
+        m = np.eye(4)
+        m[:3, :3] = exp_twist(np.concatenate([q, z3]))[:3, :3]
+        return m, np.vstack([np.eye(3), np.zeros((3, 3))])
+    assert axis is not None
+    rot = np.concatenate([axis, z3])
+    tra = np.concatenate([z3, axis])
+    if kind == "revolute":
+        return exp_twist(rot * q[0]), rot[:, None]
+    if kind == "prismatic":
+        return exp_twist(tra * q[0]), tra[:, None]
+    if kind == "cylindrical":
+        return exp_twist(rot * q[0]) @ exp_twist(tra * q[1]), np.stack([rot, tra], axis=1)
+    if kind == "universal":
+        assert axis2 is not None
+        m1 = exp_twist(rot * q[0])
+        a2 = m1[:3, :3] @ axis2
+        m = m1 @ exp_twist(np.concatenate([axis2, z3]) * q[1])
+        return m, np.stack([rot, np.concatenate([a2, z3])], axis=1)
+    if kind == "planar":
+        u, w = plane_basis(axis)
+        p = q[1] * u + q[2] * w
+        m = exp_twist(rot * q[0])
+        m[:3, 3] = p
+        s = np.stack([np.concatenate([axis, np.cross(p, axis)]),
+                      np.concatenate([z3, u]), np.concatenate([z3, w])], axis=1)
+        return m, s
+    raise ModelError(f"unknown joint type {kind!r}")  # pragma: no cover
+
+
+@dataclass(frozen=True, eq=False)
+class LoopClosure:
+    """A cut joint closing a kinematic loop between bodies ``parent`` and ``child``.
+
+    Parameters
+    ----------
+    name : str
+    type : str
+        One of :data:`JOINT_TYPES` (the cut joint's type).
+    parent, child : str
+        The two bodies it connects.
+    origin : array_like, shape (4, 4), optional
+        Cut-joint frame on ``parent`` (pose in the parent's frame).
+    child_origin : array_like, shape (4, 4), optional
+        Cut-joint frame on ``child`` (pose in the child's frame). Closed means the
+        two frames are related by a motion of the cut joint.
+    axis, axis2 : array_like, shape (3,), optional
+        As for :class:`Joint`, in the cut-joint frame (``axis2`` of a universal cut
+        joint is fixed in the child's cut-joint frame).
+    """
+
+    name: str
+    type: str
+    parent: str
+    child: str
+    origin: ArrayField = field(default_factory=lambda: _readonly(np.eye(4)))
+    child_origin: ArrayField = field(default_factory=lambda: _readonly(np.eye(4)))
+    axis: ArrayField = None
+    axis2: ArrayField = None
+
+    def __post_init__(self) -> None:
+        where = f"loop {self.name!r}"
+        if not isinstance(self.name, str) or not self.name:
+            raise ModelError(f"loop name must be a non-empty string; got {self.name!r}")
+        _check_type(self.type, f"{where}.type")
+        object.__setattr__(self, "origin", _check_pose(self.origin, f"{where}.origin"))
+        object.__setattr__(self, "child_origin",
+                           _check_pose(self.child_origin, f"{where}.child_origin"))
+        if self.type in ("spherical", "fixed"):
+            object.__setattr__(self, "axis", None)
+        else:
+            if self.axis is None:
+                raise ModelError(f"{where}.axis: a {self.type} cut joint needs an axis; "
+                                 "none given")
+            object.__setattr__(self, "axis", _check_axis(self.axis, f"{where}.axis"))
+        if self.type == "universal":
+            if self.axis2 is None:
+                raise ModelError(f"{where}.axis2: a universal cut joint needs a second "
+                                 "axis; none given")
+            object.__setattr__(self, "axis2", _check_axis(self.axis2, f"{where}.axis2"))
+        else:
+            object.__setattr__(self, "axis2", None)
+
+    @property
+    def n_constraints(self) -> int:
+        """Rows of a spatial loop: ``6 − dof``."""
+        return 6 - JOINT_DOF[self.type]
+
+
+@dataclass(frozen=True, eq=False)
+class Task:
+    """The task: which body, which point on it, which twist components.
+
+    Parameters
+    ----------
+    body : str
+    point : array_like, shape (3,), optional
+        Task point in the body's frame (default its origin).
+    components : sequence of str, optional
+        Subset of :data:`TASK_COMPONENTS` in any order (default all six; for a planar
+        mechanism ``("wz", "vx", "vy")``). The rows of ``J_T`` follow this order;
+        linear components are the velocity of the task point, in world axes.
+    """
+
+    body: str
+    point: ArrayField = field(default_factory=lambda: _readonly(np.zeros(3)))
+    components: Sequence[str] = TASK_COMPONENTS
+
+    def __post_init__(self) -> None:
+        try:
+            p = np.asarray(self.point, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ModelError(f"task.point: expected 3 real numbers; got {self.point!r}") from exc
+        if p.shape != (3,) or not np.all(np.isfinite(p)):
+            raise ModelError(f"task.point: expected 3 finite numbers; got {p.tolist()}")
+        object.__setattr__(self, "point", _readonly(p))
+        comps = tuple(self.components)
+        if not comps:
+            raise ModelError("task.components: expected at least one of "
+                             f"{', '.join(TASK_COMPONENTS)}; got none")
+        for c in comps:
+            if c not in TASK_COMPONENTS:
+                raise ModelError(f"task.components: unknown component {c!r}; expected one "
+                                 f"of: {', '.join(TASK_COMPONENTS)}")
+        if len(set(comps)) != len(comps):
+            raise ModelError(f"task.components: repeated component in {list(comps)}")
+        object.__setattr__(self, "components", comps)
+
+
+@dataclass(frozen=True, eq=False)
+class MechanismJacobians:
+    """``J_C``, ``J_T`` and the active mask of a mechanism at one configuration.
+
+    Attributes
+    ----------
+    J_C : ndarray, shape (k, n)
+        Loop-closure constraints, loop after loop (``loop_rows``).
+    J_T : ndarray, shape (m, n)
+    active : ndarray of bool, shape (n,)
+    q : ndarray, shape (n,)
+        The configuration.
+    loop_rows : dict of str to slice
+        Rows of ``J_C`` belonging to each loop.
+    joint_columns : dict of str to slice
+        Columns (joint rates) of each joint.
+    joint_labels : tuple of str, length n
+    task_labels : tuple of str, length m
+    residual : float
+        Norm of the closure residual at ``q`` (the Jacobians describe an assembled
+        mechanism only when it is small).
+    """
+
+    J_C: FloatArray
+    J_T: FloatArray
+    active: NDArray[np.bool_]
+    q: FloatArray
+    loop_rows: Mapping[str, slice]
+    joint_columns: Mapping[str, slice]
+    joint_labels: tuple[str, ...]
+    task_labels: tuple[str, ...]
+    residual: float
+
+    def analyze(self, **kwargs: Any) -> Analysis:
+        """:func:`manipulability.analyze` on these matrices (task labels filled in)."""
+        kwargs.setdefault("task_labels", self.task_labels)
+        return analyze(self.J_C, self.J_T, self.active, **kwargs)
+
+
+@dataclass(frozen=True, eq=False)
+class Assembly:
+    """Result of :meth:`Mechanism.assemble`.
+
+    Attributes
+    ----------
+    q : ndarray, shape (n,)
+        Assembled configuration (active coordinates as requested).
+    residual : float
+        Euclidean norm of the closure residual at ``q``.
+    loop_residuals : dict of str to float
+    iterations : int
+    """
+
+    q: FloatArray
+    residual: float
+    loop_residuals: Mapping[str, float]
+    iterations: int
+
+
+@dataclass(frozen=True, eq=False)
+class Mechanism:
+    """A constrained rigid multibody system (immutable description).
+
+    Parameters
+    ----------
+    bodies : sequence of Body or str
+        Every body except ``ground``.
+    joints : sequence of Joint
+        The spanning tree: every body is the child of exactly one joint and is
+        reached from ``ground``.
+    loops : sequence of LoopClosure
+    task : Task
+    name, description : str
+    ground : str
+        Name of the fixed body (default ``"ground"``).
+    planar : bool
+        All motion in the world xy plane: loops contribute planar rows
+        (``3 − dof``), task components must be among ``wz, vx, vy``, and every joint
+        twist is checked to stay in the plane.
+
+    Notes
+    -----
+    Coordinates: joint after joint in the order given, each expanded to its rates
+    (module docstring). ``joint_columns`` maps joint names to column slices.
+    """
+
+    bodies: Sequence[Any]
+    joints: Sequence[Joint]
+    loops: Sequence[LoopClosure]
+    task: Task
+    name: str = "mechanism"
+    description: str = ""
+    ground: str = "ground"
+    planar: bool = False
+    _order: tuple[int, ...] = field(init=False, repr=False)
+    _parent_joint: Mapping[str, int] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        bodies = tuple(b if isinstance(b, Body) else Body(b) for b in self.bodies)
+        object.__setattr__(self, "bodies", bodies)
+        object.__setattr__(self, "joints", tuple(self.joints))
+        object.__setattr__(self, "loops", tuple(self.loops))
+        names = [b.name for b in bodies]
+        if self.ground in names:
+            raise ModelError(f"bodies: {self.ground!r} is the ground body and must not be "
+                             "listed among the bodies")
+        dup = {n for n in names if names.count(n) > 1}
+        if dup:
+            raise ModelError(f"bodies: duplicate body name(s) {sorted(dup)}")
+        known = set(names) | {self.ground}
+        valid = ", ".join([self.ground, *names])
+        jnames = [j.name for j in self.joints] + [lp.name for lp in self.loops]
+        jdup = {n for n in jnames if jnames.count(n) > 1}
+        if jdup:
+            raise ModelError(f"joints/loops: duplicate name(s) {sorted(jdup)}")
+        parent_joint: dict[str, int] = {}
+        for i, j in enumerate(self.joints):
+            if not isinstance(j, Joint):
+                raise ModelError(f"joints[{i}]: expected a Joint; got {type(j).__name__}")
+            for role in ("parent", "child"):
+                b = getattr(j, role)
+                if b not in known:
+                    raise ModelError(f"joint {j.name!r}.{role}: unknown body {b!r}; "
+                                     f"expected one of: {valid}")
+            if j.child == self.ground:
+                raise ModelError(f"joint {j.name!r}.child: the ground cannot be a child")
+            if j.child == j.parent:
+                raise ModelError(f"joint {j.name!r}: parent and child are the same body "
+                                 f"{j.child!r}")
+            if j.child in parent_joint:
+                other = self.joints[parent_joint[j.child]].name
+                raise ModelError(
+                    f"joint {j.name!r}.child: body {j.child!r} is already the child of "
+                    f"joint {other!r}; a body has one parent joint in the spanning tree, "
+                    "close further connections with a loop (cut joint)")
+            parent_joint[j.child] = i
+        missing = [n for n in names if n not in parent_joint]
+        if missing:
+            raise ModelError(f"bodies {missing} are not the child of any joint; every body "
+                             "needs a parent joint")
+        order: list[int] = []
+        placed = {self.ground}
+        remaining = list(range(len(self.joints)))
+        while remaining:
+            nxt = [i for i in remaining if self.joints[i].parent in placed]
+            if not nxt:
+                cyc = sorted(self.joints[i].name for i in remaining)
+                raise ModelError(f"joints {cyc} are not connected to {self.ground!r} "
+                                 "(they form a cycle of parent links)")
+            for i in nxt:
+                order.append(i)
+                placed.add(self.joints[i].child)
+            remaining = [i for i in remaining if i not in nxt]
+        for lp in self.loops:
+            if not isinstance(lp, LoopClosure):
+                raise ModelError(f"loops: expected LoopClosure objects; got "
+                                 f"{type(lp).__name__}")
+            for role in ("parent", "child"):
+                b = getattr(lp, role)
+                if b not in known:
+                    raise ModelError(f"loop {lp.name!r}.{role}: unknown body {b!r}; "
+                                     f"expected one of: {valid}")
+            if lp.parent == lp.child:
+                raise ModelError(f"loop {lp.name!r}: parent and child are the same body")
+        if not isinstance(self.task, Task):
+            raise ModelError(f"task: expected a Task; got {type(self.task).__name__}")
+        if self.task.body not in known:
+            raise ModelError(f"task.body: unknown body {self.task.body!r}; expected one of: "
+                             f"{valid}")
+        if self.planar:
+            bad = [c for c in self.task.components if c not in _PLANAR_COMPONENTS]
+            if bad:
+                raise ModelError(f"task.components: a planar mechanism has only "
+                                 f"{', '.join(_PLANAR_COMPONENTS)}; got {bad}")
+        object.__setattr__(self, "_order", tuple(order))
+        object.__setattr__(self, "_parent_joint", parent_joint)
+
+    # ------------------------------------------------------------------ layout
+    @property
+    def joint_columns(self) -> dict[str, slice]:
+        """Column slice (joint rates / coordinates) of each joint."""
+        out: dict[str, slice] = {}
+        c = 0
+        for j in self.joints:
+            out[j.name] = slice(c, c + j.dof)
+            c += j.dof
+        return out
+
+    @property
+    def n(self) -> int:
+        """Number of joint coordinates (= joint rates)."""
+        return sum(j.dof for j in self.joints)
+
+    @property
+    def joint_labels(self) -> tuple[str, ...]:
+        """One label per coordinate: the joint name, suffixed for multi-DOF joints."""
+        suffix = {"cylindrical": ("rot", "trans"), "universal": ("1", "2"),
+                  "planar": ("rot", "x", "y"), "spherical": ("x", "y", "z")}
+        out: list[str] = []
+        for j in self.joints:
+            if j.dof == 1:
+                out.append(j.name)
+            elif j.dof > 1:
+                out.extend(f"{j.name}.{s}" for s in suffix[j.type])
+        return tuple(out)
+
+    @property
+    def active_mask(self) -> NDArray[np.bool_]:
+        """Boolean mask over the coordinates: which rates are actuated."""
+        return np.concatenate([np.full(j.dof, j.active, dtype=bool) for j in self.joints]
+                              or [np.zeros(0, dtype=bool)])
+
+    def _loop_rows(self) -> dict[str, slice]:
+        out: dict[str, slice] = {}
+        r = 0
+        for lp in self.loops:
+            k = 3 - JOINT_DOF[lp.type] if self.planar else lp.n_constraints
+            k = max(k, 0)
+            out[lp.name] = slice(r, r + k)
+            r += k
+        return out
+
+    def check_q(self, q: ArrayLike, name: str = "q") -> FloatArray:
+        """``q`` as a float vector of shape ``(n,)``."""
+        arr = np.asarray(q, dtype=float)
+        if arr.shape != (self.n,) or not np.all(np.isfinite(arr)):
+            raise InputError(f"{name} must be {self.n} finite numbers (one per joint "
+                             f"coordinate: {', '.join(self.joint_labels)}); got shape "
+                             f"{arr.shape}")
+        return arr
+
+    def zero(self) -> FloatArray:
+        """The zero configuration, shape (n,)."""
+        return np.zeros(self.n)
+
+    # ------------------------------------------------------------ kinematics
+    def _tree(self, q: FloatArray) -> tuple[dict[str, FloatArray], dict[str, FloatArray]]:
+        """World poses and world Jacobians (linear part at the world origin) of bodies."""
+        cols = self.joint_columns
+        poses: dict[str, FloatArray] = {self.ground: np.eye(4)}
+        jacs: dict[str, FloatArray] = {self.ground: np.zeros((6, self.n))}
+        for i in self._order:
+            j = self.joints[i]
+            t_joint = poses[j.parent] @ j.origin
+            m, s = j.motion(q[cols[j.name]])
+            poses[j.child] = t_joint @ m @ _inv(j.child_origin)
+            jac = jacs[j.parent].copy()
+            if j.dof:
+                r = t_joint[:3, :3]
+                p = t_joint[:3, 3]
+                w = r @ s[:3]
+                v = r @ s[3:] + np.cross(p, w, axis=0)
+                jac[:3, cols[j.name]] += w
+                jac[3:, cols[j.name]] += v
+            jacs[j.child] = jac
+        return poses, jacs
+
+    def forward(self, q: ArrayLike) -> dict[str, FloatArray]:
+        """World pose of every body (ground included).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+
+        Returns
+        -------
+        dict of str to ndarray, shape (4, 4)
+        """
+        poses, _ = self._tree(self.check_q(q))
+        return {k: _readonly(v) for k, v in poses.items()}
+
+    def body_jacobian(self, q: ArrayLike, body: str, *,
+                      point: ArrayLike = (0.0, 0.0, 0.0)) -> FloatArray:
+        """Twist ``[ω; v]`` of ``body`` (world axes, linear part at ``point``, given in
+        the body's frame) per unit joint rate, ignoring the loop closures.
+
+        Returns
+        -------
+        ndarray, shape (6, n)
+        """
+        qq = self.check_q(q)
+        if body not in self._parent_joint and body != self.ground:
+            raise InputError(f"unknown body {body!r}")
+        poses, jacs = self._tree(qq)
+        p = poses[body][:3, :3] @ np.asarray(point, dtype=float) + poses[body][:3, 3]
+        return _shift(jacs[body], p)
+
+    def _closure(self, q: FloatArray) -> tuple[FloatArray, FloatArray, dict[str, FloatArray],
+                                                dict[str, FloatArray], list[tuple[FloatArray,
+                                                                                   FloatArray]]]:
+        """Residual ``r`` (spatial rows), its Jacobian ``D``, world poses and body
+        Jacobians, and per loop ``(W in world axes, relative twist in world axes)``."""
+        poses, jacs = self._tree(q)
+        rs: list[FloatArray] = []
+        ds: list[FloatArray] = []
+        parts: list[tuple[FloatArray, FloatArray]] = []
+        for lp in self.loops:
+            fa = poses[lp.parent] @ lp.origin
+            fb = poses[lp.child] @ lp.child_origin
+            r, w = _cut_residual(lp, fa, fb)
+            # relative twist of child w.r.t. parent, at fb's origin, world axes
+            rel = _shift(jacs[lp.child] - jacs[lp.parent], fb[:3, 3])
+            ra = fa[:3, :3]
+            w_world = np.hstack([w[:, :3] @ ra.T, w[:, 3:] @ ra.T])
+            rs.append(r)
+            ds.append(w_world @ rel)
+            parts.append((w_world, rel))
+        r = np.concatenate(rs) if rs else np.zeros(0)
+        d = np.vstack(ds) if ds else np.zeros((0, self.n))
+        return r, d, poses, jacs, parts
+
+    def residual(self, q: ArrayLike) -> dict[str, float]:
+        """Norm of each loop's closure residual at ``q`` (position in length units,
+        orientation in radians)."""
+        qq = self.check_q(q)
+        r = self._closure(qq)[0]
+        out: dict[str, float] = {}
+        i = 0
+        for lp in self.loops:
+            k = lp.n_constraints
+            out[lp.name] = float(np.linalg.norm(r[i:i + k]))
+            i += k
+        return out
+
+    def jacobians(self, q: ArrayLike) -> MechanismJacobians:
+        """``J_C``, ``J_T`` and the active mask at ``q``.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Should be assembled (see :meth:`assemble`); the residual is reported.
+
+        Returns
+        -------
+        MechanismJacobians
+        """
+        qq = self.check_q(q)
+        r, d, poses, jacs, parts = self._closure(qq)
+        rows = self._loop_rows()
+        if self.planar:
+            self._check_planar(jacs)
+            blocks = [_planar_rows(w, rel, rows[lp.name].stop - rows[lp.name].start)
+                      for lp, (w, rel) in zip(self.loops, parts, strict=True)]
+            jc = np.vstack(blocks) if blocks else np.zeros((0, self.n))
+        else:
+            jc = d
+        t = self.task
+        tb = poses[t.body]
+        point = tb[:3, :3] @ t.point + tb[:3, 3]
+        full = _shift(jacs[t.body], point)
+        jt = full[[TASK_COMPONENTS.index(c) for c in t.components]]
+        return MechanismJacobians(
+            _readonly(jc), _readonly(jt), _readonly(self.active_mask).astype(bool),
+            _readonly(qq), dict(rows), self.joint_columns, self.joint_labels,
+            tuple(t.components), float(np.linalg.norm(r)),
+        )
+
+    def _check_planar(self, jacs: Mapping[str, FloatArray]) -> None:
+        for b, jac in jacs.items():
+            out = jac[[0, 1, 5]]
+            if np.max(np.abs(out), initial=0.0) > 1e-9 * max(1.0, np.max(np.abs(jac),
+                                                                          initial=0.0)):
+                raise ModelError(f"mechanism {self.name!r} is declared planar but body {b!r} "
+                                 "moves out of the xy plane (its twist has wx, wy or vz "
+                                 "components); joint axes must be along z (revolute) or "
+                                 "in the xy plane (prismatic)")
+
+    def analyze(self, q: ArrayLike, **kwargs: Any) -> Analysis:
+        """:func:`manipulability.analyze` at ``q`` (which should be assembled)."""
+        return self.jacobians(q).analyze(**kwargs)
+
+    # -------------------------------------------------------------- assembly
+    def assemble(self, q: ArrayLike, *, active_values: ArrayLike | None = None,
+                 tol: float = 1e-10, max_iter: int = 100) -> Assembly:
+        """Solve the loop closures for the passive coordinates.
+
+        Damped Gauss–Newton (Levenberg–Marquardt) on the closure residual, with the
+        passive columns of its Jacobian; the active coordinates stay fixed. Spherical
+        joints are updated on the rotation group (``R ← exp(δ) R``).
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Initial guess (passive coordinates) and active coordinates.
+        active_values : array_like, shape (n_a,), optional
+            Values of the active coordinates, replacing those of ``q`` (in the order
+            of the coordinates).
+        tol : float
+            Convergence threshold on the residual norm.
+        max_iter : int
+
+        Returns
+        -------
+        Assembly
+
+        Raises
+        ------
+        AssemblyError
+            When the residual cannot be brought below ``tol`` (the active values are
+            outside the workspace, or the initial guess is too far); the message
+            gives the remaining residual of each loop.
+        """
+        x = self.check_q(q).copy()
+        act = self.active_mask
+        if active_values is not None:
+            av = np.asarray(active_values, dtype=float)
+            if av.shape != (int(act.sum()),) or not np.all(np.isfinite(av)):
+                raise InputError(f"active_values must be {int(act.sum())} finite numbers; "
+                                 f"got shape {av.shape}")
+            x[act] = av
+        pas = ~act
+        r, d = self._closure(x)[:2]
+        cost = float(r @ r)
+        lam = 1e-6
+        it = 0
+        while it < max_iter and np.sqrt(cost) > tol:
+            it += 1
+            a = d[:, pas]
+            g = a.T @ r
+            h = a.T @ a
+            scale = max(float(np.max(np.diag(h), initial=0.0)), 1.0)
+            improved = False
+            for _ in range(30):
+                step = -np.linalg.solve(h + lam * scale * np.eye(h.shape[0]), g)
+                trial = self._step(x, pas, step)
+                rt, dt = self._closure(trial)[:2]
+                ct = float(rt @ rt)
+                if ct < cost:
+                    x, r, d, cost = trial, rt, dt, ct
+                    lam = max(lam / 10.0, 1e-12)
+                    improved = True
+                    break
+                lam *= 10.0
+            if not improved:
+                break
+        res = self.residual(x)
+        total = float(np.sqrt(cost))
+        if not total <= tol:
+            worst = ", ".join(f"{k}: {v:.3g}" for k, v in res.items())
+            raise AssemblyError(
+                f"mechanism {self.name!r} cannot be assembled at these active values: "
+                f"closure residual {total:.3g} > tol {tol:.3g} after {it} iterations "
+                f"(per loop: {worst}); the active values may be outside the workspace, "
+                "or the initial guess is too far from an assembly")
+        return Assembly(_readonly(x), total, res, it)
+
+    def _step(self, x: FloatArray, pas: NDArray[np.bool_], step: FloatArray) -> FloatArray:
+        full = np.zeros(self.n)
+        full[pas] = step
+        out = x + full
+        cols = self.joint_columns
+        for j in self.joints:
+            if j.type == "spherical":
+                sl = cols[j.name]
+                r0 = exp_twist(np.concatenate([x[sl], np.zeros(3)]))
+                r1 = exp_twist(np.concatenate([full[sl], np.zeros(3)])) @ r0
+                out[sl] = log_transform(r1)[:3]
+        return out
+
+    def rates_between(self, q0: ArrayLike, q1: ArrayLike) -> FloatArray:
+        """Joint rates that carry ``q0`` to ``q1`` in unit time, to first order.
+
+        ``q1 − q0`` except for spherical joints, whose rates are the rotation vector
+        of ``R1 R0ᵀ`` (angular velocity about the fixed joint-frame axes).
+
+        Returns
+        -------
+        ndarray, shape (n,)
+        """
+        a = self.check_q(q0, "q0")
+        b = self.check_q(q1, "q1")
+        out = b - a
+        cols = self.joint_columns
+        for j in self.joints:
+            if j.type == "spherical":
+                sl = cols[j.name]
+                r0 = exp_twist(np.concatenate([a[sl], np.zeros(3)]))[:3, :3]
+                r1 = exp_twist(np.concatenate([b[sl], np.zeros(3)]))[:3, :3]
+                t = np.eye(4)
+                t[:3, :3] = r1 @ r0.T
+                out[sl] = log_transform(t)[:3]
+        return out
+
+
+def _inv(t: FloatArray) -> FloatArray:
+    out = np.eye(4)
+    out[:3, :3] = t[:3, :3].T
+    out[:3, 3] = -t[:3, :3].T @ t[:3, 3]
+    return out
+
+
+def _shift(jac: FloatArray, point: FloatArray) -> FloatArray:
+    """Move the linear part of twist columns from the world origin to ``point``."""
+    out = jac.copy()
+    out[3:] = jac[3:] + np.cross(jac[:3], point, axis=0)
+    return out
+
+
+def _perp(axis: FloatArray) -> FloatArray:
+    return plane_basis(axis)
+
+
+def _cut_residual(lp: LoopClosure, fa: FloatArray, fb: FloatArray
+                  ) -> tuple[FloatArray, FloatArray]:
+    """Closure residual of a cut joint and the matrix ``W`` (rows, 6 columns) with
+    ``ṙ ≈ W V_rel``, ``V_rel`` the child's twist relative to the parent at ``fb``'s
+    origin, in ``fa``'s axes (exact except for the orientation rows of fixed and
+    prismatic joints, where it is exact at closure)."""
+    rel = _inv(fa) @ fb
+    d = rel[:3, 3]
+    rrel = rel[:3, :3]
+    eye = np.eye(3)
+    z = np.zeros(3)
+    rows_r: list[float] = []
+    rows_w: list[FloatArray] = []
+
+    def lin(u: FloatArray) -> None:
+        rows_r.append(float(u @ d))
+        rows_w.append(np.concatenate([z, u]))
+
+    def rot_all() -> None:
+        t = np.eye(4)
+        t[:3, :3] = rrel
+        phi = log_transform(t)[:3]
+        for i in range(3):
+            rows_r.append(float(phi[i]))
+            rows_w.append(np.concatenate([eye[i], z]))
+
+    def align(a: FloatArray) -> None:
+        ab = rrel @ a
+        for u in _perp(a):
+            rows_r.append(float(u @ ab))
+            rows_w.append(np.concatenate([np.cross(ab, u), z]))
+
+    kind = lp.type
+    if kind in ("fixed", "prismatic"):
+        rot_all()
+    if kind in ("revolute", "cylindrical", "planar"):
+        assert lp.axis is not None
+        align(lp.axis)
+    if kind == "universal":
+        assert lp.axis is not None and lp.axis2 is not None
+        c = rrel @ lp.axis2
+        rows_r.append(float(lp.axis @ c))
+        rows_w.append(np.concatenate([np.cross(c, lp.axis), z]))
+    if kind in ("fixed", "revolute", "spherical", "universal"):
+        for u in eye:
+            lin(u)
+    if kind in ("prismatic", "cylindrical"):
+        assert lp.axis is not None
+        for u in _perp(lp.axis):
+            lin(u)
+    if kind == "planar":
+        assert lp.axis is not None
+        lin(lp.axis)
+    if not rows_w:
+        return np.zeros(0), np.zeros((0, 6))
+    return np.array(rows_r), np.array(rows_w)
+
+
+def _planar_rows(w_world: FloatArray, rel_world: FloatArray, k: int) -> FloatArray:
+    """Planar constraint rows of one loop: an orthonormal basis (over the planar twist
+    ``[wz, vx, vy]``) of the row space of its spatial rows restricted to the plane,
+    applied to the planar relative twist."""
+    if k == 0 or w_world.shape[0] == 0:
+        return np.zeros((0, rel_world.shape[1]))
+    m = w_world[:, _PLANAR_IDX]
+    _, _, vt = np.linalg.svd(m, full_matrices=False)
+    return vt[:k] @ rel_world[_PLANAR_IDX]

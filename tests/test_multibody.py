@@ -1,0 +1,223 @@
+"""Tests of manipulability.multibody: kinematics, cut-joint constraints, assembly.
+
+Sources of the expected values: finite differences of the forward kinematics and of
+the closure residual; the definition of an annihilator (W S = 0, rank 6 − dof).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from manipulability.errors import AssemblyError, ModelError
+from manipulability.multibody import JOINT_DOF, Joint, LoopClosure, Mechanism, Task
+from manipulability.multibody import library as lib
+from manipulability.spatial import exp_twist, log_transform, make_transform, rotation_about
+
+X, Y, Z = (1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)
+
+
+def _random_pose(rng):
+    return make_transform(rotation_about(rng.standard_normal(3), rng.uniform(-2, 2)),
+                         rng.standard_normal(3))
+
+
+def _all_types_chain(rng):
+    """A serial chain with one joint of every type, random origins and axes."""
+    bodies, joints, parent = [], [], "ground"
+    for i, kind in enumerate(JOINT_DOF):
+        child = f"b{i}"
+        bodies.append(child)
+        joints.append(Joint(f"j{i}", kind, parent, child, _random_pose(rng),
+                            rng.standard_normal(3), rng.standard_normal(3),
+                            active=i % 2 == 0, child_origin=_random_pose(rng)))
+        parent = child
+    return Mechanism(bodies, joints, (), Task(parent, rng.standard_normal(3)))
+
+
+def _perturb(mech, q, i, h):
+    """q moved by rate h along coordinate i (spherical: R <- exp(h e) R)."""
+    out = q.copy()
+    for j, sl in mech.joint_columns.items():
+        if sl.start <= i < sl.stop and mech.joints[[jj.name for jj in mech.joints].index(
+                j)].type == "spherical":
+            r0 = exp_twist(np.concatenate([q[sl], np.zeros(3)]))
+            e = np.zeros(6)
+            e[i - sl.start] = h
+            out[sl] = log_transform(exp_twist(e) @ r0)[:3]
+            return out
+    out[i] += h
+    return out
+
+
+def _fd_twist(t0, t1, h):
+    """World twist [ω; v at world origin] taking pose t0 to t1 in time h."""
+    w = log_transform(t1 @ np.linalg.inv(t0))
+    return w / h
+
+
+def test_body_jacobian_matches_finite_differences_for_every_joint_type():
+    rng = np.random.default_rng(0)
+    mech = _all_types_chain(rng)
+    q = rng.uniform(-1, 1, mech.n)
+    body = mech.task.body
+    jac = mech.body_jacobian(q, body)
+    h = 1e-6
+    for i in range(mech.n):
+        tp = mech.forward(_perturb(mech, q, i, h))[body]
+        tm = mech.forward(_perturb(mech, q, i, -h))[body]
+        fd = _fd_twist(tm, tp, 2 * h)
+        origin = mech.forward(q)[body][:3, 3]
+        fd[3:] += np.cross(fd[:3], origin)
+        np.testing.assert_allclose(jac[:, i], fd, atol=1e-6)
+
+
+def test_task_jacobian_is_velocity_of_task_point():
+    rng = np.random.default_rng(1)
+    mech = _all_types_chain(rng)
+    q = rng.uniform(-1, 1, mech.n)
+    jt = mech.jacobians(q).J_T
+    h = 1e-6
+    body, point = mech.task.body, mech.task.point
+    for i in range(mech.n):
+        tp = mech.forward(_perturb(mech, q, i, h))[body]
+        tm = mech.forward(_perturb(mech, q, i, -h))[body]
+        vp = (tp[:3, :3] @ point + tp[:3, 3] - tm[:3, :3] @ point - tm[:3, 3]) / (2 * h)
+        np.testing.assert_allclose(jt[3:, i], vp, atol=1e-6)
+
+
+def _closed_loop(kind, rng):
+    """Body b on a 6-DOF chain (3 prismatic + spherical); a cut joint of ``kind``
+    between the ground and b, closed at the random configuration q."""
+    joints = (
+        Joint("px", "prismatic", "ground", "l1", axis=X),
+        Joint("py", "prismatic", "l1", "l2", axis=Y),
+        Joint("pz", "prismatic", "l2", "l3", axis=Z),
+        Joint("s", "spherical", "l3", "b"),
+    )
+    free = Mechanism(("l1", "l2", "l3", "b"), joints, (), Task("b"))
+    q = rng.uniform(-1, 1, 6)
+    fb_local = _random_pose(rng)
+    fa = free.forward(q)["b"] @ fb_local
+    axis, axis2 = rng.standard_normal(3), rng.standard_normal(3)
+    if kind == "universal":
+        axis2 = np.cross(axis, rng.standard_normal(3))  # closed: axis ⟂ axis2
+    loop = LoopClosure("cut", kind, "ground", "b", fa, fb_local, axis, axis2)
+    return Mechanism(("l1", "l2", "l3", "b"), joints, (loop,), Task("b")), q, loop
+
+
+@pytest.mark.parametrize("kind", list(JOINT_DOF))
+def test_cut_joint_rows_annihilate_its_motion_and_are_the_residual_derivative(kind):
+    rng = np.random.default_rng(2)
+    mech, q, loop = _closed_loop(kind, rng)
+    assert max(mech.residual(q).values()) < 1e-12
+    jc = mech.jacobians(q).J_C
+    assert jc.shape == (6 - JOINT_DOF[kind], 6)
+    # derivative of the residual (finite differences) equals J_C
+    h = 1e-6
+    r = mech._closure  # residual vector, first element of the tuple
+    for i in range(6):
+        fd = (r(_perturb(mech, q, i, h))[0] - r(_perturb(mech, q, i, -h))[0]) / (2 * h)
+        np.testing.assert_allclose(jc[:, i], fd, atol=1e-6)
+    # W S = 0: chain rates producing an allowed relative twist satisfy J_C x = 0
+    poses = mech.forward(q)
+    fa = poses["ground"] @ loop.origin
+    from manipulability.multibody.core import _joint_motion
+
+    _, s = _joint_motion(kind, loop.axis, loop.axis2, np.zeros(JOINT_DOF[kind]))
+    jb_at = mech.body_jacobian(q, "b", point=loop.child_origin[:3, 3])
+    ra = fa[:3, :3]
+    s_world = np.vstack([ra @ s[:3], ra @ s[3:]])
+    if s.shape[1]:
+        x = np.linalg.solve(jb_at, s_world)
+        np.testing.assert_allclose(jc @ x, 0.0, atol=1e-10)
+    # rows orthonormal in the relative-twist space: W = J_C (J_b at fb)^-1
+    w = jc @ np.linalg.inv(jb_at)
+    np.testing.assert_allclose(w @ w.T, np.eye(w.shape[0]), atol=1e-10)
+
+
+def _fd_assembly_check(mech, q, rng, *, h=1e-5):
+    act = mech.active_mask
+    da = rng.standard_normal(int(act.sum()))
+    qp = mech.assemble(q, active_values=q[act] + h * da, tol=1e-14).q
+    qm = mech.assemble(q, active_values=q[act] - h * da, tol=1e-14).q
+    v = mech.rates_between(qm, qp) / (2 * h)
+    jac = mech.jacobians(q)
+    np.testing.assert_allclose(v[act], da, atol=1e-8)
+    scale = max(1.0, float(np.abs(v).max()))
+    np.testing.assert_allclose(jac.J_C @ v, 0.0, atol=1e-6 * scale)
+    # the task velocity of the assembled motion is J̄_T times the active rates
+    res = jac.analyze()
+    np.testing.assert_allclose(jac.J_T @ v, res.jbar @ da, atol=1e-6 * scale)
+
+
+def test_assembled_jc_annihilates_assembled_motions_five_bar():
+    mech = lib.five_bar()
+    q = lib.five_bar_configuration(mech, (0.2, 1.3))
+    _fd_assembly_check(mech, q, np.random.default_rng(3))
+
+
+def test_assembled_jc_annihilates_assembled_motions_stewart():
+    from manipulability.mechanisms.stewart import GoughStewart
+
+    gs = GoughStewart.paper_iv_c()
+    b, p = np.asarray(gs.base_anchors), np.asarray(gs.platform_anchors)
+    mech = lib.gough_stewart(b, p)
+    q = lib.gough_stewart_configuration(b, p, (0.05, -0.02, 1.0), rotation_about(Z, 0.1))
+    _fd_assembly_check(mech, q, np.random.default_rng(4))
+
+
+def test_assembled_jc_annihilates_assembled_motions_octahedral_truss():
+    mech = lib.octahedral_truss()
+    q = lib.octahedral_configuration((0.02, 0.0, 0.8), rotation_about(X, 0.1))
+    _fd_assembly_check(mech, q, np.random.default_rng(5))
+
+
+def test_assembly_recovers_the_closed_form_configuration():
+    mech = lib.five_bar()
+    q = lib.five_bar_configuration(mech, (0.2, 1.3))
+    guess = q + np.array([0.0, 0.2, 0.0, -0.15])
+    out = mech.assemble(guess)
+    assert out.residual < 1e-10
+    np.testing.assert_allclose(out.q, q, atol=1e-9)
+
+
+def test_assembly_error_names_the_loop_and_residual():
+    mech = lib.five_bar()
+    q = np.array([np.pi, 0.0, 0.0, 0.0])  # legs pointing apart: ends 4.4 apart > 0
+    with pytest.raises(AssemblyError, match=r"cannot be assembled.*P: "):
+        mech.assemble(q)
+
+
+def test_python_api_errors_are_clear():
+    with pytest.raises(ModelError, match="unknown joint type 'hinge'; expected one of: "
+                                         "revolute, prismatic"):
+        Joint("j", "hinge", "ground", "a", axis=Z)
+    with pytest.raises(ModelError, match="non-zero length"):
+        Joint("j", "revolute", "ground", "a", axis=(0, 0, 0))
+    with pytest.raises(ModelError, match="length 3"):
+        Joint("j", "revolute", "ground", "a", axis=(0, 1))
+    j = Joint("j", "revolute", "ground", "a", axis=Z)
+    with pytest.raises(ModelError, match=r"joint 'k'\.parent: unknown body 'b'"):
+        Mechanism(("a",), (j, Joint("k", "revolute", "b", "a", axis=Z)), (), Task("a"))
+    with pytest.raises(ModelError, match=r"loop 'c'\.child: unknown body 'x'"):
+        Mechanism(("a",), (j,), (LoopClosure("c", "spherical", "a", "x"),), Task("a"))
+    with pytest.raises(ModelError, match=r"task\.body: unknown body"):
+        Mechanism(("a",), (j,), (), Task("nope"))
+    with pytest.raises(ModelError, match="not the child of any joint"):
+        Mechanism(("a", "b"), (j,), (), Task("a"))
+
+
+def test_planar_mechanism_rejects_out_of_plane_motion():
+    j = Joint("j", "revolute", "ground", "a", axis=X)
+    mech = Mechanism(("a",), (j,), (), Task("a", components=("vx", "vy")), planar=True)
+    with pytest.raises(ModelError, match="out of the xy plane"):
+        mech.jacobians([0.3])
+
+
+def test_descriptions_are_immutable():
+    mech = lib.five_bar()
+    with pytest.raises(AttributeError):
+        mech.name = "x"  # type: ignore[misc]
+    with pytest.raises(ValueError, match="read-only"):
+        mech.joints[0].origin[0, 0] = 2.0
