@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -184,3 +185,32 @@ def test_validate_builtin_and_file_mistakes(capsys, tmp_path):
     assert code == 2 and "cannot read the model file" in err and len(err.strip().splitlines()) == 1
     code, _, err = run(capsys, "validate", str(tmp_path / "robot.txt"))
     assert code == 2 and "unknown model-file suffix '.txt'" in err
+
+
+FIVE_BAR = Path(__file__).resolve().parents[1] / "src/manipulability/data/models/five-bar.toml"
+FIVE_BAR_Q = "0.136174,1.679343,2.842266,-1.849386"   # five_bar_configuration(end point (0.2, 1.3))
+
+
+def test_analyze_a_model_file_at_a_configuration(capsys):
+    code, out, err = run(capsys, "analyze", str(FIVE_BAR), "--config", FIVE_BAR_Q, "--format", "json")
+    assert code == 0, err
+    doc = json.loads(out)
+    # reference: the built-in five-bar (same file, assembled by the library) at that point
+    ref = models.get("five-bar").analyze()
+    assert doc["velocity_ellipsoid"]["lengths"] == pytest.approx(
+        list(ref.velocity_ellipsoid.lengths), rel=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["analyze", str(FIVE_BAR), "--config", "0.1,3"], "--config needs 4 joint coordinates"),
+        (["analyze", str(FIVE_BAR), "--config", "3,0,0,0"], "cannot be assembled"),
+        (["analyze", "planar-2r", "--config", "1"], "--config applies to model files"),
+        (["analyze", "missing-model.toml"], "cannot read the model file"),
+    ],
+)
+def test_model_file_mistakes(capsys, argv, message):
+    code, _, err = run(capsys, *argv)
+    assert code == 2
+    assert message in err and len(err.strip().splitlines()) == 1

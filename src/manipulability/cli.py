@@ -67,10 +67,16 @@ def _build_parser() -> argparse.ArgumentParser:
         "analyze", help="analyse a mechanism (default: the built-in default model)",
         description="Velocity and force ellipsoids, singularity findings and statics.",
         epilog="examples:\n  manip analyze\n  manip analyze planar-2r --format json\n"
-               "  manip analyze two-finger-weld --load 0,1",
+               "  manip analyze two-finger-weld --load 0,1\n"
+               "  manip analyze my_five_bar.toml --config 0.14,1.68,2.84,-1.85",
     )
     a.add_argument("model", nargs="?", default=None,
-                   help=f"built-in model name (see 'manip models'; default {models.DEFAULT})")
+                   help=f"built-in model name (see 'manip models'; default {models.DEFAULT}) "
+                        "or a model file (.toml, .yaml, .yml)")
+    a.add_argument("--config", type=_floats, default=None, metavar="Q",
+                   help="model files only: joint coordinates, comma separated; the active ones "
+                        "are kept and the passive ones are the initial guess of the assembly "
+                        "(default: all zero)")
     a.add_argument("--format", choices=("text", "json"), default="text")
     a.add_argument("--load", type=_floats, default=None, metavar="F",
                    help="task wrench f_T, comma separated, for the statics section")
@@ -163,8 +169,38 @@ def _paper(args: argparse.Namespace) -> int:
     return 0
 
 
+def _is_model_file(name: str | None) -> bool:
+    return name is not None and (name.endswith((".toml", ".yaml", ".yml")) or "/" in name)
+
+
+def _problem_from_file(path: str, config: list[float] | None) -> models.Problem:
+    from .modelfile import load_model
+
+    mech = load_model(path)
+    q0 = np.zeros(int(mech.n)) if config is None else np.asarray(config, dtype=float)
+    if q0.shape != (int(mech.n),):
+        raise UsageError(f"manip analyze: --config needs {int(mech.n)} joint coordinates for "
+                         f"{path}; got {q0.size} (see --help)")
+    assembly = mech.assemble(q0)
+    jac = mech.jacobians(assembly.q)
+    return models.Problem(
+        getattr(mech, "name", "") or path, getattr(mech, "description", "") or path,
+        np.asarray(jac.J_C), np.asarray(jac.J_T),
+        tuple(int(i) for i in np.flatnonzero(jac.active)), tuple(jac.task_labels),
+        tuple(jac.joint_labels),
+        notes=(f"assembled at q = {np.round(assembly.q, 6).tolist()} "
+               f"(closure residual {assembly.residual:.2e})",),
+    )
+
+
 def _analyze(args: argparse.Namespace) -> int:
-    problem = models.get(args.model or models.DEFAULT)
+    if _is_model_file(args.model):
+        problem = _problem_from_file(args.model, args.config)
+    elif args.config is not None:
+        raise UsageError("manip analyze: --config applies to model files; a built-in model "
+                         "fixes its own configuration (see --help)")
+    else:
+        problem = models.get(args.model or models.DEFAULT)
     res = problem.analyze(rtol=args.rtol)
     statics = res.statics(np.asarray(args.load)) if args.load is not None else None
     if args.format == "json":
