@@ -214,3 +214,19 @@ def test_model_file_mistakes(capsys, argv, message):
     code, _, err = run(capsys, *argv)
     assert code == 2
     assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_json_schema_table_in_docs_matches_the_document(capsys):
+    import re
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "cli.md").read_text()
+    section = text.split("### JSON schema, version 1", 1)[1].split("\n## ", 1)[0]
+    documented = re.findall(r"^\| `(\w+)` \|", section, re.M)
+    code, out, _ = run(capsys, "analyze", "--format", "json", "--load", "0,0,1")
+    doc = json.loads(out)
+    doc.setdefault("reference", {})
+    assert code == 0
+    assert set(documented) == set(doc), "docs/cli.md JSON table and the document disagree"
+    ellipsoid_keys = {"kind", "labels", "lengths", "axes", "measure", "volume", "condition_number",
+                      "isotropy"}
+    assert set(doc["velocity_ellipsoid"]) == ellipsoid_keys
