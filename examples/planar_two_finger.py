@@ -22,17 +22,12 @@ and eq. (24)'s J̄_T = J_Ta has full rank: the constraints restrict the finger r
 import numpy as np
 
 import manipulability as mp
-from manipulability.chains import PlanarChain
-from manipulability.mechanisms.grasp import Contact, Finger, Grasp, planar_grasp_as_printed
+from manipulability.mechanisms.grasp import paper_two_finger_as_printed, paper_two_finger_grasp
 
-c1 = PlanarChain([1.0, 1.0], base=(-1.0, 0.0))
-c2 = PlanarChain([1.0, 1.0], base=(1.0, 0.0))
-q1 = np.array([np.pi / 2, -np.pi / 4])
-q2 = np.array([np.pi / 2, np.pi / 4])
-p1, p2 = c1.forward(q1)[:2], c2.forward(q2)[:2]
-t = 0.5 * (p1 + p2)
 np.set_printoptions(precision=4, suppress=True)
-print(f"contacts {p1}, {p2}; task point {t}")
+g = paper_two_finger_grasp()
+p1, p2 = (np.asarray(c.point) for c in g.contacts)
+print(f"contacts {p1}, {p2}; task point {np.asarray(g.task_point)}")
 
 
 def report(name, res):
@@ -44,15 +39,11 @@ def report(name, res):
           f"over-actuated {bool(res.is_over_actuated)}")
 
 
-for kind, label in (("planar_pivot", "pivoting"), ("planar_rigid", "no pivoting (welded)")):
-    g = Grasp([Finger.from_chain(c1, q1), Finger.from_chain(c2, q2)],
-              [Contact(0, p1, (0.0, 1.0), kind), Contact(1, p2, (0.0, 1.0), kind)],
-              task_point=t, task_components="translation")
+for piv, label in ((True, "pivoting"), (False, "no pivoting (welded)")):
+    g = paper_two_finger_grasp(pivoting=piv)
     print(f"\n[physical, {label}] passive joints: {g.matrices.n_passive}")
     report(f"physical model, {label}", g.analyze())
 
-j1, j2 = c1.jacobian(q1)[1:], c2.jacobian(q2)[1:]
 for piv in (True, False):
-    jc, jt, act = planar_grasp_as_printed([j1, j2], [t - p1, t - p2], pivoting=piv)
     report(f"as printed (eqs. 31-32), {'pivoting' if piv else 'no pivoting'}",
-           mp.analyze(jc, jt, act))
+           mp.analyze(*paper_two_finger_as_printed(pivoting=piv)))

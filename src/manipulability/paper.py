@@ -125,26 +125,12 @@ def _vec(v: Any, digits: int = 2) -> str:
 
 # ------------------------------------------------------------------------- models
 def _two_finger_grasps() -> tuple[Any, Any, dict[bool, Any]]:
-    """The Fig. 4–5 grasp of examples/planar_two_finger.py: (pivoting, welded, extras)."""
-    from .chains import PlanarChain
-    from .mechanisms.grasp import Contact, Finger, Grasp, planar_grasp_as_printed
+    """The Fig. 4–5 grasp: (pivoting, welded, eqs. 31–32 as printed by pivoting)."""
+    from .mechanisms.grasp import paper_two_finger_as_printed, paper_two_finger_grasp
 
-    c1 = PlanarChain([1.0, 1.0], base=(-1.0, 0.0))
-    c2 = PlanarChain([1.0, 1.0], base=(1.0, 0.0))
-    q1 = np.array([np.pi / 2, -np.pi / 4])
-    q2 = np.array([np.pi / 2, np.pi / 4])
-    p1, p2 = c1.forward(q1)[:2], c2.forward(q2)[:2]
-    t = 0.5 * (p1 + p2)
-    grasps = []
-    for kind in ("planar_pivot", "planar_rigid"):
-        grasps.append(Grasp([Finger.from_chain(c1, q1, name="finger 1"),
-                             Finger.from_chain(c2, q2, name="finger 2")],
-                            [Contact(0, p1, (0.0, 1.0), kind), Contact(1, p2, (0.0, 1.0), kind)],
-                            task_point=t, task_components="translation"))
-    j1, j2 = c1.jacobian(q1)[1:], c2.jacobian(q2)[1:]
-    printed = {piv: planar_grasp_as_printed([j1, j2], [t - p1, t - p2], pivoting=piv)
-               for piv in (True, False)}
-    return grasps[0], grasps[1], printed
+    printed = {piv: paper_two_finger_as_printed(pivoting=piv) for piv in (True, False)}
+    return (paper_two_finger_grasp(pivoting=True), paper_two_finger_grasp(pivoting=False),
+            printed)
 
 
 def _grasp_rows() -> list[PaperRow]:

@@ -69,6 +69,8 @@ __all__ = [
     "GraspCheck",
     "GraspMatrices",
     "GraspStatics",
+    "paper_two_finger_as_printed",
+    "paper_two_finger_grasp",
     "planar_grasp_as_printed",
 ]
 
@@ -979,3 +981,39 @@ def planar_grasp_as_printed(finger_jacobians: Sequence[ArrayLike], levers: Seque
     active = np.arange(n_a, dtype=np.intp)
     return a_c_tilde @ jc, np.linalg.pinv(a_t) @ jt, active
 
+
+
+# ------------------------------------------------------------- the paper's Fig. 4–5
+def _paper_two_finger_geometry() -> tuple[Any, Any, FloatArray, FloatArray]:
+    """Chains and joint angles of the Fig. 4–5 grasp (our geometry; the paper gives
+    no numbers): finger bases at (∓1, 0), unit links, first links vertical, second
+    links at ±45° towards the centre, tips under a horizontal bar."""
+    from ..chains import PlanarChain
+
+    c1 = PlanarChain([1.0, 1.0], base=(-1.0, 0.0))
+    c2 = PlanarChain([1.0, 1.0], base=(1.0, 0.0))
+    return c1, c2, np.array([np.pi / 2, -np.pi / 4]), np.array([np.pi / 2, np.pi / 4])
+
+
+def paper_two_finger_grasp(*, pivoting: bool = True) -> Grasp:
+    """The physical model of the paper's Figs. 4–5: the bar free to rotate, lever arms
+    included; planar pivots at the contacts (``pivoting=True``) or welded contacts.
+    Task: translation of the bar's midpoint between the contacts."""
+    c1, c2, q1, q2 = _paper_two_finger_geometry()
+    p1, p2 = c1.forward(q1)[:2], c2.forward(q2)[:2]
+    kind = "planar_pivot" if pivoting else "planar_rigid"
+    return Grasp([Finger.from_chain(c1, q1, name="finger 1"),
+                  Finger.from_chain(c2, q2, name="finger 2")],
+                 [Contact(0, p1, (0.0, 1.0), kind), Contact(1, p2, (0.0, 1.0), kind)],
+                 task_point=0.5 * (p1 + p2), task_components="translation")
+
+
+def paper_two_finger_as_printed(*, pivoting: bool = True
+                                ) -> tuple[FloatArray, FloatArray, NDArray[np.intp]]:
+    """The same grasp through eqs. (31–32) exactly as printed
+    (:func:`planar_grasp_as_printed`): the bar cannot rotate."""
+    c1, c2, q1, q2 = _paper_two_finger_geometry()
+    p1, p2 = c1.forward(q1)[:2], c2.forward(q2)[:2]
+    t = 0.5 * (p1 + p2)
+    return planar_grasp_as_printed([c1.jacobian(q1)[1:], c2.jacobian(q2)[1:]],
+                                   [t - p1, t - p2], pivoting=pivoting)

@@ -8,6 +8,7 @@ give an assembled configuration. The same mechanisms ship as model files under
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -254,27 +255,39 @@ def gough_stewart(base: ArrayLike, platform: ArrayLike, *, task_point: ArrayLike
     15 constraints.
     """
     b = np.asarray(base, dtype=float)
-    p = np.asarray(platform, dtype=float)
+    bodies, joints, loops = _six_legs(
+        lambda k, anchor: Joint(f"u{k}", "universal", "ground", f"cyl{k}", translate(*anchor),
+                                (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)),
+        b, np.asarray(platform, dtype=float), top="platform", tip="s")
+    return Mechanism(bodies, joints, loops,
+                     Task("platform", task_point, tuple(components)), name=name,
+                     description="Gough–Stewart platform, UPS legs, prismatic legs actuated")
+
+
+def _six_legs(
+    base_joint: Any, base: FloatArray, top_anchors: FloatArray, *, top: str, tip: str,
+) -> tuple[tuple[str, ...], tuple[Joint, ...], tuple[LoopClosure, ...]]:
+    """Six prismatic legs between ground and the body ``top``: leg ``k`` is
+    ``base_joint(k, base[k-1])`` (ground → ``cyl{k}``), ``d{k}`` prismatic along z
+    (active), and a spherical ``{tip}{k}`` at ``top_anchors[k-1]`` (a tree joint for
+    leg 1, cut joints for legs 2…6)."""
     joints: list[Joint] = []
     loops: list[LoopClosure] = []
     bodies: list[str] = []
     for i in range(6):
         k = i + 1
         bodies += [f"cyl{k}", f"rod{k}"]
-        joints.append(Joint(f"u{k}", "universal", "ground", f"cyl{k}",
-                            translate(*b[i]), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)))
+        joints.append(base_joint(k, base[i]))
         joints.append(Joint(f"d{k}", "prismatic", f"cyl{k}", f"rod{k}", np.eye(4), Z,
                             active=True))
         if i == 0:
-            bodies.append("platform")
-            joints.append(Joint("s1", "spherical", "rod1", "platform",
-                                child_origin=translate(*p[0])))
+            bodies.append(top)
+            joints.append(Joint(f"{tip}1", "spherical", "rod1", top,
+                                child_origin=translate(*top_anchors[0])))
         else:
-            loops.append(LoopClosure(f"s{k}", "spherical", "platform", f"rod{k}",
-                                     translate(*p[i])))
-    return Mechanism(tuple(bodies), tuple(joints), tuple(loops),
-                     Task("platform", task_point, tuple(components)), name=name,
-                     description="Gough–Stewart platform, UPS legs, prismatic legs actuated")
+            loops.append(LoopClosure(f"{tip}{k}", "spherical", top, f"rod{k}",
+                                     translate(*top_anchors[i])))
+    return tuple(bodies), tuple(joints), tuple(loops)
 
 
 def _universal_angles(direction: FloatArray) -> tuple[float, float]:
@@ -452,23 +465,10 @@ def octahedral_truss(*, side: float = 1.0, name: str = "octahedral-truss") -> Me
     triangle at its centroid.
     """
     b, p = octahedral_legs(side=side)
-    joints: list[Joint] = []
-    loops: list[LoopClosure] = []
-    bodies: list[str] = []
-    for i in range(6):
-        k = i + 1
-        bodies += [f"cyl{k}", f"rod{k}"]
-        joints.append(Joint(f"b{k}", "spherical", "ground", f"cyl{k}", translate(*b[i])))
-        joints.append(Joint(f"d{k}", "prismatic", f"cyl{k}", f"rod{k}", np.eye(4), Z,
-                            active=True))
-        if i == 0:
-            bodies.append("top")
-            joints.append(Joint("t1", "spherical", "rod1", "top",
-                                child_origin=translate(*p[0])))
-        else:
-            loops.append(LoopClosure(f"t{k}", "spherical", "top", f"rod{k}",
-                                     translate(*p[i])))
-    return Mechanism(tuple(bodies), tuple(joints), tuple(loops),
+    bodies, joints, loops = _six_legs(
+        lambda k, anchor: Joint(f"b{k}", "spherical", "ground", f"cyl{k}", translate(*anchor)),
+        np.asarray(b), np.asarray(p), top="top", tip="t")
+    return Mechanism(bodies, joints, loops,
                      Task("top", (0.0, 0.0, 0.0)), name=name,
                      description="octahedral variable-geometry truss (S-P-S struts), struts "
                                  "actuated; task: twist of the top triangle")
