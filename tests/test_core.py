@@ -462,3 +462,46 @@ def test_results_are_immutable():
         res.jbar[0, 0] = 1.0
     with pytest.raises(ValueError, match="read-only"):
         res.velocity_ellipsoid.lengths[0] = 1.0
+
+
+@SETTINGS
+@given(st.integers(0, 2**32 - 1), st.integers(0, 3), st.integers(1, 3), st.booleans())
+def test_batched_fast_path_equals_the_general_engine(seed, n_p, n_a, weighted):
+    """Regular configurations of a batch take a fast path (LU, eq. 24); every batched
+    output must equal the general engine run on each configuration alone."""
+    rng = np.random.default_rng(seed)
+    batch, m, n = 6, min(n_a, 2), n_a + n_p
+    jc = rng.normal(size=(batch, n_p, n))
+    jt = rng.normal(size=(batch, m, n))
+    if n_p:
+        jc[1, :, n_a] = 0.0                        # J_Cp singular: unstable or internal motion
+        jc[2, :, n_a:] = jc[2, :, n_a:] * 1e-7     # near-singular but regular
+    perm = rng.permutation(n)                      # scatter the actives among the joints
+    jc, jt = jc[:, :, perm], jt[:, :, perm]
+    active = np.argsort(perm)[:n_a]
+    kw = {"active_weight": rng.uniform(0.5, 2.0, n_a), "task_weight": rng.uniform(0.5, 2, m)} \
+        if weighted else {}
+    res = mp.analyze(jc, jt, active, **kw)
+    f = rng.normal(size=m)
+    stat = res.statics(f)
+    for i in range(batch):
+        one = mp.analyze(jc[i], jt[i], active, **kw)
+        e1, eb = one.velocity_ellipsoid, res.velocity_ellipsoid[i]
+        np.testing.assert_array_equal(np.isinf(eb.lengths), np.isinf(e1.lengths))
+        np.testing.assert_allclose(eb.lengths, e1.lengths, rtol=1e-8, atol=1e-12)
+        np.testing.assert_allclose(shape_matrix(eb), shape_matrix(e1), rtol=1e-7,
+                                   atol=1e-9 * (1 + np.abs(shape_matrix(e1)).max()))
+        scale = 1 + np.abs(one.jbar).max()
+        np.testing.assert_allclose(res.jbar[i], one.jbar, rtol=1e-7, atol=1e-9 * scale)
+        np.testing.assert_allclose(res.manipulability_jacobian[i], one.manipulability_jacobian,
+                                   rtol=1e-7, atol=1e-9 * scale)
+        for name in ("n_unstable", "n_degenerate", "n_passive_internal", "n_infeasible_active",
+                     "n_hyperstatic", "n_redundant_constraints", "closed_form_valid"):
+            assert getattr(res, name)[i] == getattr(one, name), name
+        for key, dec in res.decisions.items():
+            assert dec.rank[i] == one.decisions[key].rank, key
+            np.testing.assert_allclose(dec.singular_values[i], one.decisions[key].singular_values,
+                                       rtol=1e-7, atol=1e-12 * (1 + dec.scale[i]))
+        st1 = one.statics(f)
+        np.testing.assert_allclose(stat.unresisted[i], st1.unresisted, atol=1e-9)
+        np.testing.assert_allclose(stat.tau[i], st1.tau, rtol=1e-6, atol=1e-8 * scale * (1 + abs(f).max()))

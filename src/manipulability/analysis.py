@@ -346,76 +346,25 @@ class Analysis:
         out[self._passive] = x[n_a:]
         return out
 
-    # ------------------------------------------------------------ J_Cp route
+    # ------------------------------------------------------------ the engine
     @cached_property
-    def _jcp(self) -> SimpleNamespace:
+    def _engine(self) -> tuple[SimpleNamespace, SimpleNamespace, SimpleNamespace]:
         s = self._scaling
-        jc, jt = s.jc, s.jt
-        n_a = len(self._active)
-        k, n = jc.shape[-2:]
-        n_p = n - n_a
-        uc, sc, vhc = svd(jc)
-        d_c = decide_rank("rank of J_C", sc, self._rtol)
-        jca, jcp = jc[..., :n_a], jc[..., n_a:]
-        up, sp, vhp = svd(jcp)
-        d_p = decide_rank("rank of J_Cp", sp, self._rtol, scale=d_c.scale)
-        jcp_pinv = masked_pinv(up, sp, vhp, d_p.rank)
-        jbar_s = jt[..., :n_a] - jt[..., n_a:] @ (jcp_pinv @ jca)
-        # passive-only motions N(J_Cp) (masked columns) and the hyperstatic forces N(J_Cpᵀ)
-        ntp = _t(vhp) * column_mask(d_p.rank, n_p, null=True)[..., None, :]
-        y_m = up * column_mask(d_p.rank, k, null=True)[..., None, :]
-        return SimpleNamespace(uc=uc, sc=sc, vhc=vhc, d_c=d_c, up=up, sp=sp, vhp=vhp,
-                               d_p=d_p, jcp_pinv=jcp_pinv, jbar_s=jbar_s, ntp=ntp, y_m=y_m)
+        if not self.batch_shape:
+            return _general_engine(s.jc, s.jt, len(self._active), self._rtol)
+        return _batched_engine(s.jc, s.jt, len(self._active), self._rtol)
 
-    # ----------------------------------------------------------- motion side
-    @cached_property
+    @property
+    def _jcp(self) -> SimpleNamespace:
+        return self._engine[0]
+
+    @property
     def _motion(self) -> SimpleNamespace:
-        s, c = self._scaling, self._jcp
-        jt = s.jt
-        n = jt.shape[-1]
-        m = jt.shape[-2]
-        n_a = len(self._active)
-        rtol = self._rtol
-        # 1. unstable directions: J_Tp on N(J_Cp), the motions with every actuator locked
-        tu = jt[..., n_a:] @ c.ntp
-        uu, su, vhu = svd(tu)
-        jt_scale = (np.linalg.norm(jt, ord=2, axis=(-2, -1)) if jt.size
-                    else np.zeros(jt.shape[:-2]))
-        d_u = decide_rank("rank of J_Tp on N(J_Cp) (task motion with every actuator locked)",
-                          su, rtol, scale=jt_scale)
-        u_inf = uu * column_mask(d_u.rank, m, null=False)[..., None, :]
-        # 2. definition (20) through the null space N of J_C: θ̇ = N ξ, θ̇_a = N_a ξ
-        null = _t(c.vhc) * column_mask(c.d_c.rank, n, null=True)[..., None, :]
-        na = null[..., :n_a, :]
-        ub, sb, vhb = svd(na)
-        d_f = decide_rank("rank of the feasible active rates (N(J_C) on the active joints)",
-                          sb, rtol, scale=np.ones(sb.shape[:-1]))
-        g = jt @ (null @ masked_pinv(ub, sb, vhb, d_f.rank))
-        # 3. bounded part, off the unstable directions
-        gp = g - u_inf @ (_t(u_inf) @ g)
-        s_gp = (np.linalg.svd(gp, compute_uv=False) if gp.size
-                else np.zeros((*gp.shape[:-2], 0)))
-        d_m = decide_rank("rank of the manipulability Jacobian off the unstable directions",
-                          s_gp, rtol)
-        axes_s, lengths = _stacked_axes(g, u_inf, d_u.rank, rtol)
-        n_fin = np.minimum(d_m.rank, m - d_u.rank)
-        idx = np.arange(m)
-        lengths = np.where(idx >= (d_u.rank + n_fin)[..., None], 0.0, lengths)
-        dim_k = (n - n_a) - c.d_p.rank
-        return SimpleNamespace(d_f=d_f, d_u=d_u, d_m=d_m, ub=ub, uu=uu, su=su, vhu=vhu,
-                               u_inf=u_inf, g=g, gp=gp, axes_s=axes_s, lengths=lengths,
-                               dim_k=dim_k)
+        return self._engine[1]
 
-    # ------------------------------------------------------------ force side
-    @cached_property
+    @property
     def _force(self) -> SimpleNamespace:
-        s, c = self._scaling, self._jcp
-        n_a = len(self._active)
-        z = _t(c.y_m) @ s.jc[..., :n_a]
-        uz, sz, vhz = svd(z)
-        d_z = decide_rank("rank of J_Ca on the hyperstatic forces N(J_Cpᵀ)", sz, self._rtol,
-                          scale=c.d_c.scale)
-        return SimpleNamespace(z=z, uz=uz, sz=sz, vhz=vhz, d_z=d_z)
+        return self._engine[2]
 
     # ------------------------------------------------------------- results
     @cached_property
@@ -711,7 +660,7 @@ class Analysis:
         res_s = f_s - unres_s
         jca, jcp = s.jc[..., :n_a], s.jc[..., n_a:]
         jtp = s.jt[..., n_a:]
-        f_c0 = -(_t(c.jcp_pinv) @ (_t(jtp) @ res_s[..., None]))[..., 0]
+        f_c0 = -(c.f_c_per_task @ res_s[..., None])[..., 0]
         tau0 = (_t(c.jbar_s) @ res_s[..., None])[..., 0]
         # least-norm torque: remove the components that only load the constraints
         zeta = fo.d_z.rank
@@ -816,6 +765,215 @@ class Analysis:
         return (f"Analysis(k={sh['k']}, m={sh['m']}, n={sh['n']}, n_a={sh['n_a']}, "
                 f"n_p={sh['n_p']}{b})")
 
+
+
+# ---------------------------------------------------------------------------- engines
+_D_NAMES = {
+    "d_c": "rank of J_C",
+    "d_p": "rank of J_Cp",
+    "d_u": "rank of J_Tp on N(J_Cp) (task motion with every actuator locked)",
+    "d_f": "rank of the feasible active rates (N(J_C) on the active joints)",
+    "d_m": "rank of the manipulability Jacobian off the unstable directions",
+    "d_z": "rank of J_Ca on the hyperstatic forces N(J_Cpᵀ)",
+}
+
+
+def _spectral(a: FloatArray) -> FloatArray:
+    return (np.linalg.norm(a, ord=2, axis=(-2, -1)) if a.shape[-1] and a.shape[-2]
+            else np.zeros(a.shape[:-2]))
+
+
+def _general_engine(jc: FloatArray, jt: FloatArray, n_a: int, rtol: float
+                    ) -> tuple[SimpleNamespace, SimpleNamespace, SimpleNamespace]:
+    """Every quantity of the analysis, for any mechanism (the reference path).
+
+    ``jc``, ``jt`` are scaled and permuted (actives first); returns the J_Cp route,
+    the motion side and the force side as namespaces (see :class:`Analysis`)."""
+    k, n = jc.shape[-2:]
+    m = jt.shape[-2]
+    n_p = n - n_a
+    # J_Cp route: eq. (24), N(J_Cp) and the hyperstatic forces N(J_Cpᵀ)
+    _, sc, vhc = svd(jc)
+    d_c = decide_rank(_D_NAMES["d_c"], sc, rtol)
+    jca, jcp = jc[..., :n_a], jc[..., n_a:]
+    up, sp, vhp = svd(jcp)
+    d_p = decide_rank(_D_NAMES["d_p"], sp, rtol, scale=d_c.scale)
+    jcp_pinv = masked_pinv(up, sp, vhp, d_p.rank)
+    jbar_s = jt[..., :n_a] - jt[..., n_a:] @ (jcp_pinv @ jca)
+    ntp = _t(vhp) * column_mask(d_p.rank, n_p, null=True)[..., None, :]
+    y_m = up * column_mask(d_p.rank, k, null=True)[..., None, :]
+    # (J_Cpᵀ)⁺ J_Tpᵀ: constraint forces per task wrench (statics, eq. 16)
+    f_c_per_task = _t(jcp_pinv) @ _t(jt[..., n_a:])
+    c = SimpleNamespace(d_c=d_c, up=up, vhp=vhp, d_p=d_p, f_c_per_task=f_c_per_task,
+                        jbar_s=jbar_s,
+                        ntp=ntp, y_m=y_m)
+    # motion side. 1. unstable directions: J_Tp on N(J_Cp), every actuator locked
+    uu, su, vhu = svd(jt[..., n_a:] @ ntp)
+    d_u = decide_rank(_D_NAMES["d_u"], su, rtol, scale=_spectral(jt))
+    u_inf = uu * column_mask(d_u.rank, m, null=False)[..., None, :]
+    # 2. definition (20) through the null space N of J_C: θ̇ = N ξ, θ̇_a = N_a ξ
+    null = _t(vhc) * column_mask(d_c.rank, n, null=True)[..., None, :]
+    ub, sb, vhb = svd(null[..., :n_a, :])
+    d_f = decide_rank(_D_NAMES["d_f"], sb, rtol, scale=np.ones(sb.shape[:-1]))
+    g = jt @ (null @ masked_pinv(ub, sb, vhb, d_f.rank))
+    mo = _bounded_part(g, u_inf, d_u, rtol)
+    mo.update(d_f=d_f, d_u=d_u, ub=ub, uu=uu, su=su, vhu=vhu, dim_k=n_p - d_p.rank)
+    # force side: the active-joint part of J_C on N(J_Cpᵀ)
+    uz, sz, vhz = svd(_t(y_m) @ jca)
+    d_z = decide_rank(_D_NAMES["d_z"], sz, rtol, scale=d_c.scale)
+    fo = SimpleNamespace(uz=uz, sz=sz, vhz=vhz, d_z=d_z)
+    return c, SimpleNamespace(**mo), fo
+
+
+def _bounded_part(g: FloatArray, u_inf: FloatArray, d_u: RankDecision, rtol: float
+                  ) -> dict[str, Any]:
+    """Axes and lengths of ``g(ball) + range(u_inf)``, with the unmanipulable decision."""
+    m = g.shape[-2]
+    gp = g - u_inf @ (_t(u_inf) @ g)
+    s_gp = (np.linalg.svd(gp, compute_uv=False) if gp.size
+            else np.zeros((*gp.shape[:-2], 0)))
+    d_m = decide_rank(_D_NAMES["d_m"], s_gp, rtol)
+    axes_s, lengths = _stacked_axes(g, u_inf, d_u.rank, rtol)
+    n_fin = np.minimum(d_m.rank, m - d_u.rank)
+    lengths = np.where(np.arange(m) >= (d_u.rank + n_fin)[..., None], 0.0, lengths)
+    return {"d_m": d_m, "u_inf": u_inf, "gp": gp, "axes_s": axes_s, "lengths": lengths}
+
+
+# fields of the engine that batched results use (the others serve per-configuration
+# reports, which always run the general engine on one configuration)
+_BATCH_FIELDS = (
+    ("d_c", "d_p", "f_c_per_task", "jbar_s", "y_m"),
+    ("d_f", "d_u", "d_m", "u_inf", "gp", "axes_s", "lengths", "dim_k"),
+    ("uz", "sz", "vhz", "d_z"),
+)
+
+
+def _batched_engine(jc: FloatArray, jt: FloatArray, n_a: int, rtol: float
+                    ) -> tuple[SimpleNamespace, SimpleNamespace, SimpleNamespace]:
+    """The batched fields, with a fast path for *regular* configurations.
+
+    A configuration is regular when ``J_Cp`` is square and of full rank and every
+    active rate is feasible: then ``N(J_C) = range [I; −J_Cp⁻¹ J_Ca]``, definition
+    (20) is exactly eq. (24), and everything follows from one LU solve and the
+    singular values of ``J_C``, ``J_Cp`` and ``P = J_Cp⁻¹ J_Ca`` (the singular values
+    of ``N_a`` are ``1/√(1 + σ_i(P)²)``). The same rank decisions are taken on the
+    same singular values as in the general engine; every other configuration goes
+    through the general engine.
+    """
+    batch = jc.shape[:-2]
+    k, n = jc.shape[-2:]
+    m = jt.shape[-2]
+    n_p = n - n_a
+    count = int(np.prod(batch))
+    jc2 = jc.reshape(count, k, n)
+    jt2 = jt.reshape(count, m, n)
+    regular = np.zeros(count, dtype=bool)
+    sc: FloatArray = np.zeros((count, 0))
+    sp: FloatArray = np.zeros((count, 0))
+    if k == n_p:
+        if k:
+            sc = np.asarray(np.linalg.svd(jc2, compute_uv=False), dtype=float)
+            sp = np.asarray(np.linalg.svd(jc2[..., n_a:], compute_uv=False), dtype=float)
+        d_c = decide_rank(_D_NAMES["d_c"], sc, rtol)
+        d_p = decide_rank(_D_NAMES["d_p"], sp, rtol, scale=d_c.scale)
+        regular = d_p.rank == n_p
+    parts: list[tuple[NDArray[np.intp], tuple[SimpleNamespace, ...]]] = []
+    reg = np.flatnonzero(regular)
+    if reg.size:
+        fast = _regular_engine(jc2[reg], jt2[reg], n_a, rtol, sc[reg], sp[reg])
+        ok = fast[1].d_f.rank == n_a
+        if not np.all(ok):  # an active rate is (numerically) infeasible: not regular
+            regular[reg[~ok]] = False
+            reg = reg[ok]
+            fast = _regular_engine(jc2[reg], jt2[reg], n_a, rtol, sc[reg], sp[reg])
+        if reg.size:
+            parts.append((reg, fast))
+    irr = np.flatnonzero(~regular)
+    if irr.size:
+        parts.append((irr, _general_engine(jc2[irr], jt2[irr], n_a, rtol)))
+    return tuple(_merge(parts, count, batch, i, names)  # type: ignore[return-value]
+                 for i, names in enumerate(_BATCH_FIELDS))
+
+
+def _regular_engine(jc: FloatArray, jt: FloatArray, n_a: int, rtol: float,
+                    sc: FloatArray, sp: FloatArray
+                    ) -> tuple[SimpleNamespace, SimpleNamespace, SimpleNamespace]:
+    """The batched fields for regular configurations (see :func:`_batched_engine`)."""
+    count, k, n = jc.shape
+    m = jt.shape[-2]
+    n_p = n - n_a
+    d_c = decide_rank(_D_NAMES["d_c"], sc, rtol)
+    d_p = decide_rank(_D_NAMES["d_p"], sp, rtol, scale=d_c.scale)
+    jca, jcp = jc[..., :n_a], jc[..., n_a:]
+    jtp = jt[..., n_a:]
+    if n_p:
+        p_mat = np.linalg.solve(jcp, jca)
+        f_c_per_task = np.linalg.solve(_t(jcp), _t(jtp))
+    else:
+        p_mat = np.zeros((count, 0, n_a))
+        f_c_per_task = np.zeros((count, k, m))
+    jbar_s = jt[..., :n_a] - jtp @ p_mat
+    c = SimpleNamespace(d_c=d_c, d_p=d_p, f_c_per_task=f_c_per_task, jbar_s=jbar_s,
+                        y_m=np.zeros((count, k, k)))
+    d_u = decide_rank(_D_NAMES["d_u"], np.zeros((count, min(m, n_p))), rtol,
+                      scale=_spectral(jt))
+    s_p = (np.linalg.svd(p_mat, compute_uv=False) if p_mat.size
+           else np.zeros((count, 0)))
+    s_p = np.concatenate([s_p, np.zeros((count, n_a - s_p.shape[-1]))], axis=-1)
+    sb = (1.0 / np.sqrt(1.0 + s_p**2))[..., ::-1]
+    d_f = decide_rank(_D_NAMES["d_f"], sb, rtol, scale=np.ones(count))
+    mo = _bounded_part(jbar_s, np.zeros((count, m, m)), d_u, rtol)
+    mo.update(d_f=d_f, d_u=d_u, dim_k=np.zeros(count, dtype=np.intp))
+    p_z = min(k, n_a)
+    d_z = decide_rank(_D_NAMES["d_z"], np.zeros((count, p_z)), rtol, scale=d_c.scale)
+    fo = SimpleNamespace(uz=np.broadcast_to(np.eye(k), (count, k, k)),
+                         sz=np.zeros((count, p_z)),
+                         vhz=np.broadcast_to(np.eye(n_a), (count, n_a, n_a)), d_z=d_z)
+    return c, SimpleNamespace(**mo), fo
+
+
+def _reshape_field(value: Any, batch: tuple[int, ...]) -> Any:
+    if isinstance(value, RankDecision):
+        dec = RankDecision(value.name,
+                           value.singular_values.reshape(*batch, *value.singular_values.shape[1:]),
+                           value.scale.reshape(batch), value.rtol, value.tol.reshape(batch),
+                           value.rank.reshape(batch))
+        return dec
+    arr = np.asarray(value)
+    return arr.reshape(*batch, *arr.shape[1:])
+
+
+def _merge(parts: list[tuple[NDArray[np.intp], tuple[SimpleNamespace, ...]]], count: int,
+           batch: tuple[int, ...], which: int, names: tuple[str, ...]) -> SimpleNamespace:
+    """Scatter the fields ``names`` of engine part ``which`` back into batch order."""
+    if len(parts) == 1:   # one engine covered the whole batch, in order
+        ns = parts[0][1][which]
+        return SimpleNamespace(**{name: _reshape_field(getattr(ns, name), batch)
+                                  for name in names})
+    out: dict[str, Any] = {}
+    for name in names:
+        vals = [(idx, getattr(ns[which], name)) for idx, ns in parts]
+        first = vals[0][1]
+        if isinstance(first, RankDecision):
+            fields = {}
+            for f in ("singular_values", "scale", "tol", "rank"):
+                arr = np.empty((count, *getattr(first, f).shape[1:]),
+                               dtype=getattr(first, f).dtype)
+                for idx, d in vals:
+                    arr[idx] = getattr(d, f)
+                fields[f] = arr.reshape(*batch, *arr.shape[1:])
+            dec = RankDecision(first.name, fields["singular_values"], fields["scale"],
+                               first.rtol, fields["tol"], fields["rank"])
+            for arr in (dec.singular_values, dec.scale, dec.tol, dec.rank):
+                arr.setflags(write=False)
+            out[name] = dec
+        else:
+            first = np.asarray(first)
+            arr = np.empty((count, *first.shape[1:]), dtype=first.dtype)
+            for idx, v in vals:
+                arr[idx] = v
+            out[name] = arr.reshape(*batch, *arr.shape[1:])
+    return SimpleNamespace(**out)
 
 def _num(value: Any) -> float | str:
     x = float(value)

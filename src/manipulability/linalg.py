@@ -26,7 +26,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -164,9 +164,9 @@ def svd(a: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
 
 def decide_rank(
     name: str,
-    s: FloatArray,
+    s: ArrayLike,
     rtol: float,
-    scale: FloatArray | None = None,
+    scale: ArrayLike | None = None,
 ) -> RankDecision:
     """Decide a rank from singular values ``s`` (*batch, p), descending.
 
