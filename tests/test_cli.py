@@ -230,3 +230,28 @@ def test_json_schema_table_in_docs_matches_the_document(capsys):
     ellipsoid_keys = {"kind", "labels", "lengths", "axes", "measure", "volume", "condition_number",
                       "isotropy"}
     assert set(doc["velocity_ellipsoid"]) == ellipsoid_keys
+
+
+def test_plot_a_model_file_draws_the_mechanism(capsys, tmp_path):
+    out = tmp_path / "five-bar.png"
+    code, stdout, err = run(capsys, "plot", str(FIVE_BAR), "--config", FIVE_BAR_Q, "--output", str(out))
+    assert code == 0, err
+    assert stdout.strip() == str(out) and out.stat().st_size > 10_000
+    code, _, err = run(capsys, "plot", "planar-2r", "--config", "1,2")
+    assert code == 2 and "--config applies to model files" in err
+
+
+def test_mechanism_drawing_of_the_five_bar():
+    from manipulability.modelfile import load_model
+    from manipulability.plot import mechanism_drawing
+
+    mech = load_model(FIVE_BAR)
+    q = mech.assemble(np.array([float(x) for x in FIVE_BAR_Q.split(",")])).q
+    d = mechanism_drawing(mech, q)
+    # the model file's base joints sit at (∓0.5, 0); the task point is the assembled end point
+    np.testing.assert_allclose(np.sort(d["ground"][:, 0]), [-0.5, 0.5], atol=1e-12)
+    # FIVE_BAR_Q is rounded to 6 decimals, so the end point is (0.2, 1.3) to ~1e-6
+    np.testing.assert_allclose(d["task_point"][:2], [0.2, 1.3], atol=1e-5)
+    assert len(d["links"]) == 4          # two proximal and two distal links
+    for link in d["links"]:
+        assert link.shape == (2, 3)

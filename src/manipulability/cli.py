@@ -16,7 +16,7 @@ import sys
 import textwrap
 from collections.abc import Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -89,7 +89,10 @@ def _build_parser() -> argparse.ArgumentParser:
         epilog="examples:\n  manip plot 3rpr-fig7 --output fig7.png\n"
                "  manip plot gough-stewart-paper-case3 --format pdf",
     )
-    pl.add_argument("model", help="built-in model name (see 'manip models')")
+    pl.add_argument("model", help="built-in model name (see 'manip models') or a model file "
+                                  "(.toml, .yaml, .yml)")
+    pl.add_argument("--config", type=_floats, default=None, metavar="Q",
+                    help="model files only: joint coordinates (see 'manip analyze --help')")
     pl.add_argument("--output", "-o", default=None, metavar="FILE",
                     help="file to write (default MODEL.FORMAT in the current folder)")
     pl.add_argument("--format", choices=_FIGURE_FORMATS, default=None,
@@ -121,9 +124,17 @@ _FIGURE_FORMATS = ("png", "svg", "pdf")
 
 
 def _plot(args: argparse.Namespace) -> int:
-    from .plot import model_figure
+    from .plot import mechanism_drawing, model_figure
 
-    problem = models.get(args.model)
+    drawing = None
+    if _is_model_file(args.model):
+        problem, mech, q = _load_and_assemble(args.model, args.config)
+        drawing = mechanism_drawing(mech, q)
+    elif args.config is not None:
+        raise UsageError("manip plot: --config applies to model files; a built-in model "
+                         "fixes its own configuration (see --help)")
+    else:
+        problem = models.get(args.model)
     fmt = args.format
     if args.output is None:
         fmt = fmt or "png"
@@ -140,7 +151,7 @@ def _plot(args: argparse.Namespace) -> int:
         raise UsageError(f"manip plot: error: folder {str(out.parent)!r} does not exist")
     if not 10 <= args.dpi <= 1200:
         raise UsageError(f"manip plot: error: --dpi must be in 10..1200; got {args.dpi}")
-    fig = model_figure(problem)
+    fig = model_figure(problem, drawing=drawing)
     try:
         fig.savefig(out, format=fmt, dpi=args.dpi)
     except OSError as exc:
@@ -174,6 +185,12 @@ def _is_model_file(name: str | None) -> bool:
 
 
 def _problem_from_file(path: str, config: list[float] | None) -> models.Problem:
+    return _load_and_assemble(path, config)[0]
+
+
+def _load_and_assemble(path: str, config: list[float] | None) -> tuple[models.Problem, Any, Any]:
+    """A model file as a Problem at its assembled configuration, with the mechanism
+    and the assembled coordinates."""
     from .modelfile import load_model
 
     mech = load_model(path)
@@ -183,7 +200,7 @@ def _problem_from_file(path: str, config: list[float] | None) -> models.Problem:
                          f"{path}; got {q0.size} (see --help)")
     assembly = mech.assemble(q0)
     jac = mech.jacobians(assembly.q)
-    return models.Problem(
+    problem = models.Problem(
         getattr(mech, "name", "") or path, getattr(mech, "description", "") or path,
         np.asarray(jac.J_C), np.asarray(jac.J_T),
         tuple(int(i) for i in np.flatnonzero(jac.active)), tuple(jac.task_labels),
@@ -191,6 +208,7 @@ def _problem_from_file(path: str, config: list[float] | None) -> models.Problem:
         notes=(f"assembled at q = {np.round(assembly.q, 6).tolist()} "
                f"(closure residual {assembly.residual:.2e})",),
     )
+    return problem, mech, assembly.q
 
 
 def _analyze(args: argparse.Namespace) -> int:

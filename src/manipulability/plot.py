@@ -738,7 +738,34 @@ def _model_geometry(problem: Any) -> tuple[str, Any] | None:
     return None
 
 
-def model_figure(problem: Any, *, analysis: Any = None) -> Any:
+def mechanism_drawing(mechanism: Any, q: ArrayLike) -> dict[str, Any]:
+    """What :func:`plot_planar_mechanism` needs to draw a
+    :class:`manipulability.multibody.Mechanism` at joint coordinates ``q``: each
+    body as a line (two attachment points) or a shaded polygon (three or more)
+    through the world points where its joints and loop closures attach; joints
+    as circles, attachments to ``ground`` as ground marks; the task point."""
+    poses = mechanism.forward(q)
+    attach: dict[str, list[FloatArray]] = {}
+    joints: list[FloatArray] = []
+    ground: list[FloatArray] = []
+    for j in (*mechanism.joints, *mechanism.loops):
+        point = (np.asarray(poses[j.parent]) @ np.asarray(j.origin))[:3, 3]
+        joints.append(point)
+        for body in (j.parent, j.child):
+            if body == "ground":
+                ground.append(point)
+            else:
+                attach.setdefault(body, []).append(point)
+    task = mechanism.task
+    tp = (np.asarray(poses[task.body]) @ np.r_[np.asarray(task.point, dtype=float), 1.0])[:3]
+    links = [np.asarray(pts) for pts in attach.values() if len(pts) == 2]
+    polys = [np.asarray(pts) for pts in attach.values() if len(pts) > 2]
+    return {"links": links, "bodies": polys, "joints": np.asarray(joints),
+            "ground": np.asarray(ground).reshape(-1, 3), "task_point": tp}
+
+
+def model_figure(problem: Any, *, analysis: Any = None,
+                 drawing: dict[str, Any] | None = None) -> Any:
     """The figure of a built-in model (what ``manip plot MODEL`` saves).
 
     Planar tasks (``vx, vy``): the mechanism with its velocity and force ellipses
@@ -752,6 +779,9 @@ def model_figure(problem: Any, *, analysis: Any = None) -> Any:
     problem : manipulability.models.Problem
     analysis : Analysis, optional
         ``problem.analyze()`` when already computed.
+    drawing : dict, optional
+        :func:`mechanism_drawing` of the mechanism behind the model (planar tasks):
+        the mechanism is drawn with its ellipses at the task point.
 
     Returns
     -------
@@ -783,6 +813,16 @@ def model_figure(problem: Any, *, analysis: Any = None) -> Any:
         plot_stewart(case.platform, case.position, case.rotation, ellipsoid=e,
                      ax=fig.add_subplot(1, 2, 2, projection="3d"), title="the platform")
         fig.suptitle(title)
+        return fig
+    if drawing is not None and all(c in labels for c in ("vx", "vy")) and "vz" not in labels:
+        fig = Figure(figsize=(7.0, 7.4), layout="constrained")
+        xy = slice(0, 2)
+        plot_planar_mechanism(
+            links=[pts[:, xy] for pts in drawing["links"]],
+            bodies=[pts[:, xy] for pts in drawing["bodies"]],
+            task_point=drawing["task_point"][xy], velocity=res.velocity_ellipsoid,
+            force=res.force_ellipsoid, joints=drawing["joints"][:, xy],
+            ground=drawing["ground"][:, xy], ax=fig.add_subplot(1, 1, 1), title=title)
         return fig
     if all(c in labels for c in ("vx", "vy", "vz")):
         fig = Figure(figsize=(6.4, 6.0), layout="constrained")
