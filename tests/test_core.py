@@ -488,7 +488,9 @@ def test_batched_fast_path_equals_the_general_engine(seed, n_p, n_a, weighted):
         one = mp.analyze(jc[i], jt[i], active, **kw)
         e1, eb = one.velocity_ellipsoid, res.velocity_ellipsoid[i]
         np.testing.assert_array_equal(np.isinf(eb.lengths), np.isinf(e1.lengths))
-        np.testing.assert_allclose(eb.lengths, e1.lengths, rtol=1e-8, atol=1e-12)
+        # singular values are accurate to ~eps·σ_max (near-singular samples reach 1e9)
+        big = np.max(np.where(np.isfinite(e1.lengths), e1.lengths, 0.0), initial=1.0)
+        np.testing.assert_allclose(eb.lengths, e1.lengths, rtol=1e-8, atol=1e-13 * big)
         np.testing.assert_allclose(shape_matrix(eb), shape_matrix(e1), rtol=1e-7,
                                    atol=1e-9 * (1 + np.abs(shape_matrix(e1)).max()))
         scale = 1 + np.abs(one.jbar).max()

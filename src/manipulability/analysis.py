@@ -577,7 +577,7 @@ class Analysis:
         self._require_single("singularities")
         mo = self._motion
         out: list[Finding] = []
-        k, n_p, n_a = self._J_C.shape[-2], len(self._passive), len(self._active)
+        k, n_p = self._J_C.shape[-2], len(self._passive)
         m = self._J_T.shape[-2]
         u = int(self.n_unstable)
         if u:
@@ -633,7 +633,6 @@ class Analysis:
                 f"under-constrained: J_Cp is fat ({k} constraint(s) for {n_p} passive joint(s)), "
                 "so the passive joints can move with every actuator locked",
                 self.locked_motions, "joint rate", self._jcp.d_p))
-        del n_a
         return tuple(out)
 
     @property
