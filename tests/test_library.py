@@ -148,11 +148,24 @@ def test_quadruped_is_hyperstatic_with_six_indeterminate_forces():
     jac = mech.jacobians(q)
     res = jac.analyze()
     assert res.is_hyperstatic and res.is_over_actuated and not res.is_unstable
-    jcp = jac.J_C[:, ~jac.active]
-    s = np.linalg.svd(jcp, compute_uv=False)
-    # 9 constraint rows (3 feet × 3), 3 passive rates: N(J_Cpᵀ) has dimension 6
-    assert jcp.shape == (9, 3) and int(np.sum(s > 1e-9)) == 3
-    assert res.statics(np.zeros(6)).n_indeterminate == 6
+    # 12 leg joints active; passive: trunk (6) and the feet's rotations (4 × 3)
+    assert jac.J_C.shape == (24, 30) and int(jac.active.sum()) == 12
+    # independent count: the 4 × 3 foot forces f_k at p_k produce the trunk wrench
+    # G f = Σ [(p_k − c) × f_k; f_k]; internal forces are N(G), of dim 12 − rank G
+    poses = mech.forward(q)
+    c = poses["trunk"][:3, 3]
+    feet = [poses[f"shank{k}"] @ [0, 0, -0.35, 1.0] for k in range(1, 5)]
+    g = np.hstack([np.vstack([np.cross(np.eye(3), (f[:3] - c)).T * -1, np.eye(3)])
+                   for f in feet])
+    for f, k in zip(feet, range(4), strict=True):  # the skew block is (p_k − c) ×
+        np.testing.assert_allclose(g[:3, 3 * k:3 * k + 3] @ [1.0, 2.0, 3.0],
+                                   np.cross(f[:3] - c, [1.0, 2.0, 3.0]), atol=1e-12)
+    expected = 12 - np.linalg.matrix_rank(g)
+    assert expected == 6
+    assert int(res.n_hyperstatic) == expected
+    assert res.statics(np.zeros(6)).n_indeterminate == expected
+    # mobility: 30 rates − rank J_C = 6, so 12 − 6 = 6 actuator combinations infeasible
+    assert int(res.n_infeasible_active) == 12 - (30 - np.linalg.matrix_rank(jac.J_C))
 
 
 def test_octahedral_truss_singular_when_top_turned_90_degrees():
@@ -175,7 +188,9 @@ def test_octahedral_truss_singular_when_top_turned_90_degrees():
 
 @pytest.mark.parametrize("name", ["five-bar", "3-rrr", "3-rpr", "gough-stewart-6-6",
                                   "gough-stewart-3-3", "quadruped", "octahedral-truss",
-                                  "octahedral-truss-singular"])
+                                  "octahedral-truss-singular", "delta", "two-finger-grasp",
+                                  "two-finger-grasp-welded", "three-finger-grasp",
+                                  "two-arm-box"])
 def test_registered_library_models_analyse(name):
     prob = models.get(name)
     res = prob.analyze()
@@ -191,7 +206,10 @@ def test_model_files_match_python_constructors():
     folder = Path(manipulability.__file__).parent / "data" / "models"
     built = {"five-bar": lib.five_bar(), "quadruped": lib.quadruped(),
              "octahedral-truss": lib.octahedral_truss(), "delta": lib.delta_robot(),
-             "3-rrr": lib.planar_3rrr()}
+             "3-rrr": lib.planar_3rrr(),
+             "two-finger-grasp": lib.planar_two_finger_grasp(pivoting=True),
+             "two-finger-grasp-welded": lib.planar_two_finger_grasp(pivoting=False),
+             "three-finger-grasp": lib.three_finger_grasp(), "two-arm-box": lib.two_arm_box()}
     rng = np.random.default_rng(2)
     for name, mech in built.items():
         loaded = load_model(folder / f"{name}.toml")
@@ -200,3 +218,192 @@ def test_model_files_match_python_constructors():
         np.testing.assert_allclose(a.J_C, b.J_C, atol=1e-12)
         np.testing.assert_allclose(a.J_T, b.J_T, atol=1e-12)
         assert a.joint_labels == b.joint_labels
+        assert dict(a.contact_rows) == dict(b.contact_rows)
+
+
+# ------------------------------------------------------------------ grasps and arms
+def _same_analysis(ours, ref, *, atol=1e-9):
+    """The general builder and a dedicated builder agree on everything that does not
+    depend on how the passive motions are parametrised."""
+    la, lb = ours.velocity_ellipsoid.lengths, ref.velocity_ellipsoid.lengths
+    np.testing.assert_allclose(la, lb, atol=atol, rtol=1e-9)
+    fin = np.isfinite(la) & (la > 0)
+    for e in (ours.velocity_ellipsoid, ref.velocity_ellipsoid):
+        assert e.lengths.shape == la.shape
+
+    def shape_matrix(e):
+        u = e.axes[:, fin]
+        return u @ np.diag(e.lengths[fin] ** 2) @ u.T
+
+    np.testing.assert_allclose(shape_matrix(ours.velocity_ellipsoid),
+                               shape_matrix(ref.velocity_ellipsoid), atol=atol)
+    np.testing.assert_allclose(ours.manipulability_jacobian, ref.manipulability_jacobian,
+                               atol=atol)
+    if ours.closed_form_valid and ref.closed_form_valid:
+        np.testing.assert_allclose(ours.jbar, ref.jbar, atol=atol)
+    assert ours.kinds == ref.kinds
+    for attr in ("n_hyperstatic", "n_unstable", "n_passive_internal", "n_infeasible_active"):
+        assert int(getattr(ours, attr)) == int(getattr(ref, attr)), attr
+
+
+def _dedicated_two_finger(q1, q2, pivoting):
+    from manipulability.chains import PlanarChain
+    from manipulability.mechanisms.grasp import Contact, Finger, Grasp
+
+    c1 = PlanarChain([1.0, 1.0], base=(-1.0, 0.0))
+    c2 = PlanarChain([1.0, 1.0], base=(1.0, 0.0))
+    p1, p2 = c1.forward(q1)[:2], c2.forward(q2)[:2]
+    kind = "planar_pivot" if pivoting else "planar_rigid"
+    return Grasp([Finger.from_chain(c1, q1), Finger.from_chain(c2, q2)],
+                 [Contact(0, p1, (0.0, 1.0), kind), Contact(1, p2, (0.0, 1.0), kind)],
+                 task_point=0.5 * (p1 + p2), task_components="translation")
+
+
+@pytest.mark.parametrize("pivoting", [True, False])
+def test_two_finger_grasp_reproduces_the_dedicated_grasp_builder(pivoting):
+    from manipulability.mechanisms.grasp import paper_two_finger_grasp
+
+    # the paper's configuration (Figs. 4-5), against paper_two_finger_grasp itself
+    mech = lib.planar_two_finger_grasp(pivoting=pivoting)
+    q = lib.planar_two_finger_configuration(pivoting=pivoting)
+    ours = mech.analyze(q)
+    _same_analysis(ours, paper_two_finger_grasp(pivoting=pivoting).analyze())
+    # Fig. 5: pivoting gives a full ellipse; welded contacts only x translation
+    if pivoting:
+        assert np.all(ours.velocity_ellipsoid.lengths > 0.1)
+    else:
+        assert ours.velocity_ellipsoid.lengths[1] == 0.0
+        np.testing.assert_allclose(abs(ours.velocity_ellipsoid.axes[0, 0]), 1.0, atol=1e-9)
+    # random configurations
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q1 = np.array(lib.PAPER_TWO_FINGER_ANGLES[0]) + 0.3 * rng.standard_normal(2)
+        q2 = np.array(lib.PAPER_TWO_FINGER_ANGLES[1]) + 0.3 * rng.standard_normal(2)
+        mech = lib.planar_two_finger_grasp(q1, q2, pivoting=pivoting)
+        q = lib.planar_two_finger_configuration(q1, q2, pivoting=pivoting)
+        assert max(mech.residual(q).values()) < 1e-12
+        _same_analysis(mech.analyze(q), _dedicated_two_finger(q1, q2, pivoting).analyze())
+
+
+def _spatial_chain(base, rot, axes, offsets, tool):
+    """SerialChain (product of exponentials) of a revolute chain whose joint j sits at
+    the accumulated offsets, axis ``axes[j]`` in the base frame, at zero angles."""
+    from manipulability.chains import SerialChain
+    from manipulability.spatial import make_transform
+
+    screws, p = [], np.array(base[:3, 3], dtype=float)
+    for ax, off in zip(axes, offsets, strict=True):
+        p = p + rot @ np.asarray(off, dtype=float)
+        w = rot @ np.asarray(ax, dtype=float)
+        screws.append(np.concatenate([w, -np.cross(w, p)]))
+    home = make_transform(rot, p + rot @ np.asarray(tool, dtype=float))
+    return SerialChain.from_screws(np.array(screws), home)
+
+
+def _dedicated_three_finger(angles, rotation, mu=0.5):
+    from manipulability.mechanisms.grasp import Contact, Finger, Grasp
+    from manipulability.spatial import make_transform
+
+    ang = np.asarray(angles).reshape(3, 3)
+    fingers, tips = [], []
+    for k, (b, rot) in enumerate(lib.three_finger_geometry()):
+        ch = _spatial_chain(make_transform(rot, b), rot, [Z, (0, 1, 0), (0, 1, 0)],
+                            [(0, 0, 0), (0, 0, 0), (0.1, 0, 0)], (0.08, 0, 0))
+        fingers.append(Finger.from_chain(ch, ang[k]))
+        tips.append(ch.forward(ang[k])[:3, 3])
+    c = np.mean(tips, axis=0)
+    return Grasp(fingers, [Contact(k, tips[k], c - tips[k], "point_with_friction", mu=mu)
+                           for k in range(3)], task_point=c)
+
+
+def test_three_finger_grasp_reproduces_the_dedicated_grasp_builder():
+    rng = np.random.default_rng(4)
+    for trial in range(5):
+        angles = np.array(lib.THREE_FINGER_ANGLES) + (0.2 * rng.standard_normal((3, 3))
+                                                      if trial else 0.0)
+        rot = rotation_about(rng.standard_normal(3), rng.uniform(0, 2))
+        mech = lib.three_finger_grasp(angles, object_rotation=rot)
+        q = lib.three_finger_configuration(angles, object_rotation=rot)
+        assert max(mech.residual(q).values()) < 1e-12
+        ours = mech.analyze(q)
+        # the object frame is rotated: the task twist is in world axes either way
+        _same_analysis(ours, _dedicated_three_finger(angles, rot).analyze())
+        # 3 frictional point contacts: 9 force components against 6 → 3 internal forces
+        assert int(ours.n_hyperstatic) == 3 and not ours.is_unstable
+
+
+def _arm_chains():
+    out = []
+    for base in lib.two_arm_bases():
+        out.append(_spatial_chain(base, base[:3, :3], lib.TWO_ARM_AXES, lib.TWO_ARM_OFFSETS,
+                                  lib.TWO_ARM_TOOL))
+    return out
+
+
+def test_two_arm_box_matches_closed_form_and_the_dedicated_builder():
+    from manipulability.mechanisms.grasp import Contact, Finger, Grasp
+
+    rng = np.random.default_rng(5)
+    chains = _arm_chains()
+    for trial in range(4):
+        angles = np.array(lib.TWO_ARM_ANGLES) + (0.2 * rng.standard_normal((2, 6))
+                                                 if trial else 0.0)
+        mech = lib.two_arm_box(angles)
+        q = lib.two_arm_box_configuration(angles)
+        assert max(mech.residual(q).values()) < 1e-12
+        ours = mech.analyze(q)
+        tools = [ch.forward(a)[:3, 3] for ch, a in zip(chains, angles, strict=True)]
+        centre = 0.5 * (tools[0] + tools[1])
+        # closed form of definition (20) for two rigidly coupled non-singular 6R arms:
+        # J1 θ̇1 = J2 θ̇2 = v, |θ̇|² = vᵀ M v with M = (J1 J1ᵀ)⁻¹ + (J2 J2ᵀ)⁻¹
+        js = [ch.jacobian(a, point=centre) for ch, a in zip(chains, angles, strict=True)]
+        m = sum(np.linalg.inv(j @ j.T) for j in js)
+        expected = np.sort(1.0 / np.sqrt(np.linalg.eigvalsh(m)))[::-1]
+        np.testing.assert_allclose(ours.velocity_ellipsoid.lengths, expected, rtol=1e-9)
+        # 12 actuators, 6 DOF; two welded grips: 12 wrench components, 6 internal
+        assert int(ours.n_infeasible_active) == 6 and int(ours.n_hyperstatic) == 6
+        grasp = Grasp([Finger.from_chain(ch, a) for ch, a in zip(chains, angles, strict=True)],
+                      [Contact(k, tools[k], None, "rigid") for k in range(2)],
+                      task_point=centre)
+        _same_analysis(ours, grasp.analyze())
+
+
+# ------------------------------------------------------------------------ the Delta robot
+def _delta_closed_form(position, theta, *, rb=0.2, rp=0.05, upper=0.3):
+    """Classical Delta Jacobian (Clavel; e.g. Codourey 1998): with s_i the vector from
+    elbow i to wrist i and e_i = ∂elbow_i/∂θ_i, the rod length constraint
+    s_i·(ṗ − e_i θ̇_i) = 0 gives ṗ = J_x⁻¹ J_θ θ̇, J_x rows s_iᵀ, J_θ = diag(s_i·e_i)."""
+    jx, jt = np.zeros((3, 3)), np.zeros(3)
+    for i, a in enumerate(np.deg2rad([0.0, 120.0, 240.0])):
+        r = np.array([np.cos(a), np.sin(a), 0.0])
+        z = np.array([0.0, 0.0, 1.0])
+        elbow = rb * r + upper * (np.cos(theta[i]) * r - np.sin(theta[i]) * z)
+        e = upper * (-np.sin(theta[i]) * r - np.cos(theta[i]) * z)
+        s = np.asarray(position) + rp * r - elbow
+        jx[i], jt[i] = s, s @ e
+    return np.linalg.solve(jx, np.diag(jt))
+
+
+def test_delta_matches_the_classical_jacobian_and_only_translates():
+    rng = np.random.default_rng(6)
+    twist = lib.delta_robot(components=("wx", "wy", "wz", "vx", "vy", "vz"))
+    mech = lib.delta_robot()
+    for _ in range(5):
+        pos = np.array([0.0, 0.0, -0.7]) + np.array([0.1, 0.1, 0.08]) * rng.uniform(-1, 1, 3)
+        q = lib.delta_configuration(pos)
+        assert max(mech.residual(q).values()) < 1e-12
+        np.testing.assert_allclose(mech.forward(q)["platform"][:3, 3], pos, atol=1e-12)
+        theta = lib.delta_arm_angles(pos)
+        res = mech.analyze(q)
+        expected = _delta_closed_form(pos, theta)
+        np.testing.assert_allclose(res.manipulability_jacobian, expected, atol=1e-9)
+        np.testing.assert_allclose(res.jbar, expected, atol=1e-9)
+        # six rod spins are the only passive internal motions; no unstable direction
+        assert int(res.n_passive_internal) == 6 and not res.is_unstable
+        # the platform only translates: on N(J_C) the angular task rows vanish
+        jac = twist.jacobians(q)
+        _, sv, vh = np.linalg.svd(jac.J_C)
+        null = vh[int(np.sum(sv > 1e-10 * sv[0])):].T
+        assert null.shape[1] == 9  # 3 platform translations + 6 rod spins
+        np.testing.assert_allclose(jac.J_T[:3] @ null, 0.0, atol=1e-10)
+        assert np.linalg.matrix_rank(jac.J_T[3:] @ null, tol=1e-9) == 3

@@ -143,3 +143,78 @@ def test_unknown_format_and_suffix(tmp_path):
         load_model(tmp_path / "m.json")
     with pytest.raises(ModelError, match="cannot read"):
         load_model(tmp_path / "missing.toml")
+
+
+CONTACT = GOOD.split("[task]")[0] + """[[contacts]]
+name = "touch"
+type = "point_with_friction"
+parent = "b"
+child = "ground"
+point = [1, 0, 0]
+normal = [0, -1, 0]
+mu = 0.4
+
+[task]""" + GOOD.split("[task]")[1]
+
+
+def test_contacts_in_model_files_match_the_python_api():
+    from manipulability.multibody import Contact
+
+    mech = loads_model(CONTACT)
+    (c,) = mech.contacts
+    assert (c.kind, c.parent, c.child, c.model.mu) == ("point_with_friction", "b", "ground", 0.4)
+    ref = Contact("touch", "point_with_friction", "b", "ground", (1, 0, 0), (0, -1, 0), mu=0.4)
+    np.testing.assert_allclose(c.origin, ref.origin, atol=1e-15)
+    # 2 joints + 3 contact rotations; 6 contact rows; contacts are passive
+    assert mech.n == 5 and mech.active_mask.tolist() == [True, False, False, False, False]
+    back = loads_model(dumps_model(mech))
+    q = np.random.default_rng(1).uniform(-1, 1, 5)
+    np.testing.assert_allclose(back.jacobians(q).J_C, mech.jacobians(q).J_C, atol=1e-12)
+    assert mech.jacobians(q).contact_rows == {"touch": slice(0, 6)}
+
+
+def test_library_grasp_model_files_round_trip():
+    for mech in (lib.three_finger_grasp(), lib.two_arm_box(), lib.planar_two_finger_grasp(),
+                 lib.quadruped()):
+        back = loads_model(dumps_model(mech))
+        q = np.random.default_rng(2).uniform(-1, 1, mech.n)
+        np.testing.assert_allclose(back.jacobians(q).J_C, mech.jacobians(q).J_C, atol=1e-12)
+
+
+@pytest.mark.parametrize(("old", "new", "pattern"), [
+    ('type = "point_with_friction"', 'type = "pointy"',
+     r"<string>:\d+: contacts\[0\]\.type: unknown contact type 'pointy'; expected one of: "
+     r"frictionless_point, point_with_friction, soft_finger, rigid"),
+    ("mu = 0.4", "mu = -0.4",
+     r"<string>:\d+: contacts\[0\]\.mu: a friction coefficient must be non-negative"),
+    ("normal = [0, -1, 0]", "normal = [0, 0, 0]",
+     r"<string>:\d+: contacts\[0\]\.normal: an axis must have non-zero length"),
+    ('child = "ground"', 'child = "grund"',
+     r"<string>:\d+: contacts\[0\]\.child: unknown body 'grund' \(did you mean 'ground'\?\)"),
+    ("mu = 0.4", "mu = 0.4\nfriction = 1",
+     r"contacts\[0\]\.friction: unknown key 'friction'"),
+    ('type = "point_with_friction"', 'type = "rigid"',
+     r"contacts\[0\]\.mu: contact type 'rigid' takes no friction coefficient"),
+    ("normal = [0, -1, 0]\n", "",
+     r"contacts\[0\]\.normal: a point_with_friction contact needs a normal"),
+])
+def test_contact_errors_name_the_key_and_line(old, new, pattern):
+    text = CONTACT.replace(old, new, 1)
+    assert text != CONTACT
+    with pytest.raises(ModelError, match=pattern):
+        loads_model(text)
+
+
+def test_contact_error_lines_point_at_the_key():
+    text = CONTACT.replace("mu = 0.4", "mu = -0.4")
+    line = text.splitlines().index("mu = -0.4") + 1
+    with pytest.raises(ModelError, match=rf"<string>:{line}: contacts\[0\]\.mu"):
+        loads_model(text)
+
+
+def test_floating_joint_in_a_model_file():
+    text = GOOD.replace('type = "revolute"\nparent = "ground"',
+                        'type = "floating"\nparent = "ground"').replace(
+        "axis = [0, 0, 1]\nactive = true", "active = true")
+    mech = loads_model(text)
+    assert mech.joints[0].type == "floating" and mech.n == 7

@@ -36,15 +36,17 @@ def _all_types_chain(rng):
 
 
 def _perturb(mech, q, i, h):
-    """q moved by rate h along coordinate i (spherical: R <- exp(h e) R)."""
+    """q moved by rate h along coordinate i (the rotation of spherical and floating
+    joints: R <- exp(h e) R)."""
     out = q.copy()
+    types = {jj.name: jj.type for jj in mech.joints}
     for j, sl in mech.joint_columns.items():
-        if sl.start <= i < sl.stop and mech.joints[[jj.name for jj in mech.joints].index(
-                j)].type == "spherical":
-            r0 = exp_twist(np.concatenate([q[sl], np.zeros(3)]))
+        if types[j] in ("spherical", "floating") and sl.start <= i < sl.start + 3:
+            rot = slice(sl.start, sl.start + 3)
+            r0 = exp_twist(np.concatenate([q[rot], np.zeros(3)]))
             e = np.zeros(6)
             e[i - sl.start] = h
-            out[sl] = log_transform(exp_twist(e) @ r0)[:3]
+            out[rot] = log_transform(exp_twist(e) @ r0)[:3]
             return out
     out[i] += h
     return out
@@ -106,7 +108,7 @@ def _closed_loop(kind, rng):
     return Mechanism(("l1", "l2", "l3", "b"), joints, (loop,), Task("b")), q, loop
 
 
-@pytest.mark.parametrize("kind", list(JOINT_DOF))
+@pytest.mark.parametrize("kind", [k for k in JOINT_DOF if k != "floating"])
 def test_cut_joint_rows_annihilate_its_motion_and_are_the_residual_derivative(kind):
     rng = np.random.default_rng(2)
     mech, q, loop = _closed_loop(kind, rng)
@@ -221,3 +223,127 @@ def test_descriptions_are_immutable():
         mech.name = "x"  # type: ignore[misc]
     with pytest.raises(ValueError, match="read-only"):
         mech.joints[0].origin[0, 0] = 2.0
+
+
+# ------------------------------------------------------------------------- contacts
+CONTACT_CASES = [("point_with_friction", {"mu": 0.5}), ("frictionless_point", {}),
+                 ("soft_finger", {"mu": 0.5, "torsional_mu": 0.01}), ("rigid", {}),
+                 ("custom", {"motion_basis": "random"})]
+
+
+def _contact_pair(kind, extra, rng):
+    """Body a on a revolute, body b floating; a contact a→b closed at random q and
+    random contact coordinates W."""
+    from manipulability.multibody import Contact
+
+    if extra.get("motion_basis") == "random":
+        extra = {"motion_basis": rng.standard_normal((6, 2))}
+    joints = (Joint("f", "floating", "ground", "b", _random_pose(rng)),
+              Joint("r", "revolute", "ground", "a", _random_pose(rng), rng.standard_normal(3),
+                    active=True))
+    probe = Contact("c", kind, "a", "b", rng.standard_normal(3), rng.standard_normal(3),
+                    **extra)
+    free = Mechanism(("a", "b"), joints, (), Task("b"))
+    q = rng.uniform(-1, 1, 7)
+    w = rng.uniform(-0.5, 0.5, probe.dof)
+    poses = free.forward(q)
+    fb = poses["a"] @ probe.origin @ exp_twist(probe.basis @ w)
+    c = Contact("c", kind, "a", "b", probe.point, probe.normal,
+                np.linalg.solve(poses["b"], fb), **extra)
+    return Mechanism(("a", "b"), joints, (), Task("b"), contacts=(c,)), np.concatenate([q, w]), c
+
+
+@pytest.mark.parametrize(("kind", "extra"), CONTACT_CASES)
+def test_contact_rows_are_the_residual_derivative_and_the_papers_rows(kind, extra):
+    rng = np.random.default_rng(7)
+    mech, q, c = _contact_pair(kind, extra, rng)
+    assert mech.residual(q)["c"] < 1e-12
+    jac = mech.jacobians(q)
+    assert jac.J_C.shape == (6, 7 + c.dof)
+    assert jac.contact_rows == {"c": slice(0, 6)}
+    assert jac.contact_columns == {"c": slice(7, 7 + c.dof)}
+    assert not jac.active[7:].any()
+    h = 1e-6
+    for i in range(mech.n):
+        fd = (mech._closure(_perturb(mech, q, i, h))[0]
+              - mech._closure(_perturb(mech, q, i, -h))[0]) / (2 * h)
+        np.testing.assert_allclose(jac.J_C[:, i], fd, atol=1e-6)
+    # at zero contact coordinates the rows are the paper's eq. (5): the relative twist
+    # of b w.r.t. a at the contact point in contact-frame axes, minus Hᵀ W
+    q0 = q.copy()
+    q0[7:] = 0.0
+    poses = mech.forward(q0)
+    fa = poses["a"] @ c.origin
+    fb = poses["b"] @ c.child_origin
+    rel = (mech.body_jacobian(q0, "b", point=c.child_origin[:3, 3])
+           - mech.body_jacobian(q0, "a", point=c.point))
+    rot = np.kron(np.eye(2), fb[:3, :3].T)
+    expected = np.hstack([(rot @ rel)[:, :7], -np.asarray(c.basis)])
+    jc0 = mech.jacobians(q0).J_C
+    # q0 is not closed (W changed); the tree part is evaluated at the same poses
+    np.testing.assert_allclose(jc0[:, 7:], expected[:, 7:], atol=1e-12)
+    np.testing.assert_allclose(fa[:3, 3], poses["a"][:3, :3] @ c.point + poses["a"][:3, 3])
+
+
+def _reactuated(mech, active):
+    import dataclasses
+
+    joints = tuple(dataclasses.replace(j, active=j.name in active) for j in mech.joints)
+    return dataclasses.replace(mech, joints=joints)
+
+
+def test_assembled_jc_annihilates_assembled_motions_quadruped():
+    # the stance is over-actuated: keep six actuators that determine the motion (the
+    # analysis finds no singularity with them) so that the actives can move freely
+    mech = _reactuated(lib.quadruped(), {"abd1", "flex1", "knee1", "knee2", "abd3", "flex4"})
+    assert not mech.analyze(lib.quadruped_configuration()).kinds
+    q = mech.assemble(lib.quadruped_configuration() + 0.01).q
+    _fd_assembly_check(mech, q, np.random.default_rng(8))
+
+
+def test_assembled_jc_annihilates_assembled_motions_three_finger_grasp():
+    mech = _reactuated(lib.three_finger_grasp(), {"f1j1", "f1j2", "f1j3", "f2j1", "f2j2",
+                                                  "f3j1"})
+    assert not mech.analyze(lib.three_finger_configuration()).kinds
+    # (a poorly conditioned choice of actuators: passive rates ~40 per unit active rate,
+    # so the central difference uses a smaller step)
+    _fd_assembly_check(mech, lib.three_finger_configuration(), np.random.default_rng(9),
+                       h=1e-6)
+
+
+def test_assembled_jc_annihilates_assembled_motions_planar_grasp():
+    mech = _reactuated(lib.planar_two_finger_grasp(), {"f1j1", "f1j2", "f2j1"})
+    _fd_assembly_check(mech, lib.planar_two_finger_configuration(), np.random.default_rng(10))
+
+
+def test_floating_joint_rates_are_world_angular_velocity_and_origin_velocity():
+    rng = np.random.default_rng(11)
+    mech = Mechanism(("b",), (Joint("f", "floating", "ground", "b"),), (), Task("b"))
+    q = rng.uniform(-1, 1, 6)
+    jac = mech.body_jacobian(q, "b")  # linear part at the body origin
+    np.testing.assert_allclose(jac, np.eye(6), atol=1e-12)
+    assert mech.joint_labels == ("f.wx", "f.wy", "f.wz", "f.x", "f.y", "f.z")
+    with pytest.raises(ModelError, match="floating cut joint constrains nothing"):
+        LoopClosure("c", "floating", "ground", "b")
+
+
+def test_contact_errors_are_clear():
+    from manipulability.multibody import Contact
+
+    with pytest.raises(ModelError, match=r"contact 'c'\.type: unknown contact type 'pointy'; "
+                                         r"expected one of: frictionless_point"):
+        Contact("c", "pointy", "a", "b", (0, 0, 0), Z)
+    with pytest.raises(ModelError, match=r"contact 'c'\.mu: mu must be non-negative"):
+        Contact("c", "point_with_friction", "a", "b", (0, 0, 0), Z, mu=-0.1)
+    with pytest.raises(ModelError, match=r"contact 'c'\.normal: an axis must have non-zero"):
+        Contact("c", "point_with_friction", "a", "b", (0, 0, 0), (0, 0, 0))
+    with pytest.raises(ModelError, match=r"contact 'c'\.normal: a point_with_friction "
+                                         r"contact needs a normal"):
+        Contact("c", "point_with_friction", "a", "b", (0, 0, 0))
+    c = Contact("c", "point_with_friction", "a", "ghost", (0, 0, 0), Z)
+    j = Joint("j", "revolute", "ground", "a", axis=Z)
+    with pytest.raises(ModelError, match=r"contact 'c'\.child: unknown body 'ghost'"):
+        Mechanism(("a",), (j,), (), Task("a"), contacts=(c,))
+    c = Contact("c", "point_with_friction", "a", "ground", (0, 0, 0), Z)
+    with pytest.raises(ModelError, match="planar mechanism needs planar contact models"):
+        Mechanism(("a",), (j,), (), Task("a", components=("vx",)), planar=True, contacts=(c,))

@@ -11,6 +11,7 @@ YAML needs ``pyyaml`` (the ``yaml`` extra).
 from __future__ import annotations
 
 import difflib
+import json
 import os
 import re
 from collections.abc import Callable
@@ -19,8 +20,17 @@ from typing import Any
 
 import numpy as np
 
+from .contacts import ContactType
 from .errors import ModelError
-from .multibody import JOINT_TYPES, TASK_COMPONENTS, Joint, LoopClosure, Mechanism, Task
+from .multibody import (
+    JOINT_TYPES,
+    TASK_COMPONENTS,
+    Contact,
+    Joint,
+    LoopClosure,
+    Mechanism,
+    Task,
+)
 from .spatial import make_transform, rotation_about
 
 __all__ = ["FORMAT_VERSION", "dumps_model", "load_model", "loads_model"]
@@ -29,10 +39,12 @@ __all__ = ["FORMAT_VERSION", "dumps_model", "load_model", "loads_model"]
 FORMAT_VERSION = 1
 
 _TOP = ("format_version", "name", "description", "ground", "planar", "bodies", "joints",
-        "loops", "task", "active")
+        "loops", "contacts", "task", "active")
 _JOINT = ("name", "type", "parent", "child", "origin", "child_origin", "axis", "axis2",
           "active")
 _LOOP = ("name", "type", "parent", "child", "origin", "child_origin", "axis", "axis2")
+_CONTACT = ("name", "type", "parent", "child", "point", "normal", "tangent", "child_origin",
+            "mu", "torsional_mu", "motion_basis")
 _TASK = ("body", "point", "components")
 _POSE = ("xyz", "rpy")
 
@@ -206,6 +218,8 @@ def _build(data: Any, ctx: _Ctx) -> Mechanism:
             if str(exc).startswith(ctx.source):
                 raise
             raise ctx.error(path, str(exc)) from None
+    contacts = [_contact(ctx, ct, f"contacts[{i}]", known)
+                for i, ct in enumerate(_list_of_tables(ctx, data, "contacts"))]
     if "task" not in data:
         raise ctx.error("task", "missing; expected a [task] table with body, point, "
                                 "components")
@@ -224,11 +238,70 @@ def _build(data: Any, ctx: _Ctx) -> Mechanism:
         return Mechanism(tuple(bodies), tuple(joints), tuple(loops), task,
                          name=_str(ctx, data, "name", "", default="mechanism"),
                          description=str(data.get("description", "")), ground=ground,
-                         planar=planar)
+                         planar=planar, contacts=tuple(contacts))
     except ModelError as exc:
         if str(exc).startswith(ctx.source):
             raise
         raise ctx.error("mechanism", str(exc)) from None
+
+
+_CONTACT_TYPES = tuple(t.value for t in ContactType)
+
+
+def _number(ctx: _Ctx, v: Any, path: str) -> float:
+    if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v):
+        raise ctx.error(path, f"expected a finite number; got {v!r}")
+    return float(v)
+
+
+def _contact(ctx: _Ctx, ct: Any, path: str, known: list[str]) -> Contact:
+    ct = _check_keys(ctx, ct, path, _CONTACT)
+    name = _str(ctx, ct, "name", path)
+    kind = _str(ctx, ct, "type", path)
+    if kind not in _CONTACT_TYPES:
+        raise ctx.error(f"{path}.type", f"unknown contact type {kind!r}"
+                                        f"{_suggest(kind, _CONTACT_TYPES)}; expected one of: "
+                                        f"{', '.join(_CONTACT_TYPES)}")
+    parent = _body_ref(ctx, ct, "parent", path, known)
+    child = _body_ref(ctx, ct, "child", path, known)
+    kw: dict[str, Any] = {}
+    for key in ("mu", "torsional_mu"):
+        if key in ct:
+            val = _number(ctx, ct[key], f"{path}.{key}")
+            if val < 0:
+                raise ctx.error(f"{path}.{key}", f"a friction coefficient must be "
+                                                 f"non-negative; got {val}")
+            kw[key] = val
+    if "motion_basis" in ct:
+        cols = ct["motion_basis"]
+        if not isinstance(cols, list) or not cols:
+            raise ctx.error(f"{path}.motion_basis", "expected a non-empty list of columns "
+                                                    f"(each 6 or 3 numbers); got {cols!r}")
+        size = len(cols[0]) if isinstance(cols[0], list) else 0
+        if size not in (3, 6):
+            raise ctx.error(f"{path}.motion_basis[0]",
+                            f"expected a column of 6 (spatial) or 3 (planar) numbers; got "
+                            f"{cols[0]!r}")
+        kw["motion_basis"] = np.stack([_vec(ctx, c, f"{path}.motion_basis[{k}]", size)
+                                       for k, c in enumerate(cols)], axis=1)
+    if "point" not in ct:
+        raise ctx.error(f"{path}.point", "missing; expected the contact point (3 numbers, "
+                                         "in the parent's frame)")
+    point = _vec(ctx, ct["point"], f"{path}.point")
+    normal = _axis(ctx, ct["normal"], f"{path}.normal") if "normal" in ct else None
+    if "tangent" in ct:
+        kw["tangent"] = _axis(ctx, ct["tangent"], f"{path}.tangent")
+    if "child_origin" in ct:
+        kw["child_origin"] = _pose(ctx, ct["child_origin"], f"{path}.child_origin")
+    try:
+        return Contact(name, kind, parent, child, point, normal, **kw)
+    except ModelError as exc:
+        msg = str(exc)
+        prefix = f"contact {name!r}."
+        if msg.startswith(prefix):
+            key, _, what = msg[len(prefix):].partition(": ")
+            raise ctx.error(f"{path}.{key}", what) from None
+        raise ctx.error(path, msg) from None
 
 
 # --------------------------------------------------------------------- lines
@@ -377,6 +450,11 @@ def load_model(path: str | os.PathLike[str]) -> Mechanism:
     return loads_model(text, format=fmt, source=str(p))
 
 
+def _toml_str(text: str) -> str:
+    """A TOML basic string (JSON's escaping is valid TOML)."""
+    return json.dumps(text, ensure_ascii=False)
+
+
 def _fmt(x: float) -> str:
     return repr(float(np.round(x, 15)))
 
@@ -397,9 +475,9 @@ def _pose_toml(t: np.ndarray) -> str | None:
 def dumps_model(mech: Mechanism) -> str:
     """The TOML model file of ``mech`` (poses written as ``xyz`` + ``rpy``; exact up to
     the round trip of the roll–pitch–yaw angles, away from pitch ±90°)."""
-    out = [f"format_version = {FORMAT_VERSION}", f"name = {mech.name!r}".replace("'", '"')]
+    out = [f"format_version = {FORMAT_VERSION}", f"name = {_toml_str(mech.name)}"]
     if mech.description:
-        out.append(f"description = {mech.description!r}".replace("'", '"'))
+        out.append(f"description = {_toml_str(mech.description)}")
     if mech.ground != "ground":
         out.append(f'ground = "{mech.ground}"')
     if mech.planar:
@@ -419,6 +497,24 @@ def dumps_model(mech: Mechanism) -> str:
                     out.append(f"{key} = [" + ", ".join(_fmt(x) for x in v) + "]")
             if isinstance(j, Joint) and j.active:
                 out.append("active = true")
+    for c in mech.contacts:
+        out += ["", "[[contacts]]", f'name = "{c.name}"', f'type = "{c.kind}"',
+                f'parent = "{c.parent}"', f'child = "{c.child}"',
+                "point = [" + ", ".join(_fmt(x) for x in c.point) + "]",
+                "normal = [" + ", ".join(_fmt(x) for x in c.normal) + "]"]
+        if c.tangent is not None:
+            out.append("tangent = [" + ", ".join(_fmt(x) for x in c.tangent) + "]")
+        s = _pose_toml(c.child_origin)
+        if s:
+            out.append(f"child_origin = {s}")
+        for key in ("mu", "torsional_mu"):
+            v = getattr(c.model, key)
+            if v is not None:
+                out.append(f"{key} = {_fmt(v)}")
+        if c.model.kind is ContactType.CUSTOM:
+            cols = ["[" + ", ".join(_fmt(x) for x in col) + "]"
+                    for col in np.asarray(c.model.motion_basis).T]
+            out.append("motion_basis = [" + ", ".join(cols) + "]")
     t = mech.task
     out += ["", "[task]", f'body = "{t.body}"',
             "point = [" + ", ".join(_fmt(x) for x in t.point) + "]",

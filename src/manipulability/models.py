@@ -245,10 +245,27 @@ register("gough-stewart-6-6", "6-6 Gough–Stewart, UPS legs (general builder, 2
     lambda: _library_problem("gough-stewart-6-6", lambda: _stewart_conf("6-6")))
 register("gough-stewart-3-3", "3-3 (octahedral) Gough–Stewart, UPS legs (general builder)")(
     lambda: _library_problem("gough-stewart-3-3", lambda: _stewart_conf("3-3")))
-register("quadruped", "quadruped standing on 4 point feet: hyperstatic, over-actuated")(
+register("quadruped", "quadruped: floating trunk on 4 frictional point feet (hyperstatic)")(
     lambda: _library_problem("quadruped", lambda: _lib().quadruped_configuration(),
-                             notes=("12 contact force components against 6 trunk DOF: "
-                                    "6 indeterminate internal forces",)))
+                             notes=("4 feet x 3 contact force components against 6 trunk "
+                                    "wrench components: 6 indeterminate internal forces",)))
+register("delta", "Delta robot (parallelogram forearms as S-S rods), platform at "
+                  "(0.02, -0.03, -0.7)")(
+    lambda: _library_problem("delta", lambda: _lib().delta_configuration((0.02, -0.03, -0.7)),
+                             notes=("each S-S rod spins about its own axis: 6 passive "
+                                    "internal motions that move nothing else",)))
+register("two-finger-grasp", "planar two-finger grasp of Figs. 4-5, pivoting contacts "
+                             "(general builder)")(
+    lambda: _library_problem("two-finger-grasp",
+                             lambda: _lib().planar_two_finger_configuration(pivoting=True)))
+register("two-finger-grasp-welded", "planar two-finger grasp of Figs. 4-5, welded contacts: "
+                                    "only x translation (general builder)")(
+    lambda: _library_problem("two-finger-grasp-welded",
+                             lambda: _lib().planar_two_finger_configuration(pivoting=False)))
+register("three-finger-grasp", "three RRR fingers, frictional point contacts, floating object")(
+    lambda: _library_problem("three-finger-grasp", lambda: _lib().three_finger_configuration()))
+register("two-arm-box", "two 6R arms rigidly holding a box (paper Fig. 1)")(
+    lambda: _library_problem("two-arm-box", lambda: _lib().two_arm_box_configuration()))
 
 
 def _octa_conf(psi: float) -> FloatArray:

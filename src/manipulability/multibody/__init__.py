@@ -1,5 +1,5 @@
-"""Any mechanism: bodies, joints, loop closures and a task (see :mod:`.core`), and a
-library of classic mechanisms built from them (:mod:`.library`)."""
+"""Any mechanism: bodies, joints, loop closures, contacts and a task (see :mod:`.core`),
+and a library of classic mechanisms built from them (:mod:`.library`)."""
 
 from .core import (
     JOINT_DOF,
@@ -7,6 +7,7 @@ from .core import (
     TASK_COMPONENTS,
     Assembly,
     Body,
+    Contact,
     Joint,
     LoopClosure,
     Mechanism,
@@ -21,6 +22,7 @@ __all__ = [
     "TASK_COMPONENTS",
     "Assembly",
     "Body",
+    "Contact",
     "Joint",
     "LoopClosure",
     "Mechanism",

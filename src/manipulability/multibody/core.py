@@ -2,9 +2,11 @@
 
 A :class:`Mechanism` is a spanning tree of :class:`Joint` objects rooted at the
 ground body, plus :class:`LoopClosure` objects (cut joints) that close the kinematic
-loops, plus a :class:`Task` (body, point, components). From joint values it computes
-the forward kinematics over the tree, the constraint Jacobian ``J_C`` of the loop
-closures and the task Jacobian ``J_T``, and hands them with the active mask to
+loops, plus :class:`Contact` objects (contacts with a model of
+:mod:`manipulability.contacts`, between fingers and an object or feet and the
+ground), plus a :class:`Task` (body, point, components). From joint values it
+computes the forward kinematics over the tree, the constraint Jacobian ``J_C`` of
+the loop closures and contacts and the task Jacobian ``J_T``, and hands them with the active mask to
 :func:`manipulability.analyze`. :meth:`Mechanism.assemble` solves the loop closures
 for the passive joints.
 
@@ -36,6 +38,15 @@ Conventions
                         (not ``q̇``: ``Ṙ Rᵀ = skew(rates)``), so a spherical joint
                         never adds an artificial singularity
   fixed           0     none
+  floating        6     ``(φ, p)``: rotation vector ``φ`` of the child's rotation and
+                        position ``p`` of its origin, both in the joint frame,
+                        ``M = [exp(φ) p; 0 1]``; the **rates are (ω, ṗ)**: the angular
+                        velocity about the fixed joint-frame axes (``Ṙ Rᵀ =
+                        skew(ω)``) and the velocity of the child's origin in
+                        joint-frame axes. A free body (an object held by fingers, a
+                        walking robot's trunk): from the ground, the rates are the
+                        body's world angular velocity and the world velocity of its
+                        origin. Not allowed as a cut joint (it constrains nothing)
   ==============  ====  ===========================================================
 
 * Loop closures (cut joints) connect a frame ``origin`` on body ``parent`` with a
@@ -56,8 +67,10 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.linalg import expm
 
 from ..analysis import Analysis, analyze
+from ..contacts import ContactModel, ContactType, contact_frame, contact_model
 from ..errors import AssemblyError, InputError, ModelError
 from ..spatial import check_transform, exp_twist, log_transform
 
@@ -72,6 +85,7 @@ __all__ = [
     "TASK_COMPONENTS",
     "Assembly",
     "Body",
+    "Contact",
     "Joint",
     "LoopClosure",
     "Mechanism",
@@ -83,7 +97,7 @@ __all__ = [
 #: Degrees of freedom (number of joint rates) of each joint type.
 JOINT_DOF: dict[str, int] = {
     "revolute": 1, "prismatic": 1, "cylindrical": 2, "universal": 2,
-    "planar": 3, "spherical": 3, "fixed": 0,
+    "planar": 3, "spherical": 3, "fixed": 0, "floating": 6,
 }
 JOINT_TYPES: tuple[str, ...] = tuple(JOINT_DOF)
 #: Task components, in the order of a twist ``[ω; v]``.
@@ -189,7 +203,7 @@ class Joint:
     axis : array_like, shape (3,), optional
         Joint axis in the joint frame (normal of the plane for ``planar``); required
         for revolute, prismatic, cylindrical, universal and planar; ignored for
-        spherical and fixed. Normalised; zero length is an error.
+        spherical, fixed and floating. Normalised; zero length is an error.
     axis2 : array_like, shape (3,), optional
         Second axis of a universal joint (in the joint frame at zero values); must
         not be parallel to ``axis``.
@@ -218,7 +232,7 @@ class Joint:
         object.__setattr__(self, "origin", _check_pose(self.origin, f"{where}.origin"))
         object.__setattr__(self, "child_origin",
                            _check_pose(self.child_origin, f"{where}.child_origin"))
-        needs_axis = self.type not in ("spherical", "fixed")
+        needs_axis = self.type not in ("spherical", "fixed", "floating")
         if needs_axis:
             if self.axis is None:
                 raise ModelError(f"{where}.axis: a {self.type} joint needs an axis "
@@ -273,6 +287,12 @@ def _joint_motion(kind: str, axis: FloatArray | None, axis2: FloatArray | None,
         m = np.eye(4)
         m[:3, :3] = exp_twist(np.concatenate([q, z3]))[:3, :3]
         return m, np.vstack([np.eye(3), np.zeros((3, 3))])
+    if kind == "floating":
+        m = np.eye(4)
+        m[:3, :3] = exp_twist(np.concatenate([q[:3], z3]))[:3, :3]
+        m[:3, 3] = q[3:]
+        # rates (ω, ṗ): the twist at the joint-frame origin is (ω, ṗ + p × ω)
+        return m, np.block([[np.eye(3), np.zeros((3, 3))], [_skew(q[3:]), np.eye(3)]])
     assert axis is not None
     rot = np.concatenate([axis, z3])
     tra = np.concatenate([z3, axis])
@@ -334,6 +354,9 @@ class LoopClosure:
         if not isinstance(self.name, str) or not self.name:
             raise ModelError(f"loop name must be a non-empty string; got {self.name!r}")
         _check_type(self.type, f"{where}.type")
+        if self.type == "floating":
+            raise ModelError(f"{where}.type: a floating cut joint constrains nothing; "
+                             "remove the loop, or use a floating tree joint")
         object.__setattr__(self, "origin", _check_pose(self.origin, f"{where}.origin"))
         object.__setattr__(self, "child_origin",
                            _check_pose(self.child_origin, f"{where}.child_origin"))
@@ -356,6 +379,157 @@ class LoopClosure:
     def n_constraints(self) -> int:
         """Rows of a spatial loop: ``6 − dof``."""
         return 6 - JOINT_DOF[self.type]
+
+
+@dataclass(frozen=True, eq=False)
+class Contact:
+    """A contact between two bodies, with a contact model of
+    :mod:`manipulability.contacts` (paper, Section II-A-1 and Fig. 2).
+
+    Like a cut joint whose allowed motion is the contact model's motion basis ``Hᵀ``:
+    the contact adds ``r = model.n_motions`` **passive** coordinates ``W`` (the
+    relative motions the contact allows, paper eq. 5: ``v⁺ + Hᵀ W = v⁻``) and ``d``
+    closure rows (6 spatial, 3 planar): the relative twist of ``child`` with
+    respect to ``parent`` at the contact point, in contact-frame axes, minus
+    ``Hᵀ W``. At zero contact coordinates these rows are exactly the paper's
+    ``v⁻ − v⁺ − Hᵀ W``.
+
+    Parameters
+    ----------
+    name : str
+    type : str or ContactModel
+        A contact type of :class:`manipulability.contacts.ContactType` by name
+        (``"point_with_friction"``, ``"soft_finger"``, ``"rigid"``,
+        ``"frictionless_point"``, the ``planar_*`` types, ``"custom"``), or a ready
+        :class:`~manipulability.contacts.ContactModel`.
+    parent : str
+        The body that pushes (the finger, a foot's ground): the normal points from it
+        into ``child``; the transmitted wrench is the one ``parent`` exerts on
+        ``child`` (normal force compressive positive).
+    child : str
+        The other body (the held object, a foot). Either may be ``ground``.
+    point : array_like, shape (3,)
+        Contact point in the parent's frame.
+    normal : array_like, shape (3,), optional
+        Contact normal in the parent's frame (from parent into child); need not be
+        unit length, must not be zero. Required except for rigid contacts (default
+        the parent's z axis). Planar contacts need a normal in the xy plane.
+    child_origin : array_like, shape (4, 4), optional
+        Pose, in the child's frame, of the child-side contact frame: where the
+        parent-side contact frame (origin ``point``, axes ``[t1, t2, n]``) is when the
+        contact coordinates are zero (default identity). For a rigid contact it must
+        coincide with the parent-side frame at assembly.
+    tangent : array_like, shape (3,), optional, keyword-only
+        First tangent axis ``t1`` (parent's frame); default as
+        :func:`manipulability.contacts.contact_frame`.
+    mu, torsional_mu : float, optional, keyword-only
+        Friction parameters of frictional types (``>= 0``).
+    motion_basis : array_like, shape (6, r) or (3, r), optional, keyword-only
+        ``Hᵀ`` (contact-frame axes) of a ``"custom"`` contact.
+
+    Notes
+    -----
+    Coordinates ``W`` of a contact: the relative pose of the child-side contact frame
+    in the parent-side one is ``exp(Hᵀ W)`` (twist exponential, contact-frame
+    axes). Rates are ``Ẇ``; the allowed relative twist is ``J_r(Hᵀ W) Hᵀ Ẇ``
+    (``J_r`` the right Jacobian of the exponential), equal to ``Hᵀ Ẇ`` at ``W = 0``
+    and for point contacts with friction (pure rotations) spanning the same
+    space for every ``W``. For soft-finger and custom models, whose constraints are
+    non-holonomic in general, this is a holonomic model that is exact at ``W = 0``.
+    """
+
+    name: str
+    type: Any
+    parent: str
+    child: str
+    point: ArrayField = field(default_factory=lambda: _readonly(np.zeros(3)))
+    normal: ArrayField = None
+    child_origin: ArrayField = field(default_factory=lambda: _readonly(np.eye(4)))
+    tangent: ArrayField = None
+    mu: float | None = None
+    torsional_mu: float | None = None
+    motion_basis: ArrayField = None
+    model: ContactModel = field(init=False, repr=False)
+    origin: FloatArray = field(init=False, repr=False)
+    basis: FloatArray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        where = f"contact {self.name!r}"
+        if not isinstance(self.name, str) or not self.name:
+            raise ModelError(f"contact name must be a non-empty string; got {self.name!r}")
+        try:
+            mdl = contact_model(self.type, mu=self.mu, torsional_mu=self.torsional_mu,
+                                motion_basis=self.motion_basis)
+        except ModelError:
+            raise
+        except InputError as exc:
+            raise ModelError(f"{where}.{_contact_key(str(exc))}: {exc}") from None
+        if isinstance(self.type, ContactModel) and (self.mu is not None
+                                                    or self.torsional_mu is not None):
+            raise ModelError(f"{where}: give mu / torsional_mu to the ContactModel, not to "
+                             "the Contact")
+        try:
+            p = np.asarray(self.point, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ModelError(f"{where}.point: expected 3 real numbers; got "
+                             f"{self.point!r}") from exc
+        if p.shape != (3,) or not np.all(np.isfinite(p)):
+            raise ModelError(f"{where}.point: expected 3 finite numbers; got shape {p.shape}")
+        if self.normal is None:
+            if mdl.kind not in (ContactType.RIGID, ContactType.PLANAR_RIGID):
+                raise ModelError(f"{where}.normal: a {mdl.kind.value} contact needs a normal "
+                                 "(3 numbers, parent's frame); none given")
+            n = np.array([0.0, 0.0, 1.0]) if not mdl.planar else np.array([0.0, 1.0, 0.0])
+        else:
+            n = np.array(_check_axis(self.normal, f"{where}.normal"))
+        if mdl.planar:
+            if abs(n[2]) > 1e-12:
+                raise ModelError(f"{where}.normal: a planar contact ({mdl.kind.value}) needs "
+                                 f"a normal in the xy plane; got {n.tolist()}")
+            if self.tangent is not None:
+                raise ModelError(f"{where}.tangent: a planar contact frame takes no tangent; "
+                                 "it is fixed by the normal")
+            f2 = contact_frame(n[:2])
+            rot = np.eye(3)
+            rot[:2, :2] = f2
+            emb = np.zeros((6, 3))
+            emb[2, 0] = emb[3, 1] = emb[4, 2] = 1.0  # [ω, v_t, v_n] -> [ωz; v_x, v_y]
+            basis = emb @ mdl.motion_basis
+        else:
+            tan = None if self.tangent is None else _check_axis(self.tangent,
+                                                                 f"{where}.tangent")
+            try:
+                rot = contact_frame(n, tan)
+            except InputError as exc:
+                raise ModelError(f"{where}.tangent: {exc}") from None
+            basis = np.array(mdl.motion_basis)
+        object.__setattr__(self, "point", _readonly(p))
+        object.__setattr__(self, "normal", _readonly(n))
+        object.__setattr__(self, "tangent", None if self.tangent is None
+                           else _readonly(np.asarray(self.tangent, dtype=float)))
+        object.__setattr__(self, "child_origin",
+                           _check_pose(self.child_origin, f"{where}.child_origin"))
+        object.__setattr__(self, "model", mdl)
+        pose = np.eye(4)
+        pose[:3, :3] = rot
+        pose[:3, 3] = p
+        object.__setattr__(self, "origin", _readonly(pose))
+        object.__setattr__(self, "basis", _readonly(basis))
+
+    @property
+    def dof(self) -> int:
+        """Number of contact coordinates (allowed relative motions)."""
+        return self.model.n_motions
+
+    @property
+    def planar(self) -> bool:
+        """Whether the contact model is planar."""
+        return self.model.planar
+
+    @property
+    def kind(self) -> str:
+        """The contact type's name."""
+        return self.model.kind.value
 
 
 @dataclass(frozen=True, eq=False)
@@ -405,7 +579,8 @@ class MechanismJacobians:
     Attributes
     ----------
     J_C : ndarray, shape (k, n)
-        Loop-closure constraints, loop after loop (``loop_rows``).
+        Loop-closure constraints, loop after loop (``loop_rows``), then the contact
+        constraints, contact after contact (``contact_rows``).
     J_T : ndarray, shape (m, n)
     active : ndarray of bool, shape (n,)
     q : ndarray, shape (n,)
@@ -414,6 +589,12 @@ class MechanismJacobians:
         Rows of ``J_C`` belonging to each loop.
     joint_columns : dict of str to slice
         Columns (joint rates) of each joint.
+    contact_rows : dict of str to slice
+        Rows of ``J_C`` belonging to each contact (after the loops; 6 per contact, 3 in
+        a planar mechanism): its relative twist in contact-frame axes ``[ω; v]``
+        (planar ``[ω, v_t, v_n]``) minus the allowed motions.
+    contact_columns : dict of str to slice
+        Columns of each contact's (passive) relative-motion rates, after the joints.
     joint_labels : tuple of str, length n
     task_labels : tuple of str, length m
     residual : float
@@ -430,6 +611,8 @@ class MechanismJacobians:
     joint_labels: tuple[str, ...]
     task_labels: tuple[str, ...]
     residual: float
+    contact_rows: Mapping[str, slice] = field(default_factory=dict)
+    contact_columns: Mapping[str, slice] = field(default_factory=dict)
 
     def analyze(self, **kwargs: Any) -> Analysis:
         """:func:`manipulability.analyze` on these matrices (task labels filled in)."""
@@ -475,13 +658,18 @@ class Mechanism:
         Name of the fixed body (default ``"ground"``).
     planar : bool
         All motion in the world xy plane: loops contribute planar rows
-        (``3 − dof``), task components must be among ``wz, vx, vy``, and every joint
-        twist is checked to stay in the plane.
+        (``3 − dof``), contacts 3 rows (they must use planar contact models), task
+        components must be among ``wz, vx, vy``, and every joint twist is checked to
+        stay in the plane.
+    contacts : sequence of Contact
+        Contacts between bodies (fingers and an object, feet and the ground).
 
     Notes
     -----
     Coordinates: joint after joint in the order given, each expanded to its rates
-    (module docstring). ``joint_columns`` maps joint names to column slices.
+    (module docstring), then the contacts' relative-motion coordinates, contact after
+    contact (passive). ``joint_columns`` and ``contact_columns`` map names to column
+    slices.
     """
 
     bodies: Sequence[Any]
@@ -492,6 +680,7 @@ class Mechanism:
     description: str = ""
     ground: str = "ground"
     planar: bool = False
+    contacts: Sequence[Contact] = ()
     _order: tuple[int, ...] = field(init=False, repr=False)
     _parent_joint: Mapping[str, int] = field(init=False, repr=False)
 
@@ -500,6 +689,7 @@ class Mechanism:
         object.__setattr__(self, "bodies", bodies)
         object.__setattr__(self, "joints", tuple(self.joints))
         object.__setattr__(self, "loops", tuple(self.loops))
+        object.__setattr__(self, "contacts", tuple(self.contacts))
         names = [b.name for b in bodies]
         if self.ground in names:
             raise ModelError(f"bodies: {self.ground!r} is the ground body and must not be "
@@ -509,10 +699,11 @@ class Mechanism:
             raise ModelError(f"bodies: duplicate body name(s) {sorted(dup)}")
         known = set(names) | {self.ground}
         valid = ", ".join([self.ground, *names])
-        jnames = [j.name for j in self.joints] + [lp.name for lp in self.loops]
+        jnames = ([j.name for j in self.joints] + [lp.name for lp in self.loops]
+                  + [getattr(c, "name", "") for c in self.contacts])
         jdup = {n for n in jnames if jnames.count(n) > 1}
         if jdup:
-            raise ModelError(f"joints/loops: duplicate name(s) {sorted(jdup)}")
+            raise ModelError(f"joints/loops/contacts: duplicate name(s) {sorted(jdup)}")
         parent_joint: dict[str, int] = {}
         for i, j in enumerate(self.joints):
             if not isinstance(j, Joint):
@@ -562,6 +753,21 @@ class Mechanism:
                                      f"expected one of: {valid}")
             if lp.parent == lp.child:
                 raise ModelError(f"loop {lp.name!r}: parent and child are the same body")
+        for i, c in enumerate(self.contacts):
+            if not isinstance(c, Contact):
+                raise ModelError(f"contacts[{i}]: expected a Contact; got {type(c).__name__}")
+            for role in ("parent", "child"):
+                b = getattr(c, role)
+                if b not in known:
+                    raise ModelError(f"contact {c.name!r}.{role}: unknown body {b!r}; "
+                                     f"expected one of: {valid}")
+            if c.parent == c.child:
+                raise ModelError(f"contact {c.name!r}: parent and child are the same body")
+            if c.planar != self.planar:
+                raise ModelError(
+                    f"contact {c.name!r}.type: a {'planar' if self.planar else 'spatial'} "
+                    f"mechanism needs {'planar' if self.planar else 'spatial'} contact models;"
+                    f" got {c.kind}")
         if not isinstance(self.task, Task):
             raise ModelError(f"task: expected a Task; got {type(self.task).__name__}")
         if self.task.body not in known:
@@ -587,28 +793,51 @@ class Mechanism:
         return out
 
     @property
+    def contact_columns(self) -> dict[str, slice]:
+        """Column slice (relative-motion rates / coordinates) of each contact."""
+        out: dict[str, slice] = {}
+        c = sum(j.dof for j in self.joints)
+        for ct in self.contacts:
+            out[ct.name] = slice(c, c + ct.dof)
+            c += ct.dof
+        return out
+
+    @property
     def n(self) -> int:
-        """Number of joint coordinates (= joint rates)."""
-        return sum(j.dof for j in self.joints)
+        """Number of coordinates (= rates): joints, then contacts."""
+        return sum(j.dof for j in self.joints) + sum(c.dof for c in self.contacts)
 
     @property
     def joint_labels(self) -> tuple[str, ...]:
         """One label per coordinate: the joint name, suffixed for multi-DOF joints."""
         suffix = {"cylindrical": ("rot", "trans"), "universal": ("1", "2"),
-                  "planar": ("rot", "x", "y"), "spherical": ("x", "y", "z")}
+                  "planar": ("rot", "x", "y"), "spherical": ("x", "y", "z"),
+                  "floating": ("wx", "wy", "wz", "x", "y", "z")}
         out: list[str] = []
         for j in self.joints:
             if j.dof == 1:
                 out.append(j.name)
             elif j.dof > 1:
                 out.extend(f"{j.name}.{s}" for s in suffix[j.type])
+        for c in self.contacts:
+            out.extend(f"{c.name}.{s}" for s in c.model.motion_labels)
         return tuple(out)
 
     @property
     def active_mask(self) -> NDArray[np.bool_]:
-        """Boolean mask over the coordinates: which rates are actuated."""
+        """Boolean mask over the coordinates: which rates are actuated (contact rates
+        never are)."""
         return np.concatenate([np.full(j.dof, j.active, dtype=bool) for j in self.joints]
-                              or [np.zeros(0, dtype=bool)])
+                              + [np.zeros(sum(c.dof for c in self.contacts), dtype=bool)])
+
+    def _contact_rows(self, start: int) -> dict[str, slice]:
+        out: dict[str, slice] = {}
+        r = start
+        for c in self.contacts:
+            k = 3 if self.planar else 6
+            out[c.name] = slice(r, r + k)
+            r += k
+        return out
 
     def _loop_rows(self) -> dict[str, slice]:
         out: dict[str, slice] = {}
@@ -705,13 +934,26 @@ class Mechanism:
             rs.append(r)
             ds.append(w_world @ rel)
             parts.append((w_world, rel))
+        ccols = self.contact_columns
+        for c in self.contacts:
+            fa = poses[c.parent] @ c.origin
+            fb = poses[c.child] @ c.child_origin
+            sl = ccols[c.name]
+            r, dw = _contact_residual(c.basis, fa, fb, q[sl])
+            # relative twist of child w.r.t. parent at fb's origin, in fb's axes
+            rel = _shift(jacs[c.child] - jacs[c.parent], fb[:3, 3])
+            rb = fb[:3, :3]
+            dc = np.vstack([rb.T @ rel[:3], rb.T @ rel[3:]])
+            dc[:, sl] += dw
+            rs.append(r)
+            ds.append(dc)
         r = np.concatenate(rs) if rs else np.zeros(0)
         d = np.vstack(ds) if ds else np.zeros((0, self.n))
         return r, d, poses, jacs, parts
 
     def residual(self, q: ArrayLike) -> dict[str, float]:
-        """Norm of each loop's closure residual at ``q`` (position in length units,
-        orientation in radians)."""
+        """Norm of each loop's and each contact's closure residual at ``q`` (position
+        in length units, orientation in radians)."""
         qq = self.check_q(q)
         r = self._closure(qq)[0]
         out: dict[str, float] = {}
@@ -720,6 +962,9 @@ class Mechanism:
             k = lp.n_constraints
             out[lp.name] = float(np.linalg.norm(r[i:i + k]))
             i += k
+        for c in self.contacts:
+            out[c.name] = float(np.linalg.norm(r[i:i + 6]))
+            i += 6
         return out
 
     def jacobians(self, q: ArrayLike) -> MechanismJacobians:
@@ -737,13 +982,18 @@ class Mechanism:
         qq = self.check_q(q)
         r, d, poses, jacs, parts = self._closure(qq)
         rows = self._loop_rows()
+        n_loop_rows = sum(lp.n_constraints for lp in self.loops)
         if self.planar:
             self._check_planar(jacs)
             blocks = [_planar_rows(w, rel, rows[lp.name].stop - rows[lp.name].start)
                       for lp, (w, rel) in zip(self.loops, parts, strict=True)]
+            for i in range(len(self.contacts)):
+                blocks.append(d[n_loop_rows + 6 * i + _CONTACT_PLANAR_ROWS])
             jc = np.vstack(blocks) if blocks else np.zeros((0, self.n))
         else:
             jc = d
+        start = max((sl.stop for sl in rows.values()), default=0)
+        crows = self._contact_rows(start)
         t = self.task
         tb = poses[t.body]
         point = tb[:3, :3] @ t.point + tb[:3, 3]
@@ -752,7 +1002,7 @@ class Mechanism:
         return MechanismJacobians(
             _readonly(jc), _readonly(jt), _readonly(self.active_mask).astype(bool),
             _readonly(qq), dict(rows), self.joint_columns, self.joint_labels,
-            tuple(t.components), float(np.linalg.norm(r)),
+            tuple(t.components), float(np.linalg.norm(r)), crows, self.contact_columns,
         )
 
     def _check_planar(self, jacs: Mapping[str, FloatArray]) -> None:
@@ -776,7 +1026,8 @@ class Mechanism:
 
         Damped Gauss–Newton (Levenberg–Marquardt) on the closure residual, with the
         passive columns of its Jacobian; the active coordinates stay fixed. Spherical
-        joints are updated on the rotation group (``R ← exp(δ) R``).
+        and floating joints are updated on the rotation group (``R ← exp(δ) R``).
+        Contact coordinates are passive and solved with the rest.
 
         Parameters
         ----------
@@ -850,8 +1101,8 @@ class Mechanism:
         out = x + full
         cols = self.joint_columns
         for j in self.joints:
-            if j.type == "spherical":
-                sl = cols[j.name]
+            if j.type in ("spherical", "floating"):
+                sl = slice(cols[j.name].start, cols[j.name].start + 3)
                 r0 = exp_twist(np.concatenate([x[sl], np.zeros(3)]))
                 r1 = exp_twist(np.concatenate([full[sl], np.zeros(3)])) @ r0
                 out[sl] = log_transform(r1)[:3]
@@ -860,8 +1111,9 @@ class Mechanism:
     def rates_between(self, q0: ArrayLike, q1: ArrayLike) -> FloatArray:
         """Joint rates that carry ``q0`` to ``q1`` in unit time, to first order.
 
-        ``q1 − q0`` except for spherical joints, whose rates are the rotation vector
-        of ``R1 R0ᵀ`` (angular velocity about the fixed joint-frame axes).
+        ``q1 − q0`` except for the rotation of spherical and floating joints, whose
+        rates are the rotation vector of ``R1 R0ᵀ`` (angular velocity about the fixed
+        joint-frame axes).
 
         Returns
         -------
@@ -872,14 +1124,28 @@ class Mechanism:
         out = b - a
         cols = self.joint_columns
         for j in self.joints:
-            if j.type == "spherical":
-                sl = cols[j.name]
+            if j.type in ("spherical", "floating"):
+                sl = slice(cols[j.name].start, cols[j.name].start + 3)
                 r0 = exp_twist(np.concatenate([a[sl], np.zeros(3)]))[:3, :3]
                 r1 = exp_twist(np.concatenate([b[sl], np.zeros(3)]))[:3, :3]
                 t = np.eye(4)
                 t[:3, :3] = r1 @ r0.T
                 out[sl] = log_transform(t)[:3]
         return out
+
+
+def _contact_key(message: str) -> str:
+    """The Contact field a :func:`~manipulability.contacts.contact_model` error is about."""
+    if message.startswith("unknown contact type"):
+        return "type"
+    for key in ("torsional_mu", "motion_basis", "mu"):
+        if key in message:
+            return key
+    return "type"
+
+
+def _skew(v: FloatArray) -> FloatArray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
 def _inv(t: FloatArray) -> FloatArray:
@@ -956,6 +1222,36 @@ def _cut_residual(lp: LoopClosure, fa: FloatArray, fb: FloatArray
     if not rows_w:
         return np.zeros(0), np.zeros((0, 6))
     return np.array(rows_r), np.array(rows_w)
+
+
+#: Rows of a contact's spatial constraint (contact-frame ``[ω; v]``) that stay in the
+#: plane: ``ω_z, v_x, v_y`` = the planar ``[ω, v_t, v_n]``.
+_CONTACT_PLANAR_ROWS = np.array([2, 3, 4])
+
+
+def _right_jacobian(xi: FloatArray) -> FloatArray:
+    """Right Jacobian ``J_r(ξ) = Σ_k (−ad_ξ)^k / (k+1)!`` of the SE(3) exponential
+    (twists ``[ω; v]``): ``exp(ξ)⁻¹ d exp(ξ) = J_r(ξ) dξ``."""
+    ad = np.zeros((6, 6))
+    ad[:3, :3] = ad[3:, 3:] = _skew(xi[:3])
+    ad[3:, :3] = _skew(xi[3:])
+    if not np.any(ad):
+        return np.eye(6)
+    big = np.zeros((12, 12))
+    big[:6, :6] = -ad
+    big[:6, 6:] = np.eye(6)
+    return np.asarray(expm(big)[:6, 6:])
+
+
+def _contact_residual(basis: FloatArray, fa: FloatArray, fb: FloatArray, w: FloatArray
+                      ) -> tuple[FloatArray, FloatArray]:
+    """Closure residual ``log(exp(Hᵀ W)⁻¹ F_a⁻¹ F_b)`` of a contact (6 rows, ``F_b``'s
+    axes) and its derivative with respect to the contact coordinates ``W``
+    (``−J_r(Hᵀ W) Hᵀ``, exact at closure)."""
+    xi = basis @ w
+    e = exp_twist(xi)
+    r = log_transform(_inv(e) @ _inv(fa) @ fb)
+    return np.asarray(r, dtype=float), -_right_jacobian(xi) @ basis
 
 
 def _planar_rows(w_world: FloatArray, rel_world: FloatArray, k: int) -> FloatArray:
