@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from manipulability.errors import AssemblyError, ModelError
+from manipulability.errors import AssemblyError, InputError, ModelError
 from manipulability.multibody import JOINT_DOF, Joint, LoopClosure, Mechanism, Task
 from manipulability.multibody import library as lib
 from manipulability.spatial import exp_twist, log_transform, make_transform, rotation_about
@@ -347,3 +347,42 @@ def test_contact_errors_are_clear():
     c = Contact("c", "point_with_friction", "a", "ground", (0, 0, 0), Z)
     with pytest.raises(ModelError, match="planar mechanism needs planar contact models"):
         Mechanism(("a",), (j,), (), Task("a", components=("vx",)), planar=True, contacts=(c,))
+
+
+# ------------------------------------------------------------- assembly at a task pose
+def test_assemble_task_five_bar_reaches_the_point_and_matches_the_closed_form():
+    mech = lib.five_bar()
+    q_ref = lib.five_bar_configuration(mech, (0.2, 1.3))      # closed-form inverse kinematics
+    got = mech.assemble_task(q_ref + 0.1, position=[0.2, 1.3, 0.0])
+    np.testing.assert_allclose(mech.task_pose(got.q)[0][:2], [0.2, 1.3], atol=1e-10)
+    np.testing.assert_allclose(got.q, q_ref, atol=1e-8)        # same assembly mode
+    assert got.residual < 1e-10
+
+
+def test_assemble_task_gough_stewart_gives_the_inverse_kinematics_leg_lengths():
+    from manipulability.mechanisms.stewart import GoughStewart
+
+    gs = GoughStewart.paper_iv_c()
+    b, p = np.asarray(gs.base_anchors), np.asarray(gs.platform_anchors)
+    mech = lib.gough_stewart(b, p, task_point=(0.0, 0.0, 0.0),
+                             components=("wx", "wy", "wz", "vx", "vy", "vz"))
+    home = GoughStewart.paper_iv_c_home_position(1.0)
+    q0 = lib.gough_stewart_configuration(b, p, home, np.eye(3))
+    pos = home + np.array([0.05, -0.03, 0.08])
+    rot = rotation_about([0.3, -0.2, 1.0], 0.15)
+    got = mech.assemble_task(q0, position=pos, rotation=rot)
+    point, r = mech.task_pose(got.q)
+    np.testing.assert_allclose(point, pos, atol=1e-10)
+    np.testing.assert_allclose(r, rot, atol=1e-10)
+    legs = got.q[[mech.joint_columns[f"d{k}"].start for k in range(1, 7)]]
+    # reference: the dedicated builder's inverse kinematics at the same pose
+    np.testing.assert_allclose(legs, gs.leg_lengths(pos, rot), atol=1e-9)
+
+
+def test_assemble_task_errors():
+    mech = lib.five_bar()
+    q = lib.five_bar_configuration(mech, (0.2, 1.3))
+    with pytest.raises(InputError, match="translational components"):
+        mech.assemble_task(q)
+    with pytest.raises(AssemblyError, match="cannot be assembled with its task at the target"):
+        mech.assemble_task(q, position=[5.0, 5.0, 0.0])

@@ -69,10 +69,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm
 
+from .._validation import check_vector
 from ..analysis import Analysis, analyze
 from ..contacts import ContactModel, ContactType, contact_frame, contact_model
 from ..errors import AssemblyError, InputError, ModelError
-from ..spatial import check_transform, exp_twist, log_transform
+from ..spatial import check_rotation, check_transform, exp_twist, log_transform, make_transform
 
 FloatArray = NDArray[np.float64]
 #: Annotation of array fields: array_like when constructed, a read-only float
@@ -1094,6 +1095,108 @@ class Mechanism:
                 f"(per loop: {worst}); the active values may be outside the workspace, "
                 "or the initial guess is too far from an assembly")
         return Assembly(_readonly(x), total, res, it)
+
+    def task_pose(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """World position of the task point and world rotation of the task body at ``q``."""
+        poses, _ = self._tree(self.check_q(q))
+        tb = poses[self.task.body]
+        point = tb[:3, :3] @ np.asarray(self.task.point, dtype=float) + tb[:3, 3]
+        return _readonly(point), _readonly(tb[:3, :3])
+
+    def assemble_task(self, q: ArrayLike, *, position: ArrayLike | None = None,
+                      rotation: ArrayLike | None = None, tol: float = 1e-10,
+                      max_iter: int = 100) -> Assembly:
+        """Assemble the mechanism with its task at a given pose (inverse kinematics of
+        the closed mechanism): solve the loop closures *and* the task components for
+        every coordinate, active and passive.
+
+        Only the task components of :attr:`task` are imposed: ``vx``/``vy``/``vz`` take
+        the matching coordinates of ``position`` (world), ``wx``/``wy``/``wz`` the
+        matching components of the rotation error ``log(R(q) Rᵀ_target)`` (world axes).
+        Damped Gauss–Newton on the stacked residual; the minimum-norm step keeps the
+        redundant coordinates near the initial guess.
+
+        Parameters
+        ----------
+        q : array_like, shape (n,)
+            Initial guess of every coordinate.
+        position : array_like, shape (3,), optional
+            Target world position of the task point; required when the task has a
+            translational component.
+        rotation : array_like, shape (3, 3), optional
+            Target world rotation of the task body; required when the task has an
+            angular component.
+
+        Raises
+        ------
+        InputError
+            A target the task needs is missing or malformed.
+        AssemblyError
+            The closures and the target cannot be met together (outside the
+            workspace, or the initial guess too far).
+        """
+        comps = tuple(self.task.components)
+        lin = [("vx", "vy", "vz").index(c) for c in comps if c.startswith("v")]
+        ang = [("wx", "wy", "wz").index(c) for c in comps if c.startswith("w")]
+        if lin and position is None:
+            raise InputError(f"assemble_task: the task has translational components "
+                             f"{[c for c in comps if c.startswith('v')]}; pass position=")
+        if ang and rotation is None:
+            raise InputError(f"assemble_task: the task has angular components "
+                             f"{[c for c in comps if c.startswith('w')]}; pass rotation=")
+        p_t = None if position is None else check_vector(position, "position", size=3)
+        r_t = None if rotation is None else check_rotation(rotation, "rotation", atol=1e-9)
+        row_lin = [i for i, c in enumerate(comps) if c.startswith("v")]
+        row_ang = [i for i, c in enumerate(comps) if c.startswith("w")]
+
+        def residual(x: FloatArray) -> tuple[FloatArray, FloatArray]:
+            r, d = self._closure(x)[:2]
+            jt = self.jacobians(x).J_T
+            point, rot = self.task_pose(x)
+            parts, rows = [r], [d]
+            if lin:
+                parts.append(point[lin] - np.asarray(p_t)[lin])
+                rows.append(jt[row_lin])
+            if ang:
+                err = log_transform(make_transform(rot @ np.asarray(r_t).T, np.zeros(3)))[:3]
+                parts.append(err[ang])
+                rows.append(jt[row_ang])
+            return np.concatenate(parts), np.vstack(rows)
+
+        x = self.check_q(q).copy()
+        everything = np.ones(self.n, dtype=bool)
+        r, d = residual(x)
+        cost = float(r @ r)
+        lam = 1e-6
+        it = 0
+        while it < max_iter and np.sqrt(cost) > tol:
+            it += 1
+            g = d.T @ r
+            h = d.T @ d
+            scale = max(float(np.max(np.diag(h), initial=0.0)), 1.0)
+            improved = False
+            for _ in range(30):
+                step = -np.linalg.solve(h + lam * scale * np.eye(self.n), g)
+                trial = self._step(x, everything, step)
+                rt, dt = residual(trial)
+                ct = float(rt @ rt)
+                if ct < cost:
+                    x, r, d, cost = trial, rt, dt, ct
+                    lam = max(lam / 10.0, 1e-12)
+                    improved = True
+                    break
+                lam *= 10.0
+            if not improved:
+                break
+        total = float(np.sqrt(cost))
+        if not total <= tol:
+            raise AssemblyError(
+                f"mechanism {self.name!r} cannot be assembled with its task at the target: "
+                f"residual {total:.3g} > tol {tol:.3g} after {it} iterations (closures and "
+                "task together); the target may be outside the workspace, or the initial "
+                "guess too far")
+        return Assembly(_readonly(x), float(np.linalg.norm(self._closure(x)[0])),
+                        self.residual(x), it)
 
     def _step(self, x: FloatArray, pas: NDArray[np.bool_], step: FloatArray) -> FloatArray:
         full = np.zeros(self.n)
