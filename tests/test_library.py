@@ -407,3 +407,29 @@ def test_delta_matches_the_classical_jacobian_and_only_translates():
         assert null.shape[1] == 9  # 3 platform translations + 6 rod spins
         np.testing.assert_allclose(jac.J_T[:3] @ null, 0.0, atol=1e-10)
         assert np.linalg.matrix_rank(jac.J_T[3:] @ null, tol=1e-9) == 3
+
+
+def test_every_shipped_model_reads_the_same_from_yaml():
+    """The YAML reader (contacts included) gives the same mechanism as the TOML file."""
+    from pathlib import Path
+
+    import yaml
+
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib
+
+    import manipulability
+    from manipulability.modelfile import loads_model
+
+    rng = np.random.default_rng(5)
+    for path in sorted((Path(manipulability.__file__).parent / "data" / "models").glob("*.toml")):
+        text = path.read_text()
+        from_toml = loads_model(text, format="toml")
+        from_yaml = loads_model(yaml.safe_dump(tomllib.loads(text), sort_keys=False), format="yaml")
+        q = rng.uniform(-1, 1, from_toml.n)
+        a, b = from_toml.jacobians(q), from_yaml.jacobians(q)
+        np.testing.assert_array_equal(a.J_C, b.J_C)
+        np.testing.assert_array_equal(a.J_T, b.J_T)
+        assert a.joint_labels == b.joint_labels and dict(a.contact_rows) == dict(b.contact_rows)
