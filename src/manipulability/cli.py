@@ -207,6 +207,7 @@ def _load_and_assemble(path: str, config: list[float] | None) -> tuple[models.Pr
         tuple(jac.joint_labels),
         notes=(f"assembled at q = {np.round(assembly.q, 6).tolist()} "
                f"(closure residual {assembly.residual:.2e})",),
+        mechanism=mech, configuration=np.asarray(assembly.q),
     )
     return problem, mech, assembly.q
 

@@ -39,6 +39,10 @@ class Problem:
         Modelling choices a reader should know about.
     reference : dict
         Values printed in a source (e.g. the paper) to show beside ours.
+    mechanism : manipulability.multibody.Mechanism, optional
+        The description the Jacobians came from (lets ``manip plot`` draw it).
+    configuration : ndarray, shape (n,), optional
+        Its joint coordinates.
     """
 
     name: str
@@ -50,6 +54,8 @@ class Problem:
     joint_labels: tuple[str, ...] = ()
     notes: tuple[str, ...] = ()
     reference: dict[str, Any] = field(default_factory=dict)
+    mechanism: Any = None
+    configuration: FloatArray | None = None
 
     def analyze(self, **kwargs: Any) -> Analysis:
         """:func:`manipulability.analyze` on this problem."""
@@ -191,6 +197,7 @@ def _library_problem(file: str, configuration: Callable[[], FloatArray],
         tuple(int(i) for i in np.flatnonzero(jac.active)), jac.task_labels, jac.joint_labels,
         notes=(f"general multibody builder (manipulability.multibody) from data/models/"
                f"{file}.toml; configuration q = {np.round(q, 4).tolist()}", *notes),
+        mechanism=mech, configuration=np.asarray(q),
     )
 
 

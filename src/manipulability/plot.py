@@ -743,14 +743,19 @@ def mechanism_drawing(mechanism: Any, q: ArrayLike) -> dict[str, Any]:
     :class:`manipulability.multibody.Mechanism` at joint coordinates ``q``: each
     body as a line (two attachment points) or a shaded polygon (three or more)
     through the world points where its joints and loop closures attach; joints
-    as circles, attachments to ``ground`` as ground marks; the task point."""
+    as circles, contacts (``mechanism.contacts``) as dots, attachments to ``ground``
+    as ground marks; floating and planar joints (free bodies) are not drawn; the task
+    point."""
     poses = mechanism.forward(q)
     attach: dict[str, list[FloatArray]] = {}
     joints: list[FloatArray] = []
     ground: list[FloatArray] = []
-    for j in (*mechanism.joints, *mechanism.loops):
+    contacts: list[FloatArray] = []
+    for j in (*mechanism.joints, *mechanism.loops, *getattr(mechanism, "contacts", ())):
+        if getattr(j, "type", "") in ("floating", "planar"):   # a free body: nothing to draw
+            continue
         point = (np.asarray(poses[j.parent]) @ np.asarray(j.origin))[:3, 3]
-        joints.append(point)
+        (contacts if hasattr(j, "model") else joints).append(point)
         for body in (j.parent, j.child):
             if body == "ground":
                 ground.append(point)
@@ -760,7 +765,8 @@ def mechanism_drawing(mechanism: Any, q: ArrayLike) -> dict[str, Any]:
     tp = (np.asarray(poses[task.body]) @ np.r_[np.asarray(task.point, dtype=float), 1.0])[:3]
     links = [np.asarray(pts) for pts in attach.values() if len(pts) == 2]
     polys = [np.asarray(pts) for pts in attach.values() if len(pts) > 2]
-    return {"links": links, "bodies": polys, "joints": np.asarray(joints),
+    return {"links": links, "bodies": polys, "joints": np.asarray(joints).reshape(-1, 3),
+            "contacts": np.asarray(contacts).reshape(-1, 3),
             "ground": np.asarray(ground).reshape(-1, 3), "task_point": tp}
 
 
@@ -798,6 +804,8 @@ def model_figure(problem: Any, *, analysis: Any = None,
 
     res = analysis if analysis is not None else problem.analyze()
     labels = tuple(problem.task_labels)
+    if drawing is None and getattr(problem, "mechanism", None) is not None:
+        drawing = mechanism_drawing(problem.mechanism, problem.configuration)
     geo = _model_geometry(problem)
     kinds = _kinds_title(sorted(k.value for k in res.kinds)) or "no singularity"
     title = f"{problem.name}: {kinds}"
@@ -823,6 +831,12 @@ def model_figure(problem: Any, *, analysis: Any = None,
             task_point=drawing["task_point"][xy], velocity=res.velocity_ellipsoid,
             force=res.force_ellipsoid, joints=drawing["joints"][:, xy],
             ground=drawing["ground"][:, xy], ax=fig.add_subplot(1, 1, 1), title=title)
+        cts = drawing.get("contacts", np.zeros((0, 3)))
+        if len(cts):
+            ax = fig.axes[0]
+            ax.plot(cts[:, 0], cts[:, 1], ls="none", marker="o", ms=5, color="k", zorder=4,
+                    label="contacts")
+            _legend_below(ax)
         return fig
     if all(c in labels for c in ("vx", "vy", "vz")):
         fig = Figure(figsize=(6.4, 6.0), layout="constrained")
