@@ -106,3 +106,18 @@ def test_given_axes_is_returned_and_bad_components_rejected():
 def test_every_builtin_model_has_a_figure(name):
     fig = plot.model_figure(models.get(name))
     assert fig.axes
+
+
+def test_library_grasp_drawing_shows_contacts_not_the_free_object_joint():
+    from manipulability import models
+    from manipulability.plot import mechanism_drawing
+
+    problem = models.get("two-finger-grasp")
+    d = mechanism_drawing(problem.mechanism, problem.configuration)
+    assert d["contacts"].shape == (2, 3)
+    # the contacts are the finger tips under the bar: (∓(1 - √2/2), 1 + √2/2)
+    np.testing.assert_allclose(np.sort(d["contacts"][:, 0]), [-(1 - np.sqrt(0.5)), 1 - np.sqrt(0.5)],
+                               atol=1e-9)
+    np.testing.assert_allclose(d["contacts"][:, 1], 1 + np.sqrt(0.5), atol=1e-9)
+    # only the two finger bases touch the ground: the free bar's planar joint is not drawn
+    np.testing.assert_allclose(np.sort(d["ground"][:, 0]), [-1.0, 1.0], atol=1e-12)
