@@ -1,0 +1,371 @@
+"""Workspace and design-space sweeps: batched, chunked, resumable, optionally on Dask.
+
+A sweep evaluates manipulability indices at many points — poses of a workspace,
+or parameters of a family of designs. The caller supplies a *builder* that turns
+a chunk of points ``(c, d)`` into batched Jacobians ``(J_C, J_T, active)``; each
+chunk is analysed in one batched call of :func:`manipulability.analyze` (never
+a per-point Python loop over the analysis).
+
+* **Resumable.** With ``store=DIR`` every finished chunk is written to
+  ``DIR/chunk-NNNNNN.npz`` (atomically: written under a temporary name, then
+  renamed) next to ``DIR/manifest.json``, which fingerprints the points and the
+  settings. Running the same sweep again loads the finished chunks and computes
+  only the missing ones, so an interrupted sweep loses no finished work; a store
+  made by a *different* sweep is refused rather than mixed in.
+* **Failures are results.** If a builder raises for a chunk (a pose that makes a
+  leg length zero, a configuration that cannot be assembled), the chunk is
+  retried point by point; the failing points get ``nan`` indices, ``failed =
+  True`` and their error message.
+* **Parallel.** ``scheduler="sync"`` (default) runs in-process;
+  ``scheduler="dask"`` maps the chunks with ``dask.delayed`` on the current Dask
+  scheduler, or on ``client`` (a ``distributed.Client``) when given. Dask is an
+  optional dependency (``pip install 'manipulability[dask]'``).
+
+:func:`synthesize` builds on it for the paper's future work, kinematic synthesis
+from the ellipsoids: it optimises design parameters for the worst value of an
+index over a workspace.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ._validation import check_finite_array
+from .analysis import Analysis, analyze
+from .errors import InputError, ManipulabilityError
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["INDICES", "SweepResult", "evaluate", "synthesize"]
+
+#: Index name → function of a batched :class:`Analysis` giving ``(c,)`` values.
+INDICES: dict[str, Callable[[Analysis], NDArray[Any]]] = {
+    "measure": lambda r: r.velocity_ellipsoid.measure,
+    "condition_number": lambda r: r.velocity_ellipsoid.condition_number,
+    "isotropy": lambda r: r.velocity_ellipsoid.isotropy,
+    "min_length": lambda r: r.velocity_ellipsoid.min_length,
+    "max_length": lambda r: r.velocity_ellipsoid.max_length,
+    "n_unstable": lambda r: r.n_unstable,
+    "n_degenerate": lambda r: r.n_degenerate,
+    "is_singular": lambda r: r.is_singular,
+}
+
+Builder = Callable[[FloatArray], Any]
+
+
+class _BuilderContractError(InputError):
+    """The builder returned something of the wrong shape (a programming error: never
+    retried point by point, never recorded as a failed point)."""
+
+
+@dataclass(frozen=True, eq=False)
+class SweepResult:
+    """Indices at every point of a sweep.
+
+    Attributes
+    ----------
+    points : ndarray, shape (N, d)
+    values : dict of str to ndarray, shape (N,)
+        One array per index (``nan`` at failed points).
+    failed : ndarray of bool, shape (N,)
+    errors : dict of int to str
+        Error message of each failed point (by point index).
+    computed_chunks, loaded_chunks : int
+        How many chunks this call computed and how many it loaded from the store.
+    """
+
+    points: FloatArray
+    values: dict[str, FloatArray]
+    failed: NDArray[np.bool_]
+    errors: dict[int, str]
+    computed_chunks: int
+    loaded_chunks: int
+
+    def __getitem__(self, index: str) -> FloatArray:
+        return self.values[index]
+
+    def best(self, index: str, *, mode: str = "max") -> tuple[int, float]:
+        """Point index and value of the best non-failed point for ``index``."""
+        if mode not in ("max", "min"):
+            raise InputError(f"unknown mode {mode!r}; expected one of: max, min")
+        v = np.where(self.failed, np.nan, self.values[self._name(index)])
+        if np.all(np.isnan(v)):
+            raise InputError(f"every point failed or is nan for {index!r}")
+        i = int(np.nanargmax(v) if mode == "max" else np.nanargmin(v))
+        return i, float(v[i])
+
+    def _name(self, index: str) -> str:
+        if index not in self.values:
+            raise InputError(f"unknown index {index!r}; this sweep has: {', '.join(self.values)}")
+        return index
+
+
+def _check_indices(indices: Sequence[str]) -> tuple[str, ...]:
+    out = tuple(indices)
+    if not out:
+        raise InputError("indices must name at least one index; got none")
+    for name in out:
+        if name not in INDICES:
+            raise InputError(f"unknown index {name!r}; expected one of: {', '.join(INDICES)}")
+    return out
+
+
+def _fingerprint(points: FloatArray, indices: tuple[str, ...], chunk: int,
+                 analyze_kwargs: dict[str, Any], tag: str) -> str:
+    h = hashlib.sha256()
+    h.update(np.ascontiguousarray(points).tobytes())
+    h.update(repr((points.shape, indices, chunk, sorted(analyze_kwargs.items()), tag)).encode())
+    return h.hexdigest()
+
+
+def _analyse_chunk(builder: Builder, pts: FloatArray, indices: tuple[str, ...],
+                   analyze_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """Indices of one chunk; a failing builder is retried point by point."""
+    def run(p: FloatArray) -> dict[str, FloatArray]:
+        built = builder(p)
+        jc, jt, active = (built.J_C, built.J_T, built.active) if hasattr(built, "J_C") \
+            else built
+        jc, jt = np.asarray(jc, dtype=float), np.asarray(jt, dtype=float)
+        if jc.ndim != 3 or jc.shape[0] != len(p) or jt.ndim != 3 or jt.shape[0] != len(p):
+            raise _BuilderContractError(
+                f"the builder must return J_C (c, k, n) and J_T (c, m, n) for a chunk of c = "
+                f"{len(p)} points; got J_C {jc.shape} and J_T {jt.shape}")
+        res = analyze(jc, jt, active, **analyze_kwargs)
+        return {name: np.asarray(INDICES[name](res), dtype=float) for name in indices}
+
+    n = len(pts)
+    try:
+        vals = run(pts)
+        return {"values": vals, "failed": np.zeros(n, dtype=bool), "errors": {}}
+    except _BuilderContractError:
+        raise
+    except (ManipulabilityError, ValueError, np.linalg.LinAlgError):
+        pass
+    vals = {name: np.full(n, np.nan) for name in indices}
+    failed = np.zeros(n, dtype=bool)
+    errors: dict[int, str] = {}
+    for i in range(n):
+        try:
+            one = run(pts[i:i + 1])
+        except _BuilderContractError:
+            raise
+        except (ManipulabilityError, ValueError, np.linalg.LinAlgError) as exc:
+            failed[i], errors[i] = True, f"{type(exc).__name__}: {exc}"
+            continue
+        for name in indices:
+            vals[name][i] = one[name][0]
+    return {"values": vals, "failed": failed, "errors": errors}
+
+
+def _save(path: Path, part: dict[str, Any]) -> None:
+    tmp = path.with_name(path.name + ".tmp.npz")
+    np.savez(tmp, failed=part["failed"], errors=json.dumps({str(k): v for k, v in
+                                                             part["errors"].items()}),
+             **{f"value_{k}": v for k, v in part["values"].items()})
+    os.replace(tmp, path)
+
+
+def _load(path: Path, indices: tuple[str, ...]) -> dict[str, Any]:
+    with np.load(path) as data:
+        return {"values": {k: np.array(data[f"value_{k}"]) for k in indices},
+                "failed": np.array(data["failed"]),
+                "errors": {int(k): v for k, v in json.loads(str(data["errors"])).items()}}
+
+
+def evaluate(
+    builder: Builder,
+    points: ArrayLike,
+    *,
+    indices: Sequence[str] = ("measure", "condition_number", "min_length", "is_singular"),
+    chunk: int = 1024,
+    store: str | os.PathLike[str] | None = None,
+    scheduler: str = "sync",
+    client: Any = None,
+    tag: str = "",
+    analyze_kwargs: dict[str, Any] | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> SweepResult:
+    """Evaluate manipulability indices at every point.
+
+    Parameters
+    ----------
+    builder : callable
+        ``builder(points_chunk)`` with ``points_chunk`` of shape ``(c, d)`` returns
+        ``(J_C, J_T, active)`` batched over the chunk (``J_C`` ``(c, k, n)``,
+        ``J_T`` ``(c, m, n)``), or an object with those attributes.
+    points : array_like, shape (N, d)
+        Configurations or design parameters.
+    indices : sequence of str
+        Names from :data:`INDICES`.
+    chunk : int
+        Points per batched analysis (and per stored file).
+    store : path, optional
+        Folder for the chunk files and the manifest (created if missing); makes
+        the sweep resumable.
+    scheduler : {"sync", "dask"}
+    client : distributed.Client, optional
+        With ``scheduler="dask"``, run on this cluster.
+    tag : str
+        Part of the store's fingerprint: name the builder, so that a store of a
+        different mechanism is not taken for this one.
+    analyze_kwargs : dict, optional
+        Passed to :func:`manipulability.analyze` (weights, ``rtol``).
+    progress : callable, optional
+        ``progress(done_chunks, total_chunks)`` after each chunk (sync scheduler).
+
+    Returns
+    -------
+    SweepResult
+    """
+    pts = check_finite_array(points, "points")
+    if pts.ndim != 2:
+        raise InputError(f"points must have shape (N, d); got shape {pts.shape}")
+    names = _check_indices(indices)
+    if int(chunk) < 1:
+        raise InputError(f"chunk must be a positive integer; got {chunk}")
+    chunk = int(chunk)
+    if scheduler not in ("sync", "dask"):
+        raise InputError(f"unknown scheduler {scheduler!r}; expected one of: sync, dask")
+    kwargs = dict(analyze_kwargs or {})
+    n = len(pts)
+    starts = list(range(0, n, chunk))
+    folder: Path | None = None
+    if store is not None:
+        folder = Path(store)
+        folder.mkdir(parents=True, exist_ok=True)
+        fp = _fingerprint(pts, names, chunk, kwargs, tag)
+        manifest = folder / "manifest.json"
+        meta = {"fingerprint": fp, "n_points": n, "chunk": chunk, "indices": list(names),
+                "tag": tag, "format": 1}
+        if manifest.exists():
+            old = json.loads(manifest.read_text())
+            if old.get("fingerprint") != fp:
+                raise InputError(
+                    f"store {str(folder)!r} holds a different sweep (other points, indices, "
+                    "chunk size, settings or tag); use another folder or delete it")
+        else:
+            tmp = manifest.with_name("manifest.json.tmp")
+            tmp.write_text(json.dumps(meta, indent=2))
+            os.replace(tmp, manifest)
+
+    parts: dict[int, dict[str, Any]] = {}
+    todo: list[int] = []
+    for s in starts:
+        path = None if folder is None else folder / f"chunk-{s // chunk:06d}.npz"
+        if path is not None and path.exists():
+            parts[s] = _load(path, names)
+        else:
+            todo.append(s)
+    loaded = len(parts)
+
+    def job(s: int) -> dict[str, Any]:
+        part = _analyse_chunk(builder, pts[s:s + chunk], names, kwargs)
+        if folder is not None:
+            _save(folder / f"chunk-{s // chunk:06d}.npz", part)
+        return part
+
+    if scheduler == "sync":
+        for i, s in enumerate(todo):
+            parts[s] = job(s)
+            if progress is not None:
+                progress(loaded + i + 1, len(starts))
+    else:
+        try:
+            import dask
+        except ImportError as exc:
+            raise InputError("scheduler='dask' needs dask: pip install 'manipulability[dask]'") \
+                from exc
+        tasks = [dask.delayed(job)(s) for s in todo]
+        results = client.compute(tasks, sync=True) if client is not None else \
+            dask.compute(*tasks)
+        parts.update(dict(zip(todo, results, strict=True)))
+
+    values = {name: np.concatenate([parts[s]["values"][name] for s in starts]) if starts
+              else np.zeros(0) for name in names}
+    failed = np.concatenate([parts[s]["failed"] for s in starts]) if starts \
+        else np.zeros(0, dtype=bool)
+    errors = {s + i: msg for s in starts for i, msg in parts[s]["errors"].items()}
+    return SweepResult(pts, values, failed, errors, len(todo), loaded)
+
+
+def synthesize(
+    design_builder: Callable[[FloatArray], Builder],
+    bounds: Sequence[tuple[float, float]],
+    workspace: ArrayLike,
+    *,
+    index: str = "isotropy",
+    worst: str = "min",
+    maxiter: int = 30,
+    popsize: int = 12,
+    seed: int = 0,
+    analyze_kwargs: dict[str, Any] | None = None,
+) -> tuple[FloatArray, float, Any]:
+    """Kinematic synthesis from the ellipsoids (the paper's future work): the design
+    parameters that maximise the *worst* value of ``index`` over ``workspace``.
+
+    ``design_builder(params)`` returns a builder for :func:`evaluate` (poses →
+    Jacobians) of the design ``params``. A design with a failing or singular point
+    in the workspace scores ``-inf``. The optimiser is SciPy's
+    ``differential_evolution`` (seeded, reproducible), polished by L-BFGS-B.
+
+    Parameters
+    ----------
+    bounds : sequence of (low, high)
+        One pair per design parameter, low before high.
+    workspace : array_like, shape (N, d)
+        Poses every design must serve.
+    index : str
+        An index of :data:`INDICES` where larger is better (``isotropy``,
+        ``min_length``, ``measure``).
+    worst : {"min"}
+        The aggregate over the workspace (the worst case).
+
+    Returns
+    -------
+    (params, score, scipy OptimizeResult)
+    """
+    from scipy.optimize import differential_evolution
+
+    if index in ("condition_number", "n_unstable", "n_degenerate", "is_singular"):
+        raise InputError(f"index {index!r} is smaller-is-better or discrete; synthesize "
+                         "maximises the worst value of isotropy, min_length, max_length or measure")
+    _check_indices([index])
+    if worst != "min":
+        raise InputError(f"unknown worst {worst!r}; expected one of: min")
+    b = [(float(lo), float(hi)) for lo, hi in bounds]
+    for i, (lo, hi) in enumerate(b):
+        if not lo < hi:
+            raise InputError(f"bounds[{i}] must be (low, high) with low < high; got {(lo, hi)}")
+    ws = check_finite_array(workspace, "workspace")
+
+    def score(params: FloatArray) -> float:
+        try:
+            r = evaluate(design_builder(np.asarray(params)), ws, indices=(index, "is_singular"),
+                         chunk=max(len(ws), 1), analyze_kwargs=analyze_kwargs)
+        except ManipulabilityError:
+            return -np.inf
+        if np.any(r.failed) or np.any(r["is_singular"] > 0):
+            return -np.inf
+        return float(np.min(r[index]))
+
+    def objective(p: FloatArray) -> float:
+        v = score(p)
+        return -v if np.isfinite(v) else _INFEASIBLE
+
+    out = differential_evolution(objective, b, maxiter=maxiter, popsize=popsize, seed=seed,
+                                 polish=True, tol=1e-8)
+    best = score(np.asarray(out.x))
+    return np.asarray(out.x), best, out
+
+
+#: Objective value of an infeasible design (finite, so the optimiser stays numeric).
+_INFEASIBLE = 1e12

@@ -1,0 +1,134 @@
+"""Workspace and design sweeps: batched, chunked, resumable, on Dask; synthesis."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import manipulability as mp
+from manipulability import sweep
+from manipulability.mechanisms.stewart import GoughStewart
+
+GS = GoughStewart.paper_iv_c()
+HOME = GoughStewart.paper_iv_c_home_position(1.0)
+
+
+def builder(points):
+    return GS.constrained_jacobians(points, np.eye(3))
+
+
+def workspace(n=40, seed=0):
+    return HOME + np.random.default_rng(seed).uniform(-0.2, 0.2, size=(n, 3))
+
+
+def test_sweep_matches_per_point_analysis_across_chunk_boundaries():
+    pts = workspace(37)
+    res = sweep.evaluate(builder, pts, indices=("measure", "min_length", "is_singular"), chunk=8)
+    assert res.computed_chunks == 5 and res.loaded_chunks == 0
+    assert not res.failed.any()
+    for i in (0, 7, 8, 36):   # first, chunk edges, last
+        one = builder(pts[i]).analyze()    # reference: the analysis of that pose alone
+        assert res["measure"][i] == pytest.approx(float(one.velocity_ellipsoid.measure), rel=1e-10)
+        assert res["min_length"][i] == pytest.approx(float(one.velocity_ellipsoid.min_length),
+                                                     rel=1e-10)
+    # every axis of a six-leg platform is at least 1/√6 (docs/platforms.md)
+    assert np.all(res["min_length"] >= 1 / np.sqrt(6) - 1e-12)
+
+
+def test_interrupted_sweep_resumes_without_losing_finished_chunks(tmp_path):
+    pts = workspace(30)
+    full = sweep.evaluate(builder, pts, chunk=7)
+    calls = {"n": 0}
+
+    def flaky(points):
+        calls["n"] += 1
+        if calls["n"] == 3:
+            raise KeyboardInterrupt   # the user presses Ctrl-C during chunk 3
+        return builder(points)
+
+    with pytest.raises(KeyboardInterrupt):
+        sweep.evaluate(flaky, pts, chunk=7, store=tmp_path, tag="paper-iv-c")
+    assert sorted(p.name for p in tmp_path.glob("chunk-*.npz")) == ["chunk-000000.npz",
+                                                                   "chunk-000001.npz"]
+    assert not list(tmp_path.glob("*.tmp*"))          # no half-written file
+    again = sweep.evaluate(builder, pts, chunk=7, store=tmp_path, tag="paper-iv-c")
+    assert again.loaded_chunks == 2 and again.computed_chunks == 3
+    for name in full.values:
+        np.testing.assert_array_equal(again[name], full[name])
+    third = sweep.evaluate(builder, pts, chunk=7, store=tmp_path, tag="paper-iv-c")
+    assert third.loaded_chunks == 5 and third.computed_chunks == 0
+
+
+def test_a_store_of_another_sweep_is_refused(tmp_path):
+    sweep.evaluate(builder, workspace(10), chunk=5, store=tmp_path, tag="a")
+    with pytest.raises(mp.InputError, match="holds a different sweep"):
+        sweep.evaluate(builder, workspace(10, seed=1), chunk=5, store=tmp_path, tag="a")
+    with pytest.raises(mp.InputError, match="holds a different sweep"):
+        sweep.evaluate(builder, workspace(10), chunk=5, store=tmp_path, tag="b")
+
+
+def test_failing_points_are_marked_not_fatal():
+    pts = workspace(6)
+    # put leg 1's platform anchor exactly on its base anchor: leg length zero there
+    pts[4] = np.asarray(GS.base_anchors)[0] - np.asarray(GS.platform_anchors)[0]
+    res = sweep.evaluate(builder, pts, chunk=6)
+    assert res.failed.tolist() == [False, False, False, False, True, False]
+    assert np.isnan(res["measure"][4]) and np.all(np.isfinite(np.delete(res["measure"], 4)))
+    assert "length" in res.errors[4]
+    i, v = res.best("measure")
+    assert i != 4 and v == pytest.approx(np.nanmax(res["measure"]))
+
+
+def test_dask_scheduler_gives_the_sync_values():
+    pytest.importorskip("dask")
+    pts = workspace(25)
+    a = sweep.evaluate(builder, pts, chunk=6)
+    b = sweep.evaluate(builder, pts, chunk=6, scheduler="dask")
+    for name in a.values:
+        np.testing.assert_array_equal(a[name], b[name])
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"indices": ("volume!",)}, "unknown index 'volume!'; expected one of: measure"),
+        ({"chunk": 0}, "chunk must be a positive integer; got 0"),
+        ({"scheduler": "ray"}, "unknown scheduler 'ray'; expected one of: sync, dask"),
+    ],
+)
+def test_bad_sweep_arguments(kwargs, message):
+    with pytest.raises(mp.InputError, match=message):
+        sweep.evaluate(builder, workspace(3), **kwargs)
+
+
+def test_bad_points_and_builders():
+    with pytest.raises(mp.InputError, match=r"points must have shape \(N, d\); got shape \(3,\)"):
+        sweep.evaluate(builder, [1.0, 2.0, 3.0])
+    with pytest.raises(mp.InputError, match="the builder must return J_C"):
+        sweep.evaluate(lambda p: (np.zeros((1, 2, 3)), np.zeros((1, 1, 3)), [0]), workspace(4))
+
+
+def test_synthesis_beats_every_design_of_a_brute_force_grid():
+    """Kinematic synthesis: the platform radius of a symmetric 6-6 platform that
+    maximises the worst isotropy over a small workspace. Reference: a brute-force
+    scan of the same objective on a fine grid of radii."""
+    ws = np.array([[0.0, 0.0, 1.0], [0.15, 0.0, 1.0], [0.0, 0.15, 1.1], [-0.1, -0.1, 0.9]])
+
+    def design(params):
+        plat = GoughStewart.symmetric_6_6(base_radius=1.0, platform_radius=float(params[0]),
+                                          base_half_angle=np.deg2rad(20.0),
+                                          platform_half_angle=np.deg2rad(10.0))
+        return lambda p: plat.constrained_jacobians(p, np.eye(3))
+
+    params, score, _ = sweep.synthesize(design, [(0.2, 1.2)], ws, index="isotropy", maxiter=15,
+                                        popsize=8, seed=1)
+    grid = np.linspace(0.2, 1.2, 41)
+    scan = [float(np.min(sweep.evaluate(design([r]), ws, indices=("isotropy",))["isotropy"]))
+            for r in grid]
+    # this family has an interior optimum (the scan peaks inside the bounds)
+    assert 0 < int(np.argmax(scan)) < len(grid) - 1
+    assert 0.25 < params[0] < 1.15
+    assert score >= max(scan) - 1e-6
+    # the reported score is the objective at the reported design
+    direct = sweep.evaluate(design(params), ws, indices=("isotropy",))["isotropy"]
+    assert score == pytest.approx(float(np.min(direct)), rel=1e-12)
