@@ -316,13 +316,7 @@ def _check_invariants(jc, jt, active, rng):
             f = e.axes[:, i] / li
             assert abs(np.linalg.norm(res.statics(f).tau) - 1.0) < 1e-6
             assert abs(fe.gauge(f) - 1.0) < 1e-6
-    # N(J̃_Ca) = {0} ⇔ N(J_Cp) = {0} (Section III-B)
-    passive = np.setdiff1d(np.arange(jc.shape[1]), active)
-    jcp = jc[:, passive]
-    null_cp = sla.null_space(jcp, rcond=1e-9).shape[1] if passive.size else 0
-    jt_ca = nul[active]
-    null_tca = jt_ca.shape[1] - np.linalg.matrix_rank(jt_ca, tol=1e-9) if jt_ca.size else nul.shape[1]
-    assert (null_cp == 0) == (null_tca == 0)
+    # (Section III-B's equivalence: test_section_iii_b_equivalence_with_the_library)
 
 
 @SETTINGS
@@ -507,3 +501,132 @@ def test_batched_fast_path_equals_the_general_engine(seed, n_p, n_a, weighted):
         st1 = one.statics(f)
         np.testing.assert_allclose(stat.unresisted[i], st1.unresisted, atol=1e-9)
         np.testing.assert_allclose(stat.tau[i], st1.tau, rtol=1e-6, atol=1e-8 * scale * (1 + abs(f).max()))
+
+
+# ------------------------------------------------------- regressions from review
+def test_near_unstable_keeps_ordinary_axes():
+    """Two decoupled subsystems, one near an unstable singularity (σ(J_Cp) = 1.5e-9
+    relative): the other subsystem's axis (0.5, closed form) must not be zeroed by a
+    threshold relative to the amplified direction."""
+    eps = 1.5e-9
+    jc = np.array([[1.0, 0.0, 1.0, 0.0], [0.0, 1.0, 0.0, eps]])
+    jt = np.array([[0.0, 0.0, 0.5, 0.0], [0.0, 0.0, 0.0, 1.0]])
+    for res in (mp.analyze(jc, jt, [0, 1]), mp.analyze(np.stack([jc, jc]), np.stack([jt, jt]),
+                                                         [0, 1])[1]):
+        np.testing.assert_allclose(res.velocity_ellipsoid.lengths, [1.0 / eps, 0.5], rtol=1e-6)
+        assert res.kinds == frozenset()
+        # the force gauge of x equals the least torque norm that resists it (statics)
+        assert res.force_ellipsoid.gauge([1.0, 0.0]) == pytest.approx(
+            np.linalg.norm(res.statics([1.0, 0.0]).tau), rel=1e-9)
+
+
+def test_empty_batch():
+    res = mp.analyze(np.zeros((0, 1, 3)), np.zeros((0, 2, 3)), [0, 1])
+    assert res.velocity_ellipsoid.lengths.shape == (0, 2)
+    assert res.is_unstable.shape == (0,) and res.jbar.shape == (0, 2, 2)
+
+
+def test_statics_batch_mismatch_is_an_input_error():
+    res = mp.analyze(np.zeros((3, 0, 2)), np.tile(np.eye(2), (3, 1, 1)), [0, 1])
+    with pytest.raises(mp.InputError, match=r"f_T batch shape \(4,\) does not broadcast with the "
+                                            r"analysis batch shape \(3,\)"):
+        res.statics(np.ones((4, 2)))
+    with pytest.raises(mp.InputError, match=r"tau batch shape \(4,\) does not broadcast"):
+        res.forces_from_torques(np.ones((4, 2)))
+    assert res.statics(np.ones(2)).tau.shape == (3, 2)
+
+
+@pytest.mark.parametrize("weight", [None, [1.0, 9.0], [[2.0, 0.5], [0.5, 1.0]]])
+def test_over_actuated_witness_does_not_depend_on_weights(weight):
+    # two actives pushing one passive slider (θ̇2 = θ̇0 = θ̇1)
+    jc = np.array([[-1.0, 0.0, 1.0], [0.0, -1.0, 1.0]])
+    jt = np.array([[0.0, 0.0, 1.0]])
+    res = mp.analyze(jc, jt, [0, 1], active_weight=weight)
+    (over,) = [f for f in res.singularities if f.kind is K.OVER_ACTUATED]
+    # reference: R(J_Caᵀ N(J_Cpᵀ)) with scipy
+    ref = sla.orth(jc[:, :2].T @ sla.null_space(jc[:, 2:].T))
+    assert abs(abs(float(ref[:, 0] @ over.basis[:, 0])) - 1.0) < 1e-12
+    # torques in the basis do no work on any feasible motion
+    for qd in sla.null_space(jc).T:
+        assert abs(over.basis[:, 0] @ qd[:2]) < 1e-12
+    assert int(res.n_infeasible_active) == res.internal_forces.actuated.shape[1]
+
+
+def test_over_actuation_and_actuated_internal_forces_are_one_decision():
+    from manipulability.mechanisms.planar_platform import fig8_configurations
+
+    for delta in (3e-9, 1e-8, 1e-6):
+        res = fig8_configurations([delta])[0].jacobians().analyze()
+        assert int(res.n_infeasible_active) == res.internal_forces.actuated.shape[1]
+        assert (K.OVER_ACTUATED in res.kinds) == (res.internal_forces.actuated.shape[1] > 0)
+
+
+@st.composite
+def singular_or_general_mechanisms(draw):
+    """General mechanisms, half of them with a rank-deficient J_Cp."""
+    jc, jt, active = draw(general_mechanisms())
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    n_a = len(active)
+    if draw(st.booleans()) and jc.shape[1] - n_a >= 2 and jc.shape[0]:
+        jc[:, n_a + 1] = jc[:, n_a] * rng.normal()        # two dependent passive columns
+    return jc, jt, active
+
+
+@SETTINGS
+@given(singular_or_general_mechanisms())
+def test_section_iii_b_equivalence_with_the_library(mech):
+    """N(J̃_Ca) = {0} ⇔ N(J_Cp) = {0}: the library's count of locked-actuator motions
+    (unstable + passive internal) equals dim N(J̃_Ca) of an independent scipy J̃_C."""
+    jc, jt, active = mech
+    res = mp.analyze(jc, jt, active)
+    n = sla.null_space(jc, rcond=1e-9) if jc.shape[0] else np.eye(jc.shape[1])
+    nta = n[active]
+    dim_null_tca = n.shape[1] - (np.linalg.matrix_rank(nta, tol=1e-9) if nta.size else 0)
+    locked = int(res.n_unstable) + int(res.n_passive_internal)
+    assert locked == dim_null_tca
+    assert (locked == 0) == (dim_null_tca == 0)
+
+
+@SETTINGS
+@given(singular_or_general_mechanisms(), st.sampled_from([(), (1,), (3, 2)]))
+def test_invariants_on_general_and_batched_mechanisms(mech, batch):
+    """Annihilator choice, joint order, task-frame rotation, virtual work and the
+    force/velocity reciprocity on square, tall, fat and singular mechanisms, batched."""
+    jc, jt, active = mech
+    rng = np.random.default_rng(11)
+    tile = lambda a: np.broadcast_to(a, (*batch, *a.shape)).copy()  # noqa: E731
+    res = mp.analyze(tile(jc), tile(jt), active)
+    k = jc.shape[0]
+    s_mat = rng.normal(size=(k, k)) + 3 * np.eye(k)
+    perm = rng.permutation(jc.shape[1])
+    q, _ = np.linalg.qr(rng.normal(size=(jt.shape[0],) * 2))
+    variants = {
+        "annihilator": (mp.analyze(tile(s_mat @ jc), tile(jt), active), np.eye(jt.shape[0])),
+        "order": (mp.analyze(tile(jc[:, perm]), tile(jt[:, perm]), np.argsort(perm)[active]),
+                  np.eye(jt.shape[0])),
+        "rotation": (mp.analyze(tile(jc), tile(q @ jt), active), q),
+    }
+    for idx in np.ndindex(*batch) if batch else [()]:
+        e = res.velocity_ellipsoid[idx] if batch else res.velocity_ellipsoid
+        base = shape_matrix(e)
+        tol = 1e-7 * (1 + np.abs(base).max())
+        for name, (other, rot) in variants.items():
+            eo = other.velocity_ellipsoid[idx] if batch else other.velocity_ellipsoid
+            assert int(eo.n_infinite) == int(e.n_infinite), name
+            assert int(eo.n_degenerate) == int(e.n_degenerate), name
+            # the bounded part lies off the unstable directions, so it is unique too
+            np.testing.assert_allclose(shape_matrix(eo), rot @ base @ rot.T, atol=tol,
+                                       err_msg=name)
+    # virtual work and reciprocity, on one configuration
+    one = res[(0,) * len(batch)] if batch else res
+    nul = sla.null_space(jc) if k else np.eye(jc.shape[1])
+    f = rng.normal(size=jt.shape[0])
+    stat = one.statics(f)
+    resisted = f - stat.unresisted
+    big = 1 + np.abs(one.jbar).max()
+    for qd in nul.T:
+        assert abs(stat.tau @ qd[active] - resisted @ (jt @ qd)) <= 1e-7 * big * (1 + abs(f).max())
+    e = one.velocity_ellipsoid
+    for i in range(e.dim):
+        if 0 < e.lengths[i] < np.inf:
+            assert abs(np.linalg.norm(one.statics(e.axes[:, i] / e.lengths[i]).tau) - 1) < 1e-6

@@ -416,7 +416,7 @@ class Analysis:
     def decisions(self) -> dict[str, RankDecision]:
         """Every rank decision of this analysis, by short name."""
         mo, c = self._motion, self._jcp
-        return {"J_C": c.d_c, "J_Cp": c.d_p, "unstable": mo.d_u, "feasible_active": mo.d_f,
+        return {"J_C": c.d_c, "J_Cp": c.d_p, "unstable": mo.d_u,
                 "manipulability": mo.d_m, "actuated_internal": self._force.d_z}
 
     # --------------------------------------------------------- classification
@@ -439,7 +439,7 @@ class Analysis:
     @cached_property
     def n_infeasible_active(self) -> NDArray[np.intp]:
         """Dimension of the active-rate combinations the constraints forbid."""
-        return _ro(np.asarray(len(self._active) - self._motion.d_f.rank))
+        return _ro(np.asarray(self._force.d_z.rank))
 
     @cached_property
     def n_hyperstatic(self) -> NDArray[np.intp]:
@@ -544,16 +544,16 @@ class Analysis:
 
     @cached_property
     def infeasible_active_rates(self) -> FloatArray:
-        """Orthonormal basis (n_a, d) of active-rate combinations the constraints
-        forbid (in the order of ``active``)."""
+        """Orthonormal basis (n_a, d) of ``R(J_Caᵀ N(J_Cpᵀ))``, in the order of
+        ``active``: the Euclidean complement of the feasible active rates (every
+        feasible rate is orthogonal to it) and, read as torques, the actuator torques
+        that only load the constraints (they do no work on any feasible motion).
+        Independent of the weights."""
         self._require_single("infeasible_active_rates")
-        mo = self._motion
-        f = int(mo.d_f.rank)
-        feasible = mo.ub[:, :f]
-        n_a = len(self._active)
-        comp = np.eye(n_a) - feasible @ feasible.T
-        basis = self._scaling.L_inv_t @ comp
-        return _ro(orth(basis, rtol=1e-8) if n_a - f else np.zeros((n_a, 0)))
+        zeta = int(self._force.d_z.rank)
+        y = self._jcp.up[:, int(self._jcp.d_p.rank):]
+        u, _, _ = svd(np.asarray(self._J_C[:, self._active]).T @ y)
+        return _ro(np.ascontiguousarray(u[:, :zeta]))
 
     @cached_property
     def internal_forces(self) -> SimpleNamespace:
@@ -591,8 +591,9 @@ class Analysis:
         if d:
             e = self.velocity_ellipsoid
             basis = orth(np.asarray(e.axes)[:, m - d:], rtol=0.0)
-            structural = int(mo.d_f.rank) < m - u
-            extra = (f"; structurally so: only {int(mo.d_f.rank)} feasible active rate(s) for "
+            n_feasible = len(self._active) - int(self.n_infeasible_active)
+            structural = n_feasible < m - u
+            extra = (f"; structurally so: only {n_feasible} feasible active rate(s) for "
                      f"{m - u} bounded task component(s), so restrict the task components"
                      if structural else "")
             out.append(Finding(
@@ -611,10 +612,11 @@ class Analysis:
         if inf:
             out.append(Finding(
                 SingularityKind.OVER_ACTUATED,
-                f"over-actuated: the constraints forbid {inf} combination(s) of active rates; "
-                "the ellipsoid is taken over the feasible active rates only, and torques in "
-                "these combinations only load the constraints",
-                self.infeasible_active_rates, "active joint rate", mo.d_f))
+                f"over-actuated: the constraints forbid {inf} combination(s) of active rates "
+                "(every feasible rate is orthogonal to the basis), so the ellipsoid is taken "
+                "over the feasible active rates only; actuator torques in the span of the "
+                "basis only load the constraints",
+                self.infeasible_active_rates, "active joint rate / torque", self._force.d_z))
         h = int(self.n_hyperstatic)
         if h:
             forces = self.internal_forces
@@ -641,6 +643,13 @@ class Analysis:
         return frozenset(f.kind for f in self.singularities)
 
     # --------------------------------------------------------------- statics
+    def _common_batch(self, name: str, x: FloatArray) -> tuple[int, ...]:
+        try:
+            return tuple(np.broadcast_shapes(x.shape[:-1], self.batch_shape))
+        except ValueError:
+            raise InputError(f"{name} batch shape {x.shape[:-1]} does not broadcast with the "
+                             f"analysis batch shape {self.batch_shape}") from None
+
     def statics(self, f_T: ArrayLike) -> Statics:
         """Actuator torques and constraint forces balancing a task wrench (eqs. 12–18).
 
@@ -651,10 +660,11 @@ class Analysis:
         """
         m = self._J_T.shape[-2]
         f = check_vector(f_T, "f_T", size=m)
+        out_batch = self._common_batch("f_T", f)
         s, mo, fo, c = self._scaling, self._motion, self._force, self._jcp
         n_a = len(self._active)
         f_s = np.linalg.solve(_t(s.R), f[..., None])[..., 0]
-        f_s = np.broadcast_to(f_s, (*self.batch_shape, m)) if self.batch_shape else f_s
+        f_s = np.broadcast_to(f_s, (*out_batch, m))
         unres_s = (mo.u_inf @ (_t(mo.u_inf) @ f_s[..., None]))[..., 0]
         res_s = f_s - unres_s
         jca, jcp = s.jc[..., :n_a], s.jc[..., n_a:]
@@ -689,6 +699,7 @@ class Analysis:
         """
         n_a = len(self._active)
         t_in = check_vector(tau, "tau", size=n_a)
+        self._common_batch("tau", t_in)
         s = self._scaling
         m, n = self._J_T.shape[-2], self._J_T.shape[-1]
         t_s = np.linalg.solve(s.L, t_in[..., None])[..., 0]
@@ -771,7 +782,6 @@ _D_NAMES = {
     "d_c": "rank of J_C",
     "d_p": "rank of J_Cp",
     "d_u": "rank of J_Tp on N(J_Cp) (task motion with every actuator locked)",
-    "d_f": "rank of the feasible active rates (N(J_C) on the active joints)",
     "d_m": "rank of the manipulability Jacobian off the unstable directions",
     "d_z": "rank of J_Ca on the hyperstatic forces N(J_Cpᵀ)",
 }
@@ -806,33 +816,45 @@ def _general_engine(jc: FloatArray, jt: FloatArray, n_a: int, rtol: float
     c = SimpleNamespace(d_c=d_c, up=up, vhp=vhp, d_p=d_p, f_c_per_task=f_c_per_task,
                         jbar_s=jbar_s,
                         ntp=ntp, y_m=y_m)
-    # motion side. 1. unstable directions: J_Tp on N(J_Cp), every actuator locked
-    uu, su, vhu = svd(jt[..., n_a:] @ ntp)
-    d_u = decide_rank(_D_NAMES["d_u"], su, rtol, scale=_spectral(jt))
-    u_inf = uu * column_mask(d_u.rank, m, null=False)[..., None, :]
-    # 2. definition (20) through the null space N of J_C: θ̇ = N ξ, θ̇_a = N_a ξ
-    null = _t(vhc) * column_mask(d_c.rank, n, null=True)[..., None, :]
-    ub, sb, vhb = svd(null[..., :n_a, :])
-    d_f = decide_rank(_D_NAMES["d_f"], sb, rtol, scale=np.ones(sb.shape[:-1]))
-    g = jt @ (null @ masked_pinv(ub, sb, vhb, d_f.rank))
-    mo = _bounded_part(g, u_inf, d_u, rtol)
-    mo.update(d_f=d_f, d_u=d_u, ub=ub, uu=uu, su=su, vhu=vhu, dim_k=n_p - d_p.rank)
-    # force side: the active-joint part of J_C on N(J_Cpᵀ)
+    # force side: the active-joint part of J_C on N(J_Cpᵀ). Its rank is the number of
+    # actuated internal forces and, dually, of forbidden active-rate combinations: the
+    # feasible active rates are N(N(J_Cpᵀ)ᵀ J_Ca) (one decision for both)
     uz, sz, vhz = svd(_t(y_m) @ jca)
     d_z = decide_rank(_D_NAMES["d_z"], sz, rtol, scale=d_c.scale)
     fo = SimpleNamespace(uz=uz, sz=sz, vhz=vhz, d_z=d_z)
+    # motion side. 1. unstable directions: J_Tp on N(J_Cp), every actuator locked
+    uu, su, vhu = svd(jt[..., n_a:] @ ntp)
+    jt_scale = _spectral(jt)
+    d_u = decide_rank(_D_NAMES["d_u"], su, rtol, scale=jt_scale)
+    u_inf = uu * column_mask(d_u.rank, m, null=False)[..., None, :]
+    # 2. definition (20) through the null space N of J_C: θ̇ = N ξ, θ̇_a = N_a ξ; the
+    # range of N_a is the set of feasible active rates, of dimension n_a − rank(d_z)
+    null = _t(vhc) * column_mask(d_c.rank, n, null=True)[..., None, :]
+    ub, sb, vhb = svd(null[..., :n_a, :])
+    g = jt @ (null @ masked_pinv(ub, sb, vhb, n_a - d_z.rank))
+    mo = _bounded_part(g, u_inf, d_u, rtol, jt_scale)
+    mo.update(d_u=d_u, ub=ub, uu=uu, su=su, vhu=vhu, dim_k=n_p - d_p.rank)
     return c, SimpleNamespace(**mo), fo
 
 
-def _bounded_part(g: FloatArray, u_inf: FloatArray, d_u: RankDecision, rtol: float
-                  ) -> dict[str, Any]:
-    """Axes and lengths of ``g(ball) + range(u_inf)``, with the unmanipulable decision."""
+def _bounded_part(g: FloatArray, u_inf: FloatArray, d_u: RankDecision, rtol: float,
+                  jt_scale: FloatArray) -> dict[str, Any]:
+    """Axes and lengths of ``g(ball) + range(u_inf)``, with the unmanipulable decision.
+
+    The decision's scale is ``σ_max(J_T)``, the matrix the ellipsoid comes from —
+    not ``σ_max(G)``, which near an unstable singularity is amplified by
+    ``1/σ_min(J_Cp)`` and would hide ordinary axes under its threshold — raised to
+    the round-off floor of ``G`` (``100 p ε σ_max(G) / rtol``, ``p`` its larger
+    dimension), below which no singular value of ``G`` is meaningful."""
     m = g.shape[-2]
     gp = g - u_inf @ (_t(u_inf) @ g)
     s_gp = (np.linalg.svd(gp, compute_uv=False) if gp.size
             else np.zeros((*gp.shape[:-2], 0)))
-    d_m = decide_rank(_D_NAMES["d_m"], s_gp, rtol)
-    axes_s, lengths = _stacked_axes(g, u_inf, d_u.rank, rtol)
+    g_max = s_gp[..., 0] if s_gp.shape[-1] else np.zeros(s_gp.shape[:-1])
+    floor = 100.0 * max(gp.shape[-2:], default=1) * np.finfo(float).eps
+    scale = np.maximum(jt_scale, g_max * floor / rtol) if rtol > 0 else jt_scale
+    d_m = decide_rank(_D_NAMES["d_m"], s_gp, rtol, scale=scale)
+    axes_s, lengths = _stacked_axes(g, u_inf, d_u.rank, 0.0)
     n_fin = np.minimum(d_m.rank, m - d_u.rank)
     lengths = np.where(np.arange(m) >= (d_u.rank + n_fin)[..., None], 0.0, lengths)
     return {"d_m": d_m, "u_inf": u_inf, "gp": gp, "axes_s": axes_s, "lengths": lengths}
@@ -842,7 +864,7 @@ def _bounded_part(g: FloatArray, u_inf: FloatArray, d_u: RankDecision, rtol: flo
 # reports, which always run the general engine on one configuration)
 _BATCH_FIELDS = (
     ("d_c", "d_p", "f_c_per_task", "jbar_s", "y_m"),
-    ("d_f", "d_u", "d_m", "u_inf", "gp", "axes_s", "lengths", "dim_k"),
+    ("d_u", "d_m", "u_inf", "gp", "axes_s", "lengths", "dim_k"),
     ("uz", "sz", "vhz", "d_z"),
 )
 
@@ -851,13 +873,12 @@ def _batched_engine(jc: FloatArray, jt: FloatArray, n_a: int, rtol: float
                     ) -> tuple[SimpleNamespace, SimpleNamespace, SimpleNamespace]:
     """The batched fields, with a fast path for *regular* configurations.
 
-    A configuration is regular when ``J_Cp`` is square and of full rank and every
-    active rate is feasible: then ``N(J_C) = range [I; −J_Cp⁻¹ J_Ca]``, definition
-    (20) is exactly eq. (24), and everything follows from one LU solve and the
-    singular values of ``J_C``, ``J_Cp`` and ``P = J_Cp⁻¹ J_Ca`` (the singular values
-    of ``N_a`` are ``1/√(1 + σ_i(P)²)``). The same rank decisions are taken on the
-    same singular values as in the general engine; every other configuration goes
-    through the general engine.
+    A configuration is regular when ``J_Cp`` is square and of full rank (so
+    ``N(J_Cpᵀ) = {0}`` and every active rate is feasible): then
+    ``N(J_C) = range [I; −J_Cp⁻¹ J_Ca]``, definition (20) is exactly eq. (24), and
+    everything follows from LU solves and the singular values of ``J_C`` and
+    ``J_Cp``. The same rank decisions are taken on the same singular values as in
+    the general engine; every other configuration goes through the general engine.
     """
     batch = jc.shape[:-2]
     k, n = jc.shape[-2:]
@@ -879,16 +900,9 @@ def _batched_engine(jc: FloatArray, jt: FloatArray, n_a: int, rtol: float
     parts: list[tuple[NDArray[np.intp], tuple[SimpleNamespace, ...]]] = []
     reg = np.flatnonzero(regular)
     if reg.size:
-        fast = _regular_engine(jc2[reg], jt2[reg], n_a, rtol, sc[reg], sp[reg])
-        ok = fast[1].d_f.rank == n_a
-        if not np.all(ok):  # an active rate is (numerically) infeasible: not regular
-            regular[reg[~ok]] = False
-            reg = reg[ok]
-            fast = _regular_engine(jc2[reg], jt2[reg], n_a, rtol, sc[reg], sp[reg])
-        if reg.size:
-            parts.append((reg, fast))
+        parts.append((reg, _regular_engine(jc2[reg], jt2[reg], n_a, rtol, sc[reg], sp[reg])))
     irr = np.flatnonzero(~regular)
-    if irr.size:
+    if irr.size or count == 0:
         parts.append((irr, _general_engine(jc2[irr], jt2[irr], n_a, rtol)))
     return tuple(_merge(parts, count, batch, i, names)  # type: ignore[return-value]
                  for i, names in enumerate(_BATCH_FIELDS))
@@ -914,15 +928,10 @@ def _regular_engine(jc: FloatArray, jt: FloatArray, n_a: int, rtol: float,
     jbar_s = jt[..., :n_a] - jtp @ p_mat
     c = SimpleNamespace(d_c=d_c, d_p=d_p, f_c_per_task=f_c_per_task, jbar_s=jbar_s,
                         y_m=np.zeros((count, k, k)))
-    d_u = decide_rank(_D_NAMES["d_u"], np.zeros((count, min(m, n_p))), rtol,
-                      scale=_spectral(jt))
-    s_p = (np.linalg.svd(p_mat, compute_uv=False) if p_mat.size
-           else np.zeros((count, 0)))
-    s_p = np.concatenate([s_p, np.zeros((count, n_a - s_p.shape[-1]))], axis=-1)
-    sb = (1.0 / np.sqrt(1.0 + s_p**2))[..., ::-1]
-    d_f = decide_rank(_D_NAMES["d_f"], sb, rtol, scale=np.ones(count))
-    mo = _bounded_part(jbar_s, np.zeros((count, m, m)), d_u, rtol)
-    mo.update(d_f=d_f, d_u=d_u, dim_k=np.zeros(count, dtype=np.intp))
+    jt_scale = _spectral(jt)
+    d_u = decide_rank(_D_NAMES["d_u"], np.zeros((count, min(m, n_p))), rtol, scale=jt_scale)
+    mo = _bounded_part(jbar_s, np.zeros((count, m, m)), d_u, rtol, jt_scale)
+    mo.update(d_u=d_u, dim_k=np.zeros(count, dtype=np.intp))
     p_z = min(k, n_a)
     d_z = decide_rank(_D_NAMES["d_z"], np.zeros((count, p_z)), rtol, scale=d_c.scale)
     fo = SimpleNamespace(uz=np.broadcast_to(np.eye(k), (count, k, k)),
