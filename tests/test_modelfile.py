@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -218,3 +220,179 @@ def test_floating_joint_in_a_model_file():
         "axis = [0, 0, 1]\nactive = true", "active = true")
     mech = loads_model(text)
     assert mech.joints[0].type == "floating" and mech.n == 7
+
+
+# ---------------------------------------------------------------- review defects
+def _line(text, needle):
+    """1-based line of the first line of ``text`` that contains ``needle``."""
+    return next(i for i, s in enumerate(text.splitlines(), 1) if needle in s)
+
+
+def test_a_file_that_is_not_utf8_is_a_one_line_model_error(tmp_path, capsys):
+    from manipulability.cli import main
+
+    path = tmp_path / "b.toml"
+    path.write_bytes(b"\xff\xfe")
+    with pytest.raises(ModelError, match=r"b\.toml:1: the model file is not UTF-8 text "
+                                         r"\(byte 0xff at offset 0"):
+        load_model(path)
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("manip: error: ") and "is not UTF-8 text" in err
+    assert "Traceback" not in err and err.count("\n") == 1
+
+
+HUGE = "1" + "0" * 400  # beyond the float range: float(10**400) overflows
+
+
+@pytest.mark.parametrize("fmt", ["toml", "yaml"])
+def test_an_integer_beyond_the_float_range_names_the_key_and_line(fmt):
+    old, new = (("point = [1, 0, 0]", f"point = [1, 0, {HUGE}]") if fmt == "toml"
+                else ("point: [1, 0, 0]", f"point: [1, 0, {HUGE}]"))
+    text = _bad(old, new, fmt)
+    line = _line(text, HUGE)
+    with pytest.raises(ModelError, match=rf"<string>:{line}: task\.point: expected finite "
+                                         r"numbers; entry 2 is an integer of 401 digits "
+                                         r"\(10000000…\), too large for a float"):
+        loads_model(text, format=fmt)
+
+
+def test_an_integer_beyond_the_float_range_in_a_scalar():
+    with pytest.raises(ModelError, match=r"contacts\[0\]\.mu: expected a finite number; got "
+                                         r"an integer of 401 digits"):
+        loads_model(CONTACT.replace("mu = 0.4", f"mu = {HUGE}"))
+
+
+@pytest.mark.parametrize("fmt", ["toml", "yaml"])
+def test_an_axis_near_the_float_maximum_is_normalised_not_zeroed(fmt):
+    # |(1e308, 1e308, 1e308)| and |(1.5e308, 0, 1.5e308)| overflow to inf; the unit
+    # vectors are (1, 1, 1)/√3 and (1, 0, 1)/√2 (closed form)
+    old, new = (("axis = [0, 0, 1]\nactive", "axis = [1e308, 1e308, 1e308]\nactive")
+                if fmt == "toml" else
+                ("axis: [0, 0, 1]\n    active", "axis: [1.0e+308, 1.0e+308, 1.0e+308]\n"
+                                                "    active"))
+    mech = loads_model(_bad(old, new, fmt), format=fmt)
+    np.testing.assert_allclose(mech.joints[0].axis, np.ones(3) / np.sqrt(3), rtol=1e-15)
+    text = CONTACT.replace("normal = [0, -1, 0]", "normal = [1.5e308, 0, 1.5e308]")
+    np.testing.assert_allclose(loads_model(text).contacts[0].normal,
+                               np.array([1.0, 0.0, 1.0]) / np.sqrt(2), rtol=1e-15)
+
+
+def test_a_float_literal_beyond_the_float_range_is_rejected():
+    # tomllib reads 1e309 as inf
+    with pytest.raises(ModelError, match=r"<string>:10: joints\[0\]\.axis: expected finite "
+                                         r"numbers; entry 0 is the number inf"):
+        loads_model(_bad("axis = [0, 0, 1]\nactive", "axis = [1e309, 0, 1]\nactive"))
+
+
+@pytest.mark.parametrize(("written", "hint"), [
+    ("1e0", "1.0e+0"), ("1e-3", "1.0e-3"), ("1.5e3", "1.5e+3"), ("1.0e0", "1.0e+0"),
+])
+def test_yaml_exponent_numbers_read_as_strings_name_the_entry_and_the_fix(written, hint):
+    text = _bad("axis: [0, 0, 1]\n    active", f"axis: [0, 0, {written}]\n    active", "yaml")
+    with pytest.raises(ModelError, match=(
+            rf"<string>:9: joints\[0\]\.axis: expected a list of 3 numbers; entry 2 is the "
+            rf"string '{re.escape(written)}' \(YAML 1\.1 reads .*\); write {re.escape(hint)}$")):
+        loads_model(text, format="yaml")
+    # the suggested spelling is a number for PyYAML, with the value written
+    fixed = loads_model(text.replace(written, hint), format="yaml")
+    np.testing.assert_allclose(fixed.joints[0].axis, [0.0, 0.0, 1.0])
+    import yaml
+
+    assert yaml.safe_load(hint) == float(written)
+
+
+def test_yaml_block_list_entries_get_their_own_line():
+    text = _bad("axis: [0, 0, 1]\n    active", "axis:\n      - 0\n      - 0\n      - 1e-3\n"
+                                                "    active", "yaml")
+    with pytest.raises(ModelError, match=rf"<string>:{_line(text, '1e-3')}: joints\[0\]\.axis: "
+                                         r".*entry 2 is the string '1e-3'"):
+        loads_model(text, format="yaml")
+
+
+def test_a_quoted_number_in_toml_says_to_drop_the_quotes():
+    with pytest.raises(ModelError, match=r"entry 2 is the string '1'; write the number "
+                                         r"without quotes"):
+        loads_model(_bad("axis = [0, 0, 1]\nactive", 'axis = [0, 0, "1"]\nactive'))
+
+
+def _with_loop(parent, child, name="c"):
+    head, task = GOOD.split("[task]")
+    return (head + f'[[loops]]\nname = "{name}"\ntype = "spherical"\nparent = "{parent}"\n'
+            f'child = "{child}"\n\n[task]' + task)
+
+
+@pytest.mark.parametrize(("text", "fmt", "needle", "pattern"), [
+    (_bad('name = "j2"', 'name = "j1"'), "toml", 'name = "j1"\ntype = "revolute"\nparent = "a"',
+     r"joints\[1\]\.name: duplicate name 'j1' \(also joints\[0\]\.name\)"),
+    (_with_loop("a", "b", name="j2"), "toml", 'name = "j2"\ntype = "spherical"',
+     r"loops\[0\]\.name: duplicate name 'j2' \(also joints\[1\]\.name\)"),
+    (_bad('bodies = ["a", "b"]', 'bodies = ["a", "b", "c"]'), "toml", "bodies =",
+     r"bodies\[2\]: body 'c' is not the child of any joint; every body needs a parent joint"),
+    (_with_loop("b", "b"), "toml", 'child = "b"\n\n[task]',
+     r"loops\[0\]\.child: parent and child are the same body 'b'"),
+    (_bad('parent = "a"', 'parent = "b"'), "toml", 'child = "b"\norigin',
+     r"joints\[1\]\.child: parent and child are the same body 'b'"),
+    (_bad('bodies = ["a", "b"]', 'bodies = ["a", "b", "a"]'), "toml", "bodies =",
+     r"bodies\[2\]: duplicate body name 'a' \(also bodies\[0\]\)"),
+    (_bad('bodies = ["a", "b"]', 'ground = "a"\nbodies = ["a", "b"]'), "toml", "bodies =",
+     r"bodies\[0\]: 'a' is the ground body \(ground = 'a'\) and must not be listed"),
+    (_bad('bodies = ["a", "b"]', 'ground = "base"\nbodies = ["a", "b", "ground"]'), "toml",
+     "bodies =", r"bodies\[2\]: 'ground' is reserved for the fixed body \(here ground = "
+                 r"'base'\); give this body another name"),
+    (_bad('bodies = ["a", "b"]', 'active = ["j1", "j1"]\nbodies = ["a", "b"]'), "toml",
+     "active =", r"active\[1\]: joint 'j1' is listed twice \(also active\[0\]\)"),
+    (_bad('bodies = ["a", "b"]', 'description = {a = 1}\nbodies = ["a", "b"]'), "toml",
+     "description =", r"description: expected a string; got a table"),
+    (_bad("parent: a", "parent: a\n    parent: b", "yaml"), "yaml", "parent: b",
+     r"duplicate key 'parent' \(first given at line 13\); a mapping takes each key once"),
+    (_bad("  components: [vx, vy]", "  components: [vx, vy]\n  body: a", "yaml"), "yaml",
+     "body: a", r"duplicate key 'body' \(first given at line 18\)"),
+    (_bad("components = [\"vx\", \"vy\"]", 'components = ["vx", "vy", "wx"]').replace(
+        "bodies", "planar = true\nbodies"), "toml", "components =",
+     r"task\.components: a planar mechanism has only wz, vx, vy; got \['wx'\]"),
+], ids=["duplicate-joint", "loop-named-like-a-joint", "body-without-parent-joint",
+        "loop-same-body", "joint-same-body", "duplicate-body", "ground-listed-as-body",
+        "body-named-ground", "active-repeated", "description-not-a-string",
+        "yaml-duplicate-key", "yaml-duplicate-task-key", "planar-task-component"])
+def test_mechanism_level_errors_name_the_key_path_and_line(text, fmt, needle, pattern):
+    line = text[:text.index(needle)].count("\n") + 1  # where the needle starts
+    with pytest.raises(ModelError, match=rf"^<string>:{line}: {pattern}"):
+        loads_model(text, format=fmt)
+
+
+@pytest.mark.parametrize(("text", "got"), [("- a\n- b\n", "a list of 2 entries"),
+                                           ("", "an empty document"),
+                                           ("just text\n", "the string 'just text'")])
+def test_a_yaml_top_level_that_is_not_a_mapping(text, got):
+    with pytest.raises(ModelError, match=rf"^<string>: the top level must be a table "
+                                         rf"\(mapping\) of keys \(format_version, .*\); "
+                                         rf"got {got}$"):
+        loads_model(text, format="yaml")
+
+
+def test_yaml_merge_keys_may_still_override():
+    text = GOOD_YAML.replace("  body: b\n", "  <<: {body: a}\n  body: b\n")
+    assert loads_model(text, format="yaml").task.body == "b"
+
+
+def test_a_suggestion_names_every_equally_close_body():
+    text = GOOD.replace('"a"', '"prox1"').replace('"b"', '"prox2"')
+    text = text.replace('parent = "prox1"', 'parent = "prox"')
+    with pytest.raises(ModelError, match=r"unknown body 'prox' \(did you mean 'prox1' or "
+                                         r"'prox2'\?\); expected one of: ground, prox1, prox2$"):
+        loads_model(text)
+
+
+def test_the_error_example_in_docs_models_md_is_what_the_code_prints():
+    from pathlib import Path
+
+    page = (Path(__file__).resolve().parents[1] / "docs" / "models.md").read_text()
+    listing = re.search(r"```toml\n(.*?)```", page, re.S).group(1)
+    assert listing.count('parent = "prox1"') == 1  # the second joint's parent
+    example = re.search(r"saved as `five-bar\.toml`:\n\n```text\n(.*?)\n```", page,
+                        re.S).group(1)
+    with pytest.raises(ModelError) as info:
+        loads_model(listing.replace('parent = "prox1"', 'parent = "prox"'),
+                    source="five-bar.toml")
+    assert str(info.value) == example

@@ -10,7 +10,15 @@ import numpy as np
 import pytest
 
 from manipulability.errors import AssemblyError, InputError, ModelError
-from manipulability.multibody import JOINT_DOF, Joint, LoopClosure, Mechanism, Task
+from manipulability.multibody import (
+    JOINT_DOF,
+    Contact,
+    Joint,
+    LoopClosure,
+    Mechanism,
+    Task,
+    plane_basis,
+)
 from manipulability.multibody import library as lib
 from manipulability.spatial import exp_twist, log_transform, make_transform, rotation_about
 
@@ -386,3 +394,90 @@ def test_assemble_task_errors():
         mech.assemble_task(q)
     with pytest.raises(AssemblyError, match="cannot be assembled with its task at the target"):
         mech.assemble_task(q, position=[5.0, 5.0, 0.0])
+
+
+# ---------------------------------------------------------------- review defects
+@pytest.mark.parametrize(("axis", "unit"), [
+    # |axis| overflows to inf in a plain norm; the unit vectors are the closed forms
+    ((1e308, 1e308, 1e308), np.ones(3) / np.sqrt(3)),
+    ((1.5e308, 0.0, -1.5e308), np.array([1.0, 0.0, -1.0]) / np.sqrt(2)),
+    ((np.finfo(float).max, 0.0, 0.0), np.array([1.0, 0.0, 0.0])),
+    ((3e-300, 4e-300, 0.0), None),  # |axis| = 5e-300: zero length (below 1e-12)
+])
+def test_axes_near_the_float_limits_normalise_robustly(axis, unit):
+    if unit is None:
+        with pytest.raises(ModelError, match="an axis must have non-zero length"):
+            Joint("j", "revolute", "ground", "a", axis=axis)
+        return
+    for obj in (Joint("j", "universal", "ground", "a", axis=axis, axis2=(0, 1, 0)),
+                LoopClosure("c", "revolute", "a", "b", axis=axis)):
+        np.testing.assert_allclose(obj.axis, unit, rtol=1e-15, atol=0)
+    c = Contact("c", "point_with_friction", "a", "b", (0, 0, 0), axis, mu=0.5)
+    np.testing.assert_allclose(c.normal, unit, rtol=1e-15, atol=0)
+    u, w = plane_basis(axis)
+    np.testing.assert_allclose(np.cross(u, w), unit, atol=1e-15)
+
+
+def test_non_finite_or_oversized_axes_are_rejected():
+    with pytest.raises(ModelError, match=r"joint 'j'\.axis: expected finite numbers; got "
+                                         r"\[1\.0, inf, 0\.0\]"):
+        Joint("j", "revolute", "ground", "a", axis=(1, np.inf, 0))
+    with pytest.raises(ModelError, match=r"joint 'j'\.axis: expected 3 finite real numbers"):
+        Joint("j", "revolute", "ground", "a", axis=(1, 10**400, 0))
+    with pytest.raises(InputError, match="plane_basis: normal must not be zero"):
+        plane_basis((0.0, 0.0, 0.0))
+
+
+def test_check_q_names_the_bad_entry():
+    mech = lib.five_bar()
+    head = r"q must be 4 finite numbers \(one per coordinate: q1, q2, q3, q4\); "
+    with pytest.raises(InputError, match=head + r"q\[0\] \(q1\) is nan$"):
+        mech.check_q([np.nan, 0, 0, 0])
+    with pytest.raises(InputError, match=head + r"q\[3\] \(q4\) is -inf$"):
+        mech.check_q([0, 0, 0, -np.inf])
+    with pytest.raises(InputError, match=head + r"q\[2\] \(q3\) is an integer of 401 digits"):
+        mech.check_q([0, 0, 10**400, 0])
+    with pytest.raises(InputError, match=head + r"q\[1\] \(q2\) is 'x', not a finite real"):
+        mech.check_q([0, "x", 0, 0])
+    with pytest.raises(InputError, match=head + r"got shape \(3,\)$"):
+        mech.check_q([0, 0, 0])
+    with pytest.raises(InputError, match=r"active_values must be 2 finite numbers \(one per "
+                                         r"coordinate: q1, q3\); active_values\[1\] \(q3\) "
+                                         r"is nan"):
+        mech.assemble(mech.zero(), active_values=[0.0, np.nan])
+
+
+def test_cli_config_with_nan_names_the_entry(capsys):
+    from importlib.resources import files
+
+    from manipulability.cli import main
+
+    path = str(files("manipulability") / "data" / "models" / "five-bar.toml")
+    assert main(["analyze", path, "--config", "nan,0,0,0"]) == 2
+    assert "q[0] (q1) is nan" in capsys.readouterr().err
+
+
+def test_mechanism_structure_errors_carry_the_key_path():
+    j = Joint("j", "revolute", "ground", "a", axis=Z)
+    with pytest.raises(ModelError, match=r"^joints\[1\]\.name: duplicate name 'j' \(also "
+                                         r"joints\[0\]\.name\)"):
+        Mechanism(("a", "b"), (j, Joint("j", "revolute", "a", "b", axis=Z)), (), Task("a"))
+    with pytest.raises(ModelError, match=r"^loops\[0\]\.name: duplicate name 'j'"):
+        Mechanism(("a",), (j,), (LoopClosure("j", "spherical", "a", "ground"),), Task("a"))
+    with pytest.raises(ModelError, match=r"^bodies\[1\]: duplicate body name 'a' \(also "
+                                         r"bodies\[0\]\)"):
+        Mechanism(("a", "a"), (j,), (), Task("a"))
+    with pytest.raises(ModelError, match=r"^bodies\[1\]: body 'b' is not the child of any "
+                                         r"joint"):
+        Mechanism(("a", "b"), (j,), (), Task("a"))
+    with pytest.raises(ModelError, match=r"^loop 'c'\.child: parent and child are the same "
+                                         r"body 'a'"):
+        Mechanism(("a",), (j,), (LoopClosure("c", "spherical", "a", "a"),), Task("a"))
+    with pytest.raises(ModelError, match=r"^bodies\[0\]: 'ground' is reserved for the fixed "
+                                         r"body \(here named 'base'\)"):
+        Mechanism(("ground",), (Joint("j", "revolute", "base", "ground", axis=Z),), (),
+                  Task("ground"), ground="base")
+    k = Joint("k", "revolute", "b", "a", axis=Z)
+    with pytest.raises(ModelError, match=r"^joint 'k'\.parent: body 'b' is not connected to "
+                                         r"'ground': joints \['k', 'l'\] form a cycle"):
+        Mechanism(("a", "b"), (k, Joint("l", "revolute", "a", "b", axis=Z)), (), Task("a"))

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import difflib
 import json
+import math
 import os
 import re
 from collections.abc import Callable
@@ -52,24 +53,102 @@ LineFinder = Callable[[str], int | None]
 
 
 class _Ctx:
-    def __init__(self, source: str, lines: LineFinder) -> None:
+    def __init__(self, source: str, lines: LineFinder, format: str = "toml") -> None:
         self.source = source
         self.lines = lines
+        self.format = format
 
-    def error(self, path: str, what: str) -> ModelError:
-        line = self.lines(path)
+    def error(self, path: str, what: str, *, at: str | None = None) -> ModelError:
+        """``source:line: path: what``; the line is that of ``at`` (default ``path``)."""
+        line = self.lines(at or path) if (at or path) else None
         where = f"{self.source}:{line}" if line else self.source
-        return ModelError(f"{where}: {path}: {what}")
+        return ModelError(f"{where}: {path}: {what}" if path else f"{where}: {what}")
+
+
+def _unique(items: Any) -> list[str]:
+    """The items as strings, each once, in their first order (for messages)."""
+    return list(dict.fromkeys(str(x) for x in items))
 
 
 def _suggest(word: str, choices: Any) -> str:
-    close = difflib.get_close_matches(str(word), list(choices), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
+    """`` (did you mean 'x'?)`` for the closest choice; every choice that is exactly as
+    close is named (``'prox'`` is as close to ``prox1`` as to ``prox2``)."""
+    options = _unique(choices)
+    close = difflib.get_close_matches(str(word), options, n=len(options) or 1)
+    if not close:
+        return ""
+
+    def ratio(c: str) -> float:
+        return difflib.SequenceMatcher(None, str(word), c).ratio()
+
+    best = ratio(close[0])
+    tied = [c for c in options if c in close and ratio(c) == best]
+    return f" (did you mean {' or '.join(repr(c) for c in tied)}?)"
+
+
+def _describe(v: Any) -> str:
+    """What a parsed value is, for messages: ``the string '1e0'``, ``a table``, …"""
+    if isinstance(v, bool):
+        return f"the boolean {str(v).lower()}"
+    if isinstance(v, int):
+        text = str(v)
+        if len(text) > 20:
+            return f"an integer of {len(text.lstrip('-'))} digits ({text[:8]}…)"
+        return f"the integer {text}"
+    if isinstance(v, float):
+        return f"the number {v!r}"
+    if isinstance(v, str):
+        return f"the string {v[:40] + '…' if len(v) > 40 else v!r}"
+    if v is None:
+        return "null (an empty value)"
+    if isinstance(v, dict):
+        return "a table (mapping)"
+    if isinstance(v, list):
+        return f"a list of {len(v)} entries"
+    return f"a {type(v).__name__}"
+
+
+_NUMBER_RE = re.compile(r"([+-]?(?:\d+\.?\d*|\.\d+))(?:[eE]([+-]?\d+))?")
+
+
+def _string_hint(ctx: _Ctx, v: Any) -> str:
+    """Why a number may have been read as a string, and how to write it."""
+    if not isinstance(v, str):
+        return ""
+    m = _NUMBER_RE.fullmatch(v.strip())
+    if not m:
+        return ""
+    if ctx.format == "yaml" and m.group(2) is not None:
+        mant = m.group(1) if "." in m.group(1) else m.group(1) + ".0"
+        exp = m.group(2) if m.group(2)[0] in "+-" else "+" + m.group(2)
+        return (f" (YAML 1.1 reads a number with an exponent as a string unless it has a "
+                f"decimal point and a signed exponent); write {mant}e{exp}")
+    return "; write the number without quotes"
+
+
+def _float(ctx: _Ctx, x: Any, path: str, what: str, got: str = "got",
+           *, at: str | None = None) -> float:
+    """``x`` as a finite float; else the error ``path: what; got <what x is>, <why>``
+    (``got`` may name the entry: ``"entry 2 is"``)."""
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        raise ctx.error(path, f"{what}; {got} {_describe(x)}{_string_hint(ctx, x)}", at=at)
+    try:
+        f = float(x)
+    except OverflowError:
+        raise ctx.error(path, f"{what}; {got} {_describe(x)}, too large for a float (at "
+                              "most about 1.8e308)", at=at) from None
+    if not math.isfinite(f):
+        raise ctx.error(path, f"{what}; {got} {_describe(x)}", at=at)
+    return f
 
 
 def _check_keys(ctx: _Ctx, table: Any, path: str, allowed: tuple[str, ...]) -> dict[str, Any]:
     if not isinstance(table, dict):
-        raise ctx.error(path, f"expected a table (mapping); got {type(table).__name__}")
+        if not path:
+            got = "an empty document" if table is None else _describe(table)
+            raise ctx.error("", f"the top level must be a table (mapping) of keys "
+                                f"({', '.join(allowed)}); got {got}")
+        raise ctx.error(path, f"expected a table (mapping); got {_describe(table)}")
     for key in table:
         if key not in allowed:
             raise ctx.error(f"{path}.{key}" if path else str(key),
@@ -87,24 +166,31 @@ def _str(ctx: _Ctx, table: dict[str, Any], key: str, path: str, *,
     v = table[key]
     if not isinstance(v, str) or not v:
         raise ctx.error(f"{path}.{key}" if path else key,
-                        f"expected a non-empty string; got {v!r}")
+                        f"expected a non-empty string; got {_describe(v)}")
     return v
 
 
 def _vec(ctx: _Ctx, v: Any, path: str, size: int = 3) -> np.ndarray:
-    if not isinstance(v, (list, tuple)) or len(v) != size or not all(
-            isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):
-        got = f"{len(v)} entries" if isinstance(v, (list, tuple)) else repr(v)
-        raise ctx.error(path, f"expected a list of {size} numbers; got {got}")
-    arr = np.asarray(v, dtype=float)
-    if not np.all(np.isfinite(arr)):
-        raise ctx.error(path, f"expected finite numbers; got {v!r}")
-    return arr
+    """A list of ``size`` finite numbers; the error names the first bad entry (counted
+    from 0, like the ``[i]`` of key paths) and what it is."""
+    if not isinstance(v, (list, tuple)):
+        raise ctx.error(path, f"expected a list of {size} numbers; got {_describe(v)}")
+    if len(v) != size:
+        raise ctx.error(path, f"expected a list of {size} numbers; got {len(v)} entries")
+    out = []
+    for k, x in enumerate(v):
+        what = (f"expected a list of {size} numbers"
+                if isinstance(x, bool) or not isinstance(x, (int, float))
+                else "expected finite numbers")
+        out.append(_float(ctx, x, path, what, f"entry {k} is", at=f"{path}[{k}]"))
+    return np.array(out)
 
 
 def _axis(ctx: _Ctx, v: Any, path: str) -> np.ndarray:
     a = _vec(ctx, v, path)
-    if np.linalg.norm(a) < 1e-12:
+    big = float(np.max(np.abs(a)))
+    # the length computed without overflow: components may reach the float maximum
+    if big == 0.0 or big * float(np.linalg.norm(a / big)) < 1e-12:
         raise ctx.error(path, f"an axis must have non-zero length; got {v!r}")
     return a
 
@@ -123,8 +209,29 @@ def _body_ref(ctx: _Ctx, table: dict[str, Any], key: str, path: str,
     name = _str(ctx, table, key, path)
     if name not in known:
         raise ctx.error(f"{path}.{key}", f"unknown body {name!r}{_suggest(name, known)}; "
-                                         f"expected one of: {', '.join(known)}")
+                                         f"expected one of: {', '.join(_unique(known))}")
     return name
+
+
+def _locate(msg: str, owners: list[tuple[str, str, str]]) -> tuple[str, str]:
+    """Key path and text of an error raised by the :mod:`~manipulability.multibody`
+    constructors (``joint 'q2'.child: …``, ``task.components: …``, ``loops[1].name: …``).
+
+    ``owners`` holds ``(kind, name, path)``: ``("joint", "q2", "joints[1]")``.
+    """
+    for kind, name, path in owners:
+        head = f"{kind} {name!r}"
+        if msg.startswith(head + ": "):
+            return path, msg[len(head) + 2:]
+        if msg.startswith(head + "."):
+            key, sep, what = msg[len(head) + 1:].partition(": ")
+            if sep and re.fullmatch(r"[A-Za-z_]\w*", key):
+                return f"{path}.{key}", what
+    m = re.match(r"((?:bodies|joints|loops|contacts|task)(?:\[\d+\])?(?:\.\w+)?): (.*)$",
+                 msg, re.S)
+    if m:
+        return m.group(1), m.group(2)
+    return "", msg
 
 
 def _type(ctx: _Ctx, table: dict[str, Any], path: str) -> str:
@@ -152,106 +259,139 @@ def _build(data: Any, ctx: _Ctx) -> Mechanism:
     if fv != FORMAT_VERSION or isinstance(fv, bool):
         raise ctx.error("format_version", f"unsupported version {fv!r}; this library "
                                           f"reads format_version = {FORMAT_VERSION}")
+    name = _str(ctx, data, "name", "", default="mechanism")
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise ctx.error("description", f"expected a string; got {_describe(description)}")
     ground = _str(ctx, data, "ground", "", default="ground")
     bodies = data.get("bodies", [])
-    if not isinstance(bodies, list) or not all(isinstance(b, str) and b for b in bodies):
-        raise ctx.error("bodies", f"expected a list of body names (strings); got {bodies!r}")
+    if not isinstance(bodies, list):
+        raise ctx.error("bodies", f"expected a list of body names (strings); got "
+                                  f"{_describe(bodies)}")
+    seen: dict[str, int] = {}
+    for k, b in enumerate(bodies):
+        if not isinstance(b, str) or not b:
+            raise ctx.error("bodies", f"expected a list of body names (non-empty strings); "
+                                      f"entry {k} is {_describe(b)}", at=f"bodies[{k}]")
+        if b in seen:
+            raise ctx.error(f"bodies[{k}]", f"duplicate body name {b!r} (also "
+                                            f"bodies[{seen[b]}]); each body is listed once")
+        if b == ground:
+            raise ctx.error(f"bodies[{k}]", f"{b!r} is the ground body (ground = {ground!r}"
+                                            f"{', the default' if 'ground' not in data else ''}"
+                                            ") and must not be listed among the bodies")
+        if b == "ground":
+            raise ctx.error(f"bodies[{k}]", f"'ground' is reserved for the fixed body (here "
+                                            f"ground = {ground!r}); give this body another "
+                                            "name")
+        seen[b] = k
     known = [ground, *bodies]
     planar = data.get("planar", False)
     if not isinstance(planar, bool):
-        raise ctx.error("planar", f"expected true or false; got {planar!r}")
+        raise ctx.error("planar", f"expected true or false; got {_describe(planar)}")
     joints_raw = _list_of_tables(ctx, data, "joints")
-    names = []
+    names: list[str] = []
     for i, jt in enumerate(joints_raw):
         _check_keys(ctx, jt, f"joints[{i}]", _JOINT)
-        names.append(_str(ctx, jt, "name", f"joints[{i}]"))
+        jname = _str(ctx, jt, "name", f"joints[{i}]")
+        if jname in names:
+            raise ctx.error(f"joints[{i}].name", f"duplicate name {jname!r} (also "
+                                                 f"joints[{names.index(jname)}].name); "
+                                                 "joints, loops and contacts need distinct "
+                                                 "names")
+        names.append(jname)
     active_names: set[str] = set()
     if "active" in data:
         act = data["active"]
-        if not isinstance(act, list) or not all(isinstance(a, str) for a in act):
-            raise ctx.error("active", f"expected a list of joint names; got {act!r}")
+        if not isinstance(act, list):
+            raise ctx.error("active", f"expected a list of joint names; got {_describe(act)}")
         for k, a in enumerate(act):
+            if not isinstance(a, str):
+                raise ctx.error(f"active[{k}]", f"expected a joint name (a string); got "
+                                                f"{_describe(a)}")
             if a not in names:
                 raise ctx.error(f"active[{k}]", f"unknown joint {a!r}{_suggest(a, names)}; "
                                                 f"expected one of: {', '.join(names)}")
+            if a in act[:k]:
+                raise ctx.error(f"active[{k}]", f"joint {a!r} is listed twice (also "
+                                                f"active[{act.index(a)}]); list each active "
+                                                "joint once")
         active_names = set(act)
+    owners: list[tuple[str, str, str]] = []
     joints = []
     for i, jt in enumerate(joints_raw):
         path = f"joints[{i}]"
         kind = _type(ctx, jt, path)
+        parent = _body_ref(ctx, jt, "parent", path, known)
+        child = _body_ref(ctx, jt, "child", path, known)
         axis = _axis(ctx, jt["axis"], f"{path}.axis") if "axis" in jt else None
         axis2 = _axis(ctx, jt["axis2"], f"{path}.axis2") if "axis2" in jt else None
         active = jt.get("active", False)
         if not isinstance(active, bool):
-            raise ctx.error(f"{path}.active", f"expected true or false; got {active!r}")
+            raise ctx.error(f"{path}.active", f"expected true or false; got "
+                                              f"{_describe(active)}")
         kwargs: dict[str, Any] = {}
-        if "origin" in jt:
-            kwargs["origin"] = _pose(ctx, jt["origin"], f"{path}.origin")
-        if "child_origin" in jt:
-            kwargs["child_origin"] = _pose(ctx, jt["child_origin"], f"{path}.child_origin")
+        for key in ("origin", "child_origin"):
+            if key in jt:
+                kwargs[key] = _pose(ctx, jt[key], f"{path}.{key}")
+        owners.append(("joint", names[i], path))
         try:
-            joints.append(Joint(names[i], kind, _body_ref(ctx, jt, "parent", path, known),
-                                _body_ref(ctx, jt, "child", path, known), axis=axis,
-                                axis2=axis2, active=active or names[i] in active_names,
-                                **kwargs))
+            joints.append(Joint(names[i], kind, parent, child, axis=axis, axis2=axis2,
+                                active=active or names[i] in active_names, **kwargs))
         except ModelError as exc:
-            if str(exc).startswith(ctx.source):
-                raise
-            raise ctx.error(path, str(exc)) from None
+            raise ctx.error(*_locate(str(exc), owners[-1:])) from None
     loops = []
     for i, lt in enumerate(_list_of_tables(ctx, data, "loops")):
         path = f"loops[{i}]"
         _check_keys(ctx, lt, path, _LOOP)
+        lname = _str(ctx, lt, "name", path)
+        kind = _type(ctx, lt, path)
+        parent = _body_ref(ctx, lt, "parent", path, known)
+        child = _body_ref(ctx, lt, "child", path, known)
         kwargs = {}
         for key in ("origin", "child_origin"):
             if key in lt:
                 kwargs[key] = _pose(ctx, lt[key], f"{path}.{key}")
+        for key in ("axis", "axis2"):
+            if key in lt:
+                kwargs[key] = _axis(ctx, lt[key], f"{path}.{key}")
+        owners.append(("loop", lname, path))
         try:
-            loops.append(LoopClosure(
-                _str(ctx, lt, "name", path), _type(ctx, lt, path),
-                _body_ref(ctx, lt, "parent", path, known),
-                _body_ref(ctx, lt, "child", path, known),
-                axis=_axis(ctx, lt["axis"], f"{path}.axis") if "axis" in lt else None,
-                axis2=_axis(ctx, lt["axis2"], f"{path}.axis2") if "axis2" in lt else None,
-                **kwargs))
+            loops.append(LoopClosure(lname, kind, parent, child, **kwargs))
         except ModelError as exc:
-            if str(exc).startswith(ctx.source):
-                raise
-            raise ctx.error(path, str(exc)) from None
+            raise ctx.error(*_locate(str(exc), owners[-1:])) from None
     contacts = [_contact(ctx, ct, f"contacts[{i}]", known)
                 for i, ct in enumerate(_list_of_tables(ctx, data, "contacts"))]
+    owners += [("contact", c.name, f"contacts[{i}]") for i, c in enumerate(contacts)]
     if "task" not in data:
         raise ctx.error("task", "missing; expected a [task] table with body, point, "
                                 "components")
     tt = _check_keys(ctx, data["task"], "task", _TASK)
     comps = tt.get("components", list(TASK_COMPONENTS))
     if not isinstance(comps, list) or not all(isinstance(c, str) for c in comps):
-        raise ctx.error("task.components", f"expected a list of component names; got {comps!r}")
+        raise ctx.error("task.components", f"expected a list of component names; got "
+                                           f"{comps!r}")
     for k, c in enumerate(comps):
         if c not in TASK_COMPONENTS:
             raise ctx.error(f"task.components[{k}]",
                             f"unknown component {c!r}{_suggest(c, TASK_COMPONENTS)}; "
                             f"expected one of: {', '.join(TASK_COMPONENTS)}")
     point = _vec(ctx, tt["point"], "task.point") if "point" in tt else np.zeros(3)
+    body = _body_ref(ctx, tt, "body", "task", known)
     try:
-        task = Task(_body_ref(ctx, tt, "body", "task", known), point, tuple(comps))
-        return Mechanism(tuple(bodies), tuple(joints), tuple(loops), task,
-                         name=_str(ctx, data, "name", "", default="mechanism"),
-                         description=str(data.get("description", "")), ground=ground,
-                         planar=planar, contacts=tuple(contacts))
+        task = Task(body, point, tuple(comps))
+        return Mechanism(tuple(bodies), tuple(joints), tuple(loops), task, name=name,
+                         description=description, ground=ground, planar=planar,
+                         contacts=tuple(contacts))
     except ModelError as exc:
-        if str(exc).startswith(ctx.source):
-            raise
-        raise ctx.error("mechanism", str(exc)) from None
+        raise ctx.error(*_locate(str(exc), owners)) from None
 
 
 _CONTACT_TYPES = tuple(t.value for t in ContactType)
 
 
 def _number(ctx: _Ctx, v: Any, path: str) -> float:
-    if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v):
-        raise ctx.error(path, f"expected a finite number; got {v!r}")
-    return float(v)
+    return _float(ctx, v, path, "expected a finite number")
 
 
 def _contact(ctx: _Ctx, ct: Any, path: str, known: list[str]) -> Contact:
@@ -380,6 +520,37 @@ def _yaml_lines(node: Any) -> LineFinder:
     return find
 
 
+class _DuplicateKey(Exception):
+    def __init__(self, key: Any, line: int, first: int) -> None:
+        super().__init__(key)
+        self.key, self.line, self.first = key, line, first
+
+
+def _unique_key_loader(yaml: Any) -> Any:
+    """A :class:`yaml.SafeLoader` that rejects a key given twice in one mapping (the
+    plain loader silently keeps the last value). Keys merged in with ``<<`` may be
+    overridden, as YAML intends."""
+
+    class UniqueKeyLoader(yaml.SafeLoader):  # type: ignore[misc, unused-ignore]
+        def construct_mapping(self, node: Any, deep: bool = False) -> Any:
+            first: dict[Any, int] = {}
+            for key_node, _ in getattr(node, "value", ()):
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    hash(key)
+                except TypeError:
+                    continue  # the base loader reports unhashable keys
+                line = key_node.start_mark.line + 1
+                if key in first:
+                    raise _DuplicateKey(key, line, first[key])
+                first[key] = line
+            return super().construct_mapping(node, deep=deep)
+
+    return UniqueKeyLoader
+
+
 def loads_model(text: str, *, format: str = "toml", source: str = "<string>") -> Mechanism:
     """Parse a model description.
 
@@ -397,9 +568,12 @@ def loads_model(text: str, *, format: str = "toml", source: str = "<string>") ->
     Raises
     ------
     ModelError
-        Syntax errors (with the parser's line), unknown keys, wrong types or lengths,
-        unknown bodies, joints or joint types, zero-length axes, missing
-        ``format_version``; the message names the key path and line.
+        Syntax errors (with the parser's line), unknown or (YAML) repeated keys, wrong
+        types or lengths, numbers that are not finite floats, unknown bodies, joints or
+        joint types, zero-length axes, missing ``format_version``, and the structural
+        errors of :class:`~manipulability.multibody.Mechanism` (duplicate names, bodies
+        without a parent joint, loops between one body); the message names the key
+        path and line.
     """
     if format == "toml":
         try:
@@ -421,12 +595,18 @@ def loads_model(text: str, *, format: str = "toml", source: str = "<string>") ->
         except ModuleNotFoundError as exc:  # pragma: no cover - extra not installed
             raise ModelError("reading YAML model files needs pyyaml: pip install "
                              "'manipulability[yaml]'") from exc
+        loader = _unique_key_loader(yaml)(text)
         try:
-            data = yaml.safe_load(text)
-            node = yaml.compose(text, Loader=yaml.SafeLoader)
+            node = loader.get_single_node()
+            data = None if node is None else loader.construct_document(node)
+        except _DuplicateKey as exc:
+            raise ModelError(f"{source}:{exc.line}: duplicate key {exc.key!r} (first given "
+                             f"at line {exc.first}); a mapping takes each key once") from None
         except yaml.YAMLError as exc:
             raise ModelError(f"{source}: invalid YAML: {exc}") from None
-        return _build(data, _Ctx(source, _yaml_lines(node)))
+        finally:
+            loader.dispose()
+        return _build(data, _Ctx(source, _yaml_lines(node), "yaml"))
     raise ModelError(f"unknown model-file format {format!r}; expected one of: toml, yaml")
 
 
@@ -436,7 +616,8 @@ def load_model(path: str | os.PathLike[str]) -> Mechanism:
     Raises
     ------
     ModelError
-        See :func:`loads_model`; also for an unknown suffix or a missing file.
+        See :func:`loads_model`; also for an unknown suffix, a file that cannot be read
+        or one that is not UTF-8 text.
     """
     p = Path(path)
     fmt = {".toml": "toml", ".yaml": "yaml", ".yml": "yaml"}.get(p.suffix.lower())
@@ -444,9 +625,16 @@ def load_model(path: str | os.PathLike[str]) -> Mechanism:
         raise ModelError(f"{p}: unknown model-file suffix {p.suffix!r}; expected .toml, "
                          ".yaml or .yml")
     try:
-        text = p.read_text(encoding="utf-8")
+        raw = p.read_bytes()
     except OSError as exc:
         raise ModelError(f"{p}: cannot read the model file: {exc}") from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise ModelError(f"{p}:{line}: the model file is not UTF-8 text (byte "
+                         f"0x{raw[exc.start]:02x} at offset {exc.start} cannot be decoded); "
+                         "save it as UTF-8") from None
     return loads_model(text, format=fmt, source=str(p))
 
 

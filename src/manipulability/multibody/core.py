@@ -121,19 +121,83 @@ def _check_type(kind: str, where: str) -> str:
     return kind
 
 
+def _unit(a: FloatArray) -> tuple[FloatArray, float]:
+    """``a / |a|`` and ``|a|`` without overflow or underflow: ``a`` is first divided by
+    its largest absolute component, so components up to the float maximum (whose
+    plain norm overflows to inf) normalise correctly. ``a`` must be finite; the unit
+    vector is all zeros when ``a`` is zero."""
+    big = float(np.max(np.abs(a), initial=0.0))
+    if big == 0.0:
+        return np.zeros_like(a), 0.0
+    scaled = a / big
+    nrm = float(np.linalg.norm(scaled))  # in [1, sqrt(len(a))]
+    return scaled / nrm, big * nrm  # the length may be inf; the direction never is
+
+
+def _finite_vector(x: ArrayLike, name: str, size: int,
+                   labels: Sequence[str] | None = None) -> FloatArray:
+    """``x`` as a float vector of shape ``(size,)`` with finite entries; the error names
+    the first bad entry (index, label when given, value)."""
+    def what() -> str:
+        if labels is None:
+            return f"{name} must be {size} finite numbers"
+        return (f"{name} must be {size} finite numbers (one per coordinate: "
+                f"{', '.join(labels)})")
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        arr = None
+    if arr is None:
+        seq = list(x) if isinstance(x, (list, tuple)) and len(x) == size else None
+        for i, v in enumerate(seq or ()):
+            try:
+                float(v)
+            except (TypeError, ValueError, OverflowError):
+                lab = f" ({labels[i]})" if labels is not None else ""
+                raise InputError(f"{what()}; {name}[{i}]{lab} is {_short(v)}, not a "
+                                 "finite real number") from None
+        raise InputError(f"{what()}; got {_short(x)}")
+    if arr.shape != (size,):
+        raise InputError(f"{what()}; got shape {arr.shape}")
+    bad = np.flatnonzero(~np.isfinite(arr))
+    if bad.size:
+        i = int(bad[0])
+        lab = f" ({labels[i]})" if labels is not None else ""
+        raise InputError(f"{what()}; {name}[{i}]{lab} is {arr[i]}")
+    return arr
+
+
+def _first_repeat(items: Sequence[Any]) -> tuple[int, int] | None:
+    """``(k, first)``: the first index ``k`` whose item already occurred, at ``first``."""
+    seen: dict[Any, int] = {}
+    for k, item in enumerate(items):
+        if item in seen:
+            return k, seen[item]
+        seen[item] = k
+    return None
+
+
+def _short(v: Any, limit: int = 60) -> str:
+    """``repr(v)``, shortened in the middle (a 400-digit integer, a long list)."""
+    text = repr(v)
+    if isinstance(v, int) and not isinstance(v, bool) and len(text) > limit:
+        return f"an integer of {len(text.lstrip('-'))} digits ({text[:8]}…)"
+    return text if len(text) <= limit else text[:limit - 21] + "…" + text[-20:]
+
+
 def _check_axis(axis: ArrayLike, where: str) -> FloatArray:
     try:
         a = np.asarray(axis, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ModelError(f"{where}: expected 3 real numbers; got {axis!r}") from exc
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise ModelError(f"{where}: expected 3 finite real numbers; got {axis!r}") from exc
     if a.shape != (3,):
         raise ModelError(f"{where}: expected a vector of length 3; got shape {a.shape}")
     if not np.all(np.isfinite(a)):
         raise ModelError(f"{where}: expected finite numbers; got {a.tolist()}")
-    nrm = float(np.linalg.norm(a))
+    unit, nrm = _unit(a)
     if nrm < _AXIS_ATOL:
         raise ModelError(f"{where}: an axis must have non-zero length; got {a.tolist()}")
-    return _readonly(a / nrm)
+    return _readonly(unit)
 
 
 def _check_pose(pose: ArrayLike | None, where: str) -> FloatArray:
@@ -163,9 +227,16 @@ def plane_basis(normal: ArrayLike) -> FloatArray:
     -------
     ndarray, shape (2, 3)
         Rows ``u`` and ``w``.
+
+    Raises
+    ------
+    InputError
+        ``normal`` is not 3 finite numbers, or is zero.
     """
-    n = np.asarray(normal, dtype=float)
-    n = n / np.linalg.norm(n)
+    raw = _finite_vector(normal, "plane_basis: normal", 3)
+    n, nrm = _unit(raw)
+    if nrm == 0.0:
+        raise InputError(f"plane_basis: normal must not be zero; got {raw.tolist()}")
     e = np.eye(3)[int(np.argmin(np.abs(n)))]
     u = e - (e @ n) * n
     u /= np.linalg.norm(u)
@@ -471,7 +542,7 @@ class Contact:
                              "the Contact")
         try:
             p = np.asarray(self.point, dtype=float)
-        except (TypeError, ValueError) as exc:
+        except (TypeError, ValueError, OverflowError) as exc:
             raise ModelError(f"{where}.point: expected 3 real numbers; got "
                              f"{self.point!r}") from exc
         if p.shape != (3,) or not np.all(np.isfinite(p)):
@@ -555,7 +626,7 @@ class Task:
     def __post_init__(self) -> None:
         try:
             p = np.asarray(self.point, dtype=float)
-        except (TypeError, ValueError) as exc:
+        except (TypeError, ValueError, OverflowError) as exc:
             raise ModelError(f"task.point: expected 3 real numbers; got {self.point!r}") from exc
         if p.shape != (3,) or not np.all(np.isfinite(p)):
             raise ModelError(f"task.point: expected 3 finite numbers; got {p.tolist()}")
@@ -693,18 +764,27 @@ class Mechanism:
         object.__setattr__(self, "contacts", tuple(self.contacts))
         names = [b.name for b in bodies]
         if self.ground in names:
-            raise ModelError(f"bodies: {self.ground!r} is the ground body and must not be "
-                             "listed among the bodies")
-        dup = {n for n in names if names.count(n) > 1}
-        if dup:
-            raise ModelError(f"bodies: duplicate body name(s) {sorted(dup)}")
+            raise ModelError(f"bodies[{names.index(self.ground)}]: {self.ground!r} is the "
+                             "ground body and must not be listed among the bodies")
+        if "ground" in names:
+            raise ModelError(f"bodies[{names.index('ground')}]: 'ground' is reserved for the "
+                             f"fixed body (here named {self.ground!r}); give this body "
+                             "another name")
+        rep = _first_repeat(names)
+        if rep is not None:
+            raise ModelError(f"bodies[{rep[0]}]: duplicate body name {names[rep[0]]!r} "
+                             f"(also bodies[{rep[1]}])")
         known = set(names) | {self.ground}
         valid = ", ".join([self.ground, *names])
-        jnames = ([j.name for j in self.joints] + [lp.name for lp in self.loops]
-                  + [getattr(c, "name", "") for c in self.contacts])
-        jdup = {n for n in jnames if jnames.count(n) > 1}
-        if jdup:
-            raise ModelError(f"joints/loops/contacts: duplicate name(s) {sorted(jdup)}")
+        keyed = ([(f"joints[{i}]", getattr(j, "name", "")) for i, j in enumerate(self.joints)]
+                 + [(f"loops[{i}]", getattr(lp, "name", "")) for i, lp in enumerate(self.loops)]
+                 + [(f"contacts[{i}]", getattr(c, "name", ""))
+                    for i, c in enumerate(self.contacts)])
+        rep = _first_repeat([n for _, n in keyed])
+        if rep is not None:
+            raise ModelError(f"{keyed[rep[0]][0]}.name: duplicate name {keyed[rep[0]][1]!r} "
+                             f"(also {keyed[rep[1]][0]}.name); joints, loops and contacts "
+                             "need distinct names")
         parent_joint: dict[str, int] = {}
         for i, j in enumerate(self.joints):
             if not isinstance(j, Joint):
@@ -717,8 +797,8 @@ class Mechanism:
             if j.child == self.ground:
                 raise ModelError(f"joint {j.name!r}.child: the ground cannot be a child")
             if j.child == j.parent:
-                raise ModelError(f"joint {j.name!r}: parent and child are the same body "
-                                 f"{j.child!r}")
+                raise ModelError(f"joint {j.name!r}.child: parent and child are the same "
+                                 f"body {j.child!r}")
             if j.child in parent_joint:
                 other = self.joints[parent_joint[j.child]].name
                 raise ModelError(
@@ -728,8 +808,9 @@ class Mechanism:
             parent_joint[j.child] = i
         missing = [n for n in names if n not in parent_joint]
         if missing:
-            raise ModelError(f"bodies {missing} are not the child of any joint; every body "
-                             "needs a parent joint")
+            raise ModelError(f"bodies[{names.index(missing[0])}]: body {missing[0]!r} is not "
+                             "the child of any joint; every body needs a parent joint (bodies "
+                             f"without one: {', '.join(missing)})")
         order: list[int] = []
         placed = {self.ground}
         remaining = list(range(len(self.joints)))
@@ -737,8 +818,10 @@ class Mechanism:
             nxt = [i for i in remaining if self.joints[i].parent in placed]
             if not nxt:
                 cyc = sorted(self.joints[i].name for i in remaining)
-                raise ModelError(f"joints {cyc} are not connected to {self.ground!r} "
-                                 "(they form a cycle of parent links)")
+                first = self.joints[remaining[0]]
+                raise ModelError(f"joint {first.name!r}.parent: body {first.parent!r} is not "
+                                 f"connected to {self.ground!r}: joints {cyc} form a cycle "
+                                 "of parent links")
             for i in nxt:
                 order.append(i)
                 placed.add(self.joints[i].child)
@@ -753,7 +836,8 @@ class Mechanism:
                     raise ModelError(f"loop {lp.name!r}.{role}: unknown body {b!r}; "
                                      f"expected one of: {valid}")
             if lp.parent == lp.child:
-                raise ModelError(f"loop {lp.name!r}: parent and child are the same body")
+                raise ModelError(f"loop {lp.name!r}.child: parent and child are the same "
+                                 f"body {lp.child!r}; a loop connects two different bodies")
         for i, c in enumerate(self.contacts):
             if not isinstance(c, Contact):
                 raise ModelError(f"contacts[{i}]: expected a Contact; got {type(c).__name__}")
@@ -763,7 +847,8 @@ class Mechanism:
                     raise ModelError(f"contact {c.name!r}.{role}: unknown body {b!r}; "
                                      f"expected one of: {valid}")
             if c.parent == c.child:
-                raise ModelError(f"contact {c.name!r}: parent and child are the same body")
+                raise ModelError(f"contact {c.name!r}.child: parent and child are the same "
+                                 f"body {c.child!r}")
             if c.planar != self.planar:
                 raise ModelError(
                     f"contact {c.name!r}.type: a {'planar' if self.planar else 'spatial'} "
@@ -851,13 +936,15 @@ class Mechanism:
         return out
 
     def check_q(self, q: ArrayLike, name: str = "q") -> FloatArray:
-        """``q`` as a float vector of shape ``(n,)``."""
-        arr = np.asarray(q, dtype=float)
-        if arr.shape != (self.n,) or not np.all(np.isfinite(arr)):
-            raise InputError(f"{name} must be {self.n} finite numbers (one per joint "
-                             f"coordinate: {', '.join(self.joint_labels)}); got shape "
-                             f"{arr.shape}")
-        return arr
+        """``q`` as a float vector of shape ``(n,)``.
+
+        Raises
+        ------
+        InputError
+            ``q`` has the wrong shape, or an entry is not a finite real number (the
+            message names its index, coordinate label and value).
+        """
+        return _finite_vector(q, name, self.n, self.joint_labels)
 
     def zero(self) -> FloatArray:
         """The zero configuration, shape (n,)."""
@@ -1055,10 +1142,8 @@ class Mechanism:
         x = self.check_q(q).copy()
         act = self.active_mask
         if active_values is not None:
-            av = np.asarray(active_values, dtype=float)
-            if av.shape != (int(act.sum()),) or not np.all(np.isfinite(av)):
-                raise InputError(f"active_values must be {int(act.sum())} finite numbers; "
-                                 f"got shape {av.shape}")
+            labels = [lab for lab, a in zip(self.joint_labels, act, strict=False) if a]
+            av = _finite_vector(active_values, "active_values", int(act.sum()), labels)
             x[act] = av
         pas = ~act
         r, d = self._closure(x)[:2]
