@@ -630,3 +630,9 @@ def test_invariants_on_general_and_batched_mechanisms(mech, batch):
     for i in range(e.dim):
         if 0 < e.lengths[i] < np.inf:
             assert abs(np.linalg.norm(one.statics(e.axes[:, i] / e.lengths[i]).tau) - 1) < 1e-6
+
+
+def test_integers_beyond_the_float_range_are_input_errors():
+    with pytest.raises(mp.InputError, match="J_T must contain only finite numbers; an integer is "
+                                            "too large for a float"):
+        mp.analyze(np.zeros((0, 1)), [[10**400]], [0])

@@ -39,6 +39,9 @@ def check_finite_array(x: ArrayLike, name: str) -> FloatArray:
     """Convert ``x`` to a float array and reject NaN or infinite entries."""
     try:
         arr = np.asarray(x, dtype=float)
+    except OverflowError as exc:
+        raise InputError(f"{name} must contain only finite numbers; an integer is too large "
+                         "for a float") from exc
     except (TypeError, ValueError) as exc:
         raise InputError(f"{name} must be an array of real numbers; got {type(x).__name__}") from exc
     if not np.all(np.isfinite(arr)):
