@@ -255,3 +255,11 @@ def test_mechanism_drawing_of_the_five_bar():
     assert len(d["links"]) == 4          # two proximal and two distal links
     for link in d["links"]:
         assert link.shape == (2, 3)
+
+
+def test_absurd_configuration_is_one_line_without_warnings(capsys):
+    code, _, err = run(capsys, "analyze", str(FIVE_BAR), "--config", "1e308,0,1e308,0")
+    assert code == 2
+    assert err.strip().splitlines() == [
+        "manip: error: mechanism 'five-bar' cannot be assembled from these coordinates: the "
+        "closure residual is not finite there (coordinates far too large?)"]

@@ -248,13 +248,16 @@ def main(argv: Sequence[str] | None = None) -> int:
             for name, summary in models.names().items():
                 print(f"{name:24s} {summary}")
             return 0
-        if args.command == "plot":
-            return _plot(args)
-        if args.command == "paper":
-            return _paper(args)
-        if args.command == "validate":
-            return _validate(args)
-        return _analyze(args)
+        # floating-point warnings (overflow in a user's absurd input, say) would break the
+        # one-line error contract; every such case ends in a checked, reported error
+        with np.errstate(all="ignore"):
+            if args.command == "plot":
+                return _plot(args)
+            if args.command == "paper":
+                return _paper(args)
+            if args.command == "validate":
+                return _validate(args)
+            return _analyze(args)
     except UsageError as exc:
         print(str(exc), file=sys.stderr)
         return 2

@@ -1146,7 +1146,12 @@ class Mechanism:
             av = _finite_vector(active_values, "active_values", int(act.sum()), labels)
             x[act] = av
         pas = ~act
-        r, d = self._closure(x)[:2]
+        with np.errstate(all="ignore"):
+            r, d = self._closure(x)[:2]
+        if not (np.all(np.isfinite(r)) and np.all(np.isfinite(d))):
+            raise AssemblyError(
+                f"mechanism {self.name!r} cannot be assembled from these coordinates: the "
+                "closure residual is not finite there (coordinates far too large?)")
         cost = float(r @ r)
         lam = 1e-6
         it = 0
