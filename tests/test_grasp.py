@@ -520,3 +520,35 @@ def test_contact_on_an_intermediate_link():
     jp = pf.jacobian_at(np.array([0.5, 0.2]), 1)
     np.testing.assert_allclose(jp[:, 1], 0.0)
     np.testing.assert_allclose(jp[:, 0], [1.0, -0.2, 0.5])
+
+
+def test_lp_friction_check_honours_the_normal_force_bound():
+    """One frictional contact pushing 3 N along its normal with a 1 N grip limit: no
+    internal force can help (there are none), so the load is infeasible within the
+    bound — both methods must say so (independent: the only contact force is the load)."""
+    g = Grasp([Finger.from_jacobian(np.eye(6), point=[0, 0, 0])],
+              [Contact(0, [0, 0, 0], [0, 0, 1], "point_with_friction", mu=0.5)],
+              task_point=[0, 0, 0])
+    for method in ("lp", "socp"):
+        r = g.friction_feasibility([0, 0, 0, 0, 0, 3.0], method=method, max_normal_force=1.0)
+        assert not r.feasible and r.margin == -np.inf, method
+    ok = g.friction_feasibility([0, 0, 0, 0, 0, 0.5], method="lp", max_normal_force=1.0)
+    assert ok.feasible and ok.margin == pytest.approx(0.25)      # μ f_n = 0.5 · 0.5
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"max_normal_force": "a"}, "max_normal_force must be a positive number; got 'a'"),
+        ({"max_normal_force": None}, "max_normal_force must be a positive number; got None"),
+        ({"max_iter": 2.5}, "max_iter must be a positive integer; got 2.5"),
+        ({"tol": "x"}, "tol must be a positive number; got 'x'"),
+    ],
+)
+def test_friction_check_argument_errors(kwargs, message):
+    g = Grasp([Finger.from_jacobian(np.eye(6), point=[0, 0, 0])],
+              [Contact(0, [0, 0, 0], [0, 0, 1], "point_with_friction", mu=0.5)],
+              task_point=[0, 0, 0])
+    with pytest.raises(InputError) as info:
+        g.friction_feasibility(**kwargs)
+    assert str(info.value) == message

@@ -167,3 +167,9 @@ def test_bad_input() -> None:
         mech.constrained_jacobians([0, 1], 0.0, model="paper")  # type: ignore[arg-type]
     with pytest.raises(InputError, match="unknown task"):
         mech.constrained_jacobians([0, 1], 0.0, task="pose")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("bad", ["a", None, -1.0])
+def test_symmetric_3rpr_radius_errors(bad):
+    with pytest.raises(ModelError, match="base_radius must be a positive number"):
+        Planar3RPR.symmetric(base_radius=bad, platform_radius=0.5)

@@ -388,3 +388,18 @@ def test_non_orthonormal_rotation_raises() -> None:
         g.forward_kinematics(np.zeros(6), initial_position=[0, 0, 1])
     with pytest.raises(InputError, match="height"):
         paper_stewart_cases(height=-1.0)
+
+
+@pytest.mark.parametrize("bad", ["6", 2.5, 0, None])
+def test_lower_bound_needs_a_positive_integer(bad):
+    with pytest.raises(InputError, match="n_legs must be a positive integer"):
+        translational_axis_lower_bound(bad)
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [({"max_iter": "a"}, "max_iter must be a positive"),
+                                                 ({"tol": "a"}, "tol must be a positive number")])
+def test_forward_kinematics_argument_errors(kwargs, message):
+    gs = GoughStewart.paper_iv_c()
+    home = GoughStewart.paper_iv_c_home_position(1.0)
+    with pytest.raises(InputError, match=message):
+        gs.forward_kinematics(gs.leg_lengths(home, np.eye(3)), initial_position=home, **kwargs)

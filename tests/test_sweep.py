@@ -132,3 +132,47 @@ def test_synthesis_beats_every_design_of_a_brute_force_grid():
     # the reported score is the objective at the reported design
     direct = sweep.evaluate(design(params), ws, indices=("isotropy",))["isotropy"]
     assert score == pytest.approx(float(np.min(direct)), rel=1e-12)
+
+
+def test_a_mistake_in_the_analysis_settings_is_raised_not_recorded_as_failures():
+    with pytest.raises(mp.InputError, match=r"rtol must be a finite number in \[0, 1\); got -1"):
+        sweep.evaluate(builder, workspace(4), analyze_kwargs={"rtol": -1.0})
+
+
+def test_non_finite_jacobians_are_failed_points():
+    def half_nan(points):
+        jac = builder(points)
+        jc = np.array(jac.J_C)
+        jc[points[:, 0] > HOME[0]] = np.nan      # the builder breaks on one side
+        return jc, jac.J_T, jac.active
+
+    pts = workspace(12)
+    res = sweep.evaluate(half_nan, pts, chunk=5)
+    bad = pts[:, 0] > HOME[0]
+    assert res.failed.tolist() == bad.tolist()
+    assert all(res.errors[i] == "the builder returned non-finite Jacobians" for i in np.flatnonzero(bad))
+
+
+def test_store_fingerprint_sees_exact_weight_values(tmp_path):
+    pts = workspace(6)
+    sweep.evaluate(builder, pts, store=tmp_path, analyze_kwargs={"task_weight": np.diag([1.0, 1, 1])})
+    with pytest.raises(mp.InputError, match="holds a different sweep"):
+        sweep.evaluate(builder, pts, store=tmp_path,
+                       analyze_kwargs={"task_weight": np.diag([1.000000001, 1, 1])})
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (([(0.3, 0.7)], HOME), r"workspace must have shape \(N, d\) with N >= 1; got shape \(3,\)"),
+        (([(0.0, 1.0, 2.0)], HOME[None]), r"bounds\[0\] must be a pair \(low, high\) of numbers"),
+        (([(0.0, "a")], HOME[None]), r"bounds\[0\] must be a pair \(low, high\) of numbers"),
+        (([(1.0, 0.0)], HOME[None]), r"bounds\[0\] must be \(low, high\) with low < high"),
+    ],
+)
+def test_bad_synthesis_arguments(args, message):
+    def design(params):
+        return builder
+
+    with pytest.raises(mp.InputError, match=message):
+        sweep.synthesize(design, *args, maxiter=1, popsize=2)

@@ -156,6 +156,20 @@ def check_spd(w: ArrayLike | None, size: int, name: str) -> FloatArray | None:
     return 0.5 * (arr + arr.T)
 
 
+def check_positive(value: Any, name: str, *, integer: bool = False) -> float:
+    """A finite positive number (a whole number when ``integer``)."""
+    kind = "a positive integer" if integer else "a positive number"
+    if isinstance(value, (str, bytes)) or value is None:
+        raise InputError(f"{name} must be {kind}; got {value!r}")
+    try:
+        v = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"{name} must be {kind}; got {value!r}") from None
+    if not np.isfinite(v) or v <= 0.0 or (integer and v != int(v)):
+        raise InputError(f"{name} must be {kind}; got {value!r}")
+    return v
+
+
 def check_rtol(rtol: float | None, default: float, name: str = "rtol") -> float:
     """A relative tolerance in [0, 1)."""
     if rtol is None:

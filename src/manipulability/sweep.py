@@ -67,6 +67,10 @@ class _BuilderContractError(InputError):
     retried point by point, never recorded as a failed point)."""
 
 
+class _PointFailure(ManipulabilityError):
+    """The builder could not give finite Jacobians at (some of) these points."""
+
+
 @dataclass(frozen=True, eq=False)
 class SweepResult:
     """Indices at every point of a sweep.
@@ -123,15 +127,31 @@ def _fingerprint(points: FloatArray, indices: tuple[str, ...], chunk: int,
                  analyze_kwargs: dict[str, Any], tag: str) -> str:
     h = hashlib.sha256()
     h.update(np.ascontiguousarray(points).tobytes())
-    h.update(repr((points.shape, indices, chunk, sorted(analyze_kwargs.items()), tag)).encode())
+    h.update(repr((points.shape, indices, chunk, tag)).encode())
+    for key in sorted(analyze_kwargs):          # values exactly, not their printed form
+        value = analyze_kwargs[key]
+        h.update(key.encode())
+        if value is None or isinstance(value, (str, int, float)):
+            h.update(repr(value).encode())
+        else:
+            arr = np.asarray(value)
+            h.update(repr((arr.shape, str(arr.dtype))).encode())
+            h.update(np.ascontiguousarray(arr).tobytes())
     return h.hexdigest()
 
 
 def _analyse_chunk(builder: Builder, pts: FloatArray, indices: tuple[str, ...],
                    analyze_kwargs: dict[str, Any]) -> dict[str, Any]:
-    """Indices of one chunk; a failing builder is retried point by point."""
+    """Indices of one chunk; a failing builder is retried point by point.
+
+    Only the *builder* may fail at a point (an exception, or non-finite Jacobians);
+    an error of the analysis itself (bad ``analyze_kwargs``, bad ``active``) is the
+    caller's mistake and is raised."""
     def run(p: FloatArray) -> dict[str, FloatArray]:
-        built = builder(p)
+        try:
+            built = builder(p)
+        except (ManipulabilityError, ValueError, np.linalg.LinAlgError) as exc:
+            raise _PointFailure(f"{type(exc).__name__}: {exc}") from exc
         jc, jt, active = (built.J_C, built.J_T, built.active) if hasattr(built, "J_C") \
             else built
         jc, jt = np.asarray(jc, dtype=float), np.asarray(jt, dtype=float)
@@ -139,6 +159,8 @@ def _analyse_chunk(builder: Builder, pts: FloatArray, indices: tuple[str, ...],
             raise _BuilderContractError(
                 f"the builder must return J_C (c, k, n) and J_T (c, m, n) for a chunk of c = "
                 f"{len(p)} points; got J_C {jc.shape} and J_T {jt.shape}")
+        if not (np.all(np.isfinite(jc)) and np.all(np.isfinite(jt))):
+            raise _PointFailure("the builder returned non-finite Jacobians")
         res = analyze(jc, jt, active, **analyze_kwargs)
         return {name: np.asarray(INDICES[name](res), dtype=float) for name in indices}
 
@@ -146,9 +168,7 @@ def _analyse_chunk(builder: Builder, pts: FloatArray, indices: tuple[str, ...],
     try:
         vals = run(pts)
         return {"values": vals, "failed": np.zeros(n, dtype=bool), "errors": {}}
-    except _BuilderContractError:
-        raise
-    except (ManipulabilityError, ValueError, np.linalg.LinAlgError):
+    except _PointFailure:
         pass
     vals = {name: np.full(n, np.nan) for name in indices}
     failed = np.zeros(n, dtype=bool)
@@ -156,10 +176,8 @@ def _analyse_chunk(builder: Builder, pts: FloatArray, indices: tuple[str, ...],
     for i in range(n):
         try:
             one = run(pts[i:i + 1])
-        except _BuilderContractError:
-            raise
-        except (ManipulabilityError, ValueError, np.linalg.LinAlgError) as exc:
-            failed[i], errors[i] = True, f"{type(exc).__name__}: {exc}"
+        except _PointFailure as exc:
+            failed[i], errors[i] = True, str(exc)
             continue
         for name in indices:
             vals[name][i] = one[name][0]
@@ -341,18 +359,29 @@ def synthesize(
     _check_indices([index])
     if worst != "min":
         raise InputError(f"unknown worst {worst!r}; expected one of: min")
-    b = [(float(lo), float(hi)) for lo, hi in bounds]
-    for i, (lo, hi) in enumerate(b):
-        if not lo < hi:
+    b: list[tuple[float, float]] = []
+    for i, pair in enumerate(bounds):
+        try:
+            lo, hi = (float(x) for x in pair)
+        except (TypeError, ValueError):
+            raise InputError(f"bounds[{i}] must be a pair (low, high) of numbers; got {pair!r}") \
+                from None
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
             raise InputError(f"bounds[{i}] must be (low, high) with low < high; got {(lo, hi)}")
+        b.append((lo, hi))
+    if not b:
+        raise InputError("bounds must give at least one design parameter; got none")
     ws = check_finite_array(workspace, "workspace")
+    if ws.ndim != 2 or not len(ws):
+        raise InputError(f"workspace must have shape (N, d) with N >= 1; got shape {ws.shape}")
 
     def score(params: FloatArray) -> float:
         try:
-            r = evaluate(design_builder(np.asarray(params)), ws, indices=(index, "is_singular"),
-                         chunk=max(len(ws), 1), analyze_kwargs=analyze_kwargs)
-        except ManipulabilityError:
+            build = design_builder(np.asarray(params))
+        except ManipulabilityError:   # the design itself cannot be built
             return -np.inf
+        r = evaluate(build, ws, indices=(index, "is_singular"), chunk=len(ws),
+                     analyze_kwargs=analyze_kwargs)
         if np.any(r.failed) or np.any(r["is_singular"] > 0):
             return -np.inf
         return float(np.min(r[index]))

@@ -43,7 +43,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import block_diag
 from scipy.optimize import linprog
 
-from .._validation import check_matrix_stack, check_vector
+from .._validation import check_matrix_stack, check_positive, check_vector
 from .._validation import readonly_float as _ro
 from ..contacts import (
     ContactModel,
@@ -808,9 +808,10 @@ class Grasp:
         if normalization not in ("max_normal", "total_normal"):
             raise InputError(f"unknown normalization {normalization!r}; expected one of: "
                              "max_normal, total_normal")
-        fmax = float(max_normal_force)
-        if not np.isfinite(fmax) or fmax <= 0.0:
-            raise InputError(f"max_normal_force must be a positive number; got {max_normal_force}")
+        fmax = check_positive(max_normal_force, "max_normal_force")
+        tol = check_positive(tol, "tol")
+        max_iter = int(check_positive(max_iter, "max_iter", integer=True))
+        facets = int(check_positive(facets, "facets", integer=True))
         st = self.statics(f_T)
         m = self.matrices
         lam0 = np.asarray(st.components)
@@ -874,8 +875,13 @@ class Grasp:
             return float(np.min(per)), per, lam
 
         if method == "lp":
-            _, eta = solve(rows_for(True))
+            inner, eta = solve(rows_for(True))
             upper, _ = solve(rows_for(False))
+            if not np.isfinite(inner):  # no internal forces keep every f_n within F
+                return FrictionFeasibility(False, -np.inf, upper, _ro(lam0),
+                                           _ro(np.full(len(self.contacts), -np.inf)),
+                                           _ro(np.zeros(h)),
+                                           "lp: no forces within the normal-force bound")
             marg, per, lam = exact(eta)
             desc = (f"lp: inscribed/circumscribed {facets}-facet pyramids, scipy linprog (HiGHS)")
             return FrictionFeasibility(bool(marg > 0.0), marg, upper, _ro(lam), _ro(per),

@@ -60,7 +60,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_finite_array, check_vector
+from .._validation import check_finite_array, check_positive, check_vector
 from .._validation import readonly_float as _readonly
 from ..errors import InputError, ModelError
 from ..spatial import planar_twist_transform
@@ -202,9 +202,12 @@ class Planar3RPR:
         centred and unrotated (angle 0 or π) the three legs are radial and meet at
         the centre: an unstable singularity (the platform can spin).
         """
-        if not (base_radius > 0 and platform_radius > 0):
-            raise ModelError(f"radii must be positive; got base_radius={base_radius}, "
-                             f"platform_radius={platform_radius}")
+        for name, value in (("base_radius", base_radius), ("platform_radius", platform_radius)):
+            try:
+                check_positive(value, name)
+            except InputError as exc:
+                raise ModelError(str(exc)) from None
+        base_radius, platform_radius = float(base_radius), float(platform_radius)
         ang = np.deg2rad([90.0, 210.0, 330.0])
         unit = np.stack([np.cos(ang), np.sin(ang)], -1)
         return cls(base_radius * unit, platform_radius * unit, name="symmetric 3-RPR")

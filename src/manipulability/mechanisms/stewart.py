@@ -54,7 +54,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_finite_array, check_vector
+from .._validation import check_finite_array, check_positive, check_vector
 from .._validation import readonly_float as _readonly
 from ..errors import AssemblyError, InputError, ManipulabilityError, ModelError
 from ..spatial import rotation_about, skew, twist_transform
@@ -95,9 +95,8 @@ def translational_axis_lower_bound(n_legs: int = 6) -> float:
     ``1/sqrt(n_legs)`` long (proof in the module docstring): ``1/√6 ≈ 0.408``
     for a Gough–Stewart platform.
     """
-    if n_legs < 1:
-        raise InputError(f"n_legs must be a positive integer; got {n_legs}")
-    return 1.0 / float(np.sqrt(n_legs))
+    n = check_positive(n_legs, "n_legs", integer=True)
+    return 1.0 / float(np.sqrt(n))
 
 
 
@@ -557,10 +556,8 @@ class GoughStewart:
         d = check_vector(lengths, "lengths", size=6)
         if np.any(d <= 0):
             raise InputError(f"lengths must be positive; got minimum {float(d.min()):.3g}")
-        if not (np.isfinite(tol) and tol > 0):
-            raise InputError(f"tol must be a positive number; got {tol}")
-        if int(max_iter) < 1:
-            raise InputError(f"max_iter must be at least 1; got {max_iter}")
+        tol = check_positive(tol, "tol")
+        max_iter = int(check_positive(max_iter, "max_iter", integer=True))
         rot0 = np.eye(3) if initial_rotation is None else initial_rotation
         pos, rot = self._pose(initial_position, rot0)
         batch = np.broadcast_shapes(d.shape[:-1], pos.shape[:-1])
