@@ -228,7 +228,7 @@ class System:
 
         def take(a: Any) -> Any:
             if isinstance(a, np.ndarray) and a.shape[:nb] == self.batch_shape:
-                return a[(*idx, Ellipsis)]
+                return a[idx + (Ellipsis,)]
             return a
 
         return replace(self, J_C=take(self.J_C), J_T=take(self.J_T),
