@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import numpy as np
 
-import manipulability as mp
 from manipulability.mechanisms.stewart import (
     GoughStewart,
     paper_stewart_cases,
@@ -48,15 +47,16 @@ def main() -> None:
     printed = paper_stewart_cases(task="as_printed")
     results = []
     for case, lit in zip(cases, printed, strict=True):
-        res = mp.analyze(case.J_C, case.J_T, case.active)
-        res_lit = mp.analyze(lit.J_C, lit.J_T, lit.active)
+        res = case.analyze()
+        res_lit = lit.analyze()
         results.append(res)
         print(f"{case.name:<7}{case.description:<48}{fmt(res.velocity_ellipsoid.lengths):<25}"
-              f"{fmt(res_lit.velocity_ellipsoid.lengths):<25}{fmt(np.array(case.paper_lengths), 2)}")
+              f"{fmt(res_lit.velocity_ellipsoid.lengths):<25}"
+              f"{fmt(np.array(case.reference['paper_lengths']['value']), 2)}")
     e3 = results[2].velocity_ellipsoid
     axis_world = np.asarray(e3.axes)[:, 0]
     axis_world = axis_world * np.sign(axis_world @ PAPER_CASE3_AXIS)
-    axis_task = cases[2].rotation.T @ axis_world
+    axis_task = cases[2].extras["rotation"].T @ axis_world
     print()
     print(f"case 3 condition number: ours {float(e3.condition_number):.2f}, "
           f"paper {PAPER_CASE3_COND}")
@@ -74,8 +74,8 @@ def main() -> None:
     for h in (0.5, 0.75, 1.0, 1.5, 2.0, 3.0):
         row = []
         for c in paper_stewart_cases(height=h):
-            row.append(fmt(np.linalg.svd(plat.closed_form_jacobian(c.position, c.rotation),
-                                         compute_uv=False)))
+            jf = plat.closed_form_jacobian(c.extras["position"], c.extras["rotation"])
+            row.append(fmt(np.linalg.svd(jf, compute_uv=False)))
         print(f"{h:<8}{row[0]:<25}{row[1]:<25}{row[2]:<25}".rstrip())
     print()
     print("Honest summary: none of the printed triples is reproduced. Our case 1 is "

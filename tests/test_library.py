@@ -14,7 +14,6 @@ import pytest
 from manipulability import analyze, models
 from manipulability.mechanisms import planar_platform as pp
 from manipulability.mechanisms.stewart import GoughStewart
-from manipulability.modelfile import load_model
 from manipulability.multibody import library as lib
 from manipulability.spatial import rotation_about
 
@@ -186,39 +185,12 @@ def test_octahedral_truss_singular_when_top_turned_90_degrees():
             np.testing.assert_allclose(res.jbar, np.linalg.inv(line), atol=1e-9)
 
 
-@pytest.mark.parametrize("name", ["five-bar", "3-rrr", "3-rpr", "gough-stewart-6-6",
-                                  "gough-stewart-3-3", "quadruped", "octahedral-truss",
-                                  "octahedral-truss-singular", "delta", "two-finger-grasp",
-                                  "two-finger-grasp-welded", "three-finger-grasp",
-                                  "two-arm-box"])
+@pytest.mark.parametrize("name", [n for n, e in models.entries().items() if e.mechanism])
 def test_registered_library_models_analyse(name):
-    prob = models.get(name)
-    res = prob.analyze()
-    assert res.jbar.shape == (prob.J_T.shape[0], len(prob.active))
+    system = models.get(name)
+    res = system.analyze()
+    assert res.jbar.shape == (system.m, int(system.active.sum()))
     assert bool(res.is_unstable) == (name == "octahedral-truss-singular")
-
-
-def test_model_files_match_python_constructors():
-    from pathlib import Path
-
-    import manipulability
-
-    folder = Path(manipulability.__file__).parent / "data" / "models"
-    built = {"five-bar": lib.five_bar(), "quadruped": lib.quadruped(),
-             "octahedral-truss": lib.octahedral_truss(), "delta": lib.delta_robot(),
-             "3-rrr": lib.planar_3rrr(),
-             "two-finger-grasp": lib.planar_two_finger_grasp(pivoting=True),
-             "two-finger-grasp-welded": lib.planar_two_finger_grasp(pivoting=False),
-             "three-finger-grasp": lib.three_finger_grasp(), "two-arm-box": lib.two_arm_box()}
-    rng = np.random.default_rng(2)
-    for name, mech in built.items():
-        loaded = load_model(folder / f"{name}.toml")
-        q = rng.uniform(-1, 1, mech.n)
-        a, b = mech.jacobians(q), loaded.jacobians(q)
-        np.testing.assert_allclose(a.J_C, b.J_C, atol=1e-12)
-        np.testing.assert_allclose(a.J_T, b.J_T, atol=1e-12)
-        assert a.joint_labels == b.joint_labels
-        assert dict(a.contact_rows) == dict(b.contact_rows)
 
 
 # ------------------------------------------------------------------ grasps and arms

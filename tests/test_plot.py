@@ -63,14 +63,14 @@ def test_3rpr_fig6_ellipse_matches_the_analysis():
     conf = pp.fig6_configurations()[1]
     ax = plot.plot_3rpr(conf, force=False, velocity_scale=1.0)
     e = conf.jacobians().analyze().velocity_ellipsoid
-    t = np.asarray(conf.jacobians().task_point)
+    t = np.asarray(conf.jacobians().extras["task_point"])
     ring = max(_curves(ax), key=len) - t
     np.testing.assert_allclose(e.gauge(ring), 1.0, rtol=1e-10)
 
 
 def test_ellipsoid_3d_and_stewart_return_3d_axes():
     case = paper_stewart_cases()[0]
-    e = case.jacobians.analyze().velocity_ellipsoid
+    e = case.analyze().velocity_ellipsoid
     ax = plot.plot_ellipsoid_3d(e)
     assert ax.name == "3d" and ax.get_zlabel() == "vz"
     # the three principal-plane ellipses, each on the ellipsoid (gauge 1)
@@ -78,7 +78,7 @@ def test_ellipsoid_3d_and_stewart_return_3d_axes():
     assert len(rings) == 3
     for line in rings:
         np.testing.assert_allclose(e.gauge(np.stack(line.get_data_3d(), -1)), 1.0, rtol=1e-10)
-    ax = plot.plot_stewart(case.platform, case.position, case.rotation)
+    ax = plot.plot_stewart(case.mechanism, case.extras["position"], case.extras["rotation"])
     assert ax.name == "3d"
     with pytest.raises(InputError, match="3-D Axes"):
         plot.plot_ellipsoid_3d(e, ax=plot.new_axes())
@@ -113,7 +113,7 @@ def test_library_grasp_drawing_shows_contacts_not_the_free_object_joint():
     from manipulability.plot import mechanism_drawing
 
     problem = models.get("two-finger-grasp")
-    d = mechanism_drawing(problem.mechanism, problem.configuration)
+    d = mechanism_drawing(problem.mechanism, problem.q)
     assert d["contacts"].shape == (2, 3)
     # the contacts are the finger tips under the bar: (∓(1 - √2/2), 1 + √2/2)
     np.testing.assert_allclose(np.sort(d["contacts"][:, 0]), [-(1 - np.sqrt(0.5)), 1 - np.sqrt(0.5)],

@@ -184,7 +184,7 @@ def test_as_printed_eq37_is_the_velocity_of_the_tip_centroid() -> None:
     named = g.constrained_jacobians(pos, rot, task="translation", task_point=tp)
     tips = g.inverse_kinematics(pos, rot).platform_points
     centroid = tips.mean(axis=0)
-    np.testing.assert_allclose(printed.task_point, centroid, atol=1e-15)
+    np.testing.assert_allclose(printed.extras["task_point"], centroid, atol=1e-15)
     tw = rng.normal(size=6)
     q = g.joint_rates_from_twist(pos, rot, tw, task_point=tp)
     t_world = pos + rot @ tp
@@ -315,32 +315,34 @@ def test_paper_cases_pinned_values_and_closed_form() -> None:
         res = mp.analyze(case.J_C, case.J_T, case.active)
         assert case.J_C.shape == (36, 42) and case.J_T.shape == (3, 42)
         np.testing.assert_allclose(res.velocity_ellipsoid.lengths, ours, rtol=1e-9)
-        np.testing.assert_allclose(res.velocity_ellipsoid.lengths, case.closed_form_lengths(),
-                                   rtol=1e-9)
-        assert case.paper_lengths == paper
+        closed = case.mechanism.closed_form_jacobian(case.extras["position"],
+                                                     case.extras["rotation"], task="translation")
+        np.testing.assert_allclose(res.velocity_ellipsoid.lengths,
+                                   np.linalg.svd(closed, compute_uv=False), rtol=1e-9)
+        assert tuple(case.reference["paper_lengths"]["value"]) == paper
         assert not res.is_unstable and not res.is_unmanipulable
     # cases 2 and 3 rotate the platform about the task point, which stays put
     for case in cases:
-        np.testing.assert_allclose(case.position, [0.0, -0.5, 1.0])
-        np.testing.assert_allclose(case.jacobians.task_point, [0.0, -0.5, 1.0])
+        np.testing.assert_allclose(case.extras["position"], [0.0, -0.5, 1.0])
+        np.testing.assert_allclose(case.extras["task_point"], [0.0, -0.5, 1.0])
 
 
 def test_paper_cases_as_printed_equal_the_tip_centroid_closed_form() -> None:
     """Eq. (37) literally == translation of the centroid of the leg tips (closed form)."""
     for case in paper_stewart_cases(task="as_printed"):
-        res = case.jacobians.analyze()
-        centroid = case.rotation.T @ (case.jacobians.task_point - case.position)
-        closed = case.platform.closed_form_jacobian(case.position, case.rotation,
+        res = case.analyze()
+        centroid = case.extras["rotation"].T @ (case.extras["task_point"] - case.extras["position"])
+        closed = case.mechanism.closed_form_jacobian(case.extras["position"], case.extras["rotation"],
                                                     task_point=centroid)
         np.testing.assert_allclose(res.velocity_ellipsoid.lengths,
                                    np.linalg.svd(closed, compute_uv=False), rtol=1e-9)
-    lengths = paper_stewart_cases(task="as_printed")[0].jacobians.analyze().velocity_ellipsoid
+    lengths = paper_stewart_cases(task="as_printed")[0].analyze().velocity_ellipsoid
     np.testing.assert_allclose(lengths.lengths, [0.833, 0.750, 0.601], atol=5e-4)
 
 
 def test_paper_iv_c_case1_axes_are_the_world_axes() -> None:
     """Case 1 is mirror-symmetric about the y–z plane, so x is a principal axis."""
-    res = paper_stewart_cases()[0].jacobians.analyze()
+    res = paper_stewart_cases()[0].analyze()
     axes = np.asarray(res.velocity_ellipsoid.axes)
     assert np.max(np.abs(axes[:, 0] @ np.array([1.0, 0, 0]))) == pytest.approx(1.0, abs=1e-12)
 

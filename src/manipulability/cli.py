@@ -15,14 +15,16 @@ import json
 import sys
 import textwrap
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import NoReturn
 
 import numpy as np
 
 from . import models
 from .errors import ManipulabilityError
 from .report import analysis_document, format_analysis
+from .system import System
 
 __all__ = ["main"]
 
@@ -128,8 +130,8 @@ def _plot(args: argparse.Namespace) -> int:
 
     drawing = None
     if _is_model_file(args.model):
-        problem, mech, q = _load_and_assemble(args.model, args.config)
-        drawing = mechanism_drawing(mech, q)
+        problem = _system_from_file(args.model, args.config)
+        drawing = mechanism_drawing(problem.mechanism, np.asarray(problem.q))
     elif args.config is not None:
         raise UsageError("manip plot: --config applies to model files; a built-in model "
                          "fixes its own configuration (see --help)")
@@ -184,13 +186,9 @@ def _is_model_file(name: str | None) -> bool:
     return name is not None and (name.endswith((".toml", ".yaml", ".yml")) or "/" in name)
 
 
-def _problem_from_file(path: str, config: list[float] | None) -> models.Problem:
-    return _load_and_assemble(path, config)[0]
-
-
-def _load_and_assemble(path: str, config: list[float] | None) -> tuple[models.Problem, Any, Any]:
-    """A model file as a Problem at its assembled configuration, with the mechanism
-    and the assembled coordinates."""
+def _system_from_file(path: str, config: list[float] | None) -> System:
+    """A model file as a System at its assembled configuration (``.mechanism`` and
+    ``.q`` carry the mechanism and the assembled coordinates)."""
     from .modelfile import load_model
 
     mech = load_model(path)
@@ -199,22 +197,16 @@ def _load_and_assemble(path: str, config: list[float] | None) -> tuple[models.Pr
         raise UsageError(f"manip analyze: --config needs {int(mech.n)} joint coordinates for "
                          f"{path}; got {q0.size} (see --help)")
     assembly = mech.assemble(q0)
-    jac = mech.jacobians(assembly.q)
-    problem = models.Problem(
-        getattr(mech, "name", "") or path, getattr(mech, "description", "") or path,
-        np.asarray(jac.J_C), np.asarray(jac.J_T),
-        tuple(int(i) for i in np.flatnonzero(jac.active)), tuple(jac.task_labels),
-        tuple(jac.joint_labels),
-        notes=(f"assembled at q = {np.round(assembly.q, 6).tolist()} "
-               f"(closure residual {assembly.residual:.2e})",),
-        mechanism=mech, configuration=np.asarray(assembly.q),
-    )
-    return problem, mech, assembly.q
+    system = models._as_system(mech.jacobians(assembly.q), mech)
+    return replace(system, name=getattr(mech, "name", "") or path,
+                   description=getattr(mech, "description", "") or path,
+                   notes=(f"assembled at q = {np.round(assembly.q, 6).tolist()} "
+                          f"(closure residual {assembly.residual:.2e})",))
 
 
 def _analyze(args: argparse.Namespace) -> int:
     if _is_model_file(args.model):
-        problem = _problem_from_file(args.model, args.config)
+        problem = _system_from_file(args.model, args.config)
     elif args.config is not None:
         raise UsageError("manip analyze: --config applies to model files; a built-in model "
                          "fixes its own configuration (see --help)")
@@ -224,7 +216,8 @@ def _analyze(args: argparse.Namespace) -> int:
     statics = res.statics(np.asarray(args.load)) if args.load is not None else None
     if args.format == "json":
         doc = analysis_document(res, model=problem.name, description=problem.description,
-                                notes=problem.notes, statics=statics, reference=problem.reference)
+                                notes=problem.notes, statics=statics,
+                                reference=dict(problem.reference))
         print(json.dumps(doc, indent=2))
     else:
         print(format_analysis(res, title=f"{problem.name}: {problem.description}",

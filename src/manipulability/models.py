@@ -1,93 +1,230 @@
-"""Built-in mechanisms, ready to analyse.
+"""Built-in mechanisms: one registry, one entry per model.
 
-Each entry is a function returning a :class:`Problem`: the Jacobians of one
-mechanism at one configuration, with a description. ``manip models`` lists them
-and ``manip analyze NAME`` analyses one.
+Each entry names a function that returns the :class:`~manipulability.system.System`
+of one mechanism at one configuration. ``manip models`` lists the entries,
+``manip analyze NAME`` analyses one, the documentation's model table and the
+tests iterate them.
+
+Adding a built-in model is one call in one place (this module):
+
+* a model of the paper's dedicated formulations: :func:`register` with a builder
+  returning a System;
+* a mechanism of the general builder: :func:`register_mechanism` with its
+  constructor and the configuration it is shown at. Its model file under
+  ``manipulability/data/models`` is *generated* from the constructor
+  (``python -m manipulability.models regenerate``), and the tests check that every
+  shipped file equals its constructor's output.
 """
 
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable
-from dataclasses import dataclass, field
+import sys
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-from .analysis import Analysis, analyze
 from .errors import InputError
+from .system import System
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["DEFAULT", "Problem", "get", "names", "register"]
+__all__ = [
+    "DEFAULT",
+    "MODEL_DIR",
+    "Entry",
+    "entries",
+    "generated_files",
+    "get",
+    "model_file",
+    "names",
+    "register",
+    "register_mechanism",
+    "stale_files",
+    "unregister",
+]
+
+#: Where the shipped model files live.
+MODEL_DIR = Path(__file__).parent / "data" / "models"
 
 
-@dataclass(frozen=True, eq=False)
-class Problem:
-    """Jacobians of one mechanism at one configuration.
+@dataclass(frozen=True)
+class Entry:
+    """One built-in model.
 
     Attributes
     ----------
-    name, description : str
-    J_C : ndarray, shape (k, n)
-    J_T : ndarray, shape (m, n)
-    active : tuple of int
-    task_labels : tuple of str
-    joint_labels : tuple of str
-    notes : tuple of str
-        Modelling choices a reader should know about.
-    reference : dict
-        Values printed in a source (e.g. the paper) to show beside ours.
-    mechanism : manipulability.multibody.Mechanism, optional
-        The description the Jacobians came from (lets ``manip plot`` draw it).
-    configuration : ndarray, shape (n,), optional
-        Its joint coordinates.
+    name, summary : str
+        The name ``manip`` knows it by and a one-line summary.
+    build : callable () -> System
+        The system at the entry's configuration.
+    mechanism : callable () -> Mechanism, optional
+        For general-builder entries: the constructor of the mechanism.
+    configuration : callable () -> array, optional
+        For general-builder entries: the coordinates the entry is shown at (an
+        assembled configuration of ``mechanism()``, or a guess that assembles to one).
+    file : str, optional
+        Stem of the shipped model file generated from ``mechanism()`` (entries that
+        show one mechanism at several configurations share a file).
     """
 
     name: str
-    description: str
-    J_C: FloatArray
-    J_T: FloatArray
-    active: tuple[int, ...]
-    task_labels: tuple[str, ...]
-    joint_labels: tuple[str, ...] = ()
-    notes: tuple[str, ...] = ()
-    reference: dict[str, Any] = field(default_factory=dict)
-    mechanism: Any = None
-    configuration: FloatArray | None = None
-
-    def analyze(self, **kwargs: Any) -> Analysis:
-        """:func:`manipulability.analyze` on this problem."""
-        kwargs.setdefault("task_labels", self.task_labels)
-        return analyze(self.J_C, self.J_T, self.active, **kwargs)
+    summary: str
+    build: Callable[[], System]
+    mechanism: Callable[[], Any] | None = None
+    configuration: Callable[[], ArrayLike] | None = None
+    file: str | None = None
 
 
-_REGISTRY: dict[str, tuple[str, Callable[[], Problem]]] = {}
+_REGISTRY: dict[str, Entry] = {}
 
 
-def register(name: str, summary: str) -> Callable[[Callable[[], Problem]], Callable[[], Problem]]:
-    """Decorator adding a builder to the registry under ``name``."""
+def _check_name(name: Any) -> str:
+    if not isinstance(name, str) or not name or not all(
+            c.isalnum() or c in "-_." for c in name) or name.startswith("."):
+        raise InputError(f"a model name must be a non-empty string of letters, digits, '-', "
+                         f"'_' and '.' (not starting with '.'); got {name!r}")
+    return name
 
-    def deco(fn: Callable[[], Problem]) -> Callable[[], Problem]:
-        _REGISTRY[name] = (summary, fn)
-        return fn
 
-    return deco
+def register(name: str, summary: str, build: Callable[[], System], *,
+             mechanism: Callable[[], Any] | None = None,
+             configuration: Callable[[], ArrayLike] | None = None,
+             file: str | None = None, replace_existing: bool = False) -> Entry:
+    """Add a built-in model.
+
+    Parameters
+    ----------
+    name : str
+        Letters, digits, ``-``, ``_`` and ``.``.
+    summary : str
+        One line for ``manip models``.
+    build : callable () -> System
+    mechanism, configuration, file
+        See :class:`Entry` (use :func:`register_mechanism` for general-builder models).
+    replace_existing : bool
+        Allow replacing an entry of the same name (otherwise an error).
+
+    Returns
+    -------
+    Entry
+    """
+    _check_name(name)
+    if name in _REGISTRY and not replace_existing:
+        raise InputError(f"a model named {name!r} is already registered")
+    entry = Entry(name, summary, build, mechanism, configuration, file)
+    _REGISTRY[name] = entry
+    return entry
+
+
+def unregister(name: str) -> None:
+    """Remove a built-in model (for tests and plug-ins)."""
+    if name not in _REGISTRY:
+        raise InputError(f"unknown model {name!r}")
+    del _REGISTRY[name]
+
+
+def _mechanism_system(name: str, mechanism: Callable[[], Any],
+                      configuration: Callable[[], ArrayLike], file: str | None,
+                      notes: Sequence[str]) -> System:
+    mech = mechanism()
+    q = np.asarray(mech.assemble(configuration()).q)
+    system = _as_system(mech.jacobians(q), mech)
+    source = f" from data/models/{file}.toml" if file else ""
+    return replace(
+        system, name=name, description=mech.description,
+        notes=(f"general multibody builder (manipulability.multibody){source}; "
+               f"configuration q = {np.round(q, 4).tolist()}", *notes),
+    )
+
+
+def _as_system(jac: Any, mech: Any) -> System:
+    """``Mechanism.jacobians`` as a System (older carriers are converted)."""
+    if isinstance(jac, System):
+        return jac
+    rows = {**jac.loop_rows, **jac.contact_rows}
+    cols = {**jac.joint_columns, **jac.contact_columns}
+    kinds = {**dict.fromkeys(jac.loop_rows, "loop"), **dict.fromkeys(jac.contact_rows, "contact"),
+             **dict.fromkeys(jac.joint_columns, "joint"),
+             **dict.fromkeys(jac.contact_columns, "contact")}
+    return System(jac.J_C, jac.J_T, jac.active, jac.joint_labels, jac.task_labels,
+                  row_blocks=rows, column_blocks=cols, block_kinds=kinds,
+                  residual=jac.residual, q=jac.q, name=mech.name,
+                  description=mech.description, mechanism=mech)
+
+
+def register_mechanism(name: str, summary: str, mechanism: Callable[[], Any],
+                       configuration: Callable[[], ArrayLike], *, file: str | None = None,
+                       notes: Sequence[str] = ()) -> Entry:
+    """Add a general-builder model: a mechanism constructor and its configuration.
+
+    The system is the mechanism's Jacobians at ``configuration()`` assembled
+    (:meth:`~manipulability.multibody.Mechanism.assemble`). The shipped model file
+    ``data/models/{file}.toml`` (default ``name``) is generated from ``mechanism()``.
+    """
+    stem = name if file is None else file
+    build = functools.partial(_mechanism_system, name, mechanism, configuration, stem,
+                              tuple(notes))
+    return register(name, summary, build, mechanism=mechanism, configuration=configuration,
+                    file=stem)
+
+
+def entries() -> Mapping[str, Entry]:
+    """Every registered entry, by name (sorted)."""
+    return {k: _REGISTRY[k] for k in sorted(_REGISTRY)}
 
 
 def names() -> dict[str, str]:
-    """Built-in model names with a one-line summary each."""
-    return {k: v[0] for k, v in sorted(_REGISTRY.items())}
+    """Built-in model names with a one-line summary each (sorted by name)."""
+    return {k: e.summary for k, e in entries().items()}
 
 
-def get(name: str) -> Problem:
-    """The built-in model ``name``."""
+def get(name: str) -> System:
+    """The system of the built-in model ``name``.
+
+    Raises
+    ------
+    InputError
+        No model of that name (the message lists the valid ones).
+    """
+    if not isinstance(name, str) or name not in _REGISTRY:
+        raise InputError(f"unknown model {name!r}; expected one of: "
+                         f"{', '.join(sorted(_REGISTRY))}")
+    system = _REGISTRY[name].build()
+    return system if system.name == name else replace(system, name=name)
+
+
+def model_file(name: str) -> Path | None:
+    """The shipped model file of entry ``name`` (None for dedicated-builder entries)."""
     if name not in _REGISTRY:
-        raise InputError(f"unknown model {name!r}; expected one of: {', '.join(sorted(_REGISTRY))}")
-    return _REGISTRY[name][1]()
+        raise InputError(f"unknown model {name!r}; expected one of: "
+                         f"{', '.join(sorted(_REGISTRY))}")
+    stem = _REGISTRY[name].file
+    return None if stem is None else MODEL_DIR / f"{stem}.toml"
 
 
+def generated_files() -> dict[Path, str]:
+    """The text of every shipped model file, generated from its constructor."""
+    from .modelfile import dumps_model
+
+    out: dict[Path, str] = {}
+    for entry in entries().values():
+        if entry.mechanism is not None and entry.file is not None:
+            out[MODEL_DIR / f"{entry.file}.toml"] = dumps_model(entry.mechanism())
+    return out
+
+
+def stale_files() -> list[Path]:
+    """Shipped model files that differ from their constructor's output (or are missing)."""
+    return [path for path, text in generated_files().items()
+            if not path.is_file() or path.read_text(encoding="utf-8") != text]
+
+
+# ------------------------------------------------------------------ the entries
 def _planar_twist_jacobian(joints: FloatArray, point: FloatArray) -> FloatArray:
     """Planar geometric Jacobian [ω, v_x, v_y] of revolute joints at ``joints`` (rows),
     taken at ``point``."""
@@ -101,104 +238,81 @@ def _two_r(q: tuple[float, float], base: FloatArray, l1: float, l2: float) -> Fl
     return np.stack([base, p1, tip])
 
 
-@register("planar-2r", "planar 2R arm (l1 = 1, l2 = 0.7) at q = (0.3, 0.9): the serial baseline")
-def planar_2r() -> Problem:
+def _planar_2r() -> System:
     pts = _two_r((0.3, 0.9), np.zeros(2), 1.0, 0.7)
     jt = _planar_twist_jacobian(pts[:2], pts[2])[1:]
-    return Problem(
-        "planar-2r", "Planar 2R arm, tip translation; no constraints (Yoshikawa's case).",
-        np.zeros((0, 2)), jt, (0, 1), ("vx", "vy"), ("q1", "q2"),
+    return System(
+        np.zeros((0, 2)), jt, [0, 1], ("q1", "q2"), ("vx", "vy"),
+        name="planar-2r",
+        description="Planar 2R arm, tip translation; no constraints (Yoshikawa's case).",
         reference={"measure": {"value": 1.0 * 0.7 * abs(np.sin(0.9)),
                                "source": "closed form l1 l2 |sin q2|"}},
     )
 
 
-@register("two-finger-weld",
-          "two planar 2R fingers welded to a bar: no passive joints, degenerate by definition (20)")
-def two_finger_weld() -> Problem:
+def _two_finger_weld() -> System:
     q1, q2 = (1.1, 0.9), (2.0, -0.9)
     f1 = _two_r(q1, np.array([0.0, 0.0]), 1.0, 1.0)
     f2 = _two_r(q2, np.array([2.5, 0.0]), 1.0, 1.0)
     mid = 0.5 * (f1[2] + f2[2])
-    jc = np.hstack([_planar_twist_jacobian(f1[:2], f2[2]), -_planar_twist_jacobian(f2[:2], f2[2])])
+    jc = np.hstack([_planar_twist_jacobian(f1[:2], f2[2]),
+                    -_planar_twist_jacobian(f2[:2], f2[2])])
     jt = np.hstack([_planar_twist_jacobian(f1[:2], mid)[1:], np.zeros((2, 2))])
-    return Problem(
-        "two-finger-weld",
-        "Two planar 2R fingers rigidly holding a bar (welded contacts); task: translation of the "
-        "bar's midpoint. The constraints leave one feasible combination of the four finger rates.",
-        jc, jt, (0, 1, 2, 3), ("vx", "vy"), ("q11", "q12", "q21", "q22"),
-        notes=("J_C: finger 2's tip twist equals the bar's twist (carried by finger 1) at contact 2",),
+    return System(
+        jc, jt, [0, 1, 2, 3], ("q11", "q12", "q21", "q22"), ("vx", "vy"),
+        row_blocks={"weld2": slice(0, 3)}, block_kinds={"weld2": "contact"},
+        name="two-finger-weld",
+        description="Two planar 2R fingers rigidly holding a bar (welded contacts); task: "
+                    "translation of the bar's midpoint. The constraints leave one feasible "
+                    "combination of the four finger rates.",
+        notes=("J_C: finger 2's tip twist equals the bar's twist (carried by finger 1) at "
+               "contact 2",),
     )
 
 
-def _stewart_case(index: int) -> Problem:
+def _stewart_case(index: int) -> System:
     from .mechanisms.stewart import paper_stewart_cases, translational_axis_lower_bound
 
     case = paper_stewart_cases()[index]
-    jac = case.jacobians
-    return Problem(
-        f"gough-stewart-paper-case{index + 1}",
-        f"6-DOF Gough–Stewart platform of the paper's Section IV-C, {case.description}; "
-        "42 joint rates, task: translation of the task point",
-        np.asarray(jac.J_C), np.asarray(jac.J_T), tuple(int(i) for i in jac.active),
-        tuple(jac.task_labels), tuple(jac.joint_labels),
+    return replace(
+        case, name=f"gough-stewart-paper-case{index + 1}",
+        description=f"6-DOF Gough–Stewart platform of the paper's Section IV-C, "
+                    f"{case.description}; 42 joint rates, task: translation of the task point",
         notes=(
             "the paper omits the platform height, placement and leg pairing: medial-triangle "
             "octahedron, task point at height 1 (docs/platforms.md); nothing is fitted",
             f"every axis of a 6-leg platform's translational ellipsoid is >= 1/sqrt(6) = "
             f"{translational_axis_lower_bound():.3f} with unit-norm leg rates",
         ),
-        reference={"paper_lengths": {"value": list(case.paper_lengths),
-                                     "source": "Wen & Wilfinger, Section IV-C"}},
     )
 
 
-for _i, _what in enumerate(("platform horizontal", "task frame rotated 45° about [0.71 0.71 0]",
-                            "task frame rotated 22.5° about [0 0 1]")):
-    register(f"gough-stewart-paper-case{_i + 1}",
-             f"paper IV-C Gough–Stewart, {_what} (42 joint rates)")(
-        functools.partial(_stewart_case, _i))
-
-
-def _planar_platform(which: str) -> Problem:
+def _planar_platform(which: str) -> System:
     from .mechanisms import planar_platform as pp
 
     conf = {"fig6": lambda: pp.fig6_configurations()[0], "fig7": pp.fig7_configuration,
             "fig8": lambda: pp.fig8_configurations([0.05])[0]}[which]()
-    jac = conf.jacobians()
-    return Problem(
-        f"3rpr-{which}", f"planar 3-RPR platform, {conf.name}; physical model (platform free "
-        "to rotate, lever arms included); task: linear velocity of the platform centre",
-        np.asarray(jac.J_C), np.asarray(jac.J_T), tuple(int(i) for i in jac.active),
-        tuple(jac.task_labels), tuple(getattr(jac, "joint_labels", ())),
+    return replace(
+        conf.jacobians(), name=f"3rpr-{which}",
+        description=f"planar 3-RPR platform, {conf.name}; physical model (platform free to "
+                    "rotate, lever arms included); task: linear velocity of the platform centre",
         notes=("geometry chosen by us: the paper prints no dimensions (docs/platforms.md)",),
     )
 
 
-register("3rpr-fig6", "planar 3-RPR in a stable configuration (paper Fig. 6)")(
-    lambda: _planar_platform("fig6"))
-register("3rpr-fig7", "planar 3-RPR at the unstable configuration of paper Fig. 7")(
-    lambda: _planar_platform("fig7"))
-register("3rpr-fig8", "planar 3-RPR near the unstable configuration (paper Fig. 8, offset 0.05)")(
-    lambda: _planar_platform("fig8"))
-
-def _library_problem(file: str, configuration: Callable[[], FloatArray],
-                     notes: tuple[str, ...] = ()) -> Problem:
-    """A model file of ``manipulability/data/models`` at an assembled configuration."""
-    from pathlib import Path
-
-    from .modelfile import load_model
-
-    mech = load_model(Path(__file__).parent / "data" / "models" / f"{file}.toml")
-    q = mech.assemble(configuration()).q
-    jac = mech.jacobians(q)
-    return Problem(
-        mech.name, mech.description, np.asarray(jac.J_C), np.asarray(jac.J_T),
-        tuple(int(i) for i in np.flatnonzero(jac.active)), jac.task_labels, jac.joint_labels,
-        notes=(f"general multibody builder (manipulability.multibody) from data/models/"
-               f"{file}.toml; configuration q = {np.round(q, 4).tolist()}", *notes),
-        mechanism=mech, configuration=np.asarray(q),
-    )
+register("planar-2r", "planar 2R arm (l1 = 1, l2 = 0.7) at q = (0.3, 0.9): the serial baseline",
+         _planar_2r)
+register("two-finger-weld", "two planar 2R fingers welded to a bar: no passive joints, "
+                            "degenerate by definition (20)", _two_finger_weld)
+for _i, _what in enumerate(("platform horizontal", "task frame rotated 45° about [0.71 0.71 0]",
+                            "task frame rotated 22.5° about [0 0 1]")):
+    register(f"gough-stewart-paper-case{_i + 1}",
+             f"paper IV-C Gough–Stewart, {_what} (42 joint rates)",
+             functools.partial(_stewart_case, _i))
+for _fig, _what in (("fig6", "in a stable configuration (paper Fig. 6)"),
+                    ("fig7", "at the unstable configuration of paper Fig. 7"),
+                    ("fig8", "near the unstable configuration (paper Fig. 8, offset 0.05)")):
+    register(f"3rpr-{_fig}", f"planar 3-RPR {_what}", functools.partial(_planar_platform, _fig))
 
 
 def _lib() -> Any:
@@ -207,10 +321,14 @@ def _lib() -> Any:
     return library
 
 
-def _stewart_anchors(which: str) -> tuple[FloatArray, FloatArray]:
-    if which == "3-3":
-        b, p = _lib().octahedral_legs()
-        return np.asarray(b), np.asarray(p)
+def _paper_3rpr_geometry() -> tuple[FloatArray, FloatArray]:
+    from .mechanisms.planar_platform import Planar3RPR
+
+    pl = Planar3RPR.fig7()
+    return np.asarray(pl.base_points), np.asarray(pl.platform_points)
+
+
+def _stewart_6_6_anchors() -> tuple[FloatArray, FloatArray]:
     from .mechanisms.stewart import GoughStewart
 
     g = GoughStewart.symmetric_6_6(base_radius=1.0, platform_radius=0.6,
@@ -219,76 +337,102 @@ def _stewart_anchors(which: str) -> tuple[FloatArray, FloatArray]:
     return np.asarray(g.base_anchors), np.asarray(g.platform_anchors)
 
 
-register("five-bar", "planar five-bar linkage (general builder), end point at (0.2, 1.3)")(
-    lambda: _library_problem("five-bar", lambda: _lib().five_bar_configuration(
-        _lib().five_bar(), (0.2, 1.3))))
-register("3-rrr", "planar 3-RRR parallel robot (general builder), platform near the centre")(
-    lambda: _library_problem("3-rrr", lambda: _lib().planar_3rrr_configuration(
-        (0.05, 0.02), 0.1)))
+def _stewart_3_3_anchors() -> tuple[FloatArray, FloatArray]:
+    b, p = _lib().octahedral_legs()
+    return np.asarray(b), np.asarray(p)
 
 
-def _rpr_conf() -> FloatArray:
-    from .mechanisms.planar_platform import Planar3RPR
-
-    pl = Planar3RPR.fig7()
-    b = np.asarray(pl.base_points)
-    return np.asarray(_lib().planar_3rpr_configuration(b, pl.platform_points,
-                                                       b.mean(axis=0) + np.array([0.05, 0.1]), 0.2))
-
-
-register("3-rpr", "planar 3-RPR (general builder, Fig. 7 geometry) away from singularity")(
-    lambda: _library_problem("3-rpr", _rpr_conf))
-
-
-def _stewart_conf(which: str) -> FloatArray:
+def _stewart_pose() -> dict[str, Any]:
     from .spatial import rotation_about
 
-    b, p = _stewart_anchors(which)
-    return np.asarray(_lib().gough_stewart_configuration(
-        b, p, (0.02, -0.03, 1.0), rotation_about((0.0, 0.0, 1.0), 0.1)))
+    return {"position": (0.02, -0.03, 1.0), "rotation": rotation_about((0.0, 0.0, 1.0), 0.1)}
 
 
-register("gough-stewart-6-6", "6-6 Gough–Stewart, UPS legs (general builder, 21 rates)")(
-    lambda: _library_problem("gough-stewart-6-6", lambda: _stewart_conf("6-6")))
-register("gough-stewart-3-3", "3-3 (octahedral) Gough–Stewart, UPS legs (general builder)")(
-    lambda: _library_problem("gough-stewart-3-3", lambda: _stewart_conf("3-3")))
-register("quadruped", "quadruped: floating trunk on 4 frictional point feet (hyperstatic)")(
-    lambda: _library_problem("quadruped", lambda: _lib().quadruped_configuration(),
-                             notes=("4 feet x 3 contact force components against 6 trunk "
-                                    "wrench components: 6 indeterminate internal forces",)))
-register("delta", "Delta robot (parallelogram forearms as S-S rods), platform at "
-                  "(0.02, -0.03, -0.7)")(
-    lambda: _library_problem("delta", lambda: _lib().delta_configuration((0.02, -0.03, -0.7)),
-                             notes=("each S-S rod spins about its own axis: 6 passive "
-                                    "internal motions that move nothing else",)))
-register("two-finger-grasp", "planar two-finger grasp of Figs. 4-5, pivoting contacts "
-                             "(general builder)")(
-    lambda: _library_problem("two-finger-grasp",
-                             lambda: _lib().planar_two_finger_configuration(pivoting=True)))
-register("two-finger-grasp-welded", "planar two-finger grasp of Figs. 4-5, welded contacts: "
-                                    "only x translation (general builder)")(
-    lambda: _library_problem("two-finger-grasp-welded",
-                             lambda: _lib().planar_two_finger_configuration(pivoting=False)))
-register("three-finger-grasp", "three RRR fingers, frictional point contacts, floating object")(
-    lambda: _library_problem("three-finger-grasp", lambda: _lib().three_finger_configuration()))
-register("two-arm-box", "two 6R arms rigidly holding a box (paper Fig. 1)")(
-    lambda: _library_problem("two-arm-box", lambda: _lib().two_arm_box_configuration()))
-
-
-def _octa_conf(psi: float) -> FloatArray:
+def _octahedral_pose(psi: float) -> dict[str, Any]:
     from .spatial import rotation_about
 
-    return np.asarray(_lib().octahedral_configuration((0.0, 0.0, 0.8),
-                                                      rotation_about((0.0, 0.0, 1.0), psi)))
+    return {"position": (0.0, 0.0, 0.8), "rotation": rotation_about((0.0, 0.0, 1.0), psi)}
 
 
-register("octahedral-truss", "octahedral variable-geometry truss (S-P-S struts), regular pose")(
-    lambda: _library_problem("octahedral-truss", lambda: _octa_conf(0.0)))
-register("octahedral-truss-singular",
-         "octahedral truss with the top turned 90°: unstable singularity")(
-    lambda: _library_problem("octahedral-truss", lambda: _octa_conf(np.pi / 2)))
+register_mechanism(
+    "five-bar", "planar five-bar linkage (general builder), end point at (0.2, 1.3)",
+    lambda: _lib().five_bar(),
+    lambda: _lib().five_bar_configuration(_lib().five_bar(), (0.2, 1.3)))
+register_mechanism(
+    "3-rrr", "planar 3-RRR parallel robot (general builder), platform near the centre",
+    lambda: _lib().planar_3rrr(), lambda: _lib().planar_3rrr_configuration((0.05, 0.02), 0.1))
+register_mechanism(
+    "3-rpr", "planar 3-RPR (general builder, Fig. 7 geometry) away from singularity",
+    lambda: _lib().planar_3rpr(*_paper_3rpr_geometry()),
+    lambda: _lib().planar_3rpr_configuration(
+        *_paper_3rpr_geometry(), _paper_3rpr_geometry()[0].mean(axis=0) + np.array([0.05, 0.1]),
+        0.2))
+register_mechanism(
+    "gough-stewart-6-6", "6-6 Gough–Stewart, UPS legs (general builder, 21 rates)",
+    lambda: _lib().gough_stewart(*_stewart_6_6_anchors(), name="gough-stewart-6-6"),
+    lambda: _lib().gough_stewart_configuration(*_stewart_6_6_anchors(), **_stewart_pose()))
+register_mechanism(
+    "gough-stewart-3-3", "3-3 (octahedral) Gough–Stewart, UPS legs (general builder)",
+    lambda: _lib().gough_stewart(*_stewart_3_3_anchors(), name="gough-stewart-3-3"),
+    lambda: _lib().gough_stewart_configuration(*_stewart_3_3_anchors(), **_stewart_pose()))
+register_mechanism(
+    "quadruped", "quadruped: floating trunk on 4 frictional point feet (hyperstatic)",
+    lambda: _lib().quadruped(), lambda: _lib().quadruped_configuration(),
+    notes=("4 feet x 3 contact force components against 6 trunk wrench components: 6 "
+           "indeterminate internal forces",))
+register_mechanism(
+    "delta", "Delta robot (parallelogram forearms as S-S rods), platform at (0.02, -0.03, -0.7)",
+    lambda: _lib().delta_robot(), lambda: _lib().delta_configuration((0.02, -0.03, -0.7)),
+    notes=("each S-S rod spins about its own axis: 6 passive internal motions that move "
+           "nothing else",))
+register_mechanism(
+    "two-finger-grasp", "planar two-finger grasp of Figs. 4-5, pivoting contacts "
+                        "(general builder)",
+    lambda: _lib().planar_two_finger_grasp(pivoting=True),
+    lambda: _lib().planar_two_finger_configuration(pivoting=True))
+register_mechanism(
+    "two-finger-grasp-welded", "planar two-finger grasp of Figs. 4-5, welded contacts: only x "
+                               "translation (general builder)",
+    lambda: _lib().planar_two_finger_grasp(pivoting=False),
+    lambda: _lib().planar_two_finger_configuration(pivoting=False))
+register_mechanism(
+    "three-finger-grasp", "three RRR fingers, frictional point contacts, floating object",
+    lambda: _lib().three_finger_grasp(), lambda: _lib().three_finger_configuration())
+register_mechanism(
+    "two-arm-box", "two 6R arms rigidly holding a box (paper Fig. 1)",
+    lambda: _lib().two_arm_box(), lambda: _lib().two_arm_box_configuration())
+register_mechanism(
+    "octahedral-truss", "octahedral variable-geometry truss (S-P-S struts), regular pose",
+    lambda: _lib().octahedral_truss(), lambda: _lib().octahedral_configuration(
+        **_octahedral_pose(0.0)))
+register_mechanism(
+    "octahedral-truss-singular", "octahedral truss with the top turned 90°: unstable singularity",
+    lambda: _lib().octahedral_truss(), lambda: _lib().octahedral_configuration(
+        **_octahedral_pose(np.pi / 2)), file="octahedral-truss")
 
 
 #: The model ``manip analyze`` uses when none is named: the paper's 6-DOF
 #: Gough–Stewart platform (Section IV-C, case 1).
 DEFAULT = "gough-stewart-paper-case1"
+
+
+def _regenerate(argv: Sequence[str] | None = None) -> int:
+    """``python -m manipulability.models regenerate [--check]``: write (or check) the
+    shipped model files from their constructors."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    if not args or args[0] != "regenerate" or any(a not in ("--check",) for a in args[1:]):
+        print("usage: python -m manipulability.models regenerate [--check]",  # noqa: T201
+              file=sys.stderr)
+        return 2
+    stale = [path.name for path in stale_files()]
+    if "--check" not in args:
+        for path, text in generated_files().items():
+            if path.name in stale:
+                path.write_text(text, encoding="utf-8")
+    verb = "stale" if "--check" in args else "written"
+    print(f"{len(stale)} model file(s) {verb}: {', '.join(stale) or 'none'}")  # noqa: T201
+    return 1 if stale and "--check" in args else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(_regenerate())

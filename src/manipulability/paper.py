@@ -115,6 +115,11 @@ class PaperRun:
     rows: tuple[PaperRow, ...]
 
 
+def _paper_lengths(case: Any) -> list[float]:
+    """The principal-axis lengths the paper prints for a Section IV-C case."""
+    return list(case.reference["paper_lengths"]["value"])
+
+
 def _triple(v: Any, digits: int = 3) -> str:
     return "{" + ", ".join("∞" if np.isinf(x) else f"{float(x):.{digits}f}" for x in v) + "}"
 
@@ -197,16 +202,16 @@ def _stewart_rows() -> list[PaperRow]:
     bound = translational_axis_lower_bound()
     rows = []
     for case, lit in zip(cases, printed, strict=True):
-        e = case.jacobians.analyze().velocity_ellipsoid
-        el = lit.jacobians.analyze().velocity_ellipsoid
-        close = bool(np.allclose(e.lengths, case.paper_lengths, rtol=0.05))
+        e = case.analyze().velocity_ellipsoid
+        el = lit.analyze().velocity_ellipsoid
+        close = bool(np.allclose(e.lengths, _paper_lengths(case), rtol=0.05))
         note = "yes" if close else "no"
-        if min(case.paper_lengths) < bound:
-            note = f"no — {min(case.paper_lengths)} < 1/√6 = {bound:.3f}, unreachable"
+        if min(_paper_lengths(case)) < bound:
+            note = f"no — {min(_paper_lengths(case))} < 1/√6 = {bound:.3f}, unreachable"
         rows.append(PaperRow(f"IV-C {case.name}", f"axis lengths ({case.description})",
                              f"{_triple(e.lengths)} (eq. 37 as printed: {_triple(el.lengths)})",
-                             _triple(case.paper_lengths, 2), note))
-    e3 = cases[2].jacobians.analyze().velocity_ellipsoid
+                             _triple(_paper_lengths(case), 2), note))
+    e3 = cases[2].analyze().velocity_ellipsoid
     cond = float(e3.condition_number)
     rows.append(PaperRow("IV-C case 3", "condition number", f"{cond:.3f}",
                          f"{PAPER_CASE3_CONDITION}",
@@ -306,15 +311,15 @@ def _stewart_fig(index: int) -> Callable[[], Any]:
         from .plot import plot_ellipsoid_3d, plot_principal_ellipses, plot_stewart
 
         case = paper_stewart_cases()[index]
-        e = case.jacobians.analyze().velocity_ellipsoid
+        e = case.analyze().velocity_ellipsoid
         fig = _figure((16.0, 6.0))
         plot_ellipsoid_3d(e, ax=fig.add_subplot(1, 3, 1, projection="3d"),
-                          title=f"ours {_triple(e.lengths)}, paper {_triple(case.paper_lengths, 2)}")
+                          title=f"ours {_triple(e.lengths)}, paper {_triple(_paper_lengths(case), 2)}")
         plot_principal_ellipses(e, ax=fig.add_subplot(1, 3, 2),
-                                reference_lengths=case.paper_lengths,
+                                reference_lengths=_paper_lengths(case),
                                 reference_label="paper's printed lengths",
                                 title="principal-plane ellipses, true shape")
-        plot_stewart(case.platform, case.position, case.rotation, ellipsoid=e,
+        plot_stewart(case.mechanism, case.extras["position"], case.extras["rotation"], ellipsoid=e,
                      ax=fig.add_subplot(1, 3, 3, projection="3d"),
                      title="the platform (our geometry, height 1)")
         fig.suptitle(f"Fig. {9 + index} — Gough–Stewart IV-C {case.name}: {case.description}; "
@@ -381,10 +386,10 @@ def _json(rows: tuple[PaperRow, ...]) -> str:
     cases = paper_stewart_cases()
     numbers = []
     for case in cases:
-        e = case.jacobians.analyze().velocity_ellipsoid
+        e = case.analyze().velocity_ellipsoid
         numbers.append({"case": case.name, "description": case.description,
                         "lengths": [float(x) for x in e.lengths],
-                        "paper_lengths": list(case.paper_lengths),
+                        "paper_lengths": list(_paper_lengths(case)),
                         "condition_number": float(e.condition_number),
                         "longest_axis": [float(x) for x in np.asarray(e.axes)[:, 0]]})
     doc = {"schema": "manipulability.paper", "schema_version": 1,

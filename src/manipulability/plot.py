@@ -407,7 +407,7 @@ def plot_3rpr(
     if title is None:
         title = f"{config.name}: " + (_kinds_title(kinds) or "stable, non-singular")
     return plot_planar_mechanism(
-        links=links, task_point=np.asarray(jac.task_point), velocity=res.velocity_ellipsoid,
+        links=links, task_point=np.asarray(jac.extras["task_point"]), velocity=res.velocity_ellipsoid,
         force=res.force_ellipsoid if force else None, joints=np.vstack([base, tips]),
         ground=base, bodies=[tips], prismatic=links, ax=ax, title=title,
         velocity_scale=velocity_scale, force_scale=force_scale,
@@ -782,7 +782,7 @@ def model_figure(problem: Any, *, analysis: Any = None,
 
     Parameters
     ----------
-    problem : manipulability.models.Problem
+    problem : manipulability.system.System
     analysis : Analysis, optional
         ``problem.analyze()`` when already computed.
     drawing : dict, optional
@@ -804,8 +804,10 @@ def model_figure(problem: Any, *, analysis: Any = None,
 
     res = analysis if analysis is not None else problem.analyze()
     labels = tuple(problem.task_labels)
-    if drawing is None and getattr(problem, "mechanism", None) is not None:
-        drawing = mechanism_drawing(problem.mechanism, problem.configuration)
+    from .multibody import Mechanism
+
+    if drawing is None and isinstance(getattr(problem, "mechanism", None), Mechanism):
+        drawing = mechanism_drawing(problem.mechanism, problem.q)
     geo = _model_geometry(problem)
     kinds = _kinds_title(sorted(k.value for k in res.kinds)) or "no singularity"
     title = f"{problem.name}: {kinds}"
@@ -818,7 +820,7 @@ def model_figure(problem: Any, *, analysis: Any = None,
         fig = Figure(figsize=(12.0, 6.0), layout="constrained")
         e = res.velocity_ellipsoid
         plot_ellipsoid_3d(e, ax=fig.add_subplot(1, 2, 1, projection="3d"))
-        plot_stewart(case.platform, case.position, case.rotation, ellipsoid=e,
+        plot_stewart(case.mechanism, case.extras["position"], case.extras["rotation"], ellipsoid=e,
                      ax=fig.add_subplot(1, 2, 2, projection="3d"), title="the platform")
         fig.suptitle(title)
         return fig

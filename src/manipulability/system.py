@@ -29,6 +29,9 @@ if TYPE_CHECKING:
     from .analysis import Analysis
 
 FloatArray = NDArray[np.float64]
+#: Annotation of array fields: array_like when constructed, a read-only ndarray once
+#: the object exists.
+ArrayField = Any
 
 __all__ = ["System"]
 
@@ -99,17 +102,17 @@ class System:
         blocks outside the matrices.
     """
 
-    J_C: FloatArray
-    J_T: FloatArray
-    active: NDArray[np.bool_]
+    J_C: ArrayField
+    J_T: ArrayField
+    active: ArrayField
     joint_labels: tuple[str, ...] = ()
     task_labels: tuple[str, ...] = ()
     _: KW_ONLY
     row_blocks: Mapping[str, slice] = field(default_factory=dict)
     column_blocks: Mapping[str, slice] = field(default_factory=dict)
     block_kinds: Mapping[str, str] = field(default_factory=dict)
-    residual: FloatArray | None = None
-    q: FloatArray | None = None
+    residual: ArrayField = None
+    q: ArrayField = None
     name: str = ""
     description: str = ""
     notes: tuple[str, ...] = ()
@@ -228,7 +231,7 @@ class System:
 
         def take(a: Any) -> Any:
             if isinstance(a, np.ndarray) and a.shape[:nb] == self.batch_shape:
-                return a[idx + (Ellipsis,)]
+                return a[idx + (Ellipsis,)]  # noqa: RUF005 (py3.10 syntax)
             return a
 
         return replace(self, J_C=take(self.J_C), J_T=take(self.J_T),

@@ -54,7 +54,7 @@ no longer concurrent and the pose is stable; the ellipse's x axis grows like
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
@@ -64,6 +64,7 @@ from .._validation import check_finite_array, check_positive, check_vector
 from .._validation import readonly_float as _readonly
 from ..errors import InputError, ModelError
 from ..spatial import planar_twist_transform
+from ..system import System
 
 FloatArray = NDArray[np.float64]
 
@@ -71,7 +72,6 @@ __all__ = [
     "FIG7_PASSIVE_MOTION",
     "Planar3RPR",
     "PlanarConfiguration",
-    "PlanarJacobians",
     "PlanarLegState",
     "fig6_configurations",
     "fig7_configuration",
@@ -119,38 +119,14 @@ class PlanarLegState:
     angles: FloatArray
 
 
-@dataclass(frozen=True)
-class PlanarJacobians:
-    """``(J_C, J_T, active)`` of a planar 3-RPR pose (eqs. 35–36).
+def __getattr__(name: str) -> Any:
+    if name == "PlanarJacobians":  # the carrier became manipulability.system.System
+        import warnings
 
-    Attributes
-    ----------
-    J_C : ndarray, shape (*batch, 6, 9) (physical) or (*batch, 7, 9) (as printed)
-    J_T : ndarray, shape (*batch, m, 9)
-        ``m = 2`` (translation of the task point) or 3 (``[ω, v_x, v_y]``).
-    active : ndarray of int, shape (3,)
-    task_point : ndarray, shape (*batch, 2)
-        World coordinates of the point whose velocity ``J_T`` gives (the centroid
-        of the tips for the as-printed model).
-    model, task : str
-    joint_labels, task_labels : tuple of str
-    """
-
-    J_C: FloatArray
-    J_T: FloatArray
-    active: NDArray[np.intp]
-    task_point: FloatArray
-    model: str
-    task: str
-    joint_labels: tuple[str, ...] = field(repr=False)
-    task_labels: tuple[str, ...] = field(repr=False)
-
-    def analyze(self, **kwargs: Any) -> Any:
-        """``manipulability.analyze(J_C, J_T, active, task_labels=…, **kwargs)``."""
-        from .. import analyze
-
-        kwargs.setdefault("task_labels", self.task_labels)
-        return analyze(self.J_C, self.J_T, self.active, **kwargs)
+        warnings.warn("PlanarJacobians is deprecated: builders return "
+                      "manipulability.system.System", DeprecationWarning, stacklevel=2)
+        return System
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 @dataclass(frozen=True)
@@ -287,7 +263,7 @@ class Planar3RPR:
         model: PlanarModel = "physical",
         task: PlanarTask = "translation",
         task_point: ArrayLike | None = None,
-    ) -> PlanarJacobians:
+    ) -> System:
         """``(J_C, J_T, active)`` of eqs. (35)–(36) at a pose.
 
         Parameters
@@ -351,9 +327,18 @@ class Planar3RPR:
             j_t = trans.mean(axis=-3)                              # A⁺ with A = [I; I; I]
             labels = ("vx", "vy")
             t_rep = legs.tips.mean(axis=-2)
-        return PlanarJacobians(J_C=_readonly(j_c), J_T=_readonly(j_t), active=active,
-                               task_point=_readonly(t_rep), model=model, task=task,
-                               joint_labels=_JOINT_LABELS, task_labels=labels)
+        n_rows = j_c.shape[-2]
+        rows = ({"leg2-leg1": slice(0, 3), "leg3-leg1": slice(3, 6)} if model == "physical"
+                else {"orientation": slice(0, 3), "leg2-leg1": slice(3, 5),
+                      "leg3-leg1": slice(5, n_rows)})
+        cols = {lab: slice(c, c + 1) for c, lab in enumerate(_JOINT_LABELS)}
+        return System(j_c, j_t, active, _JOINT_LABELS, labels, row_blocks=rows,
+                      column_blocks=cols,
+                      block_kinds={**dict.fromkeys(rows, "loop"), **dict.fromkeys(cols, "joint")},
+                      name=self.name, mechanism=self,
+                      description=f"planar 3-RPR platform ({model} model of eqs. 35–36), "
+                                  f"task {task!r}",
+                      extras={"task_point": t_rep, "model": model, "task": task})
 
     def joint_rates_from_twist(self, position: ArrayLike, angle: ArrayLike, twist: ArrayLike, *,
                                task_point: ArrayLike | None = None) -> FloatArray:
@@ -415,7 +400,7 @@ class PlanarConfiguration:
     position: FloatArray
     angle: float
 
-    def jacobians(self, **kwargs: Any) -> PlanarJacobians:
+    def jacobians(self, **kwargs: Any) -> System:
         """:meth:`Planar3RPR.constrained_jacobians` at this pose."""
         return self.mechanism.constrained_jacobians(self.position, self.angle, **kwargs)
 

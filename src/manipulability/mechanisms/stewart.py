@@ -48,7 +48,7 @@ task point (see :func:`translational_axis_lower_bound`).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 import numpy as np
@@ -58,6 +58,7 @@ from .._validation import check_finite_array, check_positive, check_vector
 from .._validation import readonly_float as _readonly
 from ..errors import AssemblyError, InputError, ManipulabilityError, ModelError
 from ..spatial import rotation_about, skew, twist_transform
+from ..system import System
 
 FloatArray = NDArray[np.float64]
 
@@ -65,8 +66,6 @@ __all__ = [
     "PAPER_IV_C_LENGTHS",
     "GoughStewart",
     "LegState",
-    "PaperStewartCase",
-    "StewartJacobians",
     "paper_stewart_cases",
     "translational_axis_lower_bound",
 ]
@@ -169,48 +168,14 @@ class LegState:
     unit_vectors: FloatArray
 
 
-@dataclass(frozen=True)
-class StewartJacobians:
-    """The paper's constrained formulation of one pose, ready for :func:`manipulability.analyze`.
+def __getattr__(name: str) -> Any:
+    if name in ("StewartJacobians", "PaperStewartCase"):  # both became System
+        import warnings
 
-    Joint rates are ordered as in eq. (8): ``[ḋ_1 … ḋ_6, ω_1, W_1, …, ω_6, W_6]``
-    (42 rates; ``ω_i`` the world angular velocity of leg ``i``, ``W_i`` the angular
-    velocity of the platform relative to leg ``i``).
-
-    Attributes
-    ----------
-    J_C : ndarray, shape (*batch, 36, 42) or (*batch, 30, 42)
-        Eq. (11): the six leg-spin rows ``e_iᵀ ω_i = 0`` (when ``spin_constraints``)
-        over ``Ã J`` (30 rows; ``Ã`` the annihilator of ``A``).
-    J_T : ndarray, shape (*batch, m, 42)
-        Task Jacobian (``m = 6`` for ``"twist"``, ``3`` otherwise).
-    active : ndarray of int, shape (6,)
-        The leg rates ``0 … 5``.
-    task_point : ndarray, shape (*batch, 3)
-        World coordinates of the point whose velocity the task rows give (for
-        ``"as_printed"``: the centroid of the leg tips, which is what eq. (37) gives).
-    task, frame : str
-        What ``J_T`` measures and in which axes.
-    spin_constraints : bool
-    joint_labels, task_labels : tuple of str
-    """
-
-    J_C: FloatArray
-    J_T: FloatArray
-    active: NDArray[np.intp]
-    task_point: FloatArray
-    task: str
-    frame: str
-    spin_constraints: bool
-    joint_labels: tuple[str, ...] = field(repr=False)
-    task_labels: tuple[str, ...] = field(repr=False)
-
-    def analyze(self, **kwargs: Any) -> Any:
-        """``manipulability.analyze(J_C, J_T, active, task_labels=…, **kwargs)``."""
-        from .. import analyze  # imported here: the mechanisms layer sits above analysis
-
-        kwargs.setdefault("task_labels", self.task_labels)
-        return analyze(self.J_C, self.J_T, self.active, **kwargs)
+        warnings.warn(f"{name} is deprecated: builders return manipulability.system.System",
+                      DeprecationWarning, stacklevel=2)
+        return System
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _joint_labels() -> tuple[str, ...]:
@@ -613,7 +578,7 @@ class GoughStewart:
         task: StewartTask = "translation",
         frame: TaskFrame = "world",
         spin_constraints: bool = True,
-    ) -> StewartJacobians:
+    ) -> System:
         """The 42-rate formulation of eqs. (8)–(11) at a pose.
 
         Per leg (eq. 8–9): ``[ω_i + W_i; ḋ_i e_i − d_i e_i × ω_i] = A_i v_T`` with
@@ -642,7 +607,10 @@ class GoughStewart:
 
         Returns
         -------
-        StewartJacobians
+        System
+            ``extras``: ``task_point`` (*batch, 3), world coordinates of the point whose
+            velocity the task rows give (the centroid of the leg tips for
+            ``"as_printed"``), and ``task``, ``frame``, ``spin_constraints``.
         """
         if task not in _TASKS:
             raise InputError(f"unknown task {task!r}; expected one of: {', '.join(_TASKS)}")
@@ -702,18 +670,25 @@ class GoughStewart:
                 j_t = np.concatenate([rt @ j_t[..., :3, :], rt @ j_t[..., 3:, :]], axis=-2)
             else:
                 j_t = rt @ j_t
-        active = np.arange(6, dtype=np.intp)
-        active.setflags(write=False)
-        return StewartJacobians(
-            J_C=_readonly(j_c),
-            J_T=_readonly(j_t),
-            active=active,
-            task_point=_readonly(t_rep),
-            task=task,
-            frame=frame,
-            spin_constraints=bool(spin_constraints),
-            joint_labels=_JOINT_LABELS,
-            task_labels=labels,
+        rows = {"spin": slice(0, 6)} if spin_constraints else {}
+        off = 6 if spin_constraints else 0
+        rows.update({f"leg{k + 2}-leg1": slice(off + 6 * k, off + 6 * k + 6) for k in range(5)})
+        cols = {f"d{i + 1}": slice(i, i + 1) for i in range(6)}
+        for i in range(6):
+            cols[f"omega{i + 1}"] = slice(6 + 6 * i, 9 + 6 * i)
+            cols[f"W{i + 1}"] = slice(9 + 6 * i, 12 + 6 * i)
+        kinds = {name: "loop" for name in rows if name != "spin"}
+        kinds["spin"] = "spin"
+        kinds.update({name: "joint" for name in cols})
+        return System(
+            j_c, j_t, np.arange(6), _JOINT_LABELS, labels,
+            row_blocks=rows, column_blocks=cols, block_kinds=kinds,
+            name=self.name, mechanism=self,
+            description=f"Gough–Stewart platform, 42-rate formulation (eqs. 8–11); task "
+                        f"{task!r} in {frame} axes"
+                        + ("" if spin_constraints else ", without the leg-spin constraints"),
+            extras={"task_point": t_rep, "task": task, "frame": frame,
+                    "spin_constraints": bool(spin_constraints)},
         )
 
     def joint_rates_from_twist(self, position: ArrayLike, rotation: ArrayLike,
@@ -755,52 +730,9 @@ def _check_frame(frame: str) -> None:
 
 
 # ---------------------------------------------------------------------- Section IV-C
-@dataclass(frozen=True)
-class PaperStewartCase:
-    """One of the three configurations of the paper's Section IV-C.
-
-    Attributes
-    ----------
-    name, description : str
-    position : ndarray, shape (3,)
-        World position of the task point (the platform frame origin).
-    rotation : ndarray, shape (3, 3)
-    jacobians : StewartJacobians
-        Task: translation of the task point, world axes, spin constraints on.
-    paper_lengths : tuple of float
-        Principal-axis lengths printed in the paper.
-    """
-
-    name: str
-    description: str
-    platform: GoughStewart
-    position: FloatArray
-    rotation: FloatArray
-    jacobians: StewartJacobians
-    paper_lengths: tuple[float, float, float]
-
-    @property
-    def J_C(self) -> FloatArray:
-        return self.jacobians.J_C
-
-    @property
-    def J_T(self) -> FloatArray:
-        return self.jacobians.J_T
-
-    @property
-    def active(self) -> NDArray[np.intp]:
-        return self.jacobians.active
-
-    def closed_form_lengths(self) -> FloatArray:
-        """Principal-axis lengths from the closed form (singular values of ``J_inv⁻¹`` rows)."""
-        jf = self.platform.closed_form_jacobian(self.position, self.rotation, task="translation")
-        out = np.linalg.svd(jf, compute_uv=False)
-        return np.asarray(out, dtype=float)
-
-
 def paper_stewart_cases(*, height: float = 1.0,
-                        task: StewartTask = "translation") -> tuple[PaperStewartCase, ...]:
-    """The three configurations of Section IV-C as ``(J_C, J_T, active)`` carriers.
+                        task: StewartTask = "translation") -> tuple[System, ...]:
+    """The three configurations of Section IV-C, as systems.
 
     Choices (the paper omits them; none is fitted to the printed numbers):
 
@@ -821,7 +753,11 @@ def paper_stewart_cases(*, height: float = 1.0,
 
     Returns
     -------
-    tuple of 3 PaperStewartCase
+    tuple of 3 System
+        Each with ``name`` ("case 1" …), ``description``, ``mechanism`` (the
+        :class:`GoughStewart` platform), ``reference["paper_lengths"]`` (the principal
+        axis lengths the paper prints, with their source) and ``extras["position"]``,
+        ``extras["rotation"]`` (the platform pose) besides the builder's extras.
     """
     try:
         h = float(height)
@@ -841,7 +777,9 @@ def paper_stewart_cases(*, height: float = 1.0,
     out = []
     for (name, desc, rot), lengths in zip(specs, PAPER_IV_C_LENGTHS, strict=True):
         jac = plat.constrained_jacobians(pos, rot, task=task)
-        out.append(PaperStewartCase(name=name, description=desc, platform=plat,
-                                    position=_readonly(pos), rotation=_readonly(rot),
-                                    jacobians=jac, paper_lengths=lengths))
+        out.append(replace(
+            jac, name=name, description=desc,
+            reference={"paper_lengths": {"value": list(lengths),
+                                         "source": "Wen & Wilfinger, Section IV-C"}},
+            extras={**jac.extras, "position": pos, "rotation": rot}))
     return tuple(out)

@@ -101,14 +101,24 @@ def five_bar(*, base: float = 1.0, proximal: float = 1.0, distal: float = 1.2,
                                  "velocity of the end point", planar=True)
 
 
-def five_bar_configuration(mech: Mechanism, point: ArrayLike, *, base: float = 1.0,
-                           proximal: float = 1.0, distal: float = 1.2,
+def five_bar_configuration(mech: Mechanism, point: ArrayLike, *,
                            elbows: tuple[int, int] = (1, -1)) -> FloatArray:
-    """Closed-form inverse kinematics of :func:`five_bar`: coordinates putting ``P``
-    at ``point`` (elbow signs ``±1`` per leg)."""
+    """Closed-form inverse kinematics of a :func:`five_bar` mechanism: coordinates putting
+    ``P`` at ``point`` (elbow signs ``±1`` per leg).
+
+    The link lengths and base positions are read from ``mech`` itself, so the
+    configuration always belongs to the mechanism it is given.
+    """
+    joints = {j.name: j for j in mech.joints}
+    if set(joints) != {"q1", "q2", "q3", "q4"} or [lp.name for lp in mech.loops] != ["P"]:
+        raise InputError(f"five_bar_configuration: {mech.name!r} is not a five-bar of "
+                         "five_bar() (joints q1..q4, loop P)")
+    bases = (float(joints["q1"].origin[0, 3]), float(joints["q3"].origin[0, 3]))
+    proximal = float(joints["q2"].origin[0, 3])
+    distal = float(mech.loops[0].origin[0, 3])
     p = np.asarray(point, dtype=float)
     q = np.zeros(4)
-    for leg, (ax, sgn) in enumerate(zip((-base / 2, base / 2), elbows, strict=True)):
+    for leg, (ax, sgn) in enumerate(zip(bases, elbows, strict=True)):
         r = p - np.array([ax, 0.0])
         dd = float(np.linalg.norm(r))
         c2 = (dd * dd - proximal**2 - distal**2) / (2 * proximal * distal)
