@@ -69,3 +69,24 @@ def test_blocks_and_kinds() -> None:
     assert s.rows_of("loop") == {"a": slice(0, 1)}
     assert s.columns_of("contact") == {"c1": slice(1, 3)}
     np.testing.assert_array_equal(s.passive_indices, [1, 2])
+
+
+def test_chains_return_systems_with_yoshikawas_measure() -> None:
+    from manipulability.chains import PlanarChain, SerialChain
+
+    rng = np.random.default_rng(4)
+    q = rng.uniform(-3, 3, size=(5, 2))
+    planar = PlanarChain([1.0, 0.7]).system(q, components=("vx", "vy"))
+    assert planar.batch_shape == (5,) and planar.k == 0 and planar.active.all()
+    np.testing.assert_allclose(planar.analyze().velocity_ellipsoid.measure,
+                               0.7 * np.abs(np.sin(q[:, 1])), rtol=1e-12, atol=1e-15)
+    arm = SerialChain.from_dh([[0.3, 0.0, 0.0, np.pi / 2], [0.0, 0.0, 0.5, 0.0],
+                               [0.0, 0.0, 0.4, 0.0]])
+    qa = rng.uniform(-2, 2, size=(4, 3))
+    full = arm.system(qa)
+    np.testing.assert_array_equal(full.J_T, arm.jacobian(qa))
+    sub = arm.system(qa, components=("vz", "vx"))
+    np.testing.assert_array_equal(sub.J_T, arm.jacobian(qa)[..., [5, 3], :])
+    assert sub.task_labels == ("vz", "vx") and sub.joint_labels == arm.joint_names
+    with pytest.raises(mp.InputError, match="components"):
+        arm.system(qa, components=("vx", "vx"))

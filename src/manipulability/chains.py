@@ -37,6 +37,7 @@ from ._validation import check_finite_array, check_vector
 from ._validation import readonly_float as _readonly
 from .errors import InputError, ModelError
 from .spatial import check_transform, exp_twist, skew
+from .system import System
 
 FloatArray = NDArray[np.float64]
 
@@ -59,6 +60,21 @@ Frame = Literal["world", "tip"]
 Convention = Literal["standard", "modified"]
 
 
+
+
+#: Twist components of a spatial task, in the order of ``[ω; v]``.
+TWIST_COMPONENTS: tuple[str, ...] = ("wx", "wy", "wz", "vx", "vy", "vz")
+#: Components of a planar twist ``[ω; v_x; v_y]``.
+PLANAR_COMPONENTS: tuple[str, ...] = ("wz", "vx", "vy")
+
+
+def _component_rows(components: Sequence[str], valid: tuple[str, ...]) -> list[int]:
+    comps = list(components) if not isinstance(components, str) else [components]
+    bad = [c for c in comps if c not in valid]
+    if not comps or bad or len(set(comps)) != len(comps):
+        raise InputError(f"components must be distinct names among {', '.join(valid)}; "
+                         f"got {comps}")
+    return [valid.index(c) for c in comps]
 
 
 def _check_q(q: ArrayLike, n: int) -> FloatArray:
@@ -594,6 +610,36 @@ class SerialChain:
             out = np.concatenate([rt @ out[..., :3, :], rt @ out[..., 3:, :]], axis=-2)
         return out
 
+    def system(self, q: ArrayLike, *, point: ArrayLike | None = None, frame: Frame = "world",
+               components: Sequence[str] = TWIST_COMPONENTS) -> System:
+        """The chain as a :class:`~manipulability.system.System`: no constraints, every
+        joint active, the tip twist (components chosen by name) as the task.
+
+        Parameters
+        ----------
+        q : array_like, shape (*batch, n)
+        point, frame
+            As for :meth:`jacobian`.
+        components : sequence of str
+            Task components among ``wx wy wz vx vy vz`` (default all six).
+
+        Returns
+        -------
+        System
+            ``J_C`` of shape ``(*batch, 0, n)``; with unit joint rates the velocity
+            ellipsoid is Yoshikawa's.
+        """
+        rows = _component_rows(components, TWIST_COMPONENTS)
+        qq = _check_q(q, self.n)
+        jt = self.jacobian(qq, point=point, frame=frame)[..., rows, :]
+        return System(np.zeros((*jt.shape[:-2], 0, self.n)), jt, np.ones(self.n, dtype=bool),
+                      self.joint_names, tuple(components),
+                      column_blocks={nm: slice(i, i + 1) for i, nm in enumerate(self.joint_names)},
+                      block_kinds=dict.fromkeys(self.joint_names, "joint"), q=qq,
+                      description=f"serial chain of {self.n} joints; task: tip twist "
+                                  f"({', '.join(components)}) in {frame} axes",
+                      mechanism=self)
+
 
 @dataclass(frozen=True, eq=False)
 class PlanarChain:
@@ -741,3 +787,24 @@ class PlanarChain:
         out = np.stack([w, vx, vy], axis=-2)
         out[..., :, idx:] = 0.0
         return out
+
+    def system(self, q: ArrayLike, *, point: ArrayLike | None = None,
+               components: Sequence[str] = PLANAR_COMPONENTS) -> System:
+        """The chain as a :class:`~manipulability.system.System`: no constraints, every
+        joint active, the tip's planar twist (components among ``wz vx vy``) as the task.
+
+        Returns
+        -------
+        System
+            ``J_C`` of shape ``(*batch, 0, n)``.
+        """
+        rows = _component_rows(components, PLANAR_COMPONENTS)
+        qq = _check_q(q, self.n)
+        jt = self.jacobian(qq, point=point)[..., rows, :]
+        names = tuple(f"q{i + 1}" for i in range(self.n))
+        return System(np.zeros((*jt.shape[:-2], 0, self.n)), jt, np.ones(self.n, dtype=bool),
+                      names, tuple(components), q=qq,
+                      column_blocks={nm: slice(i, i + 1) for i, nm in enumerate(names)},
+                      block_kinds=dict.fromkeys(names, "joint"),
+                      description=f"planar serial chain of {self.n} joints; task: tip twist "
+                                  f"({', '.join(components)})", mechanism=self)
