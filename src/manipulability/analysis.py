@@ -33,12 +33,12 @@ duals the force ellipsoid is exactly the polar of the velocity ellipsoid.
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from functools import cached_property
-from types import SimpleNamespace
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -70,6 +70,7 @@ __all__ = [
     "Analysis",
     "Finding",
     "ForceSolution",
+    "InternalForces",
     "SingularityKind",
     "Statics",
     "analyze",
@@ -211,6 +212,34 @@ class ForceSolution:
     decision: RankDecision
 
 
+@dataclass(frozen=True, eq=False)
+class InternalForces:
+    """Bases of the hyperstatic internal forces of one configuration, in
+    constraint-force space (``k``-dimensional, the rows of ``J_C``).
+
+    Attributes
+    ----------
+    all : ndarray, shape (k, h)
+        Orthonormal basis of ``N(J_Cpᵀ)``: the constraint forces the task load does
+        not determine; ``h`` is :attr:`Analysis.n_hyperstatic`.
+    actuated : ndarray, shape (k, a)
+        Orthonormal basis of those the actuator torques produce and control
+        (``J_Caᵀ f_C ≠ 0``); ``a`` is :attr:`Analysis.n_infeasible_active`.
+    indeterminate : ndarray, shape (k, h - a)
+        Orthonormal basis of ``N(J_Cᵀ)``: not fixed even by the torques (redundant
+        constraints); ``h - a`` is :attr:`Analysis.n_redundant_constraints`.
+        ``actuated`` and ``indeterminate`` together span ``all``.
+    """
+
+    all: FloatArray
+    actuated: FloatArray
+    indeterminate: FloatArray
+
+    def __post_init__(self) -> None:
+        for a in (self.all, self.actuated, self.indeterminate):
+            a.setflags(write=False)
+
+
 def _broadcast_inputs(j_c: FloatArray, j_t: FloatArray) -> tuple[FloatArray, FloatArray]:
     if j_c.shape[-1] != j_t.shape[-1]:
         raise InputError(
@@ -322,7 +351,7 @@ class Analysis:
 
     # ----------------------------------------------------- scaled matrices
     @cached_property
-    def _scaling(self) -> SimpleNamespace:
+    def _scaling(self) -> _Scaling:
         n_a = len(self._active)
         m = self._J_T.shape[-2]
         # W_a = L Lᵀ; scaled active rates β = Lᵀ θ̇_a. W_T = Rᵀ R; scaled task y = R v.
@@ -335,7 +364,7 @@ class Analysis:
         jc[..., :n_a] = jc[..., :n_a] @ lower_inv_t
         jt[..., :n_a] = jt[..., :n_a] @ lower_inv_t
         jt = upper @ jt
-        return SimpleNamespace(L=lower, L_inv_t=lower_inv_t, R=upper, jc=jc, jt=jt, perm=perm)
+        return _Scaling(L=lower, L_inv_t=lower_inv_t, R=upper, perm=perm, jc=jc, jt=jt)
 
     def _joint_rates_to_original(self, x: FloatArray) -> FloatArray:
         """Scaled, permuted joint-rate columns (n, r) → original joint rates (n, r)."""
@@ -348,23 +377,36 @@ class Analysis:
 
     # ------------------------------------------------------------ the engine
     @cached_property
-    def _engine(self) -> tuple[SimpleNamespace, SimpleNamespace, SimpleNamespace]:
+    def _engine(self) -> _Engine:
         s = self._scaling
         if not self.batch_shape:
             return _general_engine(s.jc, s.jt, len(self._active), self._rtol)
         return _batched_engine(s.jc, s.jt, len(self._active), self._rtol)
 
     @property
-    def _jcp(self) -> SimpleNamespace:
-        return self._engine[0]
+    def _jcp(self) -> _JcpFactors:
+        return self._engine.jcp
 
     @property
-    def _motion(self) -> SimpleNamespace:
-        return self._engine[1]
+    def _motion(self) -> _MotionSide:
+        return self._engine.motion
 
     @property
-    def _force(self) -> SimpleNamespace:
-        return self._engine[2]
+    def _force(self) -> _ForceSide:
+        return self._engine.force
+
+    @property
+    def _bases(self) -> _Bases:
+        """The factors behind the witnesses (one configuration only)."""
+        bases = self._engine.bases
+        if bases is None:
+            raise RuntimeError("the witnesses' bases exist only for one configuration")
+        return bases
+
+    @cached_property
+    def _f_c_per_task(self) -> FloatArray:
+        s = self._scaling
+        return _ro(_constraint_forces_per_task(s.jc, s.jt, len(self._active), self._engine))
 
     # ------------------------------------------------------------- results
     @cached_property
@@ -497,7 +539,7 @@ class Analysis:
         locked (original task coordinates)."""
         self._require_single("unstable_directions")
         u = int(self.n_unstable)
-        basis = self._motion.uu[:, :u]
+        basis: NDArray[Any] = self._bases.uu[:, :u]
         if self._wt is not None:
             basis = np.linalg.solve(self._scaling.R, basis)
         return _ro(orth(basis, rtol=0.0) if u else np.zeros((basis.shape[0], 0)))
@@ -508,10 +550,10 @@ class Analysis:
         :attr:`unstable_directions` (column ``j`` produces direction ``j`` in the
         scaled coordinates)."""
         self._require_single("unstable_joint_motions")
-        mo = self._motion
+        b = self._bases
         u = int(self.n_unstable)
         n_a = len(self._active)
-        xp = self._jcp.ntp @ _t(mo.vhu)[:, :u] / mo.su[:u]
+        xp = b.ntp @ _t(b.vhu)[:, :u] / b.su[:u]
         x = np.concatenate([np.zeros((n_a, u)), xp], axis=0)
         return _ro(self._joint_rates_to_original(x))
 
@@ -520,10 +562,9 @@ class Analysis:
         """Orthonormal basis (n, d) of joint rates with every actuator locked that
         the constraints allow (``[0; N(J_Cp)]``)."""
         self._require_single("locked_motions")
-        c = self._jcp
-        rho = int(c.d_p.rank)
+        rho = int(self._jcp.d_p.rank)
         n_a = len(self._active)
-        xp = _t(c.vhp)[:, rho:]
+        xp = _t(self._bases.vhp)[:, rho:]
         x = np.concatenate([np.zeros((n_a, xp.shape[1])), xp], axis=0)
         return _ro(self._joint_rates_to_original(x))
 
@@ -551,25 +592,24 @@ class Analysis:
         Independent of the weights."""
         self._require_single("infeasible_active_rates")
         zeta = int(self._force.d_z.rank)
-        y = self._jcp.up[:, int(self._jcp.d_p.rank):]
+        y = self._bases.up[:, int(self._jcp.d_p.rank):]
         u, _, _ = svd(np.asarray(self._J_C[:, self._active]).T @ y)
         return _ro(np.ascontiguousarray(u[:, :zeta]))
 
     @cached_property
-    def internal_forces(self) -> SimpleNamespace:
+    def internal_forces(self) -> InternalForces:
         """Bases of the hyperstatic internal forces (constraint-force space, k-dim):
         ``all`` (``N(J_Cpᵀ)``), ``actuated`` (those the actuator torques produce and
         control: ``J_Caᵀ f_C ≠ 0``) and ``indeterminate`` (``N(J_Cᵀ)``: not fixed even
-        by the torques)."""
+        by the torques); see :class:`InternalForces`."""
         self._require_single("internal_forces")
-        c = self._jcp
-        rho = int(c.d_p.rank)
-        y = c.up[:, rho:]
+        rho = int(self._jcp.d_p.rank)
+        y = self._bases.up[:, rho:]
         zeta = int(self._force.d_z.rank)
         uz, _, _ = svd(y.T @ self._scaling.jc[:, : len(self._active)])
         act = y @ uz[:, :zeta]
         ind = y @ uz[:, zeta:]
-        return SimpleNamespace(all=_ro(y), actuated=_ro(act), indeterminate=_ro(ind))
+        return InternalForces(all=_ro(y), actuated=_ro(act), indeterminate=_ro(ind))
 
     @cached_property
     def singularities(self) -> tuple[Finding, ...]:
@@ -669,7 +709,7 @@ class Analysis:
         res_s = f_s - unres_s
         jca, jcp = s.jc[..., :n_a], s.jc[..., n_a:]
         jtp = s.jt[..., n_a:]
-        f_c0 = -(c.f_c_per_task @ res_s[..., None])[..., 0]
+        f_c0 = -(self._f_c_per_task @ res_s[..., None])[..., 0]
         tau0 = (_t(c.jbar_s) @ res_s[..., None])[..., 0]
         # least-norm torque: remove the components that only load the constraints
         zeta = fo.d_z.rank
@@ -777,7 +817,139 @@ class Analysis:
 
 
 
-# ---------------------------------------------------------------------------- engines
+# ---------------------------------------------------------------------------- records
+# The engines' state is held in frozen records whose fields say, in their metadata,
+# what they are per configuration. Merging the engines' parts back into batch order
+# (:func:`_merge`) and the tests read the roles, so a new field is batched, merged and
+# checked the moment it is declared; a field declared without a role is refused.
+_ROLE = "engine_role"
+#: a per-configuration array (or RankDecision), batch dimensions leading; engines on
+#: parts of a batch are scattered back into batch order field by field
+_BATCHED = {_ROLE: "batched"}
+#: kept only where the engine ran on one configuration (``None`` in a batched record)
+_SINGLE = {_ROLE: "single"}
+#: the same for every configuration of the batch
+_SHARED = {_ROLE: "shared"}
+#: a nested record, merged field by field
+_PART = {_ROLE: "part"}
+_ROLES = ("batched", "single", "shared", "part")
+
+
+def _role(f: dataclasses.Field[Any]) -> str:
+    return str(f.metadata[_ROLE])
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class _Record:
+    """Base of the engines' records: every field has a role; arrays are read-only."""
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            if f.metadata.get(_ROLE) not in _ROLES:
+                raise TypeError(f"{type(self).__name__}.{f.name} has no engine role; declare "
+                                "it with field(metadata=_BATCHED, _SINGLE, _SHARED or _PART)")
+            value = getattr(self, f.name)
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class _Scaling(_Record):
+    """The weights as factors, and the Jacobians scaled by them, actives first.
+
+    ``L`` (n_a, n_a) and ``R`` (m, m): ``W_a = L Lᵀ`` (scaled active rates
+    ``β = Lᵀ θ̇_a``), ``W_T = Rᵀ R`` (scaled task ``y = R v``); ``L_inv_t = L⁻ᵀ``;
+    ``perm`` (n,): the actives, then the passives. ``jc`` (*batch, k, n) and ``jt``
+    (*batch, m, n): ``J_C[..., perm]`` and ``R J_T[..., perm]``, their active
+    columns multiplied by ``L⁻ᵀ``."""
+
+    L: FloatArray = field(metadata=_SHARED)
+    L_inv_t: FloatArray = field(metadata=_SHARED)
+    R: FloatArray = field(metadata=_SHARED)
+    perm: NDArray[np.intp] = field(metadata=_SHARED)
+    jc: FloatArray = field(metadata=_BATCHED)
+    jt: FloatArray = field(metadata=_BATCHED)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class _JcpFactors(_Record):
+    """The ``J_Cp`` route (eq. 24, ``N(J_Cp)``, ``N(J_Cpᵀ)``), scaled coordinates.
+
+    ``d_c``, ``d_p``: the rank decisions on ``J_C`` and ``J_Cp``; ``jbar_s``
+    (*batch, m, n_a): eq. (24); ``y_m`` (*batch, k, k): the left singular vectors of
+    ``J_Cp`` with its range columns zeroed (``N(J_Cpᵀ)`` in the others)."""
+
+    d_c: RankDecision = field(metadata=_BATCHED)
+    d_p: RankDecision = field(metadata=_BATCHED)
+    jbar_s: FloatArray = field(metadata=_BATCHED)
+    y_m: FloatArray = field(metadata=_BATCHED)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class _MotionSide(_Record):
+    """Definition (20) through ``N(J_C)``, scaled coordinates.
+
+    ``d_u``: the rank of ``J_Tp`` on ``N(J_Cp)`` (unstable directions); ``d_m``: of
+    the manipulability Jacobian off them; ``u_inf`` (*batch, m, m): an orthonormal
+    basis of the unstable directions, then zero columns; ``gp`` (*batch, m, n_a):
+    ``J_T P_N B⁺`` off the unstable directions; ``axes_s`` (*batch, m, m) and
+    ``lengths`` (*batch, m): the velocity ellipsoid; ``dim_k`` (*batch,):
+    ``dim N(J_Cp)``."""
+
+    d_u: RankDecision = field(metadata=_BATCHED)
+    d_m: RankDecision = field(metadata=_BATCHED)
+    u_inf: FloatArray = field(metadata=_BATCHED)
+    gp: FloatArray = field(metadata=_BATCHED)
+    axes_s: FloatArray = field(metadata=_BATCHED)
+    lengths: FloatArray = field(metadata=_BATCHED)
+    dim_k: NDArray[np.intp] = field(metadata=_BATCHED)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class _ForceSide(_Record):
+    """``Z = N(J_Cpᵀ)ᵀ J_Ca`` (rows from ``y_m``): actuated internal forces and,
+    dually, infeasible active rates.
+
+    ``uz`` (*batch, k, k), ``sz`` (*batch, min(k, n_a)), ``vhz`` (*batch, n_a, n_a):
+    its SVD; ``d_z``: its rank decision."""
+
+    uz: FloatArray = field(metadata=_BATCHED)
+    sz: FloatArray = field(metadata=_BATCHED)
+    vhz: FloatArray = field(metadata=_BATCHED)
+    d_z: RankDecision = field(metadata=_BATCHED)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class _Bases(_Record):
+    """Factors of one configuration behind the witnesses of its findings, scaled.
+
+    ``up`` (k, k), ``vhp`` (n_p, n_p): singular vectors of ``J_Cp``; ``ntp``
+    (n_p, n_p): ``vhpᵀ`` with its row-space columns zeroed (``N(J_Cp)``);
+    ``jcp_pinv`` (n_p, k): ``J_Cp⁺``; ``uu`` (m, m), ``su``, ``vhu`` (n_p, n_p): the
+    SVD of ``J_Tp N(J_Cp)``."""
+
+    up: FloatArray = field(metadata=_SINGLE)
+    vhp: FloatArray = field(metadata=_SINGLE)
+    ntp: FloatArray = field(metadata=_SINGLE)
+    jcp_pinv: FloatArray = field(metadata=_SINGLE)
+    uu: FloatArray = field(metadata=_SINGLE)
+    su: FloatArray = field(metadata=_SINGLE)
+    vhu: FloatArray = field(metadata=_SINGLE)
+
+
+@dataclass(frozen=True, eq=False, kw_only=True)
+class _Engine(_Record):
+    """Everything the engines computed for an analysis: the three sides, which
+    configurations took the regular fast path (``regular``, (*batch,)), and for one
+    configuration the :class:`_Bases` (``None`` when batched)."""
+
+    jcp: _JcpFactors = field(metadata=_PART)
+    motion: _MotionSide = field(metadata=_PART)
+    force: _ForceSide = field(metadata=_PART)
+    regular: NDArray[np.bool_] = field(metadata=_BATCHED)
+    bases: _Bases | None = field(default=None, metadata=_SINGLE)
+
+
 _D_NAMES = {
     "d_c": "rank of J_C",
     "d_p": "rank of J_Cp",
@@ -787,17 +959,17 @@ _D_NAMES = {
 }
 
 
+# ---------------------------------------------------------------------------- engines
 def _spectral(a: FloatArray) -> FloatArray:
     return (np.linalg.norm(a, ord=2, axis=(-2, -1)) if a.shape[-1] and a.shape[-2]
             else np.zeros(a.shape[:-2]))
 
 
-def _general_engine(jc: FloatArray, jt: FloatArray, n_a: int, rtol: float
-                    ) -> tuple[SimpleNamespace, SimpleNamespace, SimpleNamespace]:
+def _general_engine(jc: FloatArray, jt: FloatArray, n_a: int, rtol: float) -> _Engine:
     """Every quantity of the analysis, for any mechanism (the reference path).
 
-    ``jc``, ``jt`` are scaled and permuted (actives first); returns the J_Cp route,
-    the motion side and the force side as namespaces (see :class:`Analysis`)."""
+    ``jc``, ``jt`` are scaled and permuted (actives first); for one configuration
+    (no batch dimensions) the record keeps the :class:`_Bases` of the witnesses."""
     k, n = jc.shape[-2:]
     m = jt.shape[-2]
     n_p = n - n_a
@@ -811,17 +983,13 @@ def _general_engine(jc: FloatArray, jt: FloatArray, n_a: int, rtol: float
     jbar_s = jt[..., :n_a] - jt[..., n_a:] @ (jcp_pinv @ jca)
     ntp = _t(vhp) * column_mask(d_p.rank, n_p, null=True)[..., None, :]
     y_m = up * column_mask(d_p.rank, k, null=True)[..., None, :]
-    # (J_Cpᵀ)⁺ J_Tpᵀ: constraint forces per task wrench (statics, eq. 16)
-    f_c_per_task = _t(jcp_pinv) @ _t(jt[..., n_a:])
-    c = SimpleNamespace(d_c=d_c, up=up, vhp=vhp, d_p=d_p, f_c_per_task=f_c_per_task,
-                        jbar_s=jbar_s,
-                        ntp=ntp, y_m=y_m)
+    c = _JcpFactors(d_c=d_c, d_p=d_p, jbar_s=jbar_s, y_m=y_m)
     # force side: the active-joint part of J_C on N(J_Cpᵀ). Its rank is the number of
     # actuated internal forces and, dually, of forbidden active-rate combinations: the
     # feasible active rates are N(N(J_Cpᵀ)ᵀ J_Ca) (one decision for both)
     uz, sz, vhz = svd(_t(y_m) @ jca)
     d_z = decide_rank(_D_NAMES["d_z"], sz, rtol, scale=d_c.scale)
-    fo = SimpleNamespace(uz=uz, sz=sz, vhz=vhz, d_z=d_z)
+    fo = _ForceSide(uz=uz, sz=sz, vhz=vhz, d_z=d_z)
     # motion side. 1. unstable directions: J_Tp on N(J_Cp), every actuator locked
     uu, su, vhu = svd(jt[..., n_a:] @ ntp)
     jt_scale = _spectral(jt)
@@ -832,13 +1000,15 @@ def _general_engine(jc: FloatArray, jt: FloatArray, n_a: int, rtol: float
     null = _t(vhc) * column_mask(d_c.rank, n, null=True)[..., None, :]
     ub, sb, vhb = svd(null[..., :n_a, :])
     g = jt @ (null @ masked_pinv(ub, sb, vhb, n_a - d_z.rank))
-    mo = _bounded_part(g, u_inf, d_u, rtol, jt_scale)
-    mo.update(d_u=d_u, ub=ub, uu=uu, su=su, vhu=vhu, dim_k=n_p - d_p.rank)
-    return c, SimpleNamespace(**mo), fo
+    mo = _bounded_part(g, u_inf, d_u, rtol, jt_scale, np.asarray(n_p - d_p.rank))
+    bases = None if jc.ndim > 2 else _Bases(up=up, vhp=vhp, ntp=ntp, jcp_pinv=jcp_pinv,
+                                            uu=uu, su=su, vhu=vhu)
+    return _Engine(jcp=c, motion=mo, force=fo, regular=np.zeros(jc.shape[:-2], dtype=bool),
+                   bases=bases)
 
 
 def _bounded_part(g: FloatArray, u_inf: FloatArray, d_u: RankDecision, rtol: float,
-                  jt_scale: FloatArray) -> dict[str, Any]:
+                  jt_scale: FloatArray, dim_k: NDArray[np.intp]) -> _MotionSide:
     """Axes and lengths of ``g(ball) + range(u_inf)``, with the unmanipulable decision.
 
     The decision's scale is ``σ_max(J_T)``, the matrix the ellipsoid comes from —
@@ -857,21 +1027,12 @@ def _bounded_part(g: FloatArray, u_inf: FloatArray, d_u: RankDecision, rtol: flo
     axes_s, lengths = _stacked_axes(g, u_inf, d_u.rank, 0.0)
     n_fin = np.minimum(d_m.rank, m - d_u.rank)
     lengths = np.where(np.arange(m) >= (d_u.rank + n_fin)[..., None], 0.0, lengths)
-    return {"d_m": d_m, "u_inf": u_inf, "gp": gp, "axes_s": axes_s, "lengths": lengths}
+    return _MotionSide(d_u=d_u, d_m=d_m, u_inf=u_inf, gp=gp, axes_s=axes_s, lengths=lengths,
+                       dim_k=dim_k)
 
 
-# fields of the engine that batched results use (the others serve per-configuration
-# reports, which always run the general engine on one configuration)
-_BATCH_FIELDS = (
-    ("d_c", "d_p", "f_c_per_task", "jbar_s", "y_m"),
-    ("d_u", "d_m", "u_inf", "gp", "axes_s", "lengths", "dim_k"),
-    ("uz", "sz", "vhz", "d_z"),
-)
-
-
-def _batched_engine(jc: FloatArray, jt: FloatArray, n_a: int, rtol: float
-                    ) -> tuple[SimpleNamespace, SimpleNamespace, SimpleNamespace]:
-    """The batched fields, with a fast path for *regular* configurations.
+def _batched_engine(jc: FloatArray, jt: FloatArray, n_a: int, rtol: float) -> _Engine:
+    """The batched records, with a fast path for *regular* configurations.
 
     A configuration is regular when ``J_Cp`` is square and of full rank (so
     ``N(J_Cpᵀ) = {0}`` and every active rate is feasible): then
@@ -897,21 +1058,19 @@ def _batched_engine(jc: FloatArray, jt: FloatArray, n_a: int, rtol: float
         d_c = decide_rank(_D_NAMES["d_c"], sc, rtol)
         d_p = decide_rank(_D_NAMES["d_p"], sp, rtol, scale=d_c.scale)
         regular = d_p.rank == n_p
-    parts: list[tuple[NDArray[np.intp], tuple[SimpleNamespace, ...]]] = []
+    parts: list[tuple[NDArray[np.intp], _Engine]] = []
     reg = np.flatnonzero(regular)
     if reg.size:
         parts.append((reg, _regular_engine(jc2[reg], jt2[reg], n_a, rtol, sc[reg], sp[reg])))
     irr = np.flatnonzero(~regular)
     if irr.size or count == 0:
         parts.append((irr, _general_engine(jc2[irr], jt2[irr], n_a, rtol)))
-    return tuple(_merge(parts, count, batch, i, names)  # type: ignore[return-value]
-                 for i, names in enumerate(_BATCH_FIELDS))
+    return _merge(parts, count, batch)
 
 
 def _regular_engine(jc: FloatArray, jt: FloatArray, n_a: int, rtol: float,
-                    sc: FloatArray, sp: FloatArray
-                    ) -> tuple[SimpleNamespace, SimpleNamespace, SimpleNamespace]:
-    """The batched fields for regular configurations (see :func:`_batched_engine`)."""
+                    sc: FloatArray, sp: FloatArray) -> _Engine:
+    """The batched records for regular configurations (see :func:`_batched_engine`)."""
     count, k, n = jc.shape
     m = jt.shape[-2]
     n_p = n - n_a
@@ -919,69 +1078,92 @@ def _regular_engine(jc: FloatArray, jt: FloatArray, n_a: int, rtol: float,
     d_p = decide_rank(_D_NAMES["d_p"], sp, rtol, scale=d_c.scale)
     jca, jcp = jc[..., :n_a], jc[..., n_a:]
     jtp = jt[..., n_a:]
-    if n_p:
-        p_mat = np.linalg.solve(jcp, jca)
-        f_c_per_task = np.linalg.solve(_t(jcp), _t(jtp))
-    else:
-        p_mat = np.zeros((count, 0, n_a))
-        f_c_per_task = np.zeros((count, k, m))
+    p_mat = np.linalg.solve(jcp, jca) if n_p else np.zeros((count, 0, n_a))
     jbar_s = jt[..., :n_a] - jtp @ p_mat
-    c = SimpleNamespace(d_c=d_c, d_p=d_p, f_c_per_task=f_c_per_task, jbar_s=jbar_s,
-                        y_m=np.zeros((count, k, k)))
+    c = _JcpFactors(d_c=d_c, d_p=d_p, jbar_s=jbar_s, y_m=np.zeros((count, k, k)))
     jt_scale = _spectral(jt)
     d_u = decide_rank(_D_NAMES["d_u"], np.zeros((count, min(m, n_p))), rtol, scale=jt_scale)
-    mo = _bounded_part(jbar_s, np.zeros((count, m, m)), d_u, rtol, jt_scale)
-    mo.update(d_u=d_u, dim_k=np.zeros(count, dtype=np.intp))
+    mo = _bounded_part(jbar_s, np.zeros((count, m, m)), d_u, rtol, jt_scale,
+                       np.zeros(count, dtype=np.intp))
     p_z = min(k, n_a)
     d_z = decide_rank(_D_NAMES["d_z"], np.zeros((count, p_z)), rtol, scale=d_c.scale)
-    fo = SimpleNamespace(uz=np.broadcast_to(np.eye(k), (count, k, k)),
-                         sz=np.zeros((count, p_z)),
-                         vhz=np.broadcast_to(np.eye(n_a), (count, n_a, n_a)), d_z=d_z)
-    return c, SimpleNamespace(**mo), fo
+    fo = _ForceSide(uz=np.broadcast_to(np.eye(k), (count, k, k)),
+                    sz=np.zeros((count, p_z)),
+                    vhz=np.broadcast_to(np.eye(n_a), (count, n_a, n_a)), d_z=d_z)
+    return _Engine(jcp=c, motion=mo, force=fo, regular=np.ones(count, dtype=bool))
 
 
-def _reshape_field(value: Any, batch: tuple[int, ...]) -> Any:
-    if isinstance(value, RankDecision):
-        dec = RankDecision(value.name,
-                           value.singular_values.reshape(*batch, *value.singular_values.shape[1:]),
-                           value.scale.reshape(batch), value.rtol, value.tol.reshape(batch),
-                           value.rank.reshape(batch))
-        return dec
-    arr = np.asarray(value)
+def _constraint_forces_per_task(jc: FloatArray, jt: FloatArray, n_a: int,
+                                engine: _Engine) -> FloatArray:
+    """``(J_Cpᵀ)⁺ J_Tpᵀ``, shape (*batch, k, m): the constraint forces per task wrench
+    (statics, eq. 16), computed only when statics are asked for, each configuration
+    as the engine that analysed it would have: from ``J_Cp⁺`` (general engine) or by
+    an LU solve (regular fast path)."""
+    if engine.bases is not None:
+        return _t(engine.bases.jcp_pinv) @ _t(jt[..., n_a:])
+    batch = jc.shape[:-2]
+    k, n = jc.shape[-2:]
+    m = jt.shape[-2]
+    count = int(np.prod(batch))
+    jc2 = jc.reshape(count, k, n)
+    jt2 = jt.reshape(count, m, n)
+    out = np.zeros((count, k, m))
+    reg = np.flatnonzero(engine.regular.reshape(count))
+    if reg.size and n > n_a:
+        jcr, jtr = jc2[reg], jt2[reg]
+        out[reg] = np.linalg.solve(_t(jcr[..., n_a:]), _t(jtr[..., n_a:]))
+    irr = np.flatnonzero(~engine.regular.reshape(count))
+    if irr.size:
+        jci, jti = jc2[irr], jt2[irr]
+        up, sp, vhp = svd(jci[..., n_a:])
+        jcp_pinv = masked_pinv(up, sp, vhp, engine.jcp.d_p.rank.reshape(count)[irr])
+        out[irr] = _t(jcp_pinv) @ _t(jti[..., n_a:])
+    return out.reshape(*batch, k, m)
+
+
+# --------------------------------------------------------------------- merging parts
+_R = TypeVar("_R", bound=_Record)
+
+
+def _merge(parts: Sequence[tuple[NDArray[np.intp], _R]], count: int,
+           batch: tuple[int, ...]) -> _R:
+    """One record in batch order from records of parts of a flat batch of ``count``
+    (``parts`` pairs each record with the flat indices it covers), field by field as
+    the fields' roles say."""
+    first = parts[0][1]
+    values: dict[str, Any] = {}
+    for f in fields(first):
+        role = _role(f)
+        vals = [(idx, getattr(rec, f.name)) for idx, rec in parts]
+        if role == "single":
+            values[f.name] = None
+        elif role == "shared":
+            values[f.name] = vals[0][1]
+        elif role == "part":
+            values[f.name] = _merge(vals, count, batch)
+        else:
+            values[f.name] = _scatter(vals, count, batch)
+    return type(first)(**values)
+
+
+def _scatter(vals: list[tuple[NDArray[np.intp], Any]], count: int,
+             batch: tuple[int, ...]) -> Any:
+    """A batched field (array or RankDecision) in batch order, shape (*batch, ...)."""
+    first = vals[0][1]
+    if isinstance(first, RankDecision):
+        arrays = {name: _scatter([(idx, getattr(d, name)) for idx, d in vals], count, batch)
+                  for name in ("singular_values", "scale", "tol", "rank")}
+        return RankDecision(first.name, arrays["singular_values"], arrays["scale"],
+                            first.rtol, arrays["tol"], arrays["rank"])
+    if len(vals) == 1:   # one engine covered the whole batch, in order
+        arr = np.asarray(first)
+        return arr.reshape(*batch, *arr.shape[1:])
+    arr = np.empty((count, *np.shape(first)[1:]), dtype=np.asarray(first).dtype)
+    for idx, v in vals:
+        arr[idx] = v
+    arr.setflags(write=False)
     return arr.reshape(*batch, *arr.shape[1:])
 
-
-def _merge(parts: list[tuple[NDArray[np.intp], tuple[SimpleNamespace, ...]]], count: int,
-           batch: tuple[int, ...], which: int, names: tuple[str, ...]) -> SimpleNamespace:
-    """Scatter the fields ``names`` of engine part ``which`` back into batch order."""
-    if len(parts) == 1:   # one engine covered the whole batch, in order
-        ns = parts[0][1][which]
-        return SimpleNamespace(**{name: _reshape_field(getattr(ns, name), batch)
-                                  for name in names})
-    out: dict[str, Any] = {}
-    for name in names:
-        vals = [(idx, getattr(ns[which], name)) for idx, ns in parts]
-        first = vals[0][1]
-        if isinstance(first, RankDecision):
-            fields = {}
-            for f in ("singular_values", "scale", "tol", "rank"):
-                arr = np.empty((count, *getattr(first, f).shape[1:]),
-                               dtype=getattr(first, f).dtype)
-                for idx, d in vals:
-                    arr[idx] = getattr(d, f)
-                fields[f] = arr.reshape(*batch, *arr.shape[1:])
-            dec = RankDecision(first.name, fields["singular_values"], fields["scale"],
-                               first.rtol, fields["tol"], fields["rank"])
-            for arr in (dec.singular_values, dec.scale, dec.tol, dec.rank):
-                arr.setflags(write=False)
-            out[name] = dec
-        else:
-            first = np.asarray(first)
-            arr = np.empty((count, *first.shape[1:]), dtype=first.dtype)
-            for idx, v in vals:
-                arr[idx] = v
-            out[name] = arr.reshape(*batch, *arr.shape[1:])
-    return SimpleNamespace(**out)
 
 def _num(value: Any) -> float | str:
     x = float(value)
