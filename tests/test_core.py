@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import scipy.linalg as sla
@@ -636,3 +638,248 @@ def test_integers_beyond_the_float_range_are_input_errors():
     with pytest.raises(mp.InputError, match="J_T must contain only finite numbers; an integer is "
                                             "too large for a float"):
         mp.analyze(np.zeros((0, 1)), [[10**400]], [0])
+
+
+# ------------------------------------------------------- the engine's records
+# The engine keeps its state in frozen records whose fields declare a role (batched,
+# single, shared, part). These tests walk the fields, so a new field is checked the
+# moment it is declared.
+from manipulability import analysis as _an  # noqa: E402
+
+RECORDS = (_an._Scaling, _an._JcpFactors, _an._MotionSide, _an._ForceSide, _an._Bases,
+           _an._Engine)
+
+
+def _leaves(record, prefix=""):
+    """(path, role, value) of every field, nested records flattened."""
+    for f in dataclasses.fields(record):
+        value, role = getattr(record, f.name), f.metadata[_an._ROLE]
+        if role == "part":
+            yield from _leaves(value, f"{prefix}{f.name}.")
+        else:
+            yield f"{prefix}{f.name}", role, value
+
+
+def _arrays(value):
+    """The arrays of a field value: itself, or a RankDecision's."""
+    if isinstance(value, mp.RankDecision):
+        return {"singular_values": value.singular_values, "scale": value.scale,
+                "tol": value.tol, "rank": value.rank}
+    return {"": value}
+
+
+def _records(res):
+    return {"scaling": res._scaling, "engine": res._engine}
+
+
+def test_every_record_field_declares_its_role():
+    defined = {c for c in vars(_an).values()
+               if isinstance(c, type) and issubclass(c, _an._Record) and c is not _an._Record}
+    assert defined == set(RECORDS)
+    for cls in RECORDS:
+        for f in dataclasses.fields(cls):
+            assert f.metadata.get(_an._ROLE) in _an._ROLES, f"{cls.__name__}.{f.name}"
+
+
+def test_a_record_field_without_a_role_is_refused():
+    @dataclasses.dataclass(frozen=True, eq=False, kw_only=True)
+    class Unmarked(_an._Record):
+        x: np.ndarray
+
+    with pytest.raises(TypeError, match=r"Unmarked\.x has no engine role"):
+        Unmarked(x=np.zeros(2))
+
+
+def mixed_batch(rng, n_a, n_p, k, m, batch):
+    """(J_C, J_T) over ``batch`` mixing regular, near-singular and singular J_Cp."""
+    count, n = int(np.prod(batch)), n_a + n_p
+    jc = rng.normal(size=(count, k, n))
+    jt = rng.normal(size=(count, m, n))
+    if n_p and k and count > 3:
+        jc[1, :, n_a] = 0.0                            # J_Cp singular
+        jc[2, :, n_a:] *= 1e-7                         # near-singular but regular
+        if n_p >= 2:
+            jc[3, :, n_a + 1] = 0.5 * jc[3, :, n_a]    # two dependent passive columns
+    return jc.reshape(*batch, k, n), jt.reshape(*batch, m, n)
+
+
+def check_records_per_configuration(jc, jt, active, **kw):
+    """Every field of every record of a batched analysis against the analyses of each
+    configuration: batched fields lead with the batch shape and hold, at each index,
+    exactly what the same engine gives that configuration alone (and, off the regular
+    fast path, exactly the unbatched oracle's value); single-configuration fields are
+    absent; shared fields equal the oracle's."""
+    res = mp.analyze(jc, jt, active, **kw)
+    batch, nb = res.batch_shape, len(res.batch_shape)
+    assert batch
+    for idx in np.ndindex(*batch):
+        alone = mp.analyze(jc[idx][None], jt[idx][None], active, **kw)   # same engine path
+        oracle = mp.analyze(jc[idx], jt[idx], active, **kw)              # the general engine
+        regular = bool(res._engine.regular[idx])
+        for key, record in _records(res).items():
+            rows = zip(_leaves(record), _leaves(_records(alone)[key]),
+                       _leaves(_records(oracle)[key]), strict=True)
+            for (path, role, value), (_, _, v_alone), (_, _, v_oracle) in rows:
+                if role == "single":
+                    assert value is None and v_oracle is not None, path
+                    continue
+                if role == "shared":
+                    for name, arr in _arrays(value).items():
+                        np.testing.assert_array_equal(arr, _arrays(v_oracle)[name], err_msg=path)
+                    continue
+                assert role == "batched", path
+                for name, arr in _arrays(value).items():
+                    where = f"{key}.{path}.{name}"
+                    ref = _arrays(v_oracle)[name]
+                    assert arr.shape[:nb] == batch, where
+                    assert arr.shape[nb:] == np.shape(ref), where
+                    np.testing.assert_array_equal(arr[idx], _arrays(v_alone)[name][0],
+                                                  err_msg=where)
+                    # off the fast path: the oracle's values; on it: the oracle's decisions
+                    if not regular or name == "rank":
+                        np.testing.assert_array_equal(arr[idx], ref, err_msg=where)
+        # and the lazily computed constraint forces per task wrench (statics)
+        np.testing.assert_array_equal(res._f_c_per_task[idx], alone._f_c_per_task[0])
+        if not regular:
+            np.testing.assert_array_equal(res._f_c_per_task[idx], oracle._f_c_per_task)
+    return res
+
+
+@pytest.mark.parametrize("batch", [(6,), (3, 2), (2, 1, 3)])
+@pytest.mark.parametrize(("n_a", "n_p", "k", "m"),
+                         [(2, 3, 3, 2), (3, 2, 2, 3), (1, 0, 0, 1), (2, 2, 3, 2), (2, 3, 2, 2)])
+@pytest.mark.parametrize("weighted", [False, True])
+def test_record_fields_match_per_configuration_on_a_mixed_batch(batch, n_a, n_p, k, m, weighted):
+    rng = np.random.default_rng(5)
+    jc, jt = mixed_batch(rng, n_a, n_p, k, m, batch)
+    perm = rng.permutation(n_a + n_p)
+    active = np.argsort(perm)[:n_a]
+    kw = {"active_weight": rng.uniform(0.5, 2.0, n_a), "task_weight": rng.uniform(0.5, 2, m)} \
+        if weighted else {}
+    res = check_records_per_configuration(jc[..., perm], jt[..., perm], active, **kw)
+    if k == n_p and n_p:   # the batch really mixes both engines
+        assert res._engine.regular.any() and not res._engine.regular.all()
+
+
+@SETTINGS
+@given(singular_or_general_mechanisms(), st.sampled_from([(4,), (2, 2)]))
+def test_record_fields_match_per_configuration_on_random_mechanisms(mech, batch):
+    jc, jt, active = mech
+    rng = np.random.default_rng(int(abs(jc).sum() * 1e6) % 2**32)
+    count = int(np.prod(batch))
+    jcb = jc + 0.1 * rng.normal(size=(count, *jc.shape))
+    jtb = jt + 0.1 * rng.normal(size=(count, *jt.shape))
+    n_a = len(active)
+    if jc.shape[1] > n_a and jc.shape[0]:
+        jcb[0, :, n_a] = 0.0                 # a singular J_Cp among the others
+    check_records_per_configuration(jcb.reshape(*batch, *jc.shape),
+                                    jtb.reshape(*batch, *jt.shape), active)
+
+
+@pytest.mark.parametrize("batch", [(), (4,)])
+def test_every_record_array_is_read_only(batch):
+    rng = np.random.default_rng(2)
+    jc, jt = mixed_batch(rng, 2, 3, 3, 2, batch or (1,))
+    if not batch:
+        jc, jt = jc[0], jt[0]
+    res = mp.analyze(jc, jt, [0, 1], active_weight=[1.0, 2.0])
+    res.statics([1.0, 0.5])
+    seen = 0
+    records = dict(_records(res))
+    if res._engine.bases is not None:
+        records["bases"] = res._engine.bases
+    for record in records.values():
+        for path, _, value in _leaves(record):
+            if value is None or isinstance(value, _an._Record):
+                continue
+            for name, arr in _arrays(value).items():
+                if isinstance(arr, np.generic):   # a numpy scalar is immutable
+                    continue
+                assert isinstance(arr, np.ndarray), path
+                assert not arr.flags.writeable, f"{path}.{name}"
+                seen += 1
+    assert seen > 20
+    assert not res._f_c_per_task.flags.writeable
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        res._engine.motion.lengths = np.zeros(2)  # type: ignore[misc]
+
+
+def test_internal_forces_is_a_frozen_record_of_read_only_bases():
+    # hyperstatic and over-actuated: two actives pushing one passive slider
+    jc = np.array([[-1.0, 0.0, 1.0], [0.0, -1.0, 1.0], [-2.0, 0.0, 2.0]])
+    res = mp.analyze(jc, np.array([[0.0, 0.0, 1.0]]), [0, 1])
+    forces = res.internal_forces
+    assert isinstance(forces, mp.analysis.InternalForces)
+    k = jc.shape[0]
+    assert forces.all.shape == (k, int(res.n_hyperstatic)) == (k, 2)
+    assert forces.actuated.shape == (k, int(res.n_infeasible_active)) == (k, 1)
+    assert forces.indeterminate.shape == (k, int(res.n_redundant_constraints)) == (k, 1)
+    # actuated and indeterminate split N(J_Cpᵀ) orthogonally
+    both = np.hstack([forces.actuated, forces.indeterminate])
+    np.testing.assert_allclose(both.T @ both, np.eye(2), atol=1e-12)
+    np.testing.assert_allclose(forces.all @ forces.all.T, both @ both.T, atol=1e-12)
+    np.testing.assert_allclose(jc[:, 2:].T @ forces.all, 0.0, atol=1e-12)
+    np.testing.assert_allclose(jc.T @ forces.indeterminate, 0.0, atol=1e-12)
+    for arr in (forces.all, forces.actuated, forces.indeterminate):
+        assert not arr.flags.writeable
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        forces.all = np.zeros((3, 0))  # type: ignore[misc]
+
+
+def test_statics_factors_are_computed_only_when_statics_are_asked_for():
+    rng = np.random.default_rng(4)
+    jc, jt = mixed_batch(rng, 2, 3, 3, 2, (5,))
+    res = mp.analyze(jc, jt, [0, 1])
+    _ = res.velocity_ellipsoid, res.decisions, res.jbar
+    assert "_f_c_per_task" not in vars(res)
+    res.statics([1.0, 0.0])
+    assert "_f_c_per_task" in vars(res)
+
+
+@SETTINGS
+@given(singular_or_general_mechanisms(), st.integers(0, 2**32 - 1))
+def test_batched_analysis_equals_per_configuration_analyses(mech, seed):
+    """A batch mixing the drawn mechanism with perturbed, singular and near-singular
+    copies: every public result equals that of the analysis of each configuration."""
+    jc, jt, active = mech
+    rng = np.random.default_rng(seed)
+    n_a, (k, n), m = len(active), jc.shape, jt.shape[0]
+    count = 5
+    jcb = jc + 0.2 * rng.normal(size=(count, k, n))
+    jtb = jt + 0.2 * rng.normal(size=(count, m, n))
+    jcb[0], jtb[0] = jc, jt
+    if n > n_a and k:
+        jcb[1, :, n_a] = 0.0
+        jcb[2, :, n_a:] *= 1e-7
+    res = mp.analyze(jcb, jtb, active)
+    f = rng.normal(size=m)
+    tau = rng.normal(size=n_a)
+    stat, sol = res.statics(f), res.forces_from_torques(tau)
+    for i in range(count):
+        one = mp.analyze(jcb[i], jtb[i], active)
+        for name in ("n_unstable", "n_degenerate", "n_passive_internal", "n_infeasible_active",
+                     "n_hyperstatic", "n_redundant_constraints", "closed_form_valid",
+                     "is_under_constrained", "is_singular"):
+            assert getattr(res, name)[i] == getattr(one, name), name
+        assert res[i].kinds == one.kinds
+        for key, dec in res.decisions.items():
+            assert dec.rank[i] == one.decisions[key].rank, key
+        e1, eb = one.velocity_ellipsoid, res.velocity_ellipsoid[i]
+        big = np.max(np.where(np.isfinite(e1.lengths), e1.lengths, 0.0), initial=1.0)
+        np.testing.assert_array_equal(np.isinf(eb.lengths), np.isinf(e1.lengths))
+        np.testing.assert_allclose(eb.lengths, e1.lengths, rtol=1e-8, atol=1e-12 * big)
+        np.testing.assert_allclose(shape_matrix(eb), shape_matrix(e1), rtol=1e-7,
+                                   atol=1e-9 * (1 + np.abs(shape_matrix(e1)).max()))
+        scale = 1 + np.abs(one.jbar).max()
+        np.testing.assert_allclose(res.jbar[i], one.jbar, rtol=1e-7, atol=1e-9 * scale)
+        st1 = one.statics(f)
+        np.testing.assert_allclose(stat.unresisted[i], st1.unresisted, atol=1e-9 * (1 + abs(f).max()))
+        np.testing.assert_allclose(stat.tau[i], st1.tau, rtol=1e-6,
+                                   atol=1e-8 * scale * (1 + abs(f).max()))
+        sol1 = one.forces_from_torques(tau)
+        np.testing.assert_array_equal(sol.n_indeterminate[i], sol1.n_indeterminate)
+        # indexing re-analyses the configuration alone: exactly the per-configuration result
+        sub = res[i]
+        np.testing.assert_array_equal(sub.velocity_ellipsoid.lengths, e1.lengths)
+        np.testing.assert_array_equal(sub.jbar, one.jbar)
+        np.testing.assert_array_equal(sub.statics(f).tau, st1.tau)
