@@ -227,8 +227,9 @@ class InternalForces:
         (``J_Caᵀ f_C ≠ 0``); ``a`` is :attr:`Analysis.n_infeasible_active`.
     indeterminate : ndarray, shape (k, h - a)
         Orthonormal basis of ``N(J_Cᵀ)``: not fixed even by the torques (redundant
-        constraints); ``h - a`` is :attr:`Analysis.n_redundant_constraints`.
-        ``actuated`` and ``indeterminate`` together span ``all``.
+        constraints); ``h - a`` equals :attr:`Analysis.n_redundant_constraints`
+        (a separate rank decision) except within the tolerance of a decision.
+        ``actuated`` and ``indeterminate`` are orthogonal and together span ``all``.
     """
 
     all: FloatArray
