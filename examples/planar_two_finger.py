@@ -41,7 +41,7 @@ def report(name, res):
 
 for piv, label in ((True, "pivoting"), (False, "no pivoting (welded)")):
     g = paper_two_finger_grasp(pivoting=piv)
-    print(f"\n[physical, {label}] passive joints: {g.matrices.n_passive}")
+    print(f"\n[physical, {label}] passive joints: {g.n_passive}")
     report(f"physical model, {label}", g.analyze())
 
 for piv in (True, False):

@@ -46,7 +46,7 @@ print(" ", g3.manipulability().message)
 res = g3.analyze()
 print(f"  core: unstable {bool(res.is_unstable)}, unmanipulable {bool(res.is_unmanipulable)}")
 st = g3.statics()
-m = g3.matrices
+m = g3  # the grasp matrices J, B, A, ... (g3.system.extras)
 print(f"  squeeze directions: {st.internal_basis.shape[1]}, controlled by the torques: "
       f"{np.linalg.matrix_rank(m.J.T @ m.B @ st.internal_basis)}")
 print(f"  squeeze-force ellipsoid semi-axes (N per unit torque norm): "

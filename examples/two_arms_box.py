@@ -46,5 +46,5 @@ for f in res.singularities:
 sq = g.squeeze_ellipsoid()
 print("internal-force ellipsoid (f_T = 0), semi-axes:", sq.lengths[:6])
 print("  first axis (left tau, left f, right tau, right f):", sq.axes[:, 0])
-held = mp.internal_force_ellipsoid(*g.system())
+held = mp.internal_force_ellipsoid(g.system.J_C, g.system.J_T, g.system.active)
 print("eq. (30) with the box held still (core, task='held'), semi-axes:", held.lengths)

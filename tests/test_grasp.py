@@ -19,6 +19,12 @@ from manipulability.spatial import rotation_about
 # --------------------------------------------------------------------- helpers
 
 
+def jac(g: Grasp) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(J_C, J_T, active)`` of a grasp for the core's matrix functions."""
+    s = g.system
+    return s.J_C, s.J_T, s.active
+
+
 def proj(basis: np.ndarray) -> np.ndarray:
     """Orthogonal projector onto the span of the columns."""
     q, _ = np.linalg.qr(basis)
@@ -111,14 +117,14 @@ def bar_ellipse_independent(*, pivoting: bool, printed: bool) -> np.ndarray:
 
 def test_matrices_annihilate_and_keep_structure():
     g = fingertip_grasp([0.0, 2.1, 4.0], [[0.1, -0.2, 0.3], [0.0, 0.1, -0.1], [0.2, 0.0, 0.1]])
-    m = g.matrices
-    assert m.J_C.shape == (12, 18) and m.J_T.shape == (6, 18)
+    m = g
+    assert m.system.J_C.shape == (12, 18) and m.system.J_T.shape == (6, 18)
     np.testing.assert_allclose(m.A_tilde @ m.A, 0.0, atol=1e-14)
     np.testing.assert_allclose(m.A_tilde @ m.A_tilde.T, np.eye(12), atol=1e-13)
     np.testing.assert_allclose(m.B.T @ m.HT, 0.0, atol=1e-14)
     assert m.finger_columns == (slice(0, 3), slice(3, 6), slice(6, 9))
     assert m.contact_columns == (slice(9, 12), slice(12, 15), slice(15, 18))
-    np.testing.assert_array_equal(m.active, np.arange(9))
+    np.testing.assert_array_equal(m.system.active_indices, np.arange(9))
     # a finger's joints only enter its own contact's rows
     assert np.all(m.J[m.contact_rows[0], 3:] == 0.0)
     # J_T on the constraint manifold is the object twist: pick an object twist v,
@@ -127,8 +133,8 @@ def test_matrices_annihilate_and_keep_structure():
     v = rng.normal(size=6)
     target = m.A @ v
     x = np.linalg.lstsq(np.hstack([m.J, m.HT]), target, rcond=None)[0]
-    np.testing.assert_allclose(m.J_C @ x, 0.0, atol=1e-12)
-    np.testing.assert_allclose(m.J_T @ x, v, atol=1e-12)
+    np.testing.assert_allclose(m.system.J_C @ x, 0.0, atol=1e-12)
+    np.testing.assert_allclose(m.system.J_T @ x, v, atol=1e-12)
 
 
 def test_finger_from_jacobian_matches_chain():
@@ -143,11 +149,11 @@ def test_finger_from_jacobian_matches_chain():
 
 def test_task_components_select_rows_only():
     kw = {"angles": [0.0, 2.1, 4.0], "qs": [[0.1, -0.2, 0.3], [0.0, 0.1, -0.1], [0.2, 0.0, 0.1]]}
-    full = fingertip_grasp(**kw).matrices
-    tr = fingertip_grasp(**kw, components="translation").matrices
-    np.testing.assert_array_equal(tr.J_C, full.J_C)  # constraints keep everything
-    np.testing.assert_allclose(tr.J_T, full.J_T[3:], atol=0)
-    assert tr.task_labels == ("vx", "vy", "vz")
+    full = fingertip_grasp(**kw)
+    tr = fingertip_grasp(**kw, components="translation")
+    np.testing.assert_array_equal(tr.system.J_C, full.system.J_C)  # constraints keep everything
+    np.testing.assert_allclose(tr.system.J_T, full.system.J_T[3:], atol=0)
+    assert tr.system.task_labels == ("vx", "vy", "vz")
 
 
 # --------------------------------------------------------------- paper IV-A
@@ -166,7 +172,7 @@ def test_iva_pivoting_gives_a_two_dimensional_ellipse():
 
 def test_iva_no_pivoting_degenerates_to_a_horizontal_segment():
     g = bar_grasp("planar_rigid")
-    m = g.matrices
+    m = g
     assert m.n_passive == 0  # no passive joints at all
     res = g.analyze()
     e = res.velocity_ellipsoid
@@ -176,7 +182,7 @@ def test_iva_no_pivoting_degenerates_to_a_horizontal_segment():
     np.testing.assert_allclose(np.abs(e.axes[:, 0]), [1.0, 0.0], atol=1e-12)
     assert res.is_unmanipulable
     # eq. (24) alone does not see it: with no passive joints J̄_T = J_Ta, full rank
-    np.testing.assert_array_equal(res.jbar, m.J_T)
+    np.testing.assert_array_equal(res.jbar, m.system.J_T)
     assert np.linalg.matrix_rank(res.jbar) == 2
     assert res.is_over_actuated  # the constraints restrict the finger rates (def. 20)
 
@@ -236,8 +242,8 @@ def test_three_finger_grasp_is_stable_and_manipulable():
     # three squeeze directions = N(J_Cpᵀ), and the finger torques control all three
     st = g.statics()
     assert st.internal_basis.shape == (9, 3)
-    m = g.matrices
-    n_cp = m.J_C[:, m.n_active:]
+    m = g
+    n_cp = m.system.J_C[:, m.n_active:]
     assert n_cp.shape[0] - np.linalg.matrix_rank(n_cp.T) == 3
     assert res.internal_forces.all.shape[1] == 3 and res.internal_forces.actuated.shape[1] == 3
     assert np.linalg.matrix_rank(m.J.T @ m.B @ st.internal_basis) == 3
@@ -254,7 +260,7 @@ def test_two_finger_grasp_has_one_squeeze_along_the_contact_line():
     # components (f_t1, f_t2, f_n) per contact: equal normal forces, no tangential part
     np.testing.assert_allclose(np.abs(nb[:, 0]), [0, 0, 1 / np.sqrt(2), 0, 0, 1 / np.sqrt(2)],
                                atol=1e-12)
-    f = (g.matrices.B @ nb)[:, 0].reshape(2, 6)
+    f = (g.B @ nb)[:, 0].reshape(2, 6)
     line = g.contacts[1].point - g.contacts[0].point
     assert abs(abs(f[0, 3:] @ line) / np.linalg.norm(line) - np.linalg.norm(f[0, 3:])) < 1e-12
     assert g.analyze().internal_forces.all.shape[1] == 1
@@ -275,7 +281,7 @@ def test_unmanipulable_finger_at_a_singularity_agrees_with_core():
     assert not man.ok and res.is_unmanipulable
     assert g.stability().ok and not res.is_unstable
     # the witness: no object twist with a velocity along x at finger A's tip
-    a_tip = g.matrices.A[0:3]
+    a_tip = g.A[0:3]
     assert np.linalg.norm((a_tip @ man.directions)[1]) > 0.5
 
 
@@ -290,7 +296,7 @@ def test_two_fingers_pressing_against_each_other_end_of_iib():
     g = Grasp([Finger.from_chain(ca, qa), Finger.from_chain(cb, qb)],
               [Contact(0, p, (-1.0, 0.0, 0.0), "point_with_friction"),
                Contact(1, p, (1.0, 0.0, 0.0), "point_with_friction")], task_point=p)
-    m = g.matrices
+    m = g
     st = g.statics()
     assert st.internal_basis.shape == (6, 3)
     f = (m.B @ st.internal_basis).T.reshape(3, 2, 6)
@@ -310,7 +316,7 @@ def test_two_fingers_pressing_against_each_other_end_of_iib():
 
 def test_statics_balance_a_load_and_agree_with_core():
     g = fingertip_grasp([0.0, 2.1, 4.0], [[0.1, -0.2, 0.3], [0.0, 0.1, -0.1], [0.2, 0.0, 0.1]])
-    m = g.matrices
+    m = g
     rng = np.random.default_rng(7)
     f_t = rng.normal(size=6)
     st = g.statics(f_t)
@@ -327,7 +333,7 @@ def test_statics_balance_a_load_and_agree_with_core():
     np.testing.assert_allclose(m.J.T @ f_core, cs.tau, atol=1e-10)
     # virtual work with the constraints satisfied: τ·θ̇_a = f_T·v_T
     x = np.linalg.lstsq(np.hstack([m.J, m.HT]), m.A @ rng.normal(size=6), rcond=None)[0]
-    assert st.tau @ x[:9] == pytest.approx(f_t @ (m.J_T @ x), rel=1e-10)
+    assert st.tau @ x[:9] == pytest.approx(f_t @ (m.system.J_T @ x), rel=1e-10)
 
 
 def test_unresisted_load_on_the_unstable_grasp():
@@ -381,7 +387,7 @@ def test_friction_margin_three_fingers_and_socp_bracket():
     assert lp.margin >= so.margin * np.cos(np.pi / 8) - 1e-9
     # the returned forces balance the load
     lam = so.components
-    np.testing.assert_allclose(g.matrices.A.T @ g.matrices.B @ lam, f_t, atol=1e-10)
+    np.testing.assert_allclose(g.A.T @ g.B @ lam, f_t, atol=1e-10)
 
 
 def test_friction_needs_mu():
@@ -422,7 +428,7 @@ def two_arm_box():
 def test_two_arms_box_velocity_ellipsoid():
     g, (a, qa, _), (b, qb, _) = two_arm_box()
     res = g.analyze()
-    assert g.matrices.n_passive == 0
+    assert g.n_passive == 0
     assert not res.is_unstable and not res.is_unmanipulable
     # independent: θ̇_i = J_i(t)⁻¹ v for the box twist v at the task point, so the
     # ellipsoid is {v : vᵀ (Σ J_i⁻ᵀ J_i⁻¹) v <= 1}
@@ -440,7 +446,7 @@ def test_two_arms_box_internal_force_ellipsoid():
     finite = sq.lengths[sq.lengths > 0]
     assert finite.size == 6  # six internal wrenches: the arms can squeeze/twist the box
     # every principal axis, scaled to its length, needs unit torque and no net wrench
-    m = g.matrices
+    m = g
     for k in range(6):
         lam = sq.axes[:, k] * sq.lengths[k]
         f = m.B @ lam
@@ -448,13 +454,13 @@ def test_two_arms_box_internal_force_ellipsoid():
         assert np.linalg.norm(m.J.T @ f) == pytest.approx(1.0, rel=1e-10)
     # agrees with the core's "unloaded" form (f_C = Ã f is an isometry onto the
     # constraint space)
-    unloaded = mp.internal_force_ellipsoid(*g.system(), task="unloaded")
+    unloaded = mp.internal_force_ellipsoid(*jac(g), task="unloaded")
     np.testing.assert_allclose(unloaded.lengths, finite, rtol=1e-10)
     # eq. (30) with T and C exchanged ("held") lets the box react: the torque needed
     # for f_C drops to ‖P_N(J_T) J_Cᵀ f_C‖, so every sorted length is at least ours
-    held = mp.internal_force_ellipsoid(*g.system())
+    held = mp.internal_force_ellipsoid(*jac(g))
     assert np.all(held.lengths >= finite * (1 - 1e-12))
-    j_c, j_t, _ = g.system()
+    j_c, j_t, _ = jac(g)
     n_t = np.linalg.svd(j_t)[2][6:].T  # N(J_T): joint rates that keep the box still
     sv = np.linalg.svd(j_c @ n_t, compute_uv=False)
     np.testing.assert_allclose(held.lengths, np.sort(1.0 / sv)[::-1], rtol=1e-10)
@@ -463,7 +469,7 @@ def test_two_arms_box_internal_force_ellipsoid():
 def test_squeeze_ellipsoid_matches_core_unloaded_for_point_contacts():
     g = fingertip_grasp([0.0, 2.1, 4.0], [[0.1, -0.2, 0.3], [0.0, 0.1, -0.1], [0.2, 0.0, 0.1]])
     sq = g.squeeze_ellipsoid()
-    core = mp.internal_force_ellipsoid(*g.system(), task="unloaded")
+    core = mp.internal_force_ellipsoid(*jac(g), task="unloaded")
     a = sq.lengths[(sq.lengths > 0) & np.isfinite(sq.lengths)]
     b = core.lengths[(core.lengths > 0) & np.isfinite(core.lengths)]
     np.testing.assert_allclose(a, b, rtol=1e-9)

@@ -41,23 +41,24 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import block_diag
-from scipy.optimize import linprog
 
-from .._validation import check_matrix_stack, check_positive, check_vector
+from .. import grasping
+from .._validation import check_matrix_stack, check_vector
 from .._validation import readonly_float as _ro
-from ..contacts import (
-    ContactModel,
-    ContactType,
-    cone_margin,
-    contact_frame,
-    contact_model,
-    linearized_cone,
-    world_bases,
-)
+from ..analysis import Analysis
+from ..contacts import ContactModel, ContactType, contact_frame, contact_model, world_bases
 from ..ellipsoid import Ellipsoid
 from ..errors import InputError, ModelError
-from ..linalg import DEFAULT_RTOL, decide_rank, null_space, svd
+from ..grasping import (
+    PLANAR_COMPONENTS,
+    SPATIAL_COMPONENTS,
+    FrictionFeasibility,
+    GraspCheck,
+    GraspStatics,
+)
+from ..linalg import DEFAULT_RTOL, null_space
 from ..spatial import planar_twist_transform, twist_transform
+from ..system import System
 
 FloatArray = NDArray[np.float64]
 
@@ -67,15 +68,12 @@ __all__ = [
     "FrictionFeasibility",
     "Grasp",
     "GraspCheck",
-    "GraspMatrices",
     "GraspStatics",
     "paper_two_finger_as_printed",
     "paper_two_finger_grasp",
     "planar_grasp_as_printed",
 ]
 
-SPATIAL_COMPONENTS = ("wx", "wy", "wz", "vx", "vy", "vz")
-PLANAR_COMPONENTS = ("w", "vx", "vy")
 
 
 
@@ -293,162 +291,6 @@ class Contact:
         object.__setattr__(self, "name", name or "")
 
 
-# --------------------------------------------------------------------------- results
-
-
-@dataclass(frozen=True, eq=False)
-class GraspMatrices:
-    """The matrices of a grasp and where each finger and contact lives in them.
-
-    Attributes
-    ----------
-    J_C : ndarray, shape (D - d, n_a + n_p)
-        ``Ã [J Hᵀ]`` (eq. 6); ``D = dim * n_contacts``, ``d`` the twist dimension.
-    J_T : ndarray, shape (m, n_a + n_p)
-        ``S A⁺ [J Hᵀ]`` (eq. 7) for the selected task components.
-    active : ndarray of int, shape (n_a,)
-        ``0 .. n_a - 1``: the finger joints.
-    J : ndarray, shape (D, n_a)
-        Stacked finger-body Jacobians at the contact points (rows per contact).
-    HT : ndarray, shape (D, n_p)
-        Block-diagonal ``Hᵀ`` in world axes.
-    B : ndarray, shape (D, n_w)
-        Block-diagonal transmitted-wrench bases (world axes), ``B.T @ HT = 0``.
-    A : ndarray, shape (D, d)
-        Stacked ``A_i`` of eq. (4) (object twist at the task point → at contact ``i``).
-    A_tilde : ndarray, shape (D - d, D)
-        Orthonormal rows with ``A_tilde @ A = 0``.
-    selection : ndarray of int, shape (m,)
-        Task components kept, indices into the object twist.
-    task_labels : tuple of str
-    finger_columns : tuple of slice
-        Columns of finger ``i``'s joints.
-    contact_columns : tuple of slice
-        Columns of contact ``j``'s passive motions.
-    contact_rows : tuple of slice
-        Rows of contact ``j`` in ``J``, ``HT``, ``B``, ``A``.
-    contact_wrench_columns : tuple of slice
-        Columns of contact ``j`` in ``B`` (its wrench components ``λ_j``).
-    """
-
-    J_C: FloatArray
-    J_T: FloatArray
-    active: NDArray[np.intp]
-    J: FloatArray
-    HT: FloatArray
-    B: FloatArray
-    A: FloatArray
-    A_tilde: FloatArray
-    selection: NDArray[np.intp]
-    task_labels: tuple[str, ...]
-    finger_columns: tuple[slice, ...]
-    contact_columns: tuple[slice, ...]
-    contact_rows: tuple[slice, ...]
-    contact_wrench_columns: tuple[slice, ...]
-
-    @property
-    def n_active(self) -> int:
-        return int(self.J.shape[1])
-
-    @property
-    def n_passive(self) -> int:
-        return int(self.HT.shape[1])
-
-
-@dataclass(frozen=True, eq=False)
-class GraspCheck:
-    """Outcome of a grasp stability or manipulability test (Section III-D).
-
-    Attributes
-    ----------
-    ok : bool
-        The condition holds.
-    directions : ndarray, shape (d, u)
-        Orthonormal object twists (at the task point, all components) that witness
-        the failure; ``u = 0`` when ``ok``.
-    singular_values : ndarray
-        Singular values behind the rank decision.
-    message : str
-    """
-
-    ok: bool
-    directions: FloatArray
-    singular_values: FloatArray
-    message: str
-
-    def __bool__(self) -> bool:
-        return self.ok
-
-
-@dataclass(frozen=True, eq=False)
-class GraspStatics:
-    """Contact forces for a task load (eqs. 17–18).
-
-    Attributes
-    ----------
-    f_T : ndarray, shape (d,)
-        The wrench the fingers exert on the object at the task point.
-    components : ndarray, shape (n_w,)
-        Minimum-norm contact-force components ``λ`` (contact frames) with
-        ``Aᵀ B λ = f_T`` (the resisted part of ``f_T``).
-    wrenches : ndarray, shape (D,)
-        ``f = B λ``: the contact wrenches, world axes, each at its contact point.
-    tau : ndarray, shape (n_a,)
-        ``Jᵀ f``: finger joint torques producing these contact forces.
-    internal_basis : ndarray, shape (n_w, h)
-        Orthonormal basis of the internal (squeeze) forces ``N(Aᵀ B)`` in component
-        coordinates; any ``λ + internal_basis @ η`` balances the same load. It is the
-        image of the core's ``N(J_Cpᵀ)`` under ``f = Ãᵀ f_C`` (an isometry).
-    unresisted : ndarray, shape (d,)
-        Part of ``f_T`` that no contact forces can produce (non-zero only for an
-        unstable grasp).
-    """
-
-    f_T: FloatArray
-    components: FloatArray
-    wrenches: FloatArray
-    tau: FloatArray
-    internal_basis: FloatArray
-    unresisted: FloatArray
-
-
-@dataclass(frozen=True, eq=False)
-class FrictionFeasibility:
-    """Can internal forces keep every contact strictly inside its friction cone?
-
-    The problem solved is ``max s`` over internal forces ``η`` such that, with
-    ``λ = λ_load + N η``, every unilateral contact has ``cone_margin >= s`` and
-    ``f_n <= max_normal_force``. ``margin`` is the attained exact margin.
-
-    Attributes
-    ----------
-    feasible : bool
-        ``margin > 0`` (and the load is resisted).
-    margin : float
-        Exact cone margin (newtons; :func:`manipulability.contacts.cone_margin`) of the
-        returned forces: a certified lower bound of the optimum.
-    upper_bound : float
-        Upper bound of the optimum (from the circumscribed linearisation or the
-        cutting planes); the optimum lies in ``[margin, upper_bound]``.
-    components : ndarray, shape (n_w,)
-        The contact-force components achieving ``margin``.
-    contact_margins : ndarray, shape (n_contacts,)
-        Exact margin per contact (``inf`` for bilateral ones).
-    internal : ndarray, shape (h,)
-        The internal-force coordinates ``η``.
-    method : str
-        ``"lp"`` or ``"socp"``, with the solver details.
-    """
-
-    feasible: bool
-    margin: float
-    upper_bound: float
-    components: FloatArray
-    contact_margins: FloatArray
-    internal: FloatArray
-    method: str
-
-
 # --------------------------------------------------------------------------- the grasp
 
 
@@ -498,7 +340,7 @@ class Grasp:
     task_components : str or sequence, keyword-only
         Components of the object twist that matter: ``"all"`` (default),
         ``"translation"``, ``"rotation"`` or names from ``("wx", "wy", "wz", "vx",
-        "vy", "vz")`` (planar ``("w", "vx", "vy")``) or indices. The constraints keep
+        "vy", "vz")`` (planar ``("wz", "vx", "vy")``) or indices. The constraints keep
         the full twist regardless (paper, after eq. 7).
 
     Raises
@@ -567,11 +409,32 @@ class Grasp:
         """Twist dimension ``d``: 6 spatial, 3 planar."""
         return self.fingers[0].dim
 
-    # ------------------------------------------------------------------ matrices
+    # ------------------------------------------------------------------- system
 
     @cached_property
-    def matrices(self) -> GraspMatrices:
-        """The grasp's :class:`GraspMatrices` (computed once)."""
+    def system(self) -> System:
+        """The grasp as a :class:`~manipulability.system.System` (computed once).
+
+        ``J_C = Ã [J Hᵀ]`` (eq. 6) and ``J_T = S A⁺ [J Hᵀ]`` (eq. 7); the finger joints
+        are active. Column blocks ``finger{i}`` (kind ``"finger"``) and ``contact{j}``
+        (kind ``"contact"``, the contact's passive motions). ``J_C``'s rows mix the
+        contacts (``Ã`` annihilates the stacked ``A``), so they form one row block
+        ``"grasp"`` (kind ``"grasp"``); the per-contact rows of the grasp matrices are
+        in ``extras``:
+
+        ``J`` (D, n_a), ``HT`` (D, n_p), ``B`` (D, n_w), ``A`` (D, d), ``A_tilde``
+        (D - d, D), ``selection`` (m,)
+            The grasp matrices (:attr:`J`, :attr:`HT`, … are shortcuts).
+        ``contact_rows`` (n_c, 2), ``contact_wrench_columns`` (n_c, 2)
+            ``[start, stop)`` of each contact's rows in ``J``, ``HT``, ``B``, ``A`` and
+            of its wrench components in the columns of ``B``.
+        ``object_jacobian`` (d, n)
+            ``A⁺ [J Hᵀ]``: the full object twist at the task point.
+        ``contact_wrench_map`` (n_w, k), ``contact_load_map`` (n_w, d),
+        ``contact_models``, ``contact_names``
+            What :mod:`manipulability.grasping` needs to read the contact forces
+            ``λ = Bᵀ (Ãᵀ f_C + A⁺ᵀ f_T)`` off the statics (eq. 18).
+        """
         d = self.dim
         nf = [f.n for f in self.fingers]
         offs = np.concatenate([[0], np.cumsum(nf)]).astype(int)
@@ -587,50 +450,120 @@ class Grasp:
             blocks_b.append(b)
             lever = self.task_point - c.point
             blocks_a.append(planar_twist_transform(lever) if d == 3 else twist_transform(lever))
+        nc = len(self.contacts)
         jj = np.vstack(blocks_j)
-        ht = block_diag(*blocks_h) if blocks_h else np.zeros((0, 0))
-        ht = ht.reshape(len(self.contacts) * d, -1)
-        bb = block_diag(*blocks_b).reshape(len(self.contacts) * d, -1)
+        ht = block_diag(*blocks_h).reshape(nc * d, -1)
+        bb = block_diag(*blocks_b).reshape(nc * d, -1)
         aa = np.vstack(blocks_a)
         a_tilde = null_space(aa.T).T  # orthonormal rows spanning N(Aᵀ)
+        a_pinv = np.linalg.pinv(aa)
         full = np.hstack([jj, ht])
         j_c = a_tilde @ full
-        j_t = (np.linalg.pinv(aa) @ full)[self.selection]
+        t_o = a_pinv @ full
         np_ = [c.model.n_motions for c in self.contacts]
         pof = n_a + np.concatenate([[0], np.cumsum(np_)]).astype(int)
         nw = [c.model.n_wrenches for c in self.contacts]
         wof = np.concatenate([[0], np.cumsum(nw)]).astype(int)
         names = PLANAR_COMPONENTS if d == 3 else SPATIAL_COMPONENTS
-        active = np.arange(n_a, dtype=np.intp)
-        active.setflags(write=False)
-        sel = np.array(self.selection)
-        sel.setflags(write=False)
-        return GraspMatrices(
-            J_C=_ro(j_c), J_T=_ro(j_t), active=active, J=_ro(jj), HT=_ro(ht), B=_ro(bb),
-            A=_ro(aa), A_tilde=_ro(a_tilde), selection=sel,
-            task_labels=tuple(names[i] for i in self.selection),
-            finger_columns=tuple(slice(int(offs[i]), int(offs[i + 1])) for i in range(len(nf))),
-            contact_columns=tuple(slice(int(pof[i]), int(pof[i + 1])) for i in range(len(np_))),
-            contact_rows=tuple(slice(i * d, (i + 1) * d) for i in range(len(self.contacts))),
-            contact_wrench_columns=tuple(slice(int(wof[i]), int(wof[i + 1]))
-                                         for i in range(len(nw))),
-        )
+        columns: dict[str, slice] = {}
+        kinds: dict[str, str] = {}
+        labels: list[str] = []
+        for i, f in enumerate(self.fingers):
+            columns[f"finger{i}"] = slice(int(offs[i]), int(offs[i + 1]))
+            kinds[f"finger{i}"] = "finger"
+            labels.extend(f"finger{i}.q{j + 1}" for j in range(f.n))
+        for j, c in enumerate(self.contacts):
+            columns[f"contact{j}"] = slice(int(pof[j]), int(pof[j + 1]))
+            kinds[f"contact{j}"] = "contact"
+            labels.extend(f"contact{j}.{lab}" for lab in c.model.motion_labels)
+        kinds["grasp"] = "grasp"
+        active = np.zeros(j_c.shape[1], dtype=bool)
+        active[:n_a] = True
+        extras = {
+            "J": jj, "HT": ht, "B": bb, "A": aa, "A_tilde": a_tilde,
+            "selection": np.array(self.selection),
+            "contact_rows": np.array([[j * d, (j + 1) * d] for j in range(nc)], dtype=np.intp),
+            "contact_wrench_columns": np.stack([wof[:-1], wof[1:]], axis=1).astype(np.intp),
+            "object_jacobian": t_o,
+            "contact_wrench_map": bb.T @ a_tilde.T,
+            "contact_load_map": bb.T @ a_pinv.T,
+            "contact_models": tuple(c.model for c in self.contacts),
+            "contact_names": tuple(f"c{j}" for j in range(nc)),
+        }
+        return System(j_c, t_o[self.selection], active, tuple(labels),
+                      tuple(names[i] for i in self.selection),
+                      row_blocks={"grasp": slice(0, j_c.shape[0])}, column_blocks=columns,
+                      block_kinds=kinds, name="grasp",
+                      description=f"{'planar' if d == 3 else 'spatial'} grasp: "
+                                  f"{len(self.fingers)} finger(s), {nc} contact(s)",
+                      mechanism=self, extras=extras)
 
-    def system(self) -> tuple[FloatArray, FloatArray, NDArray[np.intp]]:
-        """``(J_C, J_T, active)`` for :func:`manipulability.analyze`."""
-        m = self.matrices
-        return m.J_C, m.J_T, m.active
+    def _extra(self, key: str) -> FloatArray:
+        return np.asarray(self.system.extras[key])
 
-    def analyze(self, **kwargs: Any) -> Any:
-        """:func:`manipulability.analyze` of this grasp (keyword arguments passed on;
-        task labels filled in)."""
-        from ..analysis import analyze
+    @property
+    def J(self) -> FloatArray:
+        """Stacked finger-body Jacobians at the contact points ``(D, n_a)``, world axes."""
+        return self._extra("J")
 
-        m = self.matrices
-        kwargs.setdefault("task_labels", m.task_labels)
-        return analyze(m.J_C, m.J_T, m.active, **kwargs)
+    @property
+    def HT(self) -> FloatArray:
+        """Block-diagonal ``Hᵀ`` ``(D, n_p)``, world axes."""
+        return self._extra("HT")
+
+    @property
+    def B(self) -> FloatArray:
+        """Block-diagonal transmitted-wrench bases ``(D, n_w)``, world axes
+        (``Bᵀ Hᵀ = 0``)."""
+        return self._extra("B")
+
+    @property
+    def A(self) -> FloatArray:
+        """Stacked ``A_i`` of eq. (4) ``(D, d)``: object twist at the task point → at
+        contact ``i``."""
+        return self._extra("A")
+
+    @property
+    def A_tilde(self) -> FloatArray:
+        """Orthonormal rows ``(D - d, D)`` with ``A_tilde @ A = 0``."""
+        return self._extra("A_tilde")
+
+    @property
+    def n_active(self) -> int:
+        """Number of finger joints (active rates)."""
+        return int(sum(f.n for f in self.fingers))
+
+    @property
+    def n_passive(self) -> int:
+        """Number of contact motions (passive rates)."""
+        return int(sum(c.model.n_motions for c in self.contacts))
+
+    @property
+    def finger_columns(self) -> tuple[slice, ...]:
+        """Columns of finger ``i``'s joints."""
+        return tuple(self.system.columns_of("finger").values())
+
+    @property
+    def contact_columns(self) -> tuple[slice, ...]:
+        """Columns of contact ``j``'s passive motions."""
+        return tuple(self.system.columns_of("contact").values())
+
+    @property
+    def contact_rows(self) -> tuple[slice, ...]:
+        """Rows of contact ``j`` in ``J``, ``HT``, ``B``, ``A``."""
+        return tuple(slice(int(a), int(b)) for a, b in self._extra("contact_rows"))
+
+    @property
+    def contact_wrench_columns(self) -> tuple[slice, ...]:
+        """Columns of contact ``j`` in ``B`` (its wrench components ``λ_j``)."""
+        return tuple(slice(int(a), int(b)) for a, b in self._extra("contact_wrench_columns"))
+
+    def analyze(self, **kwargs: Any) -> Analysis:
+        """:func:`manipulability.analyze` of this grasp (``self.system.analyze``)."""
+        return self.system.analyze(**kwargs)
 
     # ------------------------------------------------------------ III-D checks
+    # One implementation: the functions of manipulability.grasping, on self.system.
 
     def stability(self, *, rtol: float = DEFAULT_RTOL) -> GraspCheck:
         """Grasp stability ``N(H̃ᵀ A) = {0}`` (Section III-D).
@@ -638,49 +571,19 @@ class Grasp:
         ``H̃ᵀ`` is taken as ``Bᵀ`` (the transmitted wrench directions, ``Bᵀ Hᵀ = 0``):
         an object twist ``v`` with ``Bᵀ A v = 0`` is possible with every finger joint
         locked. The witness directions are over the *full* object twist at the task
-        point; the core's unstable directions are their task components.
+        point; the core's unstable directions are their task components. See
+        :func:`manipulability.grasping.grasp_stability`.
         """
-        m = self.matrices
-        g = m.B.T @ m.A
-        _, s, vh = svd(g)
-        scale = np.linalg.norm(m.A, 2) * max(np.linalg.norm(m.B, 2), 1e-300)
-        dec = decide_rank("rank of Bᵀ A", s, rtol, np.asarray(scale))
-        r = int(dec.rank)
-        dirs = np.ascontiguousarray(vh[r:].T)
-        ok = dirs.shape[1] == 0
-        msg = ("stable: every object twist moves some constrained contact direction" if ok else
-               f"unstable: {dirs.shape[1]} object twist direction(s) possible with the finger "
-               "joints locked (columns of directions)")
-        return GraspCheck(ok, _ro(dirs), _ro(s), msg)
+        return grasping.grasp_stability(self.system, rtol=rtol)
 
     def manipulability(self, *, rtol: float = DEFAULT_RTOL) -> GraspCheck:
         """Grasp manipulability ``R(H̃ᵀ J) ⊇ R(H̃ᵀ A)`` (Section III-D).
 
         The witness directions span the orthogonal complement of the object twists
-        ``v`` that some finger motion produces (``Bᵀ A v ∈ R(Bᵀ J)``).
+        ``v`` that some finger motion produces (``Bᵀ A v ∈ R(Bᵀ J)``). See
+        :func:`manipulability.grasping.grasp_manipulability`.
         """
-        m = self.matrices
-        bj = m.B.T @ m.J
-        ba = m.B.T @ m.A
-        if bj.shape[1]:
-            u, s, _ = svd(bj)
-            scale = max(float(np.linalg.norm(m.J, 2)), float(np.linalg.norm(m.A, 2)))
-            r = int(decide_rank("rank of Bᵀ J", s, rtol, np.asarray(scale)).rank)
-            proj = np.eye(bj.shape[0]) - u[:, :r] @ u[:, :r].T
-        else:
-            proj = np.eye(bj.shape[0])
-        resid = proj @ ba
-        _, s2, vh = svd(resid)
-        scale2 = float(np.linalg.norm(ba, 2))
-        r2 = int(decide_rank("rank of the unreachable part", s2, rtol, np.asarray(scale2)).rank)
-        dirs = np.ascontiguousarray(vh[:r2].T)
-        ok = r2 == 0
-        msg = ("manipulable: every object twist is produced by some finger motion" if ok else
-               f"unmanipulable: {r2} object twist direction(s) cannot be produced by the "
-               "fingers (columns of directions)")
-        return GraspCheck(ok, _ro(dirs), _ro(s2), msg)
-
-    # ---------------------------------------------------------------- statics
+        return grasping.grasp_manipulability(self.system, rtol=rtol)
 
     def statics(self, f_T: ArrayLike | None = None, *, rtol: float = DEFAULT_RTOL) -> GraspStatics:
         """Contact forces balancing a task load (eq. 17: ``τ = Jᵀ f, H f = 0, f_T = Aᵀ f``).
@@ -690,27 +593,16 @@ class Grasp:
         f_T : array_like, shape (d,), optional
             Full wrench ``[τ; f]`` (planar ``[τ, f_x, f_y]``) the fingers exert on the
             object at the task point, world axes. Default zero (internal forces only).
+
+        See :func:`manipulability.grasping.grasp_statics`; ``wrenches`` are in world
+        axes (``B λ``).
         """
-        m = self.matrices
-        d = self.dim
-        ft = np.zeros(d) if f_T is None else check_vector(f_T, "f_T", size=d)
-        if ft.ndim != 1:
-            raise InputError(f"f_T must have shape ({d},); got shape {ft.shape}")
-        g = m.A.T @ m.B  # (d, n_w)
-        u, s, vh = svd(g)
-        scale = np.asarray(float(np.linalg.norm(m.A, 2)))
-        r = int(decide_rank("rank of Aᵀ B", s, rtol, scale).rank)
-        inv = vh[:r].T @ np.diag(1.0 / s[:r]) @ u[:, :r].T
-        lam = inv @ ft
-        unres = ft - u[:, :r] @ (u[:, :r].T @ ft)
-        basis = vh[r:].T
-        f = m.B @ lam
-        return GraspStatics(_ro(ft), _ro(lam), _ro(f), _ro(m.J.T @ f), _ro(basis), _ro(unres))
+        return grasping.grasp_statics(self.system, f_T, rtol=rtol)
 
     def internal_forces(self, *, rtol: float = DEFAULT_RTOL) -> FloatArray:
         """Orthonormal basis ``(n_w, h)`` of the internal (squeeze) contact forces in
         contact-component coordinates (see :class:`GraspStatics`)."""
-        return self.statics(rtol=rtol).internal_basis
+        return grasping.internal_forces(self.system, rtol=rtol)
 
     def component_labels(self) -> tuple[str, ...]:
         """Names ``"c{j}.{label}"`` of the stacked contact-force components ``λ``."""
@@ -718,213 +610,17 @@ class Grasp:
                      for lab in c.model.wrench_labels)
 
     def squeeze_ellipsoid(self, *, rtol: float = DEFAULT_RTOL) -> Ellipsoid:
-        """Internal forces produced by unit finger torques with no net load on the object.
+        """Internal forces produced by unit finger torques with no net load on the object
+        (:func:`manipulability.grasping.squeeze_ellipsoid`), in contact components."""
+        return grasping.squeeze_ellipsoid(self.system, rtol=rtol)
 
-        ``{λ = N η : ‖Jᵀ B N η‖ ≤ 1}`` in contact-component coordinates (``N`` the
-        internal basis). Internal forces that need no torque at all (e.g. squeezing
-        along a locked direction) are infinite axes; directions outside the internal
-        space have length 0.
-
-        Notes
-        -----
-        This fixes the task load at zero, and equals the core's
-        ``internal_force_ellipsoid(J_C, J_T, active, task="unloaded")`` mapped from
-        constraint forces ``f_C`` to contact components ``λ = Bᵀ Ãᵀ f_C`` (an
-        isometry on the internal forces). The paper's eq. (30) read with ``T`` and
-        ``C`` exchanged (``task="held"``, the core's default) instead holds the object
-        still and lets it react, so part of the torque goes into the reaction and
-        the lengths are larger.
-        """
-        m = self.matrices
-        nb = self.statics(rtol=rtol).internal_basis
-        tmat = m.J.T @ m.B @ nb  # τ = tmat η
-        nw = nb.shape[0]
-        if nb.shape[1] == 0:
-            return Ellipsoid.from_generators(np.zeros((nw, 1)), kind="internal_force",
-                                             labels=self.component_labels(), rtol=rtol)
-        if tmat.shape[0] == 0:
-            return Ellipsoid.from_generators(np.zeros((nw, 1)), nb, kind="internal_force",
-                                             labels=self.component_labels(), rtol=rtol)
-        _, s, vh = svd(tmat)
-        scale = np.asarray(float(np.linalg.norm(m.J, 2)))
-        r = int(decide_rank("rank of Jᵀ B N", s, rtol, scale).rank)
-        finite = nb @ (vh[:r].T @ np.diag(1.0 / s[:r]))  # N V Σ⁻¹ (unit τ along U)
-        infinite = nb @ vh[r:].T
-        return Ellipsoid.from_generators(
-            finite if r else np.zeros((nw, 1)), infinite if infinite.shape[1] else None,
-            kind="internal_force", labels=self.component_labels(), rtol=rtol)
-
-    # ------------------------------------------------------------- friction
-
-    def friction_feasibility(self, f_T: ArrayLike | None = None, *,
-                             max_normal_force: float = 1.0,
-                             normalization: str = "max_normal", method: str = "lp",
-                             facets: int = 8, tol: float = 1e-6,
-                             max_iter: int = 100) -> FrictionFeasibility:
-        """Whether internal forces can keep every contact strictly inside its cone.
-
-        Maximises the smallest cone margin ``s`` (newtons;
-        :func:`manipulability.contacts.cone_margin`) over the internal forces, with
-        the task load ``f_T`` balanced and the normal forces normalised (the margin
-        scales with the normalisation; with ``f_T = 0`` its sign does not).
-
-        Parameters
-        ----------
-        f_T : array_like, shape (d,), optional
-            Wrench the fingers exert on the object (default zero).
-        max_normal_force : float, keyword-only
-            ``F`` of the normalisation.
-        normalization : {"max_normal", "total_normal"}, keyword-only
-            ``"max_normal"`` (default): every unilateral normal force ``f_n <= F`` (a
-            grip-force limit). Without load the optimum is then never below 0 (zero
-            force has margin 0), so an infeasible grasp reports ``margin = 0``.
-            ``"total_normal"``: the unilateral normal forces sum to exactly ``F``; the
-            margin is then negative when no squeeze works, showing by how much.
-        method : {"lp", "socp"}, keyword-only
-            ``"lp"``: one linear programme (scipy ``linprog``, HiGHS) over the
-            *inscribed* friction pyramid with ``facets`` faces (conservative: its
-            solution is inside the exact cones) plus one over the circumscribed pyramid
-            for the upper bound. ``"socp"``: the exact second-order cones, solved by
-            Kelley cutting planes on LPs until the certified gap
-            ``upper_bound - margin`` is below ``tol * max_normal_force`` (or
-            ``max_iter`` LPs). Planar and frictionless cones are polyhedral and exact
-            in both.
-        facets : int, keyword-only
-            Faces of the pyramids (``"lp"``) or of the first outer approximation
-            (``"socp"``).
-        tol : float, keyword-only
-            Relative gap for ``"socp"``. The LP solver's own tolerances (about 1e-7)
-            limit what is reachable: gaps much below 1e-7 stall.
-        max_iter : int, keyword-only
-
-        Raises
-        ------
-        InputError
-            A frictional contact without ``mu``, non-positive ``max_normal_force``,
-            unknown method.
-        """
-        if method not in ("lp", "socp"):
-            raise InputError(f"unknown method {method!r}; expected one of: lp, socp")
-        if normalization not in ("max_normal", "total_normal"):
-            raise InputError(f"unknown normalization {normalization!r}; expected one of: "
-                             "max_normal, total_normal")
-        fmax = check_positive(max_normal_force, "max_normal_force")
-        tol = check_positive(tol, "tol")
-        max_iter = int(check_positive(max_iter, "max_iter", integer=True))
-        facets = int(check_positive(facets, "facets", integer=True))
-        st = self.statics(f_T)
-        m = self.matrices
-        lam0 = np.asarray(st.components)
-        nb = np.asarray(st.internal_basis)
-        h = nb.shape[1]
-        if np.linalg.norm(st.unresisted) > 1e-9 * max(1.0, float(np.linalg.norm(st.f_T))):
-            return FrictionFeasibility(False, -np.inf, -np.inf, _ro(lam0),
-                                       _ro(np.full(len(self.contacts), -np.inf)),
-                                       _ro(np.zeros(h)), f"{method}: the load cannot be resisted")
-        uni = [j for j, c in enumerate(self.contacts) if c.model.unilateral]
-        for j in uni:
-            linearized_cone(self.contacts[j].model, facets=3)  # raises without mu
-        if not uni:
-            return FrictionFeasibility(True, np.inf, np.inf, _ro(lam0),
-                                       _ro(np.full(len(self.contacts), np.inf)),
-                                       _ro(np.zeros(h)), f"{method}: every contact is bilateral")
-
-        def rows_for(inscribed: bool) -> list[tuple[int, FloatArray, float]]:
-            out: list[tuple[int, FloatArray, float]] = []
-            for j in uni:
-                g, c = linearized_cone(self.contacts[j].model, facets=facets,
-                                       inscribed=inscribed)
-                out.extend((j, gi, float(ci)) for gi, ci in zip(g, c, strict=True))
-            return out
-
-        def solve(rows: list[tuple[int, FloatArray, float]]) -> tuple[float, FloatArray]:
-            # variables x = [η (h), s]; maximise s
-            a_ub, b_ub = [], []
-            for j, g, c in rows:
-                sl = m.contact_wrench_columns[j]
-                # g·(λ0 + N η) >= c s   ->   -g N η + c s <= g λ0
-                a_ub.append(np.concatenate([-(g @ nb[sl]), [c]]))
-                b_ub.append(float(g @ lam0[sl]))
-            a_eq = np.zeros((1, h + 1))
-            b_eq = fmax
-            for j in uni:
-                sl = m.contact_wrench_columns[j]
-                idx = self.contacts[j].model.normal_index
-                assert idx is not None
-                if normalization == "max_normal":
-                    a_ub.append(np.concatenate([nb[sl][idx], [0.0]]))
-                    b_ub.append(fmax - float(lam0[sl][idx]))
-                else:
-                    a_eq[0, :h] += nb[sl][idx]
-                    b_eq -= float(lam0[sl][idx])
-            cost = np.zeros(h + 1)
-            cost[-1] = -1.0
-            eq = {} if normalization == "max_normal" else {"A_eq": a_eq, "b_eq": [b_eq]}
-            res = linprog(cost, A_ub=np.array(a_ub), b_ub=np.array(b_ub),
-                          bounds=[(None, None)] * (h + 1), method="highs", **eq)
-            if res.status == 2:  # infeasible: some normal force must exceed the bound
-                return -np.inf, np.zeros(h)
-            if res.status != 0:
-                raise InputError(f"friction LP failed: {res.message}")
-            return float(-res.fun), np.asarray(res.x[:h])
-
-        def exact(eta: FloatArray) -> tuple[float, FloatArray, FloatArray]:
-            lam = lam0 + nb @ eta
-            per = np.array([float(cone_margin(c.model, lam[m.contact_wrench_columns[j]]))
-                            for j, c in enumerate(self.contacts)])
-            return float(np.min(per)), per, lam
-
-        if method == "lp":
-            inner, eta = solve(rows_for(True))
-            upper, _ = solve(rows_for(False))
-            if not np.isfinite(inner):  # no internal forces keep every f_n within F
-                return FrictionFeasibility(False, -np.inf, upper, _ro(lam0),
-                                           _ro(np.full(len(self.contacts), -np.inf)),
-                                           _ro(np.zeros(h)),
-                                           "lp: no forces within the normal-force bound")
-            marg, per, lam = exact(eta)
-            desc = (f"lp: inscribed/circumscribed {facets}-facet pyramids, scipy linprog (HiGHS)")
-            return FrictionFeasibility(bool(marg > 0.0), marg, upper, _ro(lam), _ro(per),
-                                       _ro(eta), desc)
-        rows = rows_for(False)
-        best: tuple[float, FloatArray, FloatArray, FloatArray] | None = None
-        upper = np.inf
-        n_lp = 0
-        for _ in range(max_iter):
-            upper, eta = solve(rows)
-            n_lp += 1
-            if not np.isfinite(upper):
-                break
-            marg, per, lam = exact(eta)
-            if best is None or marg > best[0]:
-                best = (marg, per, lam, eta)
-            if upper - best[0] <= tol * fmax:
-                break
-            s_target = upper
-            for j in uni:
-                mdl = self.contacts[j].model
-                if mdl.kind not in (ContactType.POINT_WITH_FRICTION, ContactType.SOFT_FINGER):
-                    continue
-                sl = m.contact_wrench_columns[j]
-                lj = lam[sl]
-                lab = mdl.wrench_labels
-                ft = np.array([lj[lab.index("f_t1")], lj[lab.index("f_t2")]])
-                nrm = float(np.linalg.norm(ft))
-                assert mdl.mu is not None
-                if mdl.mu * lj[lab.index("f_n")] - nrm < s_target - 1e-15 and nrm > 0.0:
-                    g = np.zeros(len(lab))
-                    g[lab.index("f_n")] = mdl.mu
-                    g[lab.index("f_t1")], g[lab.index("f_t2")] = -ft / nrm
-                    rows.append((j, g, 1.0))
-        if best is None:
-            return FrictionFeasibility(False, -np.inf, upper, _ro(lam0),
-                                       _ro(np.full(len(self.contacts), -np.inf)),
-                                       _ro(np.zeros(h)), "socp: no forces within the bounds")
-        marg, per, lam, eta = best
-        desc = f"socp: Kelley cutting planes on scipy linprog (HiGHS), {n_lp} LPs"
-        return FrictionFeasibility(bool(marg > 0.0), marg, upper, _ro(lam), _ro(per), _ro(eta),
-                                   desc)
-
+    def friction_feasibility(self, f_T: ArrayLike | None = None, **kwargs: Any
+                             ) -> FrictionFeasibility:
+        """Whether internal forces can keep every contact strictly inside its cone
+        (:func:`manipulability.grasping.friction_feasibility`; keyword arguments
+        ``max_normal_force``, ``normalization``, ``method``, ``facets``, ``tol``,
+        ``max_iter`` passed on)."""
+        return grasping.friction_feasibility(self.system, f_T, **kwargs)
 
 # ------------------------------------------------------------- paper as printed
 
