@@ -289,12 +289,12 @@ def _object_map(p: Mapping[str, Any], obj: Any) -> FloatArray:
                              f"{', '.join(cols)}")
         sl = cols[obj]
         d = sl.stop - sl.start
-        if d not in (3, 6):
-            raise InputError(f"column block {obj!r} has {d} rates; the object's twist needs 6 "
-                             "(a floating joint) or 3 (a planar joint)")
         if np.any(p["active"][sl]):
             raise InputError(f"column block {obj!r} has active rates; the held object's "
                              "joint must be passive")
+        if d not in (3, 6):
+            raise InputError(f"column block {obj!r} has {d} rates; the object's twist needs 6 "
+                             "(a floating joint) or 3 (a planar joint)")
         t = np.zeros((d, n))
         t[:, sl] = np.eye(d)
         return t
