@@ -134,16 +134,17 @@ def test_paper_two_finger_grasp_both_builders_agree(pivoting):
         same_subspace(ours.directions, ref.directions)
         assert ours.labels == ("wz", "vx", "vy")
     stab = gr.grasp_stability(jac, object="bar")
-    assert stab.ok and int(stab.decision.rank) == 0
+    assert stab.ok and int(stab.decisions[-1].rank) == 0
+    assert stab.decision.name == "rank of J_Cp"  # the closer call: N(J_Cp) = {0}
     man = gr.grasp_manipulability(jac, object="bar")
     # Fig. 5: with pivots every bar twist is reachable; welded, only x translation
     # (the rotation and y are the witnesses)
     if pivoting:
-        assert man.ok and int(man.decision.rank) == 3
+        assert man.ok and int(man.decisions[-1].rank) == 3
     else:
         assert not man.ok
         same_subspace(man.directions, np.array([[1.0, 0, 0], [0, 0, 1.0]]).T)
-        assert man.decision.margin > 1e6  # an exact degeneracy, far from the threshold
+        assert man.decisions[-1].margin > 1e6  # an exact degeneracy, far from the threshold
     f_t = np.array([0.1, 0.3, -1.0])
     ours_st = gr.grasp_statics(jac, f_t, object="bar", contacts=mech.contacts)
     ref_st = g.statics(f_t)
@@ -380,3 +381,14 @@ def test_errors_name_the_choices():
         s = as_system(mech, lib.planar_two_finger_configuration())
         batched = System(np.stack([s.J_C] * 2), np.stack([s.J_T] * 2), s.active)
         gr.grasp_stability(batched, object=np.zeros((3, s.n)))
+
+
+@pytest.mark.parametrize("name", ["grasp_any_system.py", "three_finger_grasp.py",
+                                  "planar_two_finger.py", "two_arms_box.py"])
+def test_grasp_examples_run(name, capsys):
+    import runpy
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "examples" / name
+    runpy.run_path(str(path), run_name="__main__")
+    assert "feasible" in capsys.readouterr().out or name != "grasp_any_system.py"

@@ -109,9 +109,13 @@ class GraspCheck:
         Singular values behind the rank decision (``decision.singular_values``).
     message : str
     decision : RankDecision
-        The rank decision (tolerance, margin) the verdict rests on.
+        The closest of :attr:`decisions` (smallest margin): how near the verdict is
+        to flipping.
     labels : tuple of str
         Names of the object-twist components (rows of ``directions``).
+    decisions : tuple of RankDecision
+        Every rank decision behind the verdict: the null space (``J_Cp`` for
+        stability, ``J_C`` for manipulability), then the object twists on it.
     """
 
     ok: bool
@@ -120,6 +124,7 @@ class GraspCheck:
     message: str
     decision: RankDecision
     labels: tuple[str, ...] = ()
+    decisions: tuple[RankDecision, ...] = ()
 
     def __bool__(self) -> bool:
         return self.ok
@@ -439,7 +444,7 @@ def grasp_stability(system: Any, *, object: Any = None, contacts: Any = None,
     """
     del contacts
     f = _form_motion(system, object)
-    ntp, _, _ = _passive_null(f, rtol)
+    ntp, _, dec_p = _passive_null(f, rtol)
     top = f.T_o[:, ~f.active]
     g = top @ ntp
     u, s, _ = svd(g) if g.size else (np.eye(f.d), np.zeros(0), None)
@@ -451,7 +456,14 @@ def grasp_stability(system: Any, *, object: Any = None, contacts: Any = None,
     msg = ("stable: no object motion with every active joint locked" if ok else
            f"unstable: {r} object twist direction(s) possible with every active joint locked "
            "(columns of directions)")
-    return GraspCheck(ok, _ro(dirs), _ro(s), msg, dec, f.labels)
+    return _check(ok, dirs, msg, (dec_p, dec), f.labels)
+
+
+def _check(ok: bool, dirs: FloatArray, msg: str, decisions: tuple[RankDecision, ...],
+           labels: tuple[str, ...]) -> GraspCheck:
+    closest = min(decisions, key=lambda d: float(d.margin))
+    return GraspCheck(ok, _ro(dirs), _ro(decisions[-1].singular_values), msg, closest, labels,
+                      decisions)
 
 
 def grasp_manipulability(system: Any, *, object: Any = None, contacts: Any = None,
@@ -474,9 +486,10 @@ def grasp_manipulability(system: Any, *, object: Any = None, contacts: Any = Non
     n = jc.shape[1]
     if jc.shape[0]:
         _, sc, vhc = svd(jc)
-        rc = int(decide_rank("rank of J_C", sc, rtol).rank)
-        nc = vhc[rc:].T
+        dec_c = decide_rank("rank of J_C", sc, rtol)
+        nc = vhc[int(dec_c.rank):].T
     else:
+        dec_c = decide_rank("rank of J_C", np.zeros(0), rtol, np.asarray(0.0))
         nc = np.eye(n)
     g = f.T_o @ nc
     u, s, _ = svd(g) if g.size else (np.eye(f.d), np.zeros(0), None)
@@ -488,7 +501,7 @@ def grasp_manipulability(system: Any, *, object: Any = None, contacts: Any = Non
     msg = ("manipulable: every object twist is produced by some feasible motion" if ok else
            f"unmanipulable: {f.d - r} object twist direction(s) cannot be produced by any "
            "feasible motion (columns of directions)")
-    return GraspCheck(ok, _ro(dirs), _ro(s), msg, dec, f.labels)
+    return _check(ok, dirs, msg, (dec_c, dec), f.labels)
 
 
 def _form_motion(system: Any, obj: Any) -> _Form:
