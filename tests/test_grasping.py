@@ -392,3 +392,12 @@ def test_grasp_examples_run(name, capsys):
     path = Path(__file__).resolve().parents[1] / "examples" / name
     runpy.run_path(str(path), run_name="__main__")
     assert "feasible" in capsys.readouterr().out or name != "grasp_any_system.py"
+
+
+def test_planar_grasp_components_are_spelled_wz():
+    g = dedicated_two_finger("planar_pivot")
+    g2 = Grasp(g.fingers, g.contacts, task_point=g.task_point, task_components=["wz", "vx"])
+    assert g2.system.task_labels == ("wz", "vx")
+    assert g.stability().labels == ("wz", "vx", "vy")
+    with pytest.raises(InputError, match="expected one of: wz, vx, vy"):
+        Grasp(g.fingers, g.contacts, task_point=g.task_point, task_components=["w"])
