@@ -218,7 +218,7 @@ def test_model_files_match_python_constructors():
         np.testing.assert_allclose(a.J_C, b.J_C, atol=1e-12)
         np.testing.assert_allclose(a.J_T, b.J_T, atol=1e-12)
         assert a.joint_labels == b.joint_labels
-        assert dict(a.contact_rows) == dict(b.contact_rows)
+        assert a.rows_of("contact") == b.rows_of("contact")
 
 
 # ------------------------------------------------------------------ grasps and arms
@@ -432,4 +432,4 @@ def test_every_shipped_model_reads_the_same_from_yaml():
         a, b = from_toml.jacobians(q), from_yaml.jacobians(q)
         np.testing.assert_array_equal(a.J_C, b.J_C)
         np.testing.assert_array_equal(a.J_T, b.J_T)
-        assert a.joint_labels == b.joint_labels and dict(a.contact_rows) == dict(b.contact_rows)
+        assert a.joint_labels == b.joint_labels and a.rows_of("contact") == b.rows_of("contact")

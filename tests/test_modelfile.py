@@ -172,7 +172,7 @@ def test_contacts_in_model_files_match_the_python_api():
     back = loads_model(dumps_model(mech))
     q = np.random.default_rng(1).uniform(-1, 1, 5)
     np.testing.assert_allclose(back.jacobians(q).J_C, mech.jacobians(q).J_C, atol=1e-12)
-    assert mech.jacobians(q).contact_rows == {"touch": slice(0, 6)}
+    assert mech.jacobians(q).rows_of("contact") == {"touch": slice(0, 6)}
 
 
 def test_library_grasp_model_files_round_trip():

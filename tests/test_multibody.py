@@ -60,6 +60,12 @@ def _perturb(mech, q, i, h):
     return out
 
 
+def _closure_residual(mech, q):
+    """The spatial closure residual vector (loops, then contacts) at one q."""
+    cm = mech.compile()
+    return cm.closure(cm.kinematics(np.asarray(q, dtype=float)[None]))[0][0]
+
+
 def _fd_twist(t0, t1, h):
     """World twist [ω; v at world origin] taking pose t0 to t1 in time h."""
     w = log_transform(t1 @ np.linalg.inv(t0))
@@ -125,16 +131,15 @@ def test_cut_joint_rows_annihilate_its_motion_and_are_the_residual_derivative(ki
     assert jc.shape == (6 - JOINT_DOF[kind], 6)
     # derivative of the residual (finite differences) equals J_C
     h = 1e-6
-    r = mech._closure  # residual vector, first element of the tuple
     for i in range(6):
-        fd = (r(_perturb(mech, q, i, h))[0] - r(_perturb(mech, q, i, -h))[0]) / (2 * h)
+        fd = (_closure_residual(mech, _perturb(mech, q, i, h))
+              - _closure_residual(mech, _perturb(mech, q, i, -h))) / (2 * h)
         np.testing.assert_allclose(jc[:, i], fd, atol=1e-6)
     # W S = 0: chain rates producing an allowed relative twist satisfy J_C x = 0
     poses = mech.forward(q)
     fa = poses["ground"] @ loop.origin
-    from manipulability.multibody.core import _joint_motion
-
-    _, s = _joint_motion(kind, loop.axis, loop.axis2, np.zeros(JOINT_DOF[kind]))
+    loop_joint = Joint("cut", kind, "ground", "b", axis=loop.axis, axis2=loop.axis2)
+    _, s = loop_joint.motion(np.zeros(JOINT_DOF[kind]))
     jb_at = mech.body_jacobian(q, "b", point=loop.child_origin[:3, 3])
     ra = fa[:3, :3]
     s_world = np.vstack([ra @ s[:3], ra @ s[3:]])
@@ -268,13 +273,13 @@ def test_contact_rows_are_the_residual_derivative_and_the_papers_rows(kind, extr
     assert mech.residual(q)["c"] < 1e-12
     jac = mech.jacobians(q)
     assert jac.J_C.shape == (6, 7 + c.dof)
-    assert jac.contact_rows == {"c": slice(0, 6)}
-    assert jac.contact_columns == {"c": slice(7, 7 + c.dof)}
+    assert jac.rows_of("contact") == {"c": slice(0, 6)}
+    assert jac.columns_of("contact") == {"c": slice(7, 7 + c.dof)}
     assert not jac.active[7:].any()
     h = 1e-6
     for i in range(mech.n):
-        fd = (mech._closure(_perturb(mech, q, i, h))[0]
-              - mech._closure(_perturb(mech, q, i, -h))[0]) / (2 * h)
+        fd = (_closure_residual(mech, _perturb(mech, q, i, h))
+              - _closure_residual(mech, _perturb(mech, q, i, -h))) / (2 * h)
         np.testing.assert_allclose(jac.J_C[:, i], fd, atol=1e-6)
     # at zero contact coordinates the rows are the paper's eq. (5): the relative twist
     # of b w.r.t. a at the contact point in contact-frame axes, minus Hᵀ W

@@ -22,12 +22,15 @@ __all__ = [
     "check_rotation",
     "check_transform",
     "compose",
+    "exp_rotation",
     "exp_twist",
     "invert_transform",
+    "log_rotation",
     "log_transform",
     "make_transform",
     "planar_twist_transform",
     "planar_wrench_transform",
+    "right_jacobian",
     "rotate_jacobian",
     "rotate_spatial",
     "rotation_about",
@@ -43,18 +46,22 @@ __all__ = [
 ]
 
 
-def skew(v: ArrayLike) -> FloatArray:
+def skew(v: ArrayLike, *, check: bool = True) -> FloatArray:
     """Cross-product matrix: ``skew(a) @ b == np.cross(a, b)``.
 
     Parameters
     ----------
     v : array_like, shape (*batch, 3)
+    check : bool, optional
+        Validate ``v`` (finite, last dimension 3; default). Inner loops on arrays
+        already known to be well formed pass ``False``; non-finite entries then
+        propagate.
 
     Returns
     -------
     ndarray, shape (*batch, 3, 3)
     """
-    a = check_vector(v, "v", size=3)
+    a = check_vector(v, "v", size=3) if check else np.asarray(v, dtype=float)
     out = np.zeros((*a.shape[:-1], 3, 3))
     x, y, z = a[..., 0], a[..., 1], a[..., 2]
     out[..., 0, 1], out[..., 0, 2] = -z, y
@@ -505,7 +512,8 @@ def rotate_jacobian(jacobian: ArrayLike, rotation: ArrayLike) -> FloatArray:
 # ---------------------------------------------------------------------------
 
 
-def exp_twist(screw: ArrayLike, theta: ArrayLike | None = None) -> FloatArray:
+def exp_twist(screw: ArrayLike, theta: ArrayLike | None = None, *,
+              check: bool = True) -> FloatArray:
     """Matrix exponential ``exp([S] θ)`` of twists ``S = [ω; v]`` on SE(3).
 
     For a unit screw axis (``|ω| = 1``, or ``ω = 0`` and ``|v| = 1``) and joint value
@@ -518,14 +526,17 @@ def exp_twist(screw: ArrayLike, theta: ArrayLike | None = None) -> FloatArray:
     screw : array_like, shape (*batch, 6)
     theta : array_like, shape (*batch,), optional
         Defaults to 1 (the exponential of ``screw`` itself).
+    check : bool, optional
+        Validate the input (default); see :func:`skew`.
 
     Returns
     -------
     ndarray, shape (*batch, 4, 4)
     """
-    s = _spatial_axis_first(screw, "screw", -1)
+    s = (_spatial_axis_first(screw, "screw", -1) if check
+         else np.asarray(screw, dtype=float))
     if theta is not None:
-        th = check_finite_array(theta, "theta")
+        th = check_finite_array(theta, "theta") if check else np.asarray(theta, dtype=float)
         s = s * th[..., None]
     w = s[..., :3]
     v = s[..., 3:]
@@ -542,7 +553,7 @@ def exp_twist(screw: ArrayLike, theta: ArrayLike | None = None) -> FloatArray:
     c3 = np.where(small,
                   1.0 / 6.0 - a2 / 120.0 + a2 * a2 / 5040.0 - a2 * a2 * a2 / 362880.0,
                   (safe - np.sin(safe)) / (safe * safe * safe))                     # (θ-sin)/θ³
-    k = skew(w)
+    k = skew(w, check=False)
     k2 = k @ k
     eye = np.eye(3)
     rot = eye + c1[..., None, None] * k + c2[..., None, None] * k2
@@ -554,7 +565,7 @@ def exp_twist(screw: ArrayLike, theta: ArrayLike | None = None) -> FloatArray:
     return out
 
 
-def log_transform(transform: ArrayLike) -> FloatArray:
+def log_transform(transform: ArrayLike, *, check: bool = True) -> FloatArray:
     """Matrix logarithm of rigid transforms: the twist ``S`` with ``exp_twist(S) == T``.
 
     Returns the twist with rotation angle ``|ω|`` in ``[0, π]``. Near ``π`` the axis
@@ -564,15 +575,34 @@ def log_transform(transform: ArrayLike) -> FloatArray:
     Parameters
     ----------
     transform : array_like, shape (*batch, 4, 4)
+    check : bool, optional
+        Validate ``transform`` with :func:`check_transform` (default). Inner loops on
+        transforms already known to be rigid pass ``False``.
 
     Returns
     -------
     ndarray, shape (*batch, 6)
         ``[ω; v]``.
     """
-    t = check_transform(transform)
+    t = check_transform(transform) if check else np.asarray(transform, dtype=float)
     r = t[..., :3, :3]
     p = t[..., :3, 3]
+    w, ang = _log_so3(r)
+    a2 = ang * ang
+    small = ang < 0.05
+    safe = np.where(small, 1.0, ang)
+    # G^{-1} = I - K/2 + coef K², K = skew(w) (unnormalised),
+    # coef = (1 - (θ/2) cot(θ/2)) / θ²
+    coef = np.where(small, 1.0 / 12.0 + a2 / 720.0 + a2 * a2 / 30240.0,
+                    (1.0 - 0.5 * safe / np.tan(0.5 * safe)) / (safe * safe))
+    k = skew(w, check=False)
+    ginv = np.eye(3) - 0.5 * k + coef[..., None, None] * (k @ k)
+    v = (ginv @ p[..., None])[..., 0]
+    return np.concatenate([w, v], axis=-1)
+
+
+def _log_so3(r: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Rotation vectors (angle in ``[0, π]``) and angles of rotations ``r``."""
     cos = np.clip((np.trace(r, axis1=-2, axis2=-1) - 1.0) / 2.0, -1.0, 1.0)
     axial = unskew(r)  # sin(θ) * unit axis, accurate to machine precision absolutely
     sin = np.linalg.norm(axial, axis=-1)
@@ -591,14 +621,106 @@ def log_transform(transform: ArrayLike) -> FloatArray:
         u = u / np.linalg.norm(u, axis=-1, keepdims=True)
         sgn = np.where(np.sum(u * axial, axis=-1) < 0, -1.0, 1.0)
         w = np.where(near_pi[..., None], u * (sgn * ang)[..., None], w)
+    return w, ang
+
+
+def log_rotation(rotation: ArrayLike, *, check: bool = True) -> FloatArray:
+    """Rotation vectors (exponential coordinates) of rotation matrices, angle in ``[0, π]``.
+
+    The rotation part of :func:`log_transform`: ``exp_rotation(log_rotation(R)) == R``.
+
+    Parameters
+    ----------
+    rotation : array_like, shape (*batch, 3, 3)
+    check : bool, optional
+        Validate ``rotation`` with :func:`check_rotation` (default); inner loops on
+        rotations already known to be proper pass ``False``.
+
+    Returns
+    -------
+    ndarray, shape (*batch, 3)
+    """
+    r = check_rotation(rotation) if check else np.asarray(rotation, dtype=float)
+    return _log_so3(r)[0]
+
+
+def exp_rotation(rotvec: ArrayLike, *, check: bool = True) -> FloatArray:
+    """Rotation matrices ``exp(skew(φ))`` of rotation vectors ``φ`` (Rodrigues' formula).
+
+    The rotation block of :func:`exp_twist` of ``[φ; 0]`` (the same coefficients),
+    without forming the 4×4 transform.
+
+    Parameters
+    ----------
+    rotvec : array_like, shape (*batch, 3)
+    check : bool, optional
+        Validate ``rotvec`` (default); see :func:`skew`.
+
+    Returns
+    -------
+    ndarray, shape (*batch, 3, 3)
+    """
+    w = check_vector(rotvec, "rotvec", size=3) if check else np.asarray(rotvec, dtype=float)
+    ang = np.linalg.norm(w, axis=-1)
+    tiny = ang < 1e-8
+    safe = np.where(tiny, 1.0, ang)
     a2 = ang * ang
-    small = ang < 0.05
-    safe = np.where(small, 1.0, ang)
-    # G^{-1} = I - K/2 + coef K², K = skew(w) (unnormalised),
-    # coef = (1 - (θ/2) cot(θ/2)) / θ²
-    coef = np.where(small, 1.0 / 12.0 + a2 / 720.0 + a2 * a2 / 30240.0,
-                    (1.0 - 0.5 * safe / np.tan(0.5 * safe)) / (safe * safe))
-    k = skew(w)
-    ginv = np.eye(3) - 0.5 * k + coef[..., None, None] * (k @ k)
-    v = (ginv @ p[..., None])[..., 0]
-    return np.concatenate([w, v], axis=-1)
+    c1 = np.where(tiny, 1.0 - a2 / 6.0, np.sin(safe) / safe)
+    half = np.sin(0.5 * safe) / safe
+    c2 = np.where(tiny, 0.5 - a2 / 24.0, 2.0 * half * half)
+    k = skew(w, check=False)
+    return np.eye(3) + c1[..., None, None] * k + c2[..., None, None] * (k @ k)
+
+
+def right_jacobian(twist: ArrayLike, *, check: bool = True) -> FloatArray:
+    """Right Jacobian of the SE(3) exponential, closed form: ``exp(ξ)⁻¹ d exp(ξ) = J_r(ξ) dξ``.
+
+    ``J_r(ξ) = Σ_k (−ad_ξ)^k / (k+1)!`` for twists ``ξ = [ω; v]``, with
+    ``ad_ξ = [[skew(ω), 0], [skew(v), skew(ω)]]``. In closed form
+    ``J_r(ξ) = J_l(−ξ)``, ``J_l = [[J, 0], [Q, J]]`` with ``J`` the left Jacobian of
+    SO(3) and ``Q`` Barfoot's coupling block (*State Estimation for Robotics*,
+    eq. 7.86), evaluated by Taylor series at small angles.
+
+    Parameters
+    ----------
+    twist : array_like, shape (*batch, 6)
+    check : bool, optional
+        Validate ``twist`` (default); see :func:`skew`.
+
+    Returns
+    -------
+    ndarray, shape (*batch, 6, 6)
+    """
+    s = -(_spatial_axis_first(twist, "twist", -1) if check else np.asarray(twist, dtype=float))
+    w, v = s[..., :3], s[..., 3:]
+    th = np.linalg.norm(w, axis=-1)
+    t2 = th * th
+    small = th < 0.2
+    sf = np.where(small, 1.0, th)
+    sin, cos = np.sin(sf), np.cos(sf)
+    # Series to θ⁸: the first omitted term is below 1e-17 of the leading one at θ < 0.2.
+    c_a = np.where(small, 0.5 - t2 / 24.0 + t2 * t2 / 720.0 - t2 ** 3 / 40320.0
+                   + t2 ** 4 / 3628800.0, (1.0 - cos) / sf ** 2)              # (1-cos)/θ²
+    c_b = np.where(small, 1.0 / 6.0 - t2 / 120.0 + t2 * t2 / 5040.0 - t2 ** 3 / 362880.0
+                   + t2 ** 4 / 39916800.0, (sf - sin) / sf ** 3)              # (θ-sin)/θ³
+    c_c = np.where(small, 1.0 / 24.0 - t2 / 720.0 + t2 * t2 / 40320.0 - t2 ** 3 / 3628800.0
+                   + t2 ** 4 / 479001600.0,
+                   (sf * sf + 2.0 * cos - 2.0) / (2.0 * sf ** 4))
+    c_d = np.where(small, 1.0 / 120.0 - t2 / 2520.0 + t2 * t2 / 120960.0
+                   - t2 ** 3 / 9979200.0 + t2 ** 4 / 1245404160.0,
+                   (2.0 * sf - 3.0 * sin + sf * cos) / (2.0 * sf ** 5))
+    kw = skew(w, check=False)
+    kv = skew(v, check=False)
+    kw2 = kw @ kw
+    wv = kw @ kv
+    vw = kv @ kw
+    wvw = wv @ kw
+    jl = np.eye(3) + c_a[..., None, None] * kw + c_b[..., None, None] * kw2
+    q = (0.5 * kv + c_b[..., None, None] * (wv + vw + wvw)
+         + c_c[..., None, None] * (kw @ wv + vw @ kw - 3.0 * wvw)
+         + c_d[..., None, None] * (wvw @ kw + kw @ wvw))
+    out = np.zeros((*s.shape[:-1], 6, 6))
+    out[..., :3, :3] = jl
+    out[..., 3:, 3:] = jl
+    out[..., 3:, :3] = q
+    return out

@@ -11,7 +11,6 @@ from .core import (
     Joint,
     LoopClosure,
     Mechanism,
-    MechanismJacobians,
     Task,
     plane_basis,
 )
@@ -26,7 +25,14 @@ __all__ = [
     "Joint",
     "LoopClosure",
     "Mechanism",
-    "MechanismJacobians",
     "Task",
     "plane_basis",
 ]
+
+
+def __getattr__(name: str) -> object:
+    if name == "MechanismJacobians":  # deprecated alias of manipulability.system.System
+        from . import core
+
+        return core.__getattr__(name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -67,13 +67,15 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.linalg import expm
 
 from .._validation import check_vector
-from ..analysis import Analysis, analyze
+from ..analysis import Analysis
 from ..contacts import ContactModel, ContactType, contact_frame, contact_model
 from ..errors import AssemblyError, InputError, ModelError
-from ..spatial import check_rotation, check_transform, exp_twist, log_transform, make_transform
+from ..solvers import LeastSquaresResult, damped_gauss_newton
+from ..spatial import check_rotation, check_transform, exp_rotation, log_rotation
+from ..system import System
+from .compiled import CompiledMechanism, Kinematics, compile_mechanism, joint_motion
 
 FloatArray = NDArray[np.float64]
 #: Annotation of array fields: array_like when constructed, a read-only float
@@ -90,7 +92,6 @@ __all__ = [
     "Joint",
     "LoopClosure",
     "Mechanism",
-    "MechanismJacobians",
     "Task",
     "plane_basis",
 ]
@@ -338,57 +339,16 @@ class Joint:
 
         Parameters
         ----------
-        q : ndarray, shape (dof,)
+        q : ndarray, shape (*batch, dof)
 
         Returns
         -------
-        M : ndarray, shape (4, 4)
-        S : ndarray, shape (6, dof)
+        M : ndarray, shape (*batch, 4, 4)
+        S : ndarray, shape (*batch, 6, dof)
             Columns: twist of the child relative to the parent per unit rate,
             in joint-frame axes, linear part at the joint frame's origin.
         """
-        return _joint_motion(self.type, self.axis, self.axis2, q)
-
-
-def _joint_motion(kind: str, axis: FloatArray | None, axis2: FloatArray | None,
-                  q: FloatArray) -> tuple[FloatArray, FloatArray]:
-    z3 = np.zeros(3)
-    if kind == "fixed":
-        return np.eye(4), np.zeros((6, 0))
-    if kind == "spherical":
-        m = np.eye(4)
-        m[:3, :3] = exp_twist(np.concatenate([q, z3]))[:3, :3]
-        return m, np.vstack([np.eye(3), np.zeros((3, 3))])
-    if kind == "floating":
-        m = np.eye(4)
-        m[:3, :3] = exp_twist(np.concatenate([q[:3], z3]))[:3, :3]
-        m[:3, 3] = q[3:]
-        # rates (ω, ṗ): the twist at the joint-frame origin is (ω, ṗ + p × ω)
-        return m, np.block([[np.eye(3), np.zeros((3, 3))], [_skew(q[3:]), np.eye(3)]])
-    assert axis is not None
-    rot = np.concatenate([axis, z3])
-    tra = np.concatenate([z3, axis])
-    if kind == "revolute":
-        return exp_twist(rot * q[0]), rot[:, None]
-    if kind == "prismatic":
-        return exp_twist(tra * q[0]), tra[:, None]
-    if kind == "cylindrical":
-        return exp_twist(rot * q[0]) @ exp_twist(tra * q[1]), np.stack([rot, tra], axis=1)
-    if kind == "universal":
-        assert axis2 is not None
-        m1 = exp_twist(rot * q[0])
-        a2 = m1[:3, :3] @ axis2
-        m = m1 @ exp_twist(np.concatenate([axis2, z3]) * q[1])
-        return m, np.stack([rot, np.concatenate([a2, z3])], axis=1)
-    if kind == "planar":
-        u, w = plane_basis(axis)
-        p = q[1] * u + q[2] * w
-        m = exp_twist(rot * q[0])
-        m[:3, 3] = p
-        s = np.stack([np.concatenate([axis, np.cross(p, axis)]),
-                      np.concatenate([z3, u]), np.concatenate([z3, w])], axis=1)
-        return m, s
-    raise ModelError(f"unknown joint type {kind!r}")  # pragma: no cover
+        return joint_motion(self.type, self.axis, self.axis2, np.asarray(q, dtype=float))
 
 
 @dataclass(frozen=True, eq=False)
@@ -645,71 +605,40 @@ class Task:
 
 
 @dataclass(frozen=True, eq=False)
-class MechanismJacobians:
-    """``J_C``, ``J_T`` and the active mask of a mechanism at one configuration.
-
-    Attributes
-    ----------
-    J_C : ndarray, shape (k, n)
-        Loop-closure constraints, loop after loop (``loop_rows``), then the contact
-        constraints, contact after contact (``contact_rows``).
-    J_T : ndarray, shape (m, n)
-    active : ndarray of bool, shape (n,)
-    q : ndarray, shape (n,)
-        The configuration.
-    loop_rows : dict of str to slice
-        Rows of ``J_C`` belonging to each loop.
-    joint_columns : dict of str to slice
-        Columns (joint rates) of each joint.
-    contact_rows : dict of str to slice
-        Rows of ``J_C`` belonging to each contact (after the loops; 6 per contact, 3 in
-        a planar mechanism): its relative twist in contact-frame axes ``[ω; v]``
-        (planar ``[ω, v_t, v_n]``) minus the allowed motions.
-    contact_columns : dict of str to slice
-        Columns of each contact's (passive) relative-motion rates, after the joints.
-    joint_labels : tuple of str, length n
-    task_labels : tuple of str, length m
-    residual : float
-        Norm of the closure residual at ``q`` (the Jacobians describe an assembled
-        mechanism only when it is small).
-    """
-
-    J_C: FloatArray
-    J_T: FloatArray
-    active: NDArray[np.bool_]
-    q: FloatArray
-    loop_rows: Mapping[str, slice]
-    joint_columns: Mapping[str, slice]
-    joint_labels: tuple[str, ...]
-    task_labels: tuple[str, ...]
-    residual: float
-    contact_rows: Mapping[str, slice] = field(default_factory=dict)
-    contact_columns: Mapping[str, slice] = field(default_factory=dict)
-
-    def analyze(self, **kwargs: Any) -> Analysis:
-        """:func:`manipulability.analyze` on these matrices (task labels filled in)."""
-        kwargs.setdefault("task_labels", self.task_labels)
-        return analyze(self.J_C, self.J_T, self.active, **kwargs)
-
-
-@dataclass(frozen=True, eq=False)
 class Assembly:
-    """Result of :meth:`Mechanism.assemble`.
+    """Result of :meth:`Mechanism.assemble` and :meth:`Mechanism.assemble_task`.
+
+    For one configuration the fields are scalars (``float``, ``int``, ``bool``); for
+    a batch they are read-only arrays of the batch shape.
 
     Attributes
     ----------
-    q : ndarray, shape (n,)
-        Assembled configuration (active coordinates as requested).
-    residual : float
+    q : ndarray, shape (*batch, n)
+        Assembled configurations (active coordinates as requested); where a
+        configuration did not converge, the best point found.
+    residual : float or ndarray, shape (*batch,)
         Euclidean norm of the closure residual at ``q``.
-    loop_residuals : dict of str to float
-    iterations : int
+    loop_residuals : dict of str to float or ndarray, shape (*batch,)
+        The same, per loop and per contact.
+    iterations : int or ndarray of int, shape (*batch,)
+    converged : bool or ndarray of bool, shape (*batch,)
+        Whether the solved residual (closures, plus the task for
+        :meth:`Mechanism.assemble_task`) is within ``tol``.
+    cost : float or ndarray, shape (*batch,)
+        Norm of the solved residual (equal to ``residual`` for :meth:`Mechanism.assemble`).
     """
 
     q: FloatArray
-    residual: float
-    loop_residuals: Mapping[str, float]
-    iterations: int
+    residual: Any
+    loop_residuals: Mapping[str, Any]
+    iterations: Any
+    converged: Any = True
+    cost: Any = None
+
+    @property
+    def batch_shape(self) -> tuple[int, ...]:
+        """Leading (batch) dimensions of ``q``."""
+        return tuple(np.shape(self.q)[:-1])
 
 
 @dataclass(frozen=True, eq=False)
@@ -754,6 +683,7 @@ class Mechanism:
     planar: bool = False
     contacts: Sequence[Contact] = ()
     _order: tuple[int, ...] = field(init=False, repr=False)
+    # the compiled model, built on first use by compile()
     _parent_joint: Mapping[str, int] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -936,7 +866,7 @@ class Mechanism:
         return out
 
     def check_q(self, q: ArrayLike, name: str = "q") -> FloatArray:
-        """``q`` as a float vector of shape ``(n,)``.
+        """``q`` as a float array of shape ``(*batch, n)`` (``(n,)`` for one configuration).
 
         Raises
         ------
@@ -944,189 +874,229 @@ class Mechanism:
             ``q`` has the wrong shape, or an entry is not a finite real number (the
             message names its index, coordinate label and value).
         """
-        return _finite_vector(q, name, self.n, self.joint_labels)
+        return self._check_rows(q, name, self.n, self.joint_labels)
 
     def zero(self) -> FloatArray:
         """The zero configuration, shape (n,)."""
         return np.zeros(self.n)
 
     # ------------------------------------------------------------ kinematics
-    def _tree(self, q: FloatArray) -> tuple[dict[str, FloatArray], dict[str, FloatArray]]:
-        """World poses and world Jacobians (linear part at the world origin) of bodies."""
-        cols = self.joint_columns
-        poses: dict[str, FloatArray] = {self.ground: np.eye(4)}
-        jacs: dict[str, FloatArray] = {self.ground: np.zeros((6, self.n))}
-        for i in self._order:
-            j = self.joints[i]
-            t_joint = poses[j.parent] @ j.origin
-            m, s = j.motion(q[cols[j.name]])
-            poses[j.child] = t_joint @ m @ _inv(j.child_origin)
-            jac = jacs[j.parent].copy()
-            if j.dof:
-                r = t_joint[:3, :3]
-                p = t_joint[:3, 3]
-                w = r @ s[:3]
-                v = r @ s[3:] + np.cross(p, w, axis=0)
-                jac[:3, cols[j.name]] += w
-                jac[3:, cols[j.name]] += v
-            jacs[j.child] = jac
-        return poses, jacs
+    def compile(self) -> CompiledMechanism:
+        """The mechanism compiled into index arrays (built once, then cached).
+
+        Returns
+        -------
+        CompiledMechanism
+            See :mod:`manipulability.multibody.compiled`.
+        """
+        cached = self.__dict__.get("_compiled")
+        if cached is None:
+            cached = compile_mechanism(self)
+            object.__setattr__(self, "_compiled", cached)
+        return cached
+
+    def _kinematics(self, q: ArrayLike, name: str = "q"
+                    ) -> tuple[tuple[int, ...], Kinematics]:
+        """Batch shape of ``q`` and the compiled kinematics at ``q`` flattened."""
+        qq = self.check_q(q, name)
+        batch = qq.shape[:-1]
+        return batch, self.compile().kinematics(qq.reshape(int(np.prod(batch, dtype=int)), self.n))
 
     def forward(self, q: ArrayLike) -> dict[str, FloatArray]:
         """World pose of every body (ground included).
 
         Parameters
         ----------
-        q : array_like, shape (n,)
+        q : array_like, shape (*batch, n)
 
         Returns
         -------
-        dict of str to ndarray, shape (4, 4)
+        dict of str to ndarray, shape (*batch, 4, 4)
         """
-        poses, _ = self._tree(self.check_q(q))
-        return {k: _readonly(v) for k, v in poses.items()}
+        batch, kin = self._kinematics(q)
+        cm = self.compile()
+        out: dict[str, FloatArray] = {}
+        for i, b in enumerate(cm.body_names):
+            t = np.zeros((kin.q.shape[0], 4, 4))
+            t[:, :3, :3] = kin.rotation[i]
+            t[:, :3, 3] = kin.position[i]
+            t[:, 3, 3] = 1.0
+            out[b] = _readonly(t.reshape(*batch, 4, 4))
+        return out
 
     def body_jacobian(self, q: ArrayLike, body: str, *,
                       point: ArrayLike = (0.0, 0.0, 0.0)) -> FloatArray:
         """Twist ``[ω; v]`` of ``body`` (world axes, linear part at ``point``, given in
         the body's frame) per unit joint rate, ignoring the loop closures.
 
+        Parameters
+        ----------
+        q : array_like, shape (*batch, n)
+        body : str
+        point : array_like, shape (3,), optional
+
         Returns
         -------
-        ndarray, shape (6, n)
+        ndarray, shape (*batch, 6, n)
         """
-        qq = self.check_q(q)
-        if body not in self._parent_joint and body != self.ground:
-            raise InputError(f"unknown body {body!r}")
-        poses, jacs = self._tree(qq)
-        p = poses[body][:3, :3] @ np.asarray(point, dtype=float) + poses[body][:3, 3]
-        return _shift(jacs[body], p)
+        cm = self.compile()
+        if body not in cm.body_names:
+            raise InputError(f"unknown body {body!r}; expected one of: "
+                             f"{', '.join(cm.body_names)}")
+        pt = check_vector(point, "point", size=3)
+        if pt.shape != (3,):
+            raise InputError(f"point must have shape (3,); got shape {pt.shape}")
+        batch, kin = self._kinematics(q)
+        i = cm.body_names.index(body)
+        world = kin.position[i] + kin.rotation[i] @ pt
+        return _readonly(cm.body_jacobian(kin, i, world).reshape(*batch, 6, self.n))
 
-    def _closure(self, q: FloatArray) -> tuple[FloatArray, FloatArray, dict[str, FloatArray],
-                                                dict[str, FloatArray], list[tuple[FloatArray,
-                                                                                   FloatArray]]]:
-        """Residual ``r`` (spatial rows), its Jacobian ``D``, world poses and body
-        Jacobians, and per loop ``(W in world axes, relative twist in world axes)``."""
-        poses, jacs = self._tree(q)
-        rs: list[FloatArray] = []
-        ds: list[FloatArray] = []
-        parts: list[tuple[FloatArray, FloatArray]] = []
-        for lp in self.loops:
-            fa = poses[lp.parent] @ lp.origin
-            fb = poses[lp.child] @ lp.child_origin
-            r, w = _cut_residual(lp, fa, fb)
-            # relative twist of child w.r.t. parent, at fb's origin, world axes
-            rel = _shift(jacs[lp.child] - jacs[lp.parent], fb[:3, 3])
-            ra = fa[:3, :3]
-            w_world = np.hstack([w[:, :3] @ ra.T, w[:, 3:] @ ra.T])
-            rs.append(r)
-            ds.append(w_world @ rel)
-            parts.append((w_world, rel))
-        ccols = self.contact_columns
-        for c in self.contacts:
-            fa = poses[c.parent] @ c.origin
-            fb = poses[c.child] @ c.child_origin
-            sl = ccols[c.name]
-            r, dw = _contact_residual(c.basis, fa, fb, q[sl])
-            # relative twist of child w.r.t. parent at fb's origin, in fb's axes
-            rel = _shift(jacs[c.child] - jacs[c.parent], fb[:3, 3])
-            rb = fb[:3, :3]
-            dc = np.vstack([rb.T @ rel[:3], rb.T @ rel[3:]])
-            dc[:, sl] += dw
-            rs.append(r)
-            ds.append(dc)
-        r = np.concatenate(rs) if rs else np.zeros(0)
-        d = np.vstack(ds) if ds else np.zeros((0, self.n))
-        return r, d, poses, jacs, parts
-
-    def residual(self, q: ArrayLike) -> dict[str, float]:
+    def residual(self, q: ArrayLike) -> dict[str, Any]:
         """Norm of each loop's and each contact's closure residual at ``q`` (position
-        in length units, orientation in radians)."""
-        qq = self.check_q(q)
-        r = self._closure(qq)[0]
-        out: dict[str, float] = {}
-        i = 0
-        for lp in self.loops:
-            k = lp.n_constraints
-            out[lp.name] = float(np.linalg.norm(r[i:i + k]))
-            i += k
-        for c in self.contacts:
-            out[c.name] = float(np.linalg.norm(r[i:i + 6]))
-            i += 6
-        return out
-
-    def jacobians(self, q: ArrayLike) -> MechanismJacobians:
-        """``J_C``, ``J_T`` and the active mask at ``q``.
+        in length units, orientation in radians).
 
         Parameters
         ----------
-        q : array_like, shape (n,)
+        q : array_like, shape (*batch, n)
+
+        Returns
+        -------
+        dict of str to float (one configuration) or ndarray, shape (*batch,)
+        """
+        batch, kin = self._kinematics(q)
+        r = self.compile().closure(kin)[0]
+        return self._split_residual(r, batch)
+
+    def _split_residual(self, r: FloatArray, batch: tuple[int, ...]) -> dict[str, Any]:
+        cm = self.compile()
+        out: dict[str, Any] = {}
+        for i, name in enumerate(cm.loop_names):
+            out[name] = np.linalg.norm(r[:, cm.loop_rows[i]:cm.loop_rows[i + 1]], axis=-1)
+        c0 = int(cm.loop_rows[-1])
+        for i, name in enumerate(cm.contact_names):
+            out[name] = np.linalg.norm(r[:, c0 + 6 * i:c0 + 6 * i + 6], axis=-1)
+        if not batch:
+            return {k: float(v[0]) for k, v in out.items()}
+        return {k: _readonly(v.reshape(batch)) for k, v in out.items()}
+
+    def jacobians(self, q: ArrayLike) -> System:
+        """``J_C``, ``J_T`` and the structure of the mechanism at ``q``.
+
+        Parameters
+        ----------
+        q : array_like, shape (*batch, n)
             Should be assembled (see :meth:`assemble`); the residual is reported.
 
         Returns
         -------
-        MechanismJacobians
-        """
-        qq = self.check_q(q)
-        r, d, poses, jacs, parts = self._closure(qq)
-        rows = self._loop_rows()
-        n_loop_rows = sum(lp.n_constraints for lp in self.loops)
-        if self.planar:
-            self._check_planar(jacs)
-            blocks = [_planar_rows(w, rel, rows[lp.name].stop - rows[lp.name].start)
-                      for lp, (w, rel) in zip(self.loops, parts, strict=True)]
-            for i in range(len(self.contacts)):
-                blocks.append(d[n_loop_rows + 6 * i + _CONTACT_PLANAR_ROWS])
-            jc = np.vstack(blocks) if blocks else np.zeros((0, self.n))
-        else:
-            jc = d
-        start = max((sl.stop for sl in rows.values()), default=0)
-        crows = self._contact_rows(start)
-        t = self.task
-        tb = poses[t.body]
-        point = tb[:3, :3] @ t.point + tb[:3, 3]
-        full = _shift(jacs[t.body], point)
-        jt = full[[TASK_COMPONENTS.index(c) for c in t.components]]
-        return MechanismJacobians(
-            _readonly(jc), _readonly(jt), _readonly(self.active_mask).astype(bool),
-            _readonly(qq), dict(rows), self.joint_columns, self.joint_labels,
-            tuple(t.components), float(np.linalg.norm(r)), crows, self.contact_columns,
-        )
+        System
+            ``J_C`` of shape ``(*batch, k, n)`` (loop after loop, then contact after
+            contact), ``J_T`` of shape ``(*batch, m, n)``, ``residual`` (the norm of the
+            closure residual) of shape ``batch``; row blocks of kind ``"loop"`` and
+            ``"contact"``, column blocks of kind ``"joint"`` and ``"contact"``.
 
-    def _check_planar(self, jacs: Mapping[str, FloatArray]) -> None:
-        for b, jac in jacs.items():
-            out = jac[[0, 1, 5]]
-            if np.max(np.abs(out), initial=0.0) > 1e-9 * max(1.0, np.max(np.abs(jac),
-                                                                          initial=0.0)):
-                raise ModelError(f"mechanism {self.name!r} is declared planar but body {b!r} "
-                                 "moves out of the xy plane (its twist has wx, wy or vz "
-                                 "components); joint axes must be along z (revolute) or "
-                                 "in the xy plane (prismatic)")
+        Raises
+        ------
+        InputError
+            ``q`` has the wrong shape or non-finite entries.
+        ModelError
+            A planar mechanism whose bodies move out of the plane.
+        """
+        batch, kin = self._kinematics(q)
+        cm = self.compile()
+        if self.planar:
+            cm.check_planar(kin)
+        r, _, jc = cm.closure(kin, jc=True)
+        assert jc is not None
+        jt = cm.task_jacobian(kin)
+        rows: dict[str, slice] = {}
+        kinds: dict[str, str] = {}
+        for i, name in enumerate(cm.loop_names):
+            rows[name] = slice(int(cm.loop_jc_rows[i]), int(cm.loop_jc_rows[i + 1]))
+            kinds[name] = "loop"
+        per = 3 if self.planar else 6
+        c0 = int(cm.loop_jc_rows[-1])
+        for i, name in enumerate(cm.contact_names):
+            rows[name] = slice(c0 + per * i, c0 + per * (i + 1))
+            kinds[name] = "contact"
+        columns = {**self.joint_columns, **self.contact_columns}
+        kinds.update({name: "joint" for name in self.joint_columns})
+        kinds.update({name: "contact" for name in self.contact_columns})
+        return System(
+            jc.reshape(*batch, *jc.shape[1:]), jt.reshape(*batch, *jt.shape[1:]),
+            self.active_mask, self.joint_labels, tuple(self.task.components),
+            row_blocks=rows, column_blocks=columns, block_kinds=kinds,
+            residual=np.linalg.norm(r, axis=-1).reshape(batch),
+            q=kin.q.reshape(*batch, self.n), name=self.name, description=self.description,
+            mechanism=self,
+        )
 
     def analyze(self, q: ArrayLike, **kwargs: Any) -> Analysis:
         """:func:`manipulability.analyze` at ``q`` (which should be assembled)."""
         return self.jacobians(q).analyze(**kwargs)
 
     # -------------------------------------------------------------- assembly
-    def assemble(self, q: ArrayLike, *, active_values: ArrayLike | None = None,
-                 tol: float = 1e-10, max_iter: int = 100) -> Assembly:
-        """Solve the loop closures for the passive coordinates.
+    def _retract(self, free: NDArray[np.bool_]) -> Any:
+        """``x ← x ⊕ step`` on the free coordinates: additive, except the rotations of
+        spherical and floating joints, ``R ← exp(δ) R``."""
+        rot_slices = [slice(sl.start, sl.start + 3) for j in self.joints
+                      if j.type in ("spherical", "floating")
+                      for sl in (self.joint_columns[j.name],)]
+        n = self.n
 
-        Damped Gauss–Newton (Levenberg–Marquardt) on the closure residual, with the
-        passive columns of its Jacobian; the active coordinates stay fixed. Spherical
-        and floating joints are updated on the rotation group (``R ← exp(δ) R``).
-        Contact coordinates are passive and solved with the rest.
+        def retract(x: FloatArray, step: FloatArray, idx: Any) -> FloatArray:
+            full = np.zeros((x.shape[0], n))
+            full[:, free] = step
+            out = x + full
+            for sl in rot_slices:
+                r1 = exp_rotation(full[:, sl], check=False) @ exp_rotation(x[:, sl], check=False)
+                out[:, sl] = log_rotation(r1, check=False)
+            return out
+
+        return retract
+
+    def _batch_guess(self, q: ArrayLike, batch: tuple[int, ...]) -> FloatArray:
+        """The initial guess ``q`` broadcast to ``(*batch, n)``."""
+        qq = self.check_q(q)
+        try:
+            return np.array(np.broadcast_to(qq, (*np.broadcast_shapes(batch, qq.shape[:-1]),
+                                                 self.n)))
+        except ValueError:
+            raise InputError(f"q of shape {qq.shape} does not broadcast with the batch "
+                             f"shape {batch} of the targets") from None
+
+    def assemble(self, q: ArrayLike, *, active_values: ArrayLike | None = None,
+                 tol: float = 1e-10, max_iter: int = 100, strict: bool | None = None,
+                 continuation: bool = False) -> Assembly:
+        """Solve the loop closures for the passive coordinates, for one configuration
+        or a whole batch.
+
+        Damped Gauss–Newton (Levenberg–Marquardt, :func:`manipulability.solvers.
+        damped_gauss_newton`) on the closure residual, with the passive columns of its
+        Jacobian; the active coordinates stay fixed. Spherical and floating joints are
+        updated on the rotation group (``R ← exp(δ) R``). Contact coordinates are
+        passive and solved with the rest. Every configuration of a batch has its own
+        damping, accept/reject decisions and iteration count.
 
         Parameters
         ----------
-        q : array_like, shape (n,)
+        q : array_like, shape (*batch, n) or broadcastable
             Initial guess (passive coordinates) and active coordinates.
-        active_values : array_like, shape (n_a,), optional
+        active_values : array_like, shape (*batch, n_a), optional
             Values of the active coordinates, replacing those of ``q`` (in the order
-            of the coordinates).
+            of the coordinates). The batch shape is that of ``q`` and
+            ``active_values`` broadcast together.
         tol : float
             Convergence threshold on the residual norm.
         max_iter : int
+        strict : bool, optional
+            Raise :class:`AssemblyError` when a configuration does not converge.
+            Default: raise for a single configuration (``q`` and ``active_values``
+            one-dimensional), report per configuration (``converged``) for a batch.
+        continuation : bool
+            Walk the first batch axis in order, each slice starting from the
+            solution of the previous one where it converged (from ``q`` elsewhere):
+            a path, or the rows of a grid (vectorised over the other axes).
 
         Returns
         -------
@@ -1134,96 +1104,189 @@ class Mechanism:
 
         Raises
         ------
+        InputError
+            Malformed ``q`` or ``active_values``, or batch shapes that do not
+            broadcast.
         AssemblyError
-            When the residual cannot be brought below ``tol`` (the active values are
-            outside the workspace, or the initial guess is too far); the message
-            gives the remaining residual of each loop.
+            With ``strict``: when the residual cannot be brought below ``tol`` (the
+            active values are outside the workspace, or the initial guess is too
+            far); the message gives the remaining residual of each loop.
         """
-        x = self.check_q(q).copy()
         act = self.active_mask
+        guess = self.check_q(q)
+        batch: tuple[int, ...] = guess.shape[:-1]
+        av = None
         if active_values is not None:
             labels = [lab for lab, a in zip(self.joint_labels, act, strict=False) if a]
-            av = _finite_vector(active_values, "active_values", int(act.sum()), labels)
-            x[act] = av
+            av = self._check_rows(active_values, "active_values", int(act.sum()), labels)
+            batch = np.broadcast_shapes(batch, av.shape[:-1]) if _broadcasts(
+                batch, av.shape[:-1]) else _no_broadcast(guess.shape, av.shape)
+        x0 = self._batch_guess(guess, batch)
+        if av is not None:
+            x0[..., act] = av
+        if strict is None:
+            strict = not batch
+        cm = self.compile()
         pas = ~act
+        n_flat = int(np.prod(batch, dtype=int))
+
+        def fun(x: FloatArray, idx: Any) -> tuple[FloatArray, FloatArray]:
+            r, d, _ = cm.closure(cm.kinematics(x))
+            return r, d[:, :, pas]
+
+        flat0 = x0.reshape(n_flat, self.n)
+        res = self._solve(fun, self._retract(pas), flat0, batch, tol, max_iter, continuation)
+        x = res.x
         with np.errstate(all="ignore"):
-            r, d = self._closure(x)[:2]
-        if not (np.all(np.isfinite(r)) and np.all(np.isfinite(d))):
+            r = cm.closure(cm.kinematics(x))[0]
+        out = self._assembly(x, np.sqrt(res.cost), r, res, batch)
+        if strict:
+            self._raise_unless_converged(out, res, tol, task=False)
+        return out
+
+    @staticmethod
+    def _check_rows(x: ArrayLike, name: str, size: int, labels: Sequence[str]) -> FloatArray:
+        """``x`` as finite floats of shape ``(*batch, size)``; one row checked as before."""
+        try:
+            arr = np.asarray(x, dtype=float)
+        except (TypeError, ValueError, OverflowError):
+            arr = None
+        if arr is None or arr.ndim <= 1:
+            return _finite_vector(x, name, size, labels)
+        if arr.shape[-1] != size:
+            raise InputError(f"{name} must have shape (*batch, {size}) (one column per "
+                             f"coordinate: {', '.join(labels)}); got shape {arr.shape}")
+        bad = np.argwhere(~np.isfinite(arr))
+        if bad.size:
+            where = tuple(int(i) for i in bad[0])
+            raise InputError(f"{name} must be finite; {name}[{', '.join(map(str, where))}] "
+                             f"({labels[where[-1]]}) is {arr[where]}")
+        return arr
+
+    def _solve(self, fun: Any, retract: Any, flat0: FloatArray, batch: tuple[int, ...],
+               tol: float, max_iter: int, continuation: bool) -> LeastSquaresResult:
+        """The batched solver over ``flat0`` (``prod(batch)`` rows), optionally
+        walking the first batch axis with warm starts."""
+        if not continuation or not batch:
+            return damped_gauss_newton(fun, retract, flat0, tol=tol, max_iter=max_iter)
+        rows = int(np.prod(batch[1:], dtype=int))
+        parts: list[LeastSquaresResult] = []
+        prev: LeastSquaresResult | None = None
+        for i in range(batch[0]):
+            sl = np.arange(i * rows, (i + 1) * rows)
+            start = flat0[sl].copy()
+            if prev is not None:
+                start[prev.converged] = prev.x[prev.converged]
+
+            def fun_i(x: FloatArray, idx: Any, sl: Any = sl) -> tuple[FloatArray, FloatArray]:
+                return fun(x, sl[idx])
+
+            def retract_i(x: FloatArray, step: FloatArray, idx: Any, sl: Any = sl
+                          ) -> FloatArray:
+                return retract(x, step, sl[idx])
+
+            prev = damped_gauss_newton(fun_i, retract_i, start, tol=tol, max_iter=max_iter)
+            parts.append(prev)
+        return LeastSquaresResult(*(np.concatenate([getattr(p, f) for p in parts])
+                                    for f in ("x", "cost", "iterations", "converged",
+                                              "finite")))
+
+    def _assembly(self, x: FloatArray, total: FloatArray, r: FloatArray,
+                  res: LeastSquaresResult, batch: tuple[int, ...]) -> Assembly:
+        loops = self._split_residual(r, batch)
+        closure = np.linalg.norm(r, axis=-1)
+        if not batch:
+            return Assembly(_readonly(x[0]), float(closure[0]), loops,
+                            int(res.iterations[0]), bool(res.converged[0]),
+                            float(total[0]))
+        return Assembly(_readonly(x.reshape(*batch, self.n)), _readonly(closure.reshape(batch)),
+                        loops, _readonly(res.iterations.reshape(batch)),
+                        _readonly(res.converged.reshape(batch)), _readonly(total.reshape(batch)))
+
+    def _raise_unless_converged(self, out: Assembly, res: LeastSquaresResult, tol: float,
+                                *, task: bool) -> None:
+        if bool(np.all(res.converged)):
+            return
+        bad = int(np.flatnonzero(~res.converged)[0])
+        where = "" if not out.batch_shape else (
+            f" (configuration {np.unravel_index(bad, out.batch_shape)} of the batch, "
+            f"{int(np.sum(~res.converged))} of {res.converged.size} failed)")
+        if not res.finite[bad]:
             raise AssemblyError(
                 f"mechanism {self.name!r} cannot be assembled from these coordinates: the "
-                "closure residual is not finite there (coordinates far too large?)")
-        cost = float(r @ r)
-        lam = 1e-6
-        it = 0
-        while it < max_iter and np.sqrt(cost) > tol:
-            it += 1
-            a = d[:, pas]
-            g = a.T @ r
-            h = a.T @ a
-            scale = max(float(np.max(np.diag(h), initial=0.0)), 1.0)
-            improved = False
-            for _ in range(30):
-                step = -np.linalg.solve(h + lam * scale * np.eye(h.shape[0]), g)
-                trial = self._step(x, pas, step)
-                rt, dt = self._closure(trial)[:2]
-                ct = float(rt @ rt)
-                if ct < cost:
-                    x, r, d, cost = trial, rt, dt, ct
-                    lam = max(lam / 10.0, 1e-12)
-                    improved = True
-                    break
-                lam *= 10.0
-            if not improved:
-                break
-        res = self.residual(x)
-        total = float(np.sqrt(cost))
-        if not total <= tol:
-            worst = ", ".join(f"{k}: {v:.3g}" for k, v in res.items())
+                f"closure residual is not finite there (coordinates far too large?){where}")
+        total = float(np.sqrt(res.cost[bad]))
+        it = int(res.iterations[bad])
+        if task:
             raise AssemblyError(
-                f"mechanism {self.name!r} cannot be assembled at these active values: "
-                f"closure residual {total:.3g} > tol {tol:.3g} after {it} iterations "
-                f"(per loop: {worst}); the active values may be outside the workspace, "
-                "or the initial guess is too far from an assembly")
-        return Assembly(_readonly(x), total, res, it)
+                f"mechanism {self.name!r} cannot be assembled with its task at the target: "
+                f"residual {total:.3g} > tol {tol:.3g} after {it} iterations (closures and "
+                f"task together){where}; the target may be outside the workspace, or the "
+                "initial guess too far")
+        per = ", ".join(f"{k}: {float(np.ravel(v)[bad]):.3g}"
+                        for k, v in out.loop_residuals.items())
+        raise AssemblyError(
+            f"mechanism {self.name!r} cannot be assembled at these active values: "
+            f"closure residual {total:.3g} > tol {tol:.3g} after {it} iterations "
+            f"(per loop: {per}){where}; the active values may be outside the workspace, "
+            "or the initial guess is too far from an assembly")
 
     def task_pose(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
-        """World position of the task point and world rotation of the task body at ``q``."""
-        poses, _ = self._tree(self.check_q(q))
-        tb = poses[self.task.body]
-        point = tb[:3, :3] @ np.asarray(self.task.point, dtype=float) + tb[:3, 3]
-        return _readonly(point), _readonly(tb[:3, :3])
+        """World position of the task point and world rotation of the task body at ``q``.
+
+        Parameters
+        ----------
+        q : array_like, shape (*batch, n)
+
+        Returns
+        -------
+        position : ndarray, shape (*batch, 3)
+        rotation : ndarray, shape (*batch, 3, 3)
+        """
+        batch, kin = self._kinematics(q)
+        point, rot = self.compile().task_pose(kin)
+        return _readonly(point.reshape(*batch, 3)), _readonly(rot.reshape(*batch, 3, 3))
 
     def assemble_task(self, q: ArrayLike, *, position: ArrayLike | None = None,
                       rotation: ArrayLike | None = None, tol: float = 1e-10,
-                      max_iter: int = 100) -> Assembly:
-        """Assemble the mechanism with its task at a given pose (inverse kinematics of
+                      max_iter: int = 100, strict: bool | None = None,
+                      continuation: bool = False) -> Assembly:
+        """Assemble the mechanism with its task at given poses (inverse kinematics of
         the closed mechanism): solve the loop closures *and* the task components for
-        every coordinate, active and passive.
+        every coordinate, active and passive; one pose or a batch.
 
         Only the task components of :attr:`task` are imposed: ``vx``/``vy``/``vz`` take
         the matching coordinates of ``position`` (world), ``wx``/``wy``/``wz`` the
         matching components of the rotation error ``log(R(q) Rᵀ_target)`` (world axes).
-        Damped Gauss–Newton on the stacked residual; the minimum-norm step keeps the
-        redundant coordinates near the initial guess.
+        Damped Gauss–Newton on the stacked residual (the solver of :meth:`assemble`);
+        the minimum-norm step keeps the redundant coordinates near the initial guess.
 
         Parameters
         ----------
-        q : array_like, shape (n,)
+        q : array_like, shape (*batch, n) or broadcastable
             Initial guess of every coordinate.
-        position : array_like, shape (3,), optional
+        position : array_like, shape (*batch, 3), optional
             Target world position of the task point; required when the task has a
             translational component.
-        rotation : array_like, shape (3, 3), optional
+        rotation : array_like, shape (*batch, 3, 3), optional
             Target world rotation of the task body; required when the task has an
             angular component.
+        tol, max_iter, strict, continuation
+            As for :meth:`assemble` (``strict`` defaults to raising for one pose).
+
+        Returns
+        -------
+        Assembly
+            ``residual`` is the closure residual; ``converged`` and ``cost`` refer to
+            closures and task together.
 
         Raises
         ------
         InputError
             A target the task needs is missing or malformed.
         AssemblyError
-            The closures and the target cannot be met together (outside the
-            workspace, or the initial guess too far).
+            With ``strict``: the closures and the target cannot be met together
+            (outside the workspace, or the initial guess too far).
         """
         comps = tuple(self.task.components)
         lin = [("vx", "vy", "vz").index(c) for c in comps if c.startswith("v")]
@@ -1236,69 +1299,53 @@ class Mechanism:
                              f"{[c for c in comps if c.startswith('w')]}; pass rotation=")
         p_t = None if position is None else check_vector(position, "position", size=3)
         r_t = None if rotation is None else check_rotation(rotation, "rotation", atol=1e-9)
+        guess = self.check_q(q)
+        shapes = [guess.shape[:-1]]
+        if p_t is not None:
+            shapes.append(p_t.shape[:-1])
+        if r_t is not None:
+            shapes.append(r_t.shape[:-2])
+        try:
+            batch = np.broadcast_shapes(*shapes)
+        except ValueError:
+            raise InputError(f"assemble_task: the batch shapes of q, position and rotation "
+                             f"{[tuple(s) for s in shapes]} do not broadcast") from None
+        n_flat = int(np.prod(batch, dtype=int))
+        pt = None if p_t is None else np.broadcast_to(p_t, (*batch, 3)).reshape(n_flat, 3)
+        rtt = None if r_t is None else np.swapaxes(
+            np.broadcast_to(r_t, (*batch, 3, 3)).reshape(n_flat, 3, 3), -1, -2)
         row_lin = [i for i, c in enumerate(comps) if c.startswith("v")]
         row_ang = [i for i, c in enumerate(comps) if c.startswith("w")]
+        cm = self.compile()
 
-        def residual(x: FloatArray) -> tuple[FloatArray, FloatArray]:
-            r, d = self._closure(x)[:2]
-            jt = self.jacobians(x).J_T
-            point, rot = self.task_pose(x)
+        def fun(x: FloatArray, idx: Any) -> tuple[FloatArray, FloatArray]:
+            kin = cm.kinematics(x)
+            r, d, _ = cm.closure(kin)
+            jt = cm.task_jacobian(kin)
+            point, rot = cm.task_pose(kin)
             parts, rows = [r], [d]
             if lin:
-                parts.append(point[lin] - np.asarray(p_t)[lin])
-                rows.append(jt[row_lin])
+                assert pt is not None
+                parts.append(point[:, lin] - pt[idx][:, lin])
+                rows.append(jt[:, row_lin])
             if ang:
-                err = log_transform(make_transform(rot @ np.asarray(r_t).T, np.zeros(3)))[:3]
-                parts.append(err[ang])
-                rows.append(jt[row_ang])
-            return np.concatenate(parts), np.vstack(rows)
+                assert rtt is not None
+                err = log_rotation(rot @ rtt[idx], check=False)
+                parts.append(err[:, ang])
+                rows.append(jt[:, row_ang])
+            return np.concatenate(parts, axis=1), np.concatenate(rows, axis=1)
 
-        x = self.check_q(q).copy()
+        if strict is None:
+            strict = not batch
+        x0 = self._batch_guess(guess, batch).reshape(n_flat, self.n)
         everything = np.ones(self.n, dtype=bool)
-        r, d = residual(x)
-        cost = float(r @ r)
-        lam = 1e-6
-        it = 0
-        while it < max_iter and np.sqrt(cost) > tol:
-            it += 1
-            g = d.T @ r
-            h = d.T @ d
-            scale = max(float(np.max(np.diag(h), initial=0.0)), 1.0)
-            improved = False
-            for _ in range(30):
-                step = -np.linalg.solve(h + lam * scale * np.eye(self.n), g)
-                trial = self._step(x, everything, step)
-                rt, dt = residual(trial)
-                ct = float(rt @ rt)
-                if ct < cost:
-                    x, r, d, cost = trial, rt, dt, ct
-                    lam = max(lam / 10.0, 1e-12)
-                    improved = True
-                    break
-                lam *= 10.0
-            if not improved:
-                break
-        total = float(np.sqrt(cost))
-        if not total <= tol:
-            raise AssemblyError(
-                f"mechanism {self.name!r} cannot be assembled with its task at the target: "
-                f"residual {total:.3g} > tol {tol:.3g} after {it} iterations (closures and "
-                "task together); the target may be outside the workspace, or the initial "
-                "guess too far")
-        return Assembly(_readonly(x), float(np.linalg.norm(self._closure(x)[0])),
-                        self.residual(x), it)
-
-    def _step(self, x: FloatArray, pas: NDArray[np.bool_], step: FloatArray) -> FloatArray:
-        full = np.zeros(self.n)
-        full[pas] = step
-        out = x + full
-        cols = self.joint_columns
-        for j in self.joints:
-            if j.type in ("spherical", "floating"):
-                sl = slice(cols[j.name].start, cols[j.name].start + 3)
-                r0 = exp_twist(np.concatenate([x[sl], np.zeros(3)]))
-                r1 = exp_twist(np.concatenate([full[sl], np.zeros(3)])) @ r0
-                out[sl] = log_transform(r1)[:3]
+        res = self._solve(fun, self._retract(everything), x0, batch, tol, max_iter,
+                          continuation)
+        with np.errstate(all="ignore"):
+            r = cm.closure(cm.kinematics(res.x))[0]
+        out = self._assembly(res.x, np.sqrt(res.cost), r, res, batch)
+        if strict:
+            self._raise_unless_converged(out, res, tol, task=True)
         return out
 
     def rates_between(self, q0: ArrayLike, q1: ArrayLike) -> FloatArray:
@@ -1308,23 +1355,39 @@ class Mechanism:
         rates are the rotation vector of ``R1 R0ᵀ`` (angular velocity about the fixed
         joint-frame axes).
 
+        Parameters
+        ----------
+        q0, q1 : array_like, shape (*batch, n)
+            Batch shapes broadcast.
+
         Returns
         -------
-        ndarray, shape (n,)
+        ndarray, shape (*batch, n)
         """
         a = self.check_q(q0, "q0")
         b = self.check_q(q1, "q1")
+        a, b = np.broadcast_arrays(a, b)
         out = b - a
-        cols = self.joint_columns
         for j in self.joints:
             if j.type in ("spherical", "floating"):
-                sl = slice(cols[j.name].start, cols[j.name].start + 3)
-                r0 = exp_twist(np.concatenate([a[sl], np.zeros(3)]))[:3, :3]
-                r1 = exp_twist(np.concatenate([b[sl], np.zeros(3)]))[:3, :3]
-                t = np.eye(4)
-                t[:3, :3] = r1 @ r0.T
-                out[sl] = log_transform(t)[:3]
+                c = self.joint_columns[j.name].start
+                sl = slice(c, c + 3)
+                rel = exp_rotation(b[..., sl]) @ np.swapaxes(exp_rotation(a[..., sl]), -1, -2)
+                out[..., sl] = log_rotation(rel, check=False)
         return out
+
+
+def _broadcasts(*shapes: tuple[int, ...]) -> bool:
+    try:
+        np.broadcast_shapes(*shapes)
+    except ValueError:
+        return False
+    return True
+
+
+def _no_broadcast(a: tuple[int, ...], b: tuple[int, ...]) -> tuple[int, ...]:
+    raise InputError(f"q of shape {a} and active_values of shape {b} have batch shapes "
+                     "that do not broadcast")
 
 
 def _contact_key(message: str) -> str:
@@ -1337,122 +1400,14 @@ def _contact_key(message: str) -> str:
     return "type"
 
 
-def _skew(v: FloatArray) -> FloatArray:
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+def __getattr__(name: str) -> Any:
+    if name == "MechanismJacobians":
+        import warnings
 
-
-def _inv(t: FloatArray) -> FloatArray:
-    out = np.eye(4)
-    out[:3, :3] = t[:3, :3].T
-    out[:3, 3] = -t[:3, :3].T @ t[:3, 3]
-    return out
-
-
-def _shift(jac: FloatArray, point: FloatArray) -> FloatArray:
-    """Move the linear part of twist columns from the world origin to ``point``."""
-    out = jac.copy()
-    out[3:] = jac[3:] + np.cross(jac[:3], point, axis=0)
-    return out
-
-
-def _perp(axis: FloatArray) -> FloatArray:
-    return plane_basis(axis)
-
-
-def _cut_residual(lp: LoopClosure, fa: FloatArray, fb: FloatArray
-                  ) -> tuple[FloatArray, FloatArray]:
-    """Closure residual of a cut joint and the matrix ``W`` (rows, 6 columns) with
-    ``ṙ ≈ W V_rel``, ``V_rel`` the child's twist relative to the parent at ``fb``'s
-    origin, in ``fa``'s axes (exact except for the orientation rows of fixed and
-    prismatic joints, where it is exact at closure)."""
-    rel = _inv(fa) @ fb
-    d = rel[:3, 3]
-    rrel = rel[:3, :3]
-    eye = np.eye(3)
-    z = np.zeros(3)
-    rows_r: list[float] = []
-    rows_w: list[FloatArray] = []
-
-    def lin(u: FloatArray) -> None:
-        rows_r.append(float(u @ d))
-        rows_w.append(np.concatenate([z, u]))
-
-    def rot_all() -> None:
-        t = np.eye(4)
-        t[:3, :3] = rrel
-        phi = log_transform(t)[:3]
-        for i in range(3):
-            rows_r.append(float(phi[i]))
-            rows_w.append(np.concatenate([eye[i], z]))
-
-    def align(a: FloatArray) -> None:
-        ab = rrel @ a
-        for u in _perp(a):
-            rows_r.append(float(u @ ab))
-            rows_w.append(np.concatenate([np.cross(ab, u), z]))
-
-    kind = lp.type
-    if kind in ("fixed", "prismatic"):
-        rot_all()
-    if kind in ("revolute", "cylindrical", "planar"):
-        assert lp.axis is not None
-        align(lp.axis)
-    if kind == "universal":
-        assert lp.axis is not None and lp.axis2 is not None
-        c = rrel @ lp.axis2
-        rows_r.append(float(lp.axis @ c))
-        rows_w.append(np.concatenate([np.cross(c, lp.axis), z]))
-    if kind in ("fixed", "revolute", "spherical", "universal"):
-        for u in eye:
-            lin(u)
-    if kind in ("prismatic", "cylindrical"):
-        assert lp.axis is not None
-        for u in _perp(lp.axis):
-            lin(u)
-    if kind == "planar":
-        assert lp.axis is not None
-        lin(lp.axis)
-    if not rows_w:
-        return np.zeros(0), np.zeros((0, 6))
-    return np.array(rows_r), np.array(rows_w)
-
-
-#: Rows of a contact's spatial constraint (contact-frame ``[ω; v]``) that stay in the
-#: plane: ``ω_z, v_x, v_y`` = the planar ``[ω, v_t, v_n]``.
-_CONTACT_PLANAR_ROWS = np.array([2, 3, 4])
-
-
-def _right_jacobian(xi: FloatArray) -> FloatArray:
-    """Right Jacobian ``J_r(ξ) = Σ_k (−ad_ξ)^k / (k+1)!`` of the SE(3) exponential
-    (twists ``[ω; v]``): ``exp(ξ)⁻¹ d exp(ξ) = J_r(ξ) dξ``."""
-    ad = np.zeros((6, 6))
-    ad[:3, :3] = ad[3:, 3:] = _skew(xi[:3])
-    ad[3:, :3] = _skew(xi[3:])
-    if not np.any(ad):
-        return np.eye(6)
-    big = np.zeros((12, 12))
-    big[:6, :6] = -ad
-    big[:6, 6:] = np.eye(6)
-    return np.asarray(expm(big)[:6, 6:])
-
-
-def _contact_residual(basis: FloatArray, fa: FloatArray, fb: FloatArray, w: FloatArray
-                      ) -> tuple[FloatArray, FloatArray]:
-    """Closure residual ``log(exp(Hᵀ W)⁻¹ F_a⁻¹ F_b)`` of a contact (6 rows, ``F_b``'s
-    axes) and its derivative with respect to the contact coordinates ``W``
-    (``−J_r(Hᵀ W) Hᵀ``, exact at closure)."""
-    xi = basis @ w
-    e = exp_twist(xi)
-    r = log_transform(_inv(e) @ _inv(fa) @ fb)
-    return np.asarray(r, dtype=float), -_right_jacobian(xi) @ basis
-
-
-def _planar_rows(w_world: FloatArray, rel_world: FloatArray, k: int) -> FloatArray:
-    """Planar constraint rows of one loop: an orthonormal basis (over the planar twist
-    ``[wz, vx, vy]``) of the row space of its spatial rows restricted to the plane,
-    applied to the planar relative twist."""
-    if k == 0 or w_world.shape[0] == 0:
-        return np.zeros((0, rel_world.shape[1]))
-    m = w_world[:, _PLANAR_IDX]
-    _, _, vt = np.linalg.svd(m, full_matrices=False)
-    return vt[:k] @ rel_world[_PLANAR_IDX]
+        warnings.warn("MechanismJacobians is deprecated: Mechanism.jacobians returns a "
+                      "manipulability.system.System (loop_rows → rows_of('loop'), "
+                      "contact_rows → rows_of('contact'), joint_columns → "
+                      "columns_of('joint'), contact_columns → columns_of('contact'))",
+                      DeprecationWarning, stacklevel=2)
+        return System
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
