@@ -1135,7 +1135,7 @@ class Mechanism:
             return r, d[:, :, pas]
 
         flat0 = x0.reshape(n_flat, self.n)
-        res = self._solve(fun, self._retract(pas), flat0, batch, tol, max_iter, continuation)
+        res = self._solve(fun, pas, flat0, batch, tol, max_iter, continuation)
         x = res.x
         with np.errstate(all="ignore"):
             r = cm.closure(cm.kinematics(x))[0]
@@ -1163,10 +1163,13 @@ class Mechanism:
                              f"({labels[where[-1]]}) is {arr[where]}")
         return arr
 
-    def _solve(self, fun: Any, retract: Any, flat0: FloatArray, batch: tuple[int, ...],
-               tol: float, max_iter: int, continuation: bool) -> LeastSquaresResult:
-        """The batched solver over ``flat0`` (``prod(batch)`` rows), optionally
-        walking the first batch axis with warm starts."""
+    def _solve(self, fun: Any, free: NDArray[np.bool_], flat0: FloatArray,
+               batch: tuple[int, ...], tol: float, max_iter: int, continuation: bool
+               ) -> LeastSquaresResult:
+        """The batched solver over ``flat0`` (``prod(batch)`` rows) for the ``free``
+        coordinates, optionally walking the first batch axis with warm starts (the
+        free coordinates of each slice from the previous slice's solution)."""
+        retract = self._retract(free)
         if not continuation or not batch:
             return damped_gauss_newton(fun, retract, flat0, tol=tol, max_iter=max_iter)
         rows = int(np.prod(batch[1:], dtype=int))
@@ -1176,7 +1179,8 @@ class Mechanism:
             sl = np.arange(i * rows, (i + 1) * rows)
             start = flat0[sl].copy()
             if prev is not None:
-                start[prev.converged] = prev.x[prev.converged]
+                ok = prev.converged
+                start[np.ix_(ok, free)] = prev.x[np.ix_(ok, free)]
 
             def fun_i(x: FloatArray, idx: Any, sl: Any = sl) -> tuple[FloatArray, FloatArray]:
                 return fun(x, sl[idx])
@@ -1209,7 +1213,8 @@ class Mechanism:
             return
         bad = int(np.flatnonzero(~res.converged)[0])
         where = "" if not out.batch_shape else (
-            f" (configuration {np.unravel_index(bad, out.batch_shape)} of the batch, "
+            f" (configuration {tuple(int(i) for i in np.unravel_index(bad, out.batch_shape))} "
+            "of the batch, "
             f"{int(np.sum(~res.converged))} of {res.converged.size} failed)")
         if not res.finite[bad]:
             raise AssemblyError(
@@ -1339,8 +1344,7 @@ class Mechanism:
             strict = not batch
         x0 = self._batch_guess(guess, batch).reshape(n_flat, self.n)
         everything = np.ones(self.n, dtype=bool)
-        res = self._solve(fun, self._retract(everything), x0, batch, tol, max_iter,
-                          continuation)
+        res = self._solve(fun, everything, x0, batch, tol, max_iter, continuation)
         with np.errstate(all="ignore"):
             r = cm.closure(cm.kinematics(res.x))[0]
         out = self._assembly(res.x, np.sqrt(res.cost), r, res, batch)
