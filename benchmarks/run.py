@@ -12,6 +12,16 @@ Workloads
 * ``random-12``: random mechanisms with 6 active and 6 passive joints, 6
   constraints, 3 task components.
 
+* ``builder``: the general multibody builder (``Mechanism``, compiled once and
+  evaluated over a batch) on the registry's ``gough-stewart-6-6`` and ``delta``:
+  ``jacobians`` at ``N`` assembled configurations and batched ``assemble`` from
+  ``N`` active values near the model's configuration (``--n-mech``, default 10⁴).
+  Baseline: the per-configuration implementation it replaced
+  (``tests/reference_multibody.py``), looped over the first ``--ref-n``
+  configurations and scaled to per-configuration time (it is too slow to loop
+  over all of them). For the Gough–Stewart platform also the dedicated batched
+  42-rate builder ``GoughStewart.constrained_jacobians`` at the same poses.
+
 Baselines
 ---------
 * ``loop-analyze``: ``manipulability.analyze`` called once per configuration
@@ -25,8 +35,10 @@ Baselines
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
@@ -67,12 +79,96 @@ def loop_numpy(jc: np.ndarray, jt: np.ndarray, active: np.ndarray) -> list[np.nd
     return out
 
 
+def _reference() -> type:
+    """The per-configuration reference implementation (a test helper, not shipped)."""
+    tests = str(Path(__file__).resolve().parents[1] / "tests")
+    if tests not in sys.path:
+        sys.path.insert(0, tests)
+    from reference_multibody import ReferenceMechanism
+
+    return ReferenceMechanism
+
+
+def builder_workloads(n: int, ref_n: int, repeat: int, rng: np.random.Generator) -> None:
+    """Time the compiled general builder against the per-configuration reference."""
+    from manipulability import models
+
+    reference = _reference()
+    print()
+    print(f"general builder, N = {n} configurations; reference loop over {ref_n} of them, "
+          "scaled")
+    print(f"{'workload':34s} {'us/config':>10s} {'reference':>11s} {'ratio':>8s}")
+    for name in ("gough-stewart-6-6", "delta"):
+        problem = models.get(name)
+        mech = problem.mechanism
+        q0 = np.asarray(getattr(problem, "q", None) if getattr(problem, "q", None) is not None
+                        else problem.configuration)
+        act = mech.active_mask
+        av = q0[act] + 0.02 * rng.standard_normal((n, int(act.sum())))
+        asm = mech.assemble(q0, active_values=av)
+        if not np.all(asm.converged):
+            raise SystemExit(f"{name}: {int(np.sum(~asm.converged))} configurations did not "
+                             "assemble")
+        q = np.asarray(asm.q)
+        ref = reference(mech)
+        # same answers before timing anything
+        sys_ = mech.jacobians(q[:5])
+        for i in range(5):
+            r = ref.jacobians(q[i])
+            np.testing.assert_allclose(sys_.J_C[i], r.J_C, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(sys_.J_T[i], r.J_T, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(asm.q[i], ref.assemble(q0, active_values=av[i]).q,
+                                       rtol=0, atol=1e-8)
+        t_jac = _best(lambda q=q, mech=mech: mech.jacobians(q), repeat) / n
+        t_jac_ref = _best(lambda q=q, ref=ref: [ref.jacobians(x) for x in q[:ref_n]],
+                          repeat) / ref_n
+        print(f"{name + ' jacobians':34s} {t_jac * 1e6:10.1f} {t_jac_ref * 1e6:11.1f} "
+              f"{t_jac_ref / t_jac:7.1f}x")
+        t_asm = _best(lambda q0=q0, av=av, mech=mech: mech.assemble(q0, active_values=av),
+                      repeat) / n
+        k = max(ref_n // 10, 5)
+        t_asm_ref = _best(lambda q0=q0, av=av, ref=ref, k=k: [ref.assemble(q0, active_values=a)
+                                                         for a in av[:k]], repeat) / k
+        print(f"{name + ' assemble':34s} {t_asm * 1e6:10.1f} {t_asm_ref * 1e6:11.1f} "
+              f"{t_asm_ref / t_asm:7.1f}x   (reference loop over {k}; "
+              f"{float(np.mean(asm.iterations)):.1f} iterations on average)")
+        if name == "gough-stewart-6-6":
+            g = GoughStewart.symmetric_6_6(base_radius=1.0, platform_radius=0.6,
+                                           base_half_angle=np.deg2rad(10.0),
+                                           platform_half_angle=np.deg2rad(15.0))
+            pose = mech.forward(q)["platform"]
+            pos, rot = pose[:, :3, 3], pose[:, :3, :3]
+            np.testing.assert_allclose(g.leg_lengths(pos[0], rot[0]),
+                                       q[0, [mech.joint_columns[f"d{i}"].start
+                                             for i in range(1, 7)]], atol=1e-9)
+            t_ded = _best(lambda g=g, pos=pos, rot=rot: g.constrained_jacobians(pos, rot),
+                          repeat) / n
+            print(f"{'gough-stewart dedicated 42-rate':34s} {t_ded * 1e6:10.1f} "
+                  f"{t_jac * 1e6:11.1f} {t_jac / t_ded:7.2f}x   (baseline: the general "
+                  "builder's jacobians above)")
+    print("ratios: reference time / compiled time per configuration")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=2000, help="configurations per workload")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--n-mech", type=int, default=10_000,
+                    help="configurations of the general-builder workloads")
+    ap.add_argument("--ref-n", type=int, default=200,
+                    help="configurations the per-configuration reference loops over")
+    ap.add_argument("--only", choices=("analysis", "builder"), default=None,
+                    help="run one group of workloads")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
+    if args.only != "builder":
+        analysis_workloads(args, rng)
+    if args.only != "analysis":
+        builder_workloads(args.n_mech, args.ref_n, args.repeat, rng)
+
+
+def analysis_workloads(args: argparse.Namespace, rng: np.random.Generator) -> None:
+    """Batched ``analyze`` against per-configuration loops."""
     print(f"{'workload':20s} {'batched [s]':>12s} {'loop-analyze':>14s} {'loop-numpy':>12s}")
     for name, make in (("gough-stewart-42", stewart_workload), ("random-12", random_workload)):
         jc, jt, active = make(args.n, rng)

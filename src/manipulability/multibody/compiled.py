@@ -30,6 +30,7 @@ has already validated; they do not check their input again.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -260,6 +261,14 @@ class CompiledMechanism:
     mechanism_name: str = "mechanism"
 
     # ------------------------------------------------------------------ sizes
+    @functools.cached_property
+    def _plain(self) -> list[tuple[bool, bool]]:
+        """Per joint: whether its origin and its child origin are the identity (the
+        product with them is skipped)."""
+        eye = np.eye(4)
+        return [(bool(np.array_equal(o, eye)), bool(np.array_equal(c, eye)))
+                for o, c in zip(self.joint_origin, self.joint_child_origin_inv, strict=True)]
+
     @property
     def n_residual(self) -> int:
         """Rows of the spatial closure residual: loops' ``6 − dof``, then 6 per contact."""
@@ -289,27 +298,30 @@ class CompiledMechanism:
         rot[0] = np.broadcast_to(np.eye(3), (nb, 3, 3))
         pos[0] = np.zeros((nb, 3))
         s_world = np.zeros((nb, 6, self.n))
-        eye3 = np.eye(3)
         for k in range(len(self.joint_names)):
             par, child = int(self.joint_parent[k]), int(self.joint_child[k])
-            org = self.joint_origin[k]
-            r_j = rot[par] @ org[:3, :3]
-            p_j = pos[par] + rot[par] @ org[:3, 3]
+            org, ci = self.joint_origin[k], self.joint_child_origin_inv[k]
+            plain_o, plain_c = self._plain[k]
+            r_j, p_j = rot[par], pos[par]
+            if not plain_o:  # the joint frame on the parent
+                p_j = p_j + r_j @ org[:3, 3]
+                r_j = r_j @ org[:3, :3]
             c0, dof = int(self.joint_col[k]), int(self.joint_dof[k])
-            qj = q[:, c0:c0 + dof]
-            rm, pm, s_loc = self._motion(k, qj)
+            rm, pm, s_loc = self._motion(k, q[:, c0:c0 + dof])
             if dof:
                 w = r_j @ s_loc[..., :3, :]
                 v = r_j @ s_loc[..., 3:, :] + skew(p_j, check=False) @ w
                 s_world[:, :3, c0:c0 + dof] = w
                 s_world[:, 3:, c0:c0 + dof] = v
-            ci = self.joint_child_origin_inv[k]
-            r_m = eye3 if rm is None else rm
-            local_p = r_m @ ci[:3, 3]
-            if pm is not None:
-                local_p = local_p + pm
-            rot[child] = r_j @ (r_m @ ci[:3, :3])
-            pos[child] = p_j + (r_j @ local_p[..., None])[..., 0]
+            # T_child = T_joint M(q) inv(child_origin)
+            r_c = r_j if rm is None else r_j @ rm
+            local_p = pm
+            if not plain_c:
+                off = ci[:3, 3] if rm is None else rm @ ci[:3, 3]
+                local_p = off if local_p is None else local_p + off
+                r_c = r_c @ ci[:3, :3]
+            rot[child] = r_c
+            pos[child] = p_j if local_p is None else p_j + (r_j @ local_p[..., None])[..., 0]
         return Kinematics(q, rot, pos, s_world)
 
     def _motion(self, k: int, qj: FloatArray
@@ -359,8 +371,7 @@ class CompiledMechanism:
             w_ang = w[:, :, :3] @ rat
             w_lin = w[:, :, 3:] @ rat
             wp = np.concatenate([w_ang - w_lin @ skew(pb, check=False), w_lin], axis=-1)
-            d = self._apply(wp, kin.S, self.loop_sign[i])
-            d_all[:, sl] = d
+            self._apply(wp, kin.S, self.loop_sign[i], out=d_all[:, sl])
             if jc and self.planar:
                 kk = int(self.loop_jc_rows[i + 1] - self.loop_jc_rows[i])
                 planar_blocks.append(self._planar_rows(
@@ -389,9 +400,8 @@ class CompiledMechanism:
             wp[:, :3, :3] = rbt
             wp[:, 3:, 3:] = rbt
             wp[:, 3:, :3] = -rbt @ skew(pb, check=False)
-            d = self._apply(wp, kin.S, self.contact_sign[i])
+            d = self._apply(wp, kin.S, self.contact_sign[i], out=d_all[:, sl])
             d[:, :, cs] -= right_jacobian(xi, check=False) @ basis
-            d_all[:, sl] = d
             if jc and self.planar:
                 planar_blocks.append(d[:, _PLANAR_IDX])
         j_c: FloatArray | None = None
@@ -405,14 +415,12 @@ class CompiledMechanism:
         return r_all, d_all, j_c
 
     @staticmethod
-    def _apply(wp: FloatArray, s_world: FloatArray, sign: FloatArray) -> FloatArray:
-        """``wp @ (S * sign)`` evaluated on the columns where ``sign`` is not zero."""
-        nb, k = wp.shape[:2]
-        out = np.zeros((nb, k, s_world.shape[-1]))
-        cols = np.flatnonzero(sign)
-        if cols.size:
-            out[:, :, cols] = wp @ (s_world[:, :, cols] * sign[cols])
-        return out
+    def _apply(wp: FloatArray, s_world: FloatArray, sign: FloatArray,
+               out: FloatArray | None = None) -> FloatArray:
+        """``wp @ (S * sign)``, computed as ``(wp @ S) * sign`` (the column mask after
+        the small product: cheaper than gathering the non-zero columns), into ``out``
+        when given."""
+        return np.multiply(wp @ s_world, sign, out=out)
 
     def _planar_rows(self, w_world: FloatArray, kin: Kinematics, pb: FloatArray, i: int,
                      k: int) -> FloatArray:
