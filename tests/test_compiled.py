@@ -13,13 +13,13 @@ import warnings
 
 import numpy as np
 import pytest
-from reference_multibody import ReferenceMechanism, _right_jacobian
 
 from manipulability import models
 from manipulability.errors import AssemblyError, InputError
 from manipulability.multibody import library as lib
 from manipulability.spatial import exp_rotation, log_rotation, right_jacobian
 from manipulability.system import System
+from reference_multibody import ReferenceMechanism, _right_jacobian
 
 SHAPES = [(), (7,), (3, 4)]
 
@@ -114,8 +114,8 @@ def _ref_assemble(ref, q, av):
 
 
 @pytest.mark.parametrize(("name", "mech", "q0"),
-                         [m for m in MODELS if m[1].active_mask.any() and m[1].loops
-                          or m[1].contacts], ids=lambda v: v if isinstance(v, str) else "")
+                         [m for m in MODELS if m[1].active_mask.any() and (m[1].loops
+                          or m[1].contacts)], ids=lambda v: v if isinstance(v, str) else "")
 def test_batched_assembly_converges_where_the_single_one_does_and_to_the_same_q(name, mech,
                                                                                   q0):
     rng = np.random.default_rng(5)
@@ -124,6 +124,7 @@ def test_batched_assembly_converges_where_the_single_one_does_and_to_the_same_q(
     guess = q0 + 0.01 * rng.standard_normal(q0.size)
     out = mech.assemble(guess, active_values=av)
     assert out.batch_shape == (6,) and out.converged.shape == (6,)
+    assert out.converged.dtype == bool and out.iterations.dtype.kind == "i"
     assert not out.q.flags.writeable
     ref = ReferenceMechanism(mech)
     for i in range(6):

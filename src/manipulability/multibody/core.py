@@ -68,7 +68,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_vector
+from .._validation import check_vector, readonly
 from ..analysis import Analysis
 from ..contacts import ContactModel, ContactType, contact_frame, contact_model
 from ..errors import AssemblyError, InputError, ModelError
@@ -1204,8 +1204,8 @@ class Mechanism:
                             int(res.iterations[0]), bool(res.converged[0]),
                             float(total[0]))
         return Assembly(_readonly(x.reshape(*batch, self.n)), _readonly(closure.reshape(batch)),
-                        loops, _readonly(res.iterations.reshape(batch)),
-                        _readonly(res.converged.reshape(batch)), _readonly(total.reshape(batch)))
+                        loops, readonly(res.iterations.reshape(batch)),
+                        readonly(res.converged.reshape(batch)), _readonly(total.reshape(batch)))
 
     def _raise_unless_converged(self, out: Assembly, res: LeastSquaresResult, tol: float,
                                 *, task: bool) -> None:
