@@ -10,6 +10,8 @@ closed forms (weight shared by the feet, Coulomb margin ``μ m g / 4``).
 
 from __future__ import annotations
 
+import dataclasses
+
 from dataclasses import replace
 
 import numpy as np
@@ -61,16 +63,9 @@ def padded(old: Mechanism, new: Mechanism, q: np.ndarray) -> np.ndarray:
 
 
 def as_system(mech: Mechanism, q: np.ndarray) -> System:
-    """A System with the blocks of the general builder (what ``Mechanism.jacobians``
-    is to return): row blocks per loop/contact, column blocks per joint/contact."""
-    j = mech.jacobians(q)
-    kinds = {**{k: "loop" for k in j.loop_rows}, **{k: "contact" for k in j.contact_rows},
-             **{k: "joint" for k in j.joint_columns},
-             **{k: "contact" for k in j.contact_columns}}
-    return System(j.J_C, j.J_T, j.active, j.joint_labels, j.task_labels,
-                  row_blocks={**j.loop_rows, **j.contact_rows},
-                  column_blocks={**j.joint_columns, **j.contact_columns},
-                  block_kinds=kinds, q=q, mechanism=mech)
+    """The general builder's system (row blocks per loop/contact, column blocks per
+    joint/contact, q and the mechanism)."""
+    return mech.jacobians(q)
 
 
 # ------------------------------------------------------------ dedicated twins
@@ -373,8 +368,8 @@ def test_errors_name_the_choices():
         gr.grasp_stability(jac)
     with pytest.raises(InputError, match="active"):
         gr.grasp_stability(jac, object="f1j1")
-    with pytest.raises(InputError, match="contacts="):
-        gr.grasp_statics(jac, object="bar")
+    with pytest.raises(InputError, match="contacts="):  # no mechanism to read them from
+        gr.grasp_statics(dataclasses.replace(jac, mechanism=None), object="bar")
     with pytest.raises(InputError, match="row blocks are: c1, c2"):
         gr.grasp_statics(jac, object="bar", contacts={"c9": mech.contacts[0].model})
     with pytest.raises(InputError, match="batch shape"):

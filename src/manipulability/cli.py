@@ -197,7 +197,7 @@ def _system_from_file(path: str, config: list[float] | None) -> System:
         raise UsageError(f"manip analyze: --config needs {int(mech.n)} joint coordinates for "
                          f"{path}; got {q0.size} (see --help)")
     assembly = mech.assemble(q0)
-    system = models._as_system(mech.jacobians(assembly.q), mech)
+    system = mech.jacobians(assembly.q)
     return replace(system, name=getattr(mech, "name", "") or path,
                    description=getattr(mech, "description", "") or path,
                    notes=(f"assembled at q = {np.round(assembly.q, 6).tolist()} "

@@ -244,7 +244,7 @@ class _Form:
 
 
 def _parts(system: Any) -> dict[str, Any]:
-    """The blocks of a :class:`System` or of a multibody ``MechanismJacobians``."""
+    """The blocks of a :class:`System` of one configuration."""
     if isinstance(system, System):
         if system.batch_shape:
             raise InputError(f"the grasp analyses work on one configuration; this system has "
@@ -255,26 +255,7 @@ def _parts(system: Any) -> dict[str, Any]:
                 "column_blocks": dict(system.column_blocks),
                 "q": system.q, "mechanism": system.mechanism, "extras": dict(system.extras),
                 "labels": system.joint_labels}
-    if hasattr(system, "J_C") and hasattr(system, "contact_rows"):
-        jc = np.asarray(system.J_C, dtype=float)
-        if jc.ndim != 2:
-            raise InputError("the grasp analyses work on one configuration; got J_C of shape "
-                             f"{jc.shape}")
-        act = np.asarray(system.active)
-        if act.dtype != bool:
-            mask = np.zeros(jc.shape[1], dtype=bool)
-            mask[act] = True
-            act = mask
-        return {"J_C": jc, "active": act,
-                "row_blocks": {**dict(system.loop_rows), **dict(system.contact_rows)},
-                "contact_rows": dict(system.contact_rows),
-                "column_blocks": {**dict(system.joint_columns),
-                                  **dict(getattr(system, "contact_columns", {}))},
-                "q": getattr(system, "q", None), "mechanism": getattr(system, "mechanism", None),
-                "extras": dict(getattr(system, "extras", {}) or {}),
-                "labels": tuple(getattr(system, "joint_labels", ()))}
-    raise InputError(f"expected a System (or the multibody builder's Jacobians); got "
-                     f"{type(system).__name__}")
+    raise InputError(f"expected a System; got {type(system).__name__}")
 
 
 def _object_map(p: Mapping[str, Any], obj: Any) -> FloatArray:
@@ -428,7 +409,7 @@ def grasp_stability(system: Any, *, object: Any = None, contacts: Any = None,
     Parameters
     ----------
     system : System
-        Or the multibody builder's ``MechanismJacobians``; one configuration.
+        One configuration.
     object : str or array_like, shape (d, n), optional, keyword-only
         The held object's twist: a passive column block (its floating or planar
         joint) or its twist Jacobian; default ``system.extras["object_jacobian"]``.
@@ -529,7 +510,7 @@ def grasp_statics(system: Any, f_T: ArrayLike | None = None, *, object: Any = No
     Parameters
     ----------
     system : System
-        Or the multibody builder's ``MechanismJacobians``; one configuration.
+        One configuration.
     f_T : array_like, shape (d,), optional
         Wrench ``[τ; f]`` (planar ``[τ, f_x, f_y]``) the fingers exert on the object
         at its reference point, in the axes of its twist (default zero: internal
@@ -646,7 +627,7 @@ def friction_feasibility(system: Any, f_T: ArrayLike | None = None, *, object: A
     Parameters
     ----------
     system : System
-        Or the multibody builder's ``MechanismJacobians``; one configuration.
+        One configuration.
     f_T : array_like, shape (d,), optional
         Wrench the fingers exert on the object (default zero); see
         :func:`grasp_statics`.

@@ -133,28 +133,13 @@ def _mechanism_system(name: str, mechanism: Callable[[], Any],
                       notes: Sequence[str]) -> System:
     mech = mechanism()
     q = np.asarray(mech.assemble(configuration()).q)
-    system = _as_system(mech.jacobians(q), mech)
+    system = mech.jacobians(q)
     source = f" from data/models/{file}.toml" if file else ""
     return replace(
         system, name=name, description=mech.description,
         notes=(f"general multibody builder (manipulability.multibody){source}; "
                f"configuration q = {np.round(q, 4).tolist()}", *notes),
     )
-
-
-def _as_system(jac: Any, mech: Any) -> System:
-    """``Mechanism.jacobians`` as a System (older carriers are converted)."""
-    if isinstance(jac, System):
-        return jac
-    rows = {**jac.loop_rows, **jac.contact_rows}
-    cols = {**jac.joint_columns, **jac.contact_columns}
-    kinds = {**dict.fromkeys(jac.loop_rows, "loop"), **dict.fromkeys(jac.contact_rows, "contact"),
-             **dict.fromkeys(jac.joint_columns, "joint"),
-             **dict.fromkeys(jac.contact_columns, "contact")}
-    return System(jac.J_C, jac.J_T, jac.active, jac.joint_labels, jac.task_labels,
-                  row_blocks=rows, column_blocks=cols, block_kinds=kinds,
-                  residual=jac.residual, q=jac.q, name=mech.name,
-                  description=mech.description, mechanism=mech)
 
 
 def register_mechanism(name: str, summary: str, mechanism: Callable[[], Any],
