@@ -22,7 +22,15 @@ from .analysis import (
     virtual_velocity_ellipsoid,
 )
 from .ellipsoid import Ellipsoid
-from .errors import AssemblyError, InputError, ManipulabilityError, ModelError
+from .errors import (
+    AssemblyError,
+    ConvergenceError,
+    InputError,
+    ManipulabilityError,
+    ModelError,
+    SingularConfigurationError,
+    UsageError,
+)
 from .linalg import DEFAULT_RTOL, RankDecision
 
 __version__ = "0.1.0"
@@ -31,6 +39,7 @@ __all__ = [
     "DEFAULT_RTOL",
     "Analysis",
     "AssemblyError",
+    "ConvergenceError",
     "Ellipsoid",
     "Finding",
     "ForceSolution",
@@ -38,8 +47,10 @@ __all__ = [
     "ManipulabilityError",
     "ModelError",
     "RankDecision",
+    "SingularConfigurationError",
     "SingularityKind",
     "Statics",
+    "UsageError",
     "__version__",
     "analyze",
     "force_ellipsoid",

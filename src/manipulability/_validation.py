@@ -1,7 +1,17 @@
-"""Input checks shared by the public functions (``check_*`` helpers).
+"""Input checks and read-only copies shared by the whole library.
 
-Each helper converts with :func:`numpy.asarray` and raises :class:`InputError`
-with a message that names the argument, what was expected and what arrived.
+* ``check_*`` helpers convert with :func:`numpy.asarray` and raise
+  :class:`~manipulability.errors.InputError` with a message that names the
+  argument, what was expected and what arrived. Geometric checks of spatial
+  quantities (rotations, transforms) live beside their algebra in
+  :mod:`manipulability.spatial` (:func:`~manipulability.spatial.check_rotation`).
+* :func:`readonly` is the one way to store an array in an immutable result: a
+  C-contiguous copy with ``write=False`` (:func:`readonly_float` converts to float
+  on the way).
+* The tolerances of geometric input checks are named here, once. They are input
+  validation ("is this a rotation matrix?", "do these two points coincide?"), not
+  rank decisions: every rank decision goes through
+  :func:`manipulability.linalg.decide_rank` and its ``rtol``.
 """
 
 from __future__ import annotations
@@ -10,25 +20,48 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike, DTypeLike, NDArray
 
 from .errors import InputError
 
 FloatArray = NDArray[np.float64]
 
+# ----------------------------------------------------------------------------
+# Tolerances of geometric input checks (not rank decisions)
+# ----------------------------------------------------------------------------
 
-def readonly(a: ArrayLike) -> NDArray[Any]:
-    """A C-contiguous read-only copy of ``a`` (dtype kept)."""
-    out = np.array(a, order="C")
+#: Largest accepted entry of ``|RᵀR - I|`` of a rotation matrix (and of the
+#: deviation of a transform's last row from ``[0, 0, 0, 1]``). ``1e-9`` accepts
+#: rotations computed in floating point or written with 10 significant digits.
+ROTATION_ATOL = 1e-9
+#: Tolerance on unit vectors and unit screw axes: ``| |ω| - 1 |`` or ``| |v| - 1 |``.
+UNIT_ATOL = 1e-9
+#: Largest pitch ``|ω · v|`` (relative to ``max(1, |v|)``) of a zero-pitch
+#: (revolute) screw.
+PITCH_ATOL = 1e-9
+#: Two points (or a vector and zero) closer than this, relative to the size of the
+#: geometry, coincide: anchors of two legs, a tangent parallel to a normal,
+#: collinear platform joints (relative to the squared size for areas).
+COINCIDENT_RTOL = 1e-12
+#: A leg shorter than this, relative to the size of the geometry, has length zero
+#: (its two joints coincide): such a pose is rejected.
+ZERO_LENGTH_RTOL = 1e-9
+
+
+def readonly(a: ArrayLike, dtype: DTypeLike = None) -> NDArray[Any]:
+    """A C-contiguous read-only copy of ``a`` (dtype kept unless ``dtype`` is given).
+
+    The copy never shares memory with ``a``, so neither the caller's array nor the
+    stored one can change the other.
+    """
+    out = np.array(a, dtype=dtype, order="C", copy=True)
     out.setflags(write=False)
     return out
 
 
 def readonly_float(a: ArrayLike) -> FloatArray:
-    """A C-contiguous read-only float copy of ``a``."""
-    out = np.array(a, dtype=float, order="C")
-    out.setflags(write=False)
-    return out
+    """:func:`readonly` converting to float: ``readonly(a, dtype=float)``."""
+    return readonly(a, dtype=np.float64)
 
 
 def _describe_shape(shape: tuple[int, ...]) -> str:
@@ -79,6 +112,8 @@ def check_vector(x: ArrayLike, name: str, *, size: int | None = None) -> FloatAr
     """A finite float array of shape ``(*batch, size)``."""
     arr = check_finite_array(x, name)
     if arr.ndim < 1:
+        if size is not None:
+            raise InputError(f"{name} must have shape (*batch, {size}); got shape () (a scalar)")
         raise InputError(f"{name} must be a vector of shape (*batch, n); got a scalar")
     if size is not None and arr.shape[-1] != size:
         raise InputError(
@@ -190,4 +225,44 @@ def check_labels(labels: Sequence[str] | None, size: int, name: str) -> tuple[st
     out = tuple(str(s) for s in labels)
     if len(out) != size:
         raise InputError(f"{name} must name each of the {size} components; got {len(out)} labels")
+    return out
+
+
+def check_nonnegative(value: Any, name: str) -> float:
+    """A finite number ``>= 0`` (a friction coefficient, a bound)."""
+    if isinstance(value, (str, bytes)) or value is None:
+        raise InputError(f"{name} must be a number; got {value!r}")
+    try:
+        v = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"{name} must be a number; got {type(value).__name__}") from None
+    if not np.isfinite(v):
+        raise InputError(f"{name} must be finite; got {v}")
+    if v < 0.0:
+        raise InputError(f"{name} must be non-negative; got {v}")
+    return v
+
+
+def check_choice(value: Any, choices: Sequence[str], what: str) -> str:
+    """``value`` if it is one of ``choices``; else ``unknown <what> 'x'; expected one
+    of: a, b, c``."""
+    if not isinstance(value, str) or value not in choices:
+        raise InputError(f"unknown {what} {value!r}; expected one of: {', '.join(choices)}")
+    return value
+
+
+def check_names(names: Sequence[str] | None, size: int, name: str,
+                default: str) -> tuple[str, ...]:
+    """``size`` distinct names (strings); ``None`` gives ``default0, default1, …``."""
+    if names is None:
+        return tuple(f"{default}{i}" for i in range(size))
+    if isinstance(names, str):
+        raise InputError(f"{name} must be a sequence of {size} strings; got the single "
+                         f"string {names!r}")
+    out = tuple(str(s) for s in names)
+    if len(out) != size:
+        raise InputError(f"{name} must give {size} names; got {len(out)}")
+    if len(set(out)) != len(out):
+        dup = next(s for s in out if out.count(s) > 1)
+        raise InputError(f"{name} must be unique; {dup!r} appears more than once")
     return out

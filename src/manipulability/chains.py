@@ -33,10 +33,16 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import check_finite_array, check_vector
-from ._validation import readonly_float as _readonly
+from ._validation import (
+    PITCH_ATOL,
+    UNIT_ATOL,
+    check_finite_array,
+    check_names,
+    check_vector,
+    readonly_float,
+)
 from .errors import InputError, ModelError
-from .spatial import check_transform, exp_twist, skew
+from .spatial import check_transform, exp_twist, make_transform, rotation_about, shift_jacobian
 
 FloatArray = NDArray[np.float64]
 
@@ -50,25 +56,11 @@ __all__ = [
 #: Joint types a :class:`SerialChain` or :class:`PlanarChain` may contain.
 JOINT_TYPES = ("revolute", "prismatic")
 
-#: Tolerance on unit screw axes (``| |ω| - 1 |`` or ``| |v| - 1 |``).
-_UNIT_ATOL = 1e-9
-#: Pitch ``ω·v`` above which a screw with ``|ω| = 1`` is not a revolute joint.
-_PITCH_ATOL = 1e-9
+_X = np.array([1.0, 0.0, 0.0])
+_Z = np.array([0.0, 0.0, 1.0])
 
 Frame = Literal["world", "tip"]
 Convention = Literal["standard", "modified"]
-
-
-
-
-def _check_q(q: ArrayLike, n: int) -> FloatArray:
-    arr = check_finite_array(q, "q")
-    if arr.ndim < 1 or arr.shape[-1] != n:
-        raise InputError(
-            f"q must have shape (*batch, {n}): one value per joint of this {n}-joint chain; "
-            f"got shape {arr.shape}"
-        )
-    return arr
 
 
 def _check_joint_types(joint_types: Sequence[str] | None, n: int) -> tuple[str, ...]:
@@ -87,53 +79,6 @@ def _check_joint_types(joint_types: Sequence[str] | None, n: int) -> tuple[str, 
             raise InputError(
                 f"unknown joint type {t!r} for joint {i}; expected one of: {', '.join(JOINT_TYPES)}"
             )
-    return out
-
-
-def _check_names(names: Sequence[str] | None, n: int, what: str, default: str) -> tuple[str, ...]:
-    if names is None:
-        return tuple(f"{default}{i}" for i in range(n))
-    if isinstance(names, str):
-        raise InputError(
-            f"{what} must be a sequence of {n} strings; got the single string {names!r}"
-        )
-    out = tuple(str(s) for s in names)
-    if len(out) != n:
-        raise InputError(f"{what} must give {n} names; got {len(out)}")
-    if len(set(out)) != len(out):
-        dup = next(s for s in out if out.count(s) > 1)
-        raise InputError(f"{what} must be unique; {dup!r} appears more than once")
-    return out
-
-
-def _check_point(point: ArrayLike, name: str = "point") -> FloatArray:
-    return check_vector(point, name, size=3)
-
-
-def _rot_x(angle: FloatArray) -> FloatArray:
-    c, s = np.cos(angle), np.sin(angle)
-    out = np.zeros((*np.shape(angle), 4, 4))
-    out[..., 0, 0] = 1.0
-    out[..., 1, 1], out[..., 1, 2] = c, -s
-    out[..., 2, 1], out[..., 2, 2] = s, c
-    out[..., 3, 3] = 1.0
-    return out
-
-
-def _rot_z(angle: FloatArray) -> FloatArray:
-    c, s = np.cos(angle), np.sin(angle)
-    out = np.zeros((*np.shape(angle), 4, 4))
-    out[..., 0, 0], out[..., 0, 1] = c, -s
-    out[..., 1, 0], out[..., 1, 1] = s, c
-    out[..., 2, 2] = 1.0
-    out[..., 3, 3] = 1.0
-    return out
-
-
-def _trans(axis: int, dist: FloatArray) -> FloatArray:
-    out = np.zeros((*np.shape(dist), 4, 4))
-    out[..., :, :] = np.eye(4)
-    out[..., axis, 3] = dist
     return out
 
 
@@ -161,10 +106,14 @@ def dh_transform(d: ArrayLike, theta: ArrayLike, a: ArrayLike, alpha: ArrayLike,
         *(check_finite_array(x, nm) for x, nm in ((d, "d"), (theta, "theta"), (a, "a"),
                                                     (alpha, "alpha")))
     )
+    # Rot_z(θ) Trans_z(d) and Trans_x(a) Rot_x(α) = Rot_x(α) Trans_x(a): screw motions
+    # about z and x (a rotation and a translation along the same axis commute)
+    about_z = make_transform(rotation_about(_Z, th), dd[..., None] * _Z)
+    about_x = make_transform(rotation_about(_X, al), aa[..., None] * _X)
     if convention == "standard":
-        return _rot_z(th) @ _trans(2, dd) @ _trans(0, aa) @ _rot_x(al)
+        return about_z @ about_x
     if convention == "modified":
-        return _rot_x(al) @ _trans(0, aa) @ _rot_z(th) @ _trans(2, dd)
+        return about_x @ about_z
     raise InputError(f"unknown DH convention {convention!r}; expected one of: standard, modified")
 
 
@@ -225,27 +174,27 @@ class SerialChain:
         vn = np.linalg.norm(v, axis=1)
         for i, t in enumerate(types):
             if t == "revolute":
-                if abs(wn[i] - 1.0) > _UNIT_ATOL:
+                if abs(wn[i] - 1.0) > UNIT_ATOL:
                     raise ModelError(
                         f"revolute joint {i} needs a unit angular part |ω| = 1; "
                         f"got |ω| = {wn[i]:.12g}"
                     )
                 pitch = float(w[i] @ v[i])
-                if abs(pitch) > _PITCH_ATOL * max(1.0, vn[i]):
+                if abs(pitch) > PITCH_ATOL * max(1.0, vn[i]):
                     raise ModelError(
                         f"revolute joint {i} needs a screw of zero pitch (ω·v = 0); got ω·v = "
                         f"{pitch:.3g} (a helical joint, not supported)"
                     )
             else:
-                if wn[i] > _UNIT_ATOL or abs(vn[i] - 1.0) > _UNIT_ATOL:
+                if wn[i] > UNIT_ATOL or abs(vn[i] - 1.0) > UNIT_ATOL:
                     raise ModelError(
                         f"prismatic joint {i} needs ω = 0 and a unit direction |v| = 1; got "
                         f"|ω| = {wn[i]:.3g}, |v| = {vn[i]:.12g}"
                     )
-        jn = _check_names(self.joint_names, n, "joint_names", "joint")
-        ln = _check_names(self.link_names, n + 1, "link_names", "link")
-        object.__setattr__(self, "screws", _readonly(s))
-        object.__setattr__(self, "link_homes", _readonly(homes))
+        jn = check_names(self.joint_names, n, "joint_names", "joint")
+        ln = check_names(self.link_names, n + 1, "link_names", "link")
+        object.__setattr__(self, "screws", readonly_float(s))
+        object.__setattr__(self, "link_homes", readonly_float(homes))
         object.__setattr__(self, "joint_types", types)
         object.__setattr__(self, "joint_names", jn)
         object.__setattr__(self, "link_names", ln)
@@ -305,12 +254,12 @@ class SerialChain:
                 )
         homes = np.concatenate([np.eye(4)[None], mid, m[None]], axis=0)
         wn = np.linalg.norm(s[:, :3], axis=1)
-        types = tuple("prismatic" if wn[i] <= _UNIT_ATOL else "revolute" for i in range(n))
+        types = tuple("prismatic" if wn[i] <= UNIT_ATOL else "revolute" for i in range(n))
         return cls(
             screws=s,
             link_homes=homes,
             joint_types=types,
-            joint_names=_check_names(names, n, "names", "joint"),
+            joint_names=check_names(names, n, "names", "joint"),
             link_names=("base", *(f"link{i}" for i in range(1, n)), "tip"),
         )
 
@@ -399,7 +348,7 @@ class SerialChain:
             screws=screws,
             link_homes=homes,
             joint_types=types,
-            joint_names=_check_names(names, n, "names", "joint"),
+            joint_names=check_names(names, n, "names", "joint"),
             link_names=("base", *(f"link{i}" for i in range(1, n)), "tip"),
         )
 
@@ -465,7 +414,7 @@ class SerialChain:
         -------
         ndarray, shape (*batch, 4, 4)
         """
-        qq = _check_q(q, self.n)
+        qq = check_vector(q, "q", size=self.n)
         return self._prefix(qq)[..., -1, :, :] @ self.home
 
     def link_transforms(self, q: ArrayLike) -> FloatArray:
@@ -487,7 +436,7 @@ class SerialChain:
         -------
         ndarray, shape (*batch, n + 1, 4, 4)
         """
-        qq = _check_q(q, self.n)
+        qq = check_vector(q, "q", size=self.n)
         return self._prefix(qq) @ self.link_homes
 
     def _link_index(self, link: int | str) -> int:
@@ -519,7 +468,7 @@ class SerialChain:
         -------
         ndarray, shape (*batch, 6, n)
         """
-        qq = _check_q(q, self.n)
+        qq = check_vector(q, "q", size=self.n)
         return self._space_columns(self._prefix(qq))
 
     def _space_columns(self, prefix: FloatArray) -> FloatArray:
@@ -579,16 +528,14 @@ class SerialChain:
         if frame not in ("world", "link", "tip"):
             raise InputError(f"unknown frame {frame!r}; expected one of: world, tip (or link)")
         idx = self._link_index(link)
-        qq = _check_q(q, self.n)
+        qq = check_vector(q, "q", size=self.n)
         prefix = self._prefix(qq)
         jac = self._space_columns(prefix)
         jac[..., :, idx:] = 0.0
         pose = prefix[..., idx, :, :] @ self.link_homes[idx]
-        pt = pose[..., :3, 3] if point is None else _check_point(point)
-        # v_point = v_origin + ω × point  ==  v_origin - skew(point) @ ω
-        lin = jac[..., 3:, :] - skew(pt) @ jac[..., :3, :]
-        ang, lin = np.broadcast_arrays(jac[..., :3, :], lin)
-        out = np.concatenate([ang, lin], axis=-2)
+        pt = pose[..., :3, 3] if point is None else check_vector(point, "point", size=3)
+        # the space columns are twists at the world origin; move them to the point
+        out = shift_jacobian(jac, from_point=np.zeros(3), to_point=pt)
         if frame != "world":
             rt = np.swapaxes(pose[..., :3, :3], -1, -2)
             out = np.concatenate([rt @ out[..., :3, :], rt @ out[..., 3:, :]], axis=-2)
@@ -636,8 +583,8 @@ class PlanarChain:
         ang = check_finite_array(base_angle, "base_angle")
         if ang.shape != ():
             raise InputError(f"base_angle must be a scalar (radians); got shape {ang.shape}")
-        object.__setattr__(self, "lengths", _readonly(ln))
-        object.__setattr__(self, "base", _readonly(b))
+        object.__setattr__(self, "lengths", readonly_float(ln))
+        object.__setattr__(self, "base", readonly_float(b))
         object.__setattr__(self, "base_angle", float(ang))
         object.__setattr__(self, "joint_types", _check_joint_types(joint_types, ln.size))
 
@@ -647,7 +594,7 @@ class PlanarChain:
         return int(self.lengths.size)
 
     def _geometry(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
-        qq = _check_q(q, self.n)
+        qq = check_vector(q, "q", size=self.n)
         rev = np.array([t == "revolute" for t in self.joint_types])
         phi = self.base_angle + np.cumsum(np.where(rev, qq, 0.0), axis=-1)  # (*b, n)
         length = self.lengths + np.where(rev, 0.0, qq)

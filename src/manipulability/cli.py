@@ -21,14 +21,10 @@ from typing import Any, NoReturn
 import numpy as np
 
 from . import models
-from .errors import ManipulabilityError
+from .errors import ManipulabilityError, UsageError
 from .report import analysis_document, format_analysis
 
 __all__ = ["main"]
-
-
-class UsageError(Exception):
-    """A command-line mistake (exit code 2)."""
 
 
 class _Formatter(argparse.HelpFormatter):

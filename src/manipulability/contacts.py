@@ -56,7 +56,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._validation import check_finite_array, check_matrix_stack, check_vector
-from ._validation import readonly_float as _readonly
+from ._validation import readonly_float
 from .errors import InputError
 from .linalg import DEFAULT_RTOL, null_space, orth
 
@@ -232,8 +232,8 @@ def _build(kind: ContactType, allowed: list[int], *, mu: float | None = None,
     transmitted = [i for i in range(d) if i not in allowed]
     return ContactModel(
         kind=kind,
-        motion_basis=_readonly(_unit_columns(d, allowed)),
-        wrench_basis=_readonly(_unit_columns(d, transmitted)),
+        motion_basis=readonly_float(_unit_columns(d, allowed)),
+        wrench_basis=readonly_float(_unit_columns(d, transmitted)),
         motion_labels=tuple(tw[i] for i in allowed),
         wrench_labels=tuple(wr[i] for i in transmitted),
         mu=mu,
@@ -354,8 +354,8 @@ def custom(motion_basis: ArrayLike, *, rtol: float = DEFAULT_RTOL) -> ContactMod
     r = q.shape[1]
     return ContactModel(
         kind=ContactType.CUSTOM,
-        motion_basis=_readonly(q),
-        wrench_basis=_readonly(comp),
+        motion_basis=readonly_float(q),
+        wrench_basis=readonly_float(comp),
         motion_labels=tuple(f"m{i}" for i in range(r)),
         wrench_labels=tuple(f"w{i}" for i in range(d - r)),
     )

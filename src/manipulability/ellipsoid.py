@@ -29,17 +29,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._validation import readonly_float
 from .errors import InputError
-from .linalg import DEFAULT_RTOL, column_mask, spectral_norm, svd
+from .linalg import DEFAULT_RTOL, RankDecision, column_mask, decide_rank, spectral_norm, svd
 
 FloatArray = NDArray[np.float64]
 
 __all__ = ["Ellipsoid"]
-
-
-def _readonly(*arrays: np.ndarray) -> None:
-    for a in arrays:
-        a.setflags(write=False)
 
 
 def _chol_upper(w: FloatArray) -> FloatArray:
@@ -72,9 +68,10 @@ class Ellipsoid:
     labels: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
-        _readonly(self.axes, self.lengths)
+        object.__setattr__(self, "axes", readonly_float(self.axes))
+        object.__setattr__(self, "lengths", readonly_float(self.lengths))
         if self.metric is not None:
-            _readonly(self.metric)
+            object.__setattr__(self, "metric", readonly_float(self.metric))
 
     # ------------------------------------------------------------------ shape
     @property

@@ -28,6 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._validation import readonly
+
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 
@@ -43,11 +45,6 @@ __all__ = [
     "orth",
     "svd",
 ]
-
-
-def _readonly(*arrays: np.ndarray) -> None:
-    for a in arrays:
-        a.setflags(write=False)
 
 
 @dataclass(frozen=True, eq=False)
@@ -115,16 +112,14 @@ class RankDecision:
         if not self.batch_shape:
             raise IndexError("this RankDecision is not batched")
         idx = index if isinstance(index, tuple) else (index,)
-        out = RankDecision(
+        return RankDecision(
             self.name,
-            np.asarray(self.singular_values[idx]),
-            np.asarray(self.scale[idx]),
+            readonly(self.singular_values[idx]),
+            readonly(self.scale[idx]),
             self.rtol,
-            np.asarray(self.tol[idx]),
-            np.asarray(self.rank[idx]),
+            readonly(self.tol[idx]),
+            readonly(self.rank[idx]),
         )
-        _readonly(out.singular_values, out.scale, out.tol, out.rank)
-        return out
 
     def describe(self) -> str:
         """One line: the decision, the threshold and how close the call was."""
@@ -178,9 +173,8 @@ def decide_rank(
     scale = np.asarray(scale, dtype=float)
     tol = rtol * scale
     rank = np.sum(s > tol[..., None], axis=-1).astype(np.intp)
-    dec = RankDecision(name, s.copy(), scale.copy(), float(rtol), np.asarray(tol), rank)
-    _readonly(dec.singular_values, dec.scale, dec.tol, dec.rank)
-    return dec
+    return RankDecision(name, readonly(s), readonly(scale), float(rtol), readonly(tol),
+                        readonly(rank))
 
 
 def spectral_norm(a: FloatArray) -> FloatArray:

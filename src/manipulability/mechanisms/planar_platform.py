@@ -61,7 +61,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_finite_array, check_positive, check_vector
-from .._validation import readonly_float as _readonly
+from .._validation import readonly, readonly_float
 from ..errors import InputError, ModelError
 from ..spatial import planar_twist_transform
 
@@ -85,8 +85,7 @@ _TASKS = ("translation", "twist")
 
 #: The paper's passive-only motion at Fig. 7, in the joint order of this module:
 #: ``ḋ = 0``, ``θ̇_1 = θ̇_2 = −θ̇_3 = 1``, ``φ̇_i = −θ̇_i``.
-FIG7_PASSIVE_MOTION: FloatArray = np.array([0, 0, 0, 1, -1, 1, -1, -1, 1], dtype=float)
-FIG7_PASSIVE_MOTION.setflags(write=False)
+FIG7_PASSIVE_MOTION: FloatArray = readonly_float([0, 0, 0, 1, -1, 1, -1, -1, 1])
 
 _JOINT_LABELS = ("d1", "d2", "d3", "theta1", "phi1", "theta2", "phi2", "theta3", "phi3")
 
@@ -191,8 +190,8 @@ class Planar3RPR:
         if abs(area2) <= 1e-12 * scale**2:
             raise ModelError("platform_points are collinear; the platform joints must form a "
                              "triangle")
-        object.__setattr__(self, "base_points", _readonly(arrs[0]))
-        object.__setattr__(self, "platform_points", _readonly(arrs[1]))
+        object.__setattr__(self, "base_points", readonly_float(arrs[0]))
+        object.__setattr__(self, "platform_points", readonly_float(arrs[1]))
 
     @classmethod
     def symmetric(cls, *, base_radius: float, platform_radius: float) -> Planar3RPR:
@@ -260,9 +259,9 @@ class Planar3RPR:
             where = np.argwhere(lengths <= 1e-9 * scale)[0]
             raise InputError(f"the pose makes leg {int(where[-1])} length "
                              f"{float(lengths[tuple(where)]):.3g}; leg lengths must be positive")
-        return PlanarLegState(tips=_readonly(tips), vectors=_readonly(vec),
-                              lengths=_readonly(lengths),
-                              angles=_readonly(np.arctan2(vec[..., 1], vec[..., 0])))
+        return PlanarLegState(tips=readonly_float(tips), vectors=readonly_float(vec),
+                              lengths=readonly_float(lengths),
+                              angles=readonly_float(np.arctan2(vec[..., 1], vec[..., 0])))
 
     def _stacked(self, legs: PlanarLegState) -> FloatArray:
         """``[J^(c) H^(c)T]`` of eq. (34): (*batch, 9, 9), tip twists ``[ω, v_x, v_y]``."""
@@ -320,8 +319,7 @@ class Planar3RPR:
             tp = check_vector(task_point, "task_point", size=2)
             t = pos + np.einsum("...ij,...j->...i", _rot2(ang), tp)
         t = np.broadcast_to(t, (*batch, 2))
-        active = np.arange(3, dtype=np.intp)
-        active.setflags(write=False)
+        active = readonly(np.arange(3, dtype=np.intp))
         if model == "physical":
             lever = t[..., None, :] - legs.tips
             a_blk = planar_twist_transform(lever)                  # (*batch, 3, 3, 3)
@@ -351,8 +349,8 @@ class Planar3RPR:
             j_t = trans.mean(axis=-3)                              # A⁺ with A = [I; I; I]
             labels = ("vx", "vy")
             t_rep = legs.tips.mean(axis=-2)
-        return PlanarJacobians(J_C=_readonly(j_c), J_T=_readonly(j_t), active=active,
-                               task_point=_readonly(t_rep), model=model, task=task,
+        return PlanarJacobians(J_C=readonly_float(j_c), J_T=readonly_float(j_t), active=active,
+                               task_point=readonly_float(t_rep), model=model, task=task,
                                joint_labels=_JOINT_LABELS, task_labels=labels)
 
     def joint_rates_from_twist(self, position: ArrayLike, angle: ArrayLike, twist: ArrayLike, *,
@@ -430,18 +428,18 @@ def fig6_configurations() -> tuple[PlanarConfiguration, ...]:
     asym = Planar3RPR(np.array([[-2.0, 0.0], [2.0, 0.0], [0.5, 2.5]]),
                       np.array([[-0.5, -0.3], [0.6, -0.2], [0.0, 0.5]]), name="asymmetric 3-RPR")
     return (
-        PlanarConfiguration("symmetric, rotated 60°", sym, _readonly([0.0, 0.0]), np.pi / 3),
-        PlanarConfiguration("symmetric, offset, rotated 30°", sym, _readonly([0.4, -0.3]),
+        PlanarConfiguration("symmetric, rotated 60°", sym, readonly_float([0.0, 0.0]), np.pi / 3),
+        PlanarConfiguration("symmetric, offset, rotated 30°", sym, readonly_float([0.4, -0.3]),
                             np.pi / 6),
-        PlanarConfiguration("symmetric, rotated -45°", sym, _readonly([-0.2, 0.3]), -np.pi / 4),
-        PlanarConfiguration("asymmetric", asym, _readonly([0.1, 1.0]), 0.2),
+        PlanarConfiguration("symmetric, rotated -45°", sym, readonly_float([-0.2, 0.3]), -np.pi / 4),
+        PlanarConfiguration("asymmetric", asym, readonly_float([0.1, 1.0]), 0.2),
     )
 
 
 def fig7_configuration() -> PlanarConfiguration:
     """The unstable configuration of Fig. 7 (our design; see the module docstring)."""
     return PlanarConfiguration("Fig. 7 (unstable)", Planar3RPR.fig7(),
-                               _readonly([0.0, 3.5 / 3.0]), 0.0)
+                               readonly_float([0.0, 3.5 / 3.0]), 0.0)
 
 
 def fig8_configurations(offsets: ArrayLike) -> tuple[PlanarConfiguration, ...]:
@@ -458,4 +456,4 @@ def fig8_configurations(offsets: ArrayLike) -> tuple[PlanarConfiguration, ...]:
         raise InputError(f"offsets must have shape (k,); got shape {off.shape}")
     mech = Planar3RPR.fig7()
     return tuple(PlanarConfiguration(f"Fig. 8, δ = {float(d):g}", mech,
-                                     _readonly([float(d), 3.5 / 3.0]), 0.0) for d in off)
+                                     readonly_float([float(d), 3.5 / 3.0]), 0.0) for d in off)

@@ -55,7 +55,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_finite_array, check_positive, check_vector
-from .._validation import readonly_float as _readonly
+from .._validation import readonly, readonly_float
 from ..errors import AssemblyError, InputError, ManipulabilityError, ModelError
 from ..spatial import rotation_about, skew, twist_transform
 
@@ -260,8 +260,8 @@ class GoughStewart:
                         f"legs {i} and {j} join the same base and platform points; "
                         "every leg must join a distinct pair of anchors"
                     )
-        object.__setattr__(self, "base_anchors", _readonly(b))
-        object.__setattr__(self, "platform_anchors", _readonly(p))
+        object.__setattr__(self, "base_anchors", readonly_float(b))
+        object.__setattr__(self, "platform_anchors", readonly_float(p))
 
     # ------------------------------------------------------------------ constructors
     @classmethod
@@ -436,10 +436,10 @@ class GoughStewart:
                 f"{at} (its two joints coincide); leg lengths must be positive"
             )
         return LegState(
-            platform_points=_readonly(tips),
-            vectors=_readonly(vec),
-            lengths=_readonly(lengths),
-            unit_vectors=_readonly(vec / lengths[..., None]),
+            platform_points=readonly_float(tips),
+            vectors=readonly_float(vec),
+            lengths=readonly_float(lengths),
+            unit_vectors=readonly_float(vec / lengths[..., None]),
         )
 
     def leg_lengths(self, position: ArrayLike, rotation: ArrayLike) -> FloatArray:
@@ -702,13 +702,12 @@ class GoughStewart:
                 j_t = np.concatenate([rt @ j_t[..., :3, :], rt @ j_t[..., 3:, :]], axis=-2)
             else:
                 j_t = rt @ j_t
-        active = np.arange(6, dtype=np.intp)
-        active.setflags(write=False)
+        active = readonly(np.arange(6, dtype=np.intp))
         return StewartJacobians(
-            J_C=_readonly(j_c),
-            J_T=_readonly(j_t),
+            J_C=readonly_float(j_c),
+            J_T=readonly_float(j_t),
             active=active,
-            task_point=_readonly(t_rep),
+            task_point=readonly_float(t_rep),
             task=task,
             frame=frame,
             spin_constraints=bool(spin_constraints),
@@ -842,6 +841,6 @@ def paper_stewart_cases(*, height: float = 1.0,
     for (name, desc, rot), lengths in zip(specs, PAPER_IV_C_LENGTHS, strict=True):
         jac = plat.constrained_jacobians(pos, rot, task=task)
         out.append(PaperStewartCase(name=name, description=desc, platform=plat,
-                                    position=_readonly(pos), rotation=_readonly(rot),
+                                    position=readonly_float(pos), rotation=readonly_float(rot),
                                     jacobians=jac, paper_lengths=lengths))
     return tuple(out)
