@@ -48,7 +48,7 @@ COINCIDENT_RTOL = 1e-12
 ZERO_LENGTH_RTOL = 1e-9
 
 
-def readonly(a: ArrayLike, dtype: DTypeLike = None) -> NDArray[Any]:
+def readonly(a: ArrayLike, dtype: DTypeLike | None = None) -> NDArray[Any]:
     """A C-contiguous read-only copy of ``a`` (dtype kept unless ``dtype`` is given).
 
     The copy never shares memory with ``a``, so neither the caller's array nor the

@@ -55,8 +55,7 @@ from enum import Enum
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import check_finite_array, check_matrix_stack, check_vector
-from ._validation import readonly_float
+from ._validation import check_finite_array, check_matrix_stack, check_vector, readonly_float
 from .errors import InputError
 from .linalg import DEFAULT_RTOL, null_space, orth
 

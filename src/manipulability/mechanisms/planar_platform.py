@@ -60,8 +60,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_finite_array, check_positive, check_vector
-from .._validation import readonly, readonly_float
+from .._validation import check_finite_array, check_positive, check_vector, readonly, readonly_float
 from ..errors import InputError, ModelError
 from ..spatial import planar_twist_transform
 
