@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import readonly_float
+from ._validation import check_rtol, readonly_float
 from .errors import InputError
 from .linalg import DEFAULT_RTOL, RankDecision, column_mask, decide_rank, spectral_norm, svd
 
@@ -58,7 +58,12 @@ class Ellipsoid:
     kind : str
         What the ellipsoid describes (``"velocity"``, ``"force"``, ...).
     labels : tuple of str, or None
-        Names of the ``m`` components (e.g. ``("wx", "wy", "wz", "vx", "vy", "vz")``).
+        Names of the ``m`` components (e.g. ``("wx", "wy", "wz", "vx", "vy", "vz")``,
+        planar ``("wz", "vx", "vy")``).
+    decisions : tuple of RankDecision
+        The rank decisions that made axes infinite or zero, with their tolerance and
+        margin (:meth:`from_generators` records two: ``"infinite directions"`` and
+        ``"bounded axes"``; empty for an ellipsoid given by its axes).
     """
 
     axes: FloatArray
@@ -66,6 +71,7 @@ class Ellipsoid:
     metric: FloatArray | None = None
     kind: str = "velocity"
     labels: tuple[str, ...] | None = None
+    decisions: tuple[RankDecision, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "axes", readonly_float(self.axes))
@@ -88,16 +94,17 @@ class Ellipsoid:
             raise IndexError("this Ellipsoid is not batched")
         idx = index if isinstance(index, tuple) else (index,)
         return Ellipsoid(
-            np.array(self.axes[idx]),
-            np.array(self.lengths[idx]),
+            self.axes[idx],
+            self.lengths[idx],
             self.metric,
             self.kind,
             self.labels,
+            tuple(d[idx] if d.batch_shape else d for d in self.decisions),
         )
 
     def with_kind(self, kind: str) -> Ellipsoid:
         """The same ellipsoid under another name."""
-        return Ellipsoid(self.axes, self.lengths, self.metric, kind, self.labels)
+        return Ellipsoid(self.axes, self.lengths, self.metric, kind, self.labels, self.decisions)
 
     # ---------------------------------------------------------------- indices
     @property
@@ -163,28 +170,34 @@ class Ellipsoid:
         wv = v if self.metric is None else v @ self.metric.T
         return np.einsum("...ji,...j->...i", self.axes, wv)
 
-    def gauge(self, x: ArrayLike) -> FloatArray:
+    def gauge(self, x: ArrayLike, *, rtol: float = DEFAULT_RTOL) -> FloatArray:
         """Minkowski gauge of the ellipsoid at ``x``: the smallest ``t >= 0`` with
         ``x ∈ t E`` (``inf`` if ``x`` has a component along a degenerate axis).
-        ``x`` lies on the surface exactly when the gauge is 1."""
+        ``x`` lies on the surface exactly when the gauge is 1.
+
+        A component along a degenerate axis counts as zero when it is at most
+        ``rtol`` times the largest component of ``x`` (the library's tolerance
+        policy, default :data:`~manipulability.linalg.DEFAULT_RTOL`)."""
+        rtol = check_rtol(rtol, DEFAULT_RTOL)
         c = self.coordinates(x)
         lengths = self.lengths
         with np.errstate(divide="ignore", invalid="ignore"):
             r = np.where(np.isinf(lengths), 0.0, c / lengths)
         scale = np.max(np.abs(c), axis=-1, keepdims=True) if self.dim else 1.0
         zero_len = lengths == 0.0
-        tiny = np.abs(c) <= 1e-12 * np.maximum(scale, np.finfo(float).tiny)
+        tiny = np.abs(c) <= rtol * np.maximum(scale, np.finfo(float).tiny)
         r = np.where(zero_len & tiny, 0.0, r)
         r = np.where(zero_len & ~tiny, np.inf, r)
         return np.sqrt(np.sum(r * r, axis=-1))
 
-    def radius(self, direction: ArrayLike) -> FloatArray:
+    def radius(self, direction: ArrayLike, *, rtol: float = DEFAULT_RTOL) -> FloatArray:
         """Extent of the ellipsoid along ``direction`` (measured in the metric):
-        ``t`` such that ``t u`` is on the surface, ``u`` the normalised direction."""
+        ``t`` such that ``t u`` is on the surface, ``u`` the normalised direction
+        (``rtol``: see :meth:`gauge`)."""
         d = np.asarray(direction, dtype=float)
         n = np.sqrt(np.einsum("...i,...i->...", d, d if self.metric is None else d @ self.metric.T))
         u = d / n[..., None]
-        g = self.gauge(u)
+        g = self.gauge(u, rtol=rtol)
         with np.errstate(divide="ignore"):
             return 1.0 / g
 
@@ -199,7 +212,8 @@ class Ellipsoid:
             lengths = np.where(self.lengths == 0.0, np.inf,
                                np.where(np.isinf(self.lengths), 0.0, 1.0 / self.lengths))
         return Ellipsoid(np.ascontiguousarray(axes[..., ::-1]),
-                         np.ascontiguousarray(lengths[..., ::-1]), metric, kind, self.labels)
+                         np.ascontiguousarray(lengths[..., ::-1]), metric, kind, self.labels,
+                         self.decisions)
 
     def _indices(self, components: Sequence[int] | Sequence[str]) -> list[int]:
         comps = list(components)
@@ -308,26 +322,35 @@ class Ellipsoid:
             g = r @ g
             h = r @ h
         uh, sh, _ = svd(h)
-        # infinite directions
-        scale_h = sh[..., 0] if sh.shape[-1] else np.zeros(sh.shape[:-1])
-        n_inf = np.sum(sh > rtol * scale_h[..., None], axis=-1) if sh.shape[-1] else \
-            np.zeros(sh.shape[:-1], dtype=np.intp)
+        # infinite directions: the rank of H
+        d_inf = decide_rank("infinite directions (rank of the unbounded generator)", sh, rtol)
+        n_inf = d_inf.rank
         u_inf = uh * column_mask(n_inf, m, null=False)[..., None, :]
-        axes, lengths = _stacked_axes(g, u_inf, n_inf, rtol)
+        axes, lengths, d_axes = _decided_axes(g, u_inf, n_inf, rtol)
         if met is not None:
             axes = np.asarray(np.linalg.solve(_chol_upper(met), axes), dtype=float)
-        return cls(axes, lengths, met, kind, labels)
+        return cls(axes, lengths, met, kind, labels, (d_inf, d_axes))
 
 
 def _stacked_axes(g: FloatArray, u_inf: FloatArray, n_inf: NDArray[np.intp],
                   rtol: float) -> tuple[FloatArray, FloatArray]:
-    """Axes and lengths of ``{g c} + range(u_inf)`` in Euclidean coordinates.
+    """Axes and lengths of ``{g c} + range(u_inf)`` (see :func:`_decided_axes`)."""
+    axes, lengths, _ = _decided_axes(g, u_inf, n_inf, rtol)
+    return axes, lengths
+
+
+def _decided_axes(g: FloatArray, u_inf: FloatArray, n_inf: NDArray[np.intp],
+                  rtol: float) -> tuple[FloatArray, FloatArray, RankDecision]:
+    """Axes and lengths of ``{g c} + range(u_inf)`` in Euclidean coordinates, and the
+    decision of which bounded axes are degenerate.
 
     ``u_inf`` (*batch, m, m) holds an orthonormal basis of the infinite directions
     in its first ``n_inf`` columns and zeros elsewhere. The bounded part is first
     projected onto the orthogonal complement of the infinite directions; then one
     SVD of ``[g' | c u_inf]`` with a marker ``c`` above every singular value of
-    ``g'`` separates the two without squaring any condition number.
+    ``g'`` separates the two without squaring any condition number. The decision's
+    singular values are those of ``g'``, preceded by ``inf`` for each infinite
+    direction; its scale is ``σ_max(g')``.
     """
     m = g.shape[-2]
     gp = g - u_inf @ (np.swapaxes(u_inf, -1, -2) @ g)
@@ -340,9 +363,10 @@ def _stacked_axes(g: FloatArray, u_inf: FloatArray, n_inf: NDArray[np.intp],
     if s.shape[-1] < m:
         s = np.concatenate([s, np.zeros((*s.shape[:-1], m - s.shape[-1]))], axis=-1)
     s = s[..., :m]
-    idx = np.arange(m)
-    is_inf = idx < n_inf[..., None]
-    lengths = np.where(is_inf, np.inf, s)
-    degenerate = (~is_inf) & (s <= rtol * gnorm[..., None])
-    lengths = np.where(degenerate, 0.0, lengths)
-    return np.ascontiguousarray(u), np.ascontiguousarray(lengths)
+    is_inf = np.arange(m) < n_inf[..., None]
+    s = np.where(is_inf, np.inf, s)
+    dec = decide_rank("bounded axes (rank of the bounded generator off the infinite "
+                      "directions)", s, rtol, scale=gnorm)
+    degenerate = np.arange(m) >= dec.rank[..., None]
+    lengths = np.where(degenerate, 0.0, s)
+    return np.ascontiguousarray(u), np.ascontiguousarray(lengths), dec

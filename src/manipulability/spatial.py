@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import check_finite_array, check_matrix_stack, check_vector
+from ._validation import ROTATION_ATOL, check_finite_array, check_matrix_stack, check_vector
 from .errors import InputError
 
 FloatArray = NDArray[np.float64]
@@ -22,10 +22,12 @@ __all__ = [
     "check_rotation",
     "check_transform",
     "compose",
+    "exp_rotation",
     "exp_twist",
     "invert_transform",
     "log_transform",
     "make_transform",
+    "nearest_rotation",
     "planar_twist_transform",
     "planar_wrench_transform",
     "rotate_jacobian",
@@ -150,12 +152,55 @@ def rotation_about(axis: ArrayLike, angle: ArrayLike) -> FloatArray:
     return np.eye(3) + np.sin(th) * k + (1.0 - np.cos(th)) * (k @ k)
 
 
+def exp_rotation(rotation_vector: ArrayLike) -> FloatArray:
+    """Exponential map of SO(3): the rotation of angle ``|φ|`` about ``φ / |φ|``.
+
+    The rotation block of :func:`exp_twist` of ``[φ; 0]`` (one formula for both),
+    accurate at and near ``φ = 0``.
+
+    Parameters
+    ----------
+    rotation_vector : array_like, shape (*batch, 3)
+
+    Returns
+    -------
+    ndarray, shape (*batch, 3, 3)
+    """
+    phi = check_vector(rotation_vector, "rotation_vector", size=3)
+    out: FloatArray = exp_twist(np.concatenate([phi, np.zeros_like(phi)], axis=-1))[..., :3, :3]
+    return out
+
+
+def nearest_rotation(matrix: ArrayLike) -> FloatArray:
+    """The proper rotation nearest to ``matrix`` in the Frobenius norm (``U Vᵀ`` of its
+    SVD, with the sign that makes ``det = +1``): re-orthonormalises a rotation that
+    has drifted through many products.
+
+    Parameters
+    ----------
+    matrix : array_like, shape (*batch, 3, 3)
+
+    Returns
+    -------
+    ndarray, shape (*batch, 3, 3)
+    """
+    m = check_matrix_stack(matrix, "matrix", rows=3, cols=3)
+    u, _, vt = np.linalg.svd(m)
+    sign = np.sign(np.linalg.det(u @ vt))
+    u[..., :, -1] *= np.where(sign == 0.0, 1.0, sign)[..., None]
+    out: FloatArray = u @ vt
+    return out
+
+
 # ---------------------------------------------------------------------------
 # Rigid transforms
 # ---------------------------------------------------------------------------
 
-#: Default absolute tolerance of :func:`check_rotation` on ``|R^T R - I|`` and ``|det R - 1|``.
-ROTATION_ATOL = 1e-9
+def _batch_index(bad: np.ndarray) -> str:
+    """`` at batch index (i, j)`` of the first true entry of ``bad`` (empty unbatched)."""
+    if bad.ndim == 0:
+        return ""
+    return f" at batch index {tuple(int(i) for i in np.argwhere(bad)[0])}"
 
 
 def check_rotation(rotation: ArrayLike, name: str = "rotation", *,
@@ -168,7 +213,10 @@ def check_rotation(rotation: ArrayLike, name: str = "rotation", *,
     name : str
         Argument name used in error messages.
     atol : float, optional
-        Largest accepted entry of ``|R^T R - I|`` and largest accepted ``|det R - 1|``.
+        Largest accepted entry of ``|R^T R - I|`` (default
+        :data:`ROTATION_ATOL` ``= 1e-9``, the library's one rotation tolerance).
+        Within it ``|det R| = 1`` to about ``3 atol``, so only the sign of the
+        determinant is checked further.
 
     Returns
     -------
@@ -180,25 +228,27 @@ def check_rotation(rotation: ArrayLike, name: str = "rotation", *,
     InputError
         If the shape is not ``(*batch, 3, 3)``, an entry is not finite, a matrix is not
         orthonormal, or a matrix is a reflection (``det R = -1``). The message gives
-        the deviation found.
+        the deviation found and, for a batch, the index of the first bad matrix.
     """
     r = check_finite_array(rotation, name)
     if r.ndim < 2 or r.shape[-2:] != (3, 3):
         raise InputError(f"{name} must have shape (*batch, 3, 3); got shape {r.shape}")
-    dev = np.abs(np.swapaxes(r, -1, -2) @ r - np.eye(3)).max(axis=(-2, -1))
-    worst = float(np.max(dev)) if dev.size else 0.0
-    if worst > atol:
+    dev = np.abs(np.swapaxes(r, -1, -2) @ r - np.eye(3)).max(axis=(-2, -1), initial=0.0)
+    if np.any(dev > atol):
+        bad = dev > atol
+        worst = float(np.max(dev))
         raise InputError(
-            f"{name} must be orthonormal (R^T R = I); the largest entry of |R^T R - I| is "
-            f"{worst:.3g}, above the tolerance {atol:.3g}"
+            f"{name} must be a proper rotation matrix, orthonormal (R^T R = I)"
+            f"{_batch_index(bad)}; the largest entry of |R^T R - I| is {worst:.3g}, above "
+            f"the tolerance {atol:.3g}"
         )
     # An orthonormal matrix has det = ±1; a negative determinant is a reflection.
-    det = np.linalg.det(r)
-    if det.size and float(np.min(det)) < 0.0:
-        bad = float(np.min(det))
+    det = np.linalg.det(r) if r.size else np.ones(r.shape[:-2])
+    if np.any(det < 0.0):
+        bad = det < 0.0
         raise InputError(
-            f"{name} must be a proper rotation with det R = +1; got det R = {bad:.6g} "
-            "(a reflection)"
+            f"{name} must be a proper rotation matrix with det R = +1; got det R = "
+            f"{float(np.min(det)):.6g}{_batch_index(bad)} (a reflection)"
         )
     return r
 

@@ -60,7 +60,16 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_finite_array, check_positive, check_vector, readonly, readonly_float
+from .._validation import (
+    COINCIDENT_RTOL,
+    ZERO_LENGTH_RTOL,
+    check_choice,
+    check_finite_array,
+    check_positive,
+    check_vector,
+    readonly,
+    readonly_float,
+)
 from ..errors import InputError, ModelError
 from ..spatial import planar_twist_transform
 
@@ -186,7 +195,7 @@ class Planar3RPR:
         u, w = p[1] - p[0], p[2] - p[0]
         area2 = u[0] * w[1] - u[1] * w[0]
         scale = max(float(np.abs(p).max()), 1e-300)
-        if abs(area2) <= 1e-12 * scale**2:
+        if abs(area2) <= COINCIDENT_RTOL * scale**2:
             raise ModelError("platform_points are collinear; the platform joints must form a "
                              "triangle")
         object.__setattr__(self, "base_points", readonly_float(arrs[0]))
@@ -254,8 +263,8 @@ class Planar3RPR:
         lengths = np.linalg.norm(vec, axis=-1)
         scale = max(float(np.abs(self.base_points).max()),
                     float(np.abs(self.platform_points).max()), 1.0)
-        if np.any(lengths <= 1e-9 * scale):
-            where = np.argwhere(lengths <= 1e-9 * scale)[0]
+        if np.any(lengths <= ZERO_LENGTH_RTOL * scale):
+            where = np.argwhere(lengths <= ZERO_LENGTH_RTOL * scale)[0]
             raise InputError(f"the pose makes leg {int(where[-1])} length "
                              f"{float(lengths[tuple(where)]):.3g}; leg lengths must be positive")
         return PlanarLegState(tips=readonly_float(tips), vectors=readonly_float(vec),
@@ -301,10 +310,8 @@ class Planar3RPR:
             origin). Ignored by the as-printed model, whose ``J_T`` is the mean tip
             velocity.
         """
-        if model not in _MODELS:
-            raise InputError(f"unknown model {model!r}; expected one of: {', '.join(_MODELS)}")
-        if task not in _TASKS:
-            raise InputError(f"unknown task {task!r}; expected one of: {', '.join(_TASKS)}")
+        check_choice(model, _MODELS, "model")
+        check_choice(task, _TASKS, "task")
         if model == "as_printed" and task == "twist":
             raise InputError("the as-printed model has no platform rotation; "
                              "use task='translation'")
@@ -329,7 +336,7 @@ class Planar3RPR:
                 ann[..., 3 * k:3 * k + 3, 0:3] = -a_inv[..., 0, :, :]
             j_c = ann @ m
             j_t = np.linalg.pinv(a_blk.reshape(*batch, 9, 3)) @ m
-            labels: tuple[str, ...] = ("w", "vx", "vy")
+            labels: tuple[str, ...] = ("wz", "vx", "vy")
             if task == "translation":
                 j_t = j_t[..., 1:, :]
                 labels = ("vx", "vy")

@@ -54,9 +54,27 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_finite_array, check_positive, check_vector, readonly, readonly_float
-from ..errors import AssemblyError, InputError, ManipulabilityError, ModelError
-from ..spatial import rotation_about, skew, twist_transform
+from .._validation import (
+    COINCIDENT_RTOL,
+    ZERO_LENGTH_RTOL,
+    check_choice,
+    check_finite_array,
+    check_positive,
+    check_rtol,
+    check_vector,
+    readonly,
+    readonly_float,
+)
+from ..errors import AssemblyError, InputError, ModelError, SingularConfigurationError
+from ..linalg import DEFAULT_RTOL, decide_rank
+from ..spatial import (
+    check_rotation,
+    exp_rotation,
+    nearest_rotation,
+    rotation_about,
+    skew,
+    twist_transform,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -82,10 +100,6 @@ PAPER_IV_C_LENGTHS: tuple[tuple[float, float, float], ...] = (
     (5.62, 1.69, 1.49),
 )
 
-#: Rotation tolerance: ``|RᵀR - I|`` and ``|det R - 1|`` above this are rejected.
-ROTATION_ATOL = 1e-8
-
-
 def translational_axis_lower_bound(n_legs: int = 6) -> float:
     """Smallest possible principal-axis length of a translational velocity ellipsoid.
 
@@ -98,8 +112,6 @@ def translational_axis_lower_bound(n_legs: int = 6) -> float:
     return 1.0 / float(np.sqrt(n))
 
 
-
-
 def _check_anchors(x: ArrayLike, name: str) -> FloatArray:
     arr = check_finite_array(x, name)
     if arr.shape != (6, 3):
@@ -108,42 +120,6 @@ def _check_anchors(x: ArrayLike, name: str) -> FloatArray:
             f"6-3 or 3-3 platforms); got shape {arr.shape}"
         )
     return arr
-
-
-def _check_rotation(rotation: ArrayLike, name: str = "rotation") -> FloatArray:
-    rot = check_finite_array(rotation, name)
-    if rot.ndim < 2 or rot.shape[-2:] != (3, 3):
-        raise InputError(f"{name} must have shape (*batch, 3, 3); got shape {rot.shape}")
-    err = np.abs(np.swapaxes(rot, -1, -2) @ rot - np.eye(3)).max(axis=(-2, -1), initial=0.0)
-    det = np.linalg.det(rot) if rot.size else np.ones(rot.shape[:-2])
-    bad = (err > ROTATION_ATOL) | (np.abs(det - 1.0) > ROTATION_ATOL)
-    if np.any(bad):
-        idx = tuple(int(i) for i in np.argwhere(np.atleast_1d(bad))[0]) if bad.ndim else ()
-        e = float(np.atleast_1d(err)[idx] if bad.ndim else err)
-        d = float(np.atleast_1d(det)[idx] if bad.ndim else det)
-        where = f" at batch index {idx}" if idx else ""
-        raise InputError(
-            f"{name} must be a proper rotation matrix (RᵀR = I, det R = +1, to {ROTATION_ATOL:g})"
-            f"{where}; got |RᵀR - I| = {e:.3g}, det R = {d:.6g}"
-        )
-    return rot
-
-
-def _exp_so3(phi: FloatArray) -> FloatArray:
-    """Rotation matrix of the rotation vector ``phi`` (*batch, 3); safe at zero."""
-    th = np.linalg.norm(phi, axis=-1)[..., None, None]
-    k = skew(phi)
-    small = th < 1e-8
-    safe = np.where(small, 1.0, th)
-    a = np.where(small, 1.0 - th**2 / 6.0, np.sin(safe) / safe)
-    b = np.where(small, 0.5 - th**2 / 24.0, (1.0 - np.cos(safe)) / safe**2)
-    return np.eye(3) + a * k + b * (k @ k)
-
-
-def _orthonormalize(rot: FloatArray) -> FloatArray:
-    u, _, vt = np.linalg.svd(rot)
-    out: FloatArray = u @ vt
-    return out
 
 
 @dataclass(frozen=True)
@@ -252,8 +228,8 @@ class GoughStewart:
         scale = max(float(np.abs(b).max()), float(np.abs(p).max()), 1.0)
         for i in range(6):
             for j in range(i + 1, 6):
-                same_b = np.linalg.norm(b[i] - b[j]) <= 1e-12 * scale
-                same_p = np.linalg.norm(p[i] - p[j]) <= 1e-12 * scale
+                same_b = np.linalg.norm(b[i] - b[j]) <= COINCIDENT_RTOL * scale
+                same_p = np.linalg.norm(p[i] - p[j]) <= COINCIDENT_RTOL * scale
                 if same_b and same_p:
                     raise ModelError(
                         f"legs {i} and {j} join the same base and platform points; "
@@ -390,7 +366,7 @@ class GoughStewart:
     # ------------------------------------------------------------------ kinematics
     def _pose(self, position: ArrayLike, rotation: ArrayLike) -> tuple[FloatArray, FloatArray]:
         pos = check_vector(position, "position", size=3)
-        rot = _check_rotation(rotation)
+        rot = check_rotation(rotation)
         try:
             batch = np.broadcast_shapes(pos.shape[:-1], rot.shape[:-2])
         except ValueError as exc:
@@ -426,7 +402,7 @@ class GoughStewart:
         lengths = np.linalg.norm(vec, axis=-1)
         scale = max(float(np.abs(self.base_anchors).max()),
                     float(np.abs(self.platform_anchors).max()), 1.0)
-        tiny = lengths <= 1e-9 * scale
+        tiny = lengths <= ZERO_LENGTH_RTOL * scale
         if np.any(tiny):
             where = np.argwhere(tiny)[0]
             at = f" at batch index {tuple(int(i) for i in where[:-1])}" if where.size > 1 else ""
@@ -478,8 +454,20 @@ class GoughStewart:
     def closed_form_jacobian(self, position: ArrayLike, rotation: ArrayLike, *,
                              task_point: ArrayLike | None = None,
                              task: Literal["translation", "twist"] = "translation",
-                             frame: TaskFrame = "world") -> FloatArray:
+                             frame: TaskFrame = "world",
+                             rtol: float = DEFAULT_RTOL) -> FloatArray:
         """Manipulability Jacobian from the closed form: rows of ``J_inv⁻¹``.
+
+        Parameters
+        ----------
+        position, rotation : pose, see :meth:`inverse_kinematics`
+        task_point : array_like, shape (3,) or (*batch, 3), optional
+            Task point in platform coordinates (see :meth:`inverse_jacobian`).
+        task : {"translation", "twist"}
+        frame : {"world", "platform"}
+        rtol : float, optional
+            Relative tolerance of the rank decision on ``J_inv`` (the library's
+            policy, :func:`manipulability.linalg.decide_rank`).
 
         Returns
         -------
@@ -488,21 +476,31 @@ class GoughStewart:
 
         Raises
         ------
-        ManipulabilityError
-            At a singular pose (``J_inv`` numerically singular), where no finite
-            Jacobian exists; use :meth:`constrained_jacobians` with
-            :func:`manipulability.analyze` to classify it.
+        SingularConfigurationError
+            At a singular pose (``J_inv`` of rank < 6 under the tolerance policy),
+            where no finite Jacobian exists; the error's ``decision`` holds the
+            rank decision and its margin. Use :meth:`constrained_jacobians` with
+            :func:`manipulability.analyze` to classify the singularity.
         """
-        if task not in ("translation", "twist"):
-            raise InputError(f"unknown task {task!r}; expected one of: translation, twist")
-        _check_frame(frame)
+        check_choice(task, ("translation", "twist"), "task")
+        check_choice(frame, _FRAMES, "frame")
+        tol = check_rtol(rtol, DEFAULT_RTOL)
         jinv = self.inverse_jacobian(position, rotation, task_point=task_point)
-        s = np.linalg.svd(jinv, compute_uv=False)
-        if np.any(s[..., -1] <= 1e-12 * s[..., 0]):
-            raise ManipulabilityError(
-                "the pose is singular (the 6x6 inverse Jacobian has rank < 6); no finite "
-                "closed-form Jacobian exists there. Use constrained_jacobians(...).analyze() "
-                "to classify the singularity"
+        dec = decide_rank("rank of the 6x6 inverse Jacobian J_inv",
+                          np.linalg.svd(jinv, compute_uv=False), tol)
+        if np.any(dec.rank < 6):
+            bad = dec.rank < 6
+            where = ""
+            one = dec
+            if dec.batch_shape:
+                idx = tuple(int(i) for i in np.argwhere(bad)[0])
+                where = f" at batch index {idx}"
+                one = dec[idx]
+            raise SingularConfigurationError(
+                f"the pose{where} is singular ({one.describe()}); no finite closed-form "
+                "Jacobian exists there. Use constrained_jacobians(...).analyze() to "
+                "classify the singularity",
+                decision=dec,
             )
         jf: FloatArray = np.asarray(np.linalg.inv(jinv), dtype=float)
         if frame == "platform":
@@ -588,7 +586,7 @@ class GoughStewart:
             # limit the step to keep Newton in its basin
             norm = np.linalg.norm(step, axis=-1, keepdims=True)
             step = step * np.minimum(1.0, 0.5 * scale[..., None] / np.maximum(norm, 1e-300))
-            rot = _orthonormalize(_exp_so3(step[..., :3]) @ rot)
+            rot = nearest_rotation(exp_rotation(step[..., :3]) @ rot)
             pos = pos + step[..., 3:]
         else:
             tips = pos[..., None, :] + np.einsum("...ij,kj->...ki", rot, p_anchor)
@@ -643,9 +641,8 @@ class GoughStewart:
         -------
         StewartJacobians
         """
-        if task not in _TASKS:
-            raise InputError(f"unknown task {task!r}; expected one of: {', '.join(_TASKS)}")
-        _check_frame(frame)
+        check_choice(task, _TASKS, "task")
+        check_choice(frame, _FRAMES, "frame")
         pos, rot = self._pose(position, rotation)
         legs = self.inverse_kinematics(pos, rot)
         t = self._task_point_world(pos, rot, task_point)
@@ -745,11 +742,6 @@ class GoughStewart:
         batch = ddot.shape[:-1]
         per_leg = np.concatenate([w_leg, w_rel], axis=-1).reshape(*batch, 36)
         return np.concatenate([ddot, per_leg], axis=-1)
-
-
-def _check_frame(frame: str) -> None:
-    if frame not in _FRAMES:
-        raise InputError(f"unknown frame {frame!r}; expected one of: {', '.join(_FRAMES)}")
 
 
 # ---------------------------------------------------------------------- Section IV-C
