@@ -15,9 +15,9 @@ TABLE = [
     ("point_with_friction", ("w_t1", "w_t2", "w_n"), ("f_t1", "f_t2", "f_n")),
     ("soft_finger", ("w_t1", "w_t2"), ("tau_n", "f_t1", "f_t2", "f_n")),
     ("rigid", (), ("tau_t1", "tau_t2", "tau_n", "f_t1", "f_t2", "f_n")),
-    ("planar_frictionless_point", ("w", "v_t"), ("f_n",)),
-    ("planar_point_with_friction", ("w",), ("f_t", "f_n")),
-    ("planar_pivot", ("w",), ("f_t", "f_n")),
+    ("planar_frictionless_point", ("wz", "v_t"), ("f_n",)),
+    ("planar_point_with_friction", ("wz",), ("f_t", "f_n")),
+    ("planar_pivot", ("wz",), ("f_t", "f_n")),
     ("planar_rigid", (), ("tau", "f_t", "f_n")),
 ]
 

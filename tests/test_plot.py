@@ -94,7 +94,7 @@ def test_principal_ellipses_and_reference():
 
 def test_given_axes_is_returned_and_bad_components_rejected():
     ax = plot.new_axes()
-    e3 = Ellipsoid(np.eye(3), np.array([3.0, 2.0, 1.0]), labels=("w", "vx", "vy"))
+    e3 = Ellipsoid(np.eye(3), np.array([3.0, 2.0, 1.0]), labels=("wz", "vx", "vy"))
     assert plot.draw_ellipse(e3, ax=ax) is ax  # projected onto vx, vy
     with pytest.raises(InputError, match="components"):
         plot.draw_ellipse(Ellipsoid(np.eye(3), np.ones(3)))

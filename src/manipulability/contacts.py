@@ -55,9 +55,17 @@ from enum import Enum
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import check_finite_array, check_matrix_stack, check_vector, readonly_float
+from ._validation import (
+    COINCIDENT_RTOL,
+    check_finite_array,
+    check_matrix_stack,
+    check_nonnegative,
+    check_rtol,
+    check_vector,
+    readonly_float,
+)
 from .errors import InputError
-from .linalg import DEFAULT_RTOL, null_space, orth
+from .linalg import DEFAULT_RTOL, decide_rank, svd
 
 FloatArray = NDArray[np.float64]
 
@@ -200,25 +208,14 @@ def _unit_columns(d: int, idx: list[int]) -> FloatArray:
     return out
 
 
-def _check_mu(mu: float | None, name: str, *, required: bool = False) -> float | None:
-    if mu is None:
-        if required:
-            raise InputError(f"{name} is required for this contact type; got None")
-        return None
-    try:
-        val = float(mu)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{name} must be a number; got {type(mu).__name__}") from exc
-    if not np.isfinite(val):
-        raise InputError(f"{name} must be finite; got {val}")
-    if val < 0.0:
-        raise InputError(f"{name} must be non-negative; got {val}")
-    return val
+def _mu(mu: float | None, name: str) -> float | None:
+    """An optional friction coefficient (``None``, or a finite number ``>= 0``)."""
+    return None if mu is None else check_nonnegative(mu, name)
 
 
 _SPATIAL_TWIST = ("w_t1", "w_t2", "w_n", "v_t1", "v_t2", "v_n")
 _SPATIAL_WRENCH = ("tau_t1", "tau_t2", "tau_n", "f_t1", "f_t2", "f_n")
-_PLANAR_TWIST = ("w", "v_t", "v_n")
+_PLANAR_TWIST = ("wz", "v_t", "v_n")
 _PLANAR_WRENCH = ("tau", "f_t", "f_n")
 
 
@@ -266,7 +263,7 @@ def point_with_friction(mu: float | None = None) -> ContactModel:
     InputError
         If ``mu`` is negative or not finite.
     """
-    return _build(ContactType.POINT_WITH_FRICTION, [0, 1, 2], mu=_check_mu(mu, "mu"))
+    return _build(ContactType.POINT_WITH_FRICTION, [0, 1, 2], mu=_mu(mu, "mu"))
 
 
 def soft_finger(mu: float | None = None, *, torsional_mu: float | None = None) -> ContactModel:
@@ -283,8 +280,8 @@ def soft_finger(mu: float | None = None, *, torsional_mu: float | None = None) -
     torsional_mu : float, optional
         Torsional friction, in metres (torque per unit normal force), ``>= 0``.
     """
-    return _build(ContactType.SOFT_FINGER, [0, 1], mu=_check_mu(mu, "mu"),
-                  torsional_mu=_check_mu(torsional_mu, "torsional_mu"))
+    return _build(ContactType.SOFT_FINGER, [0, 1], mu=_mu(mu, "mu"),
+                  torsional_mu=_mu(torsional_mu, "torsional_mu"))
 
 
 def rigid() -> ContactModel:
@@ -304,7 +301,7 @@ def planar_frictionless_point() -> ContactModel:
 def planar_point_with_friction(mu: float | None = None) -> ContactModel:
     """Planar point contact with friction: allows the relative rotation; transmits
     ``[f_t, f_n]`` with ``|f_t| <= mu f_n`` (``f_n`` compressive positive)."""
-    return _build(ContactType.PLANAR_POINT_WITH_FRICTION, [0], mu=_check_mu(mu, "mu"))
+    return _build(ContactType.PLANAR_POINT_WITH_FRICTION, [0], mu=_mu(mu, "mu"))
 
 
 def planar_pivot() -> ContactModel:
@@ -343,14 +340,18 @@ def custom(motion_basis: ArrayLike, *, rtol: float = DEFAULT_RTOL) -> ContactMod
     d = h.shape[0]
     if h.shape[1] > d:
         raise InputError(f"motion_basis has {h.shape[1]} columns; at most {d} are independent")
-    q = orth(h, rtol=rtol) if h.shape[1] else np.zeros((d, 0))
-    if q.shape[1] != h.shape[1]:
+    rtol = check_rtol(rtol, DEFAULT_RTOL)
+    u, s, _ = svd(h)
+    dec = decide_rank("rank of motion_basis", s, rtol)
+    r = int(dec.rank)
+    if r != h.shape[1]:
         raise InputError(
             f"motion_basis columns must be linearly independent; {h.shape[1]} columns have "
-            f"rank {q.shape[1]}"
+            f"rank {r} ({dec.describe()})"
         )
-    comp = null_space(q.T, rtol=rtol) if q.shape[1] else np.eye(d)
-    r = q.shape[1]
+    # an orthonormal basis of the span and of its orthogonal complement, from one SVD
+    q = np.ascontiguousarray(u[:, :r])
+    comp = np.ascontiguousarray(u[:, r:])
     return ContactModel(
         kind=ContactType.CUSTOM,
         motion_basis=readonly_float(q),
@@ -457,7 +458,7 @@ def contact_frame(normal: ArrayLike, tangent: ArrayLike | None = None) -> FloatA
             raise InputError(f"tangent must have shape (3,); got shape {t.shape}")
     t = t - n * float(n @ t)
     tn = float(np.linalg.norm(t))
-    if tn <= 1e-12 * max(1.0, float(np.linalg.norm(t + n))):
+    if tn <= COINCIDENT_RTOL * max(1.0, float(np.linalg.norm(t + n))):
         raise InputError("tangent must not be parallel to the normal")
     t = t / tn
     return np.column_stack([t, np.cross(n, t), n])
