@@ -7,7 +7,8 @@ import re
 import numpy as np
 import pytest
 
-from manipulability.errors import ModelError
+from manipulability import modelfile
+from manipulability.errors import ModelError, format_key_path
 from manipulability.modelfile import dumps_model, load_model, loads_model
 from manipulability.multibody import library as lib
 
@@ -396,3 +397,71 @@ def test_the_error_example_in_docs_models_md_is_what_the_code_prints():
         loads_model(listing.replace('parent = "prox1"', 'parent = "prox"'),
                     source="five-bar.toml")
     assert str(info.value) == example
+
+
+# ------------------------------------------------------------------ key paths as data
+@pytest.mark.parametrize(("old", "new", "fmt", "key_path"), [
+    ("format_version = 1\n", "", "toml", ("format_version",)),
+    ('parent = "a"', 'parent = "aa"', "toml", ("joints", 1, "parent")),
+    ("axis = [0, 0, 1]\nactive", "axis = [0, 0, 0]\nactive", "toml", ("joints", 0, "axis")),
+    ('components = ["vx", "vy"]', 'components = ["vx", "vw"]', "toml",
+     ("task", "components", 1)),
+    ("origin = { xyz = [1, 0, 0] }", 'origin = { xyz = [1, 0, "a"] }', "toml",
+     ("joints", 1, "origin", "xyz")),
+    ('bodies = ["a", "b"]', 'bodies = ["a", "b", "c"]', "toml", ("bodies", 2)),
+    ("[task]", "[task\n", "toml", ()),
+    ("parent: ground", "parent: grund", "yaml", ("joints", 0, "parent")),
+    ("origin: {xyz: [1, 0, 0]}", "origin: {xyz: [1, 0, 0], abc: 1}", "yaml",
+     ("joints", 1, "origin", "abc")),
+], ids=["top-level", "joint-key", "joint-builder", "list-entry", "nested-table",
+        "mechanism-builder", "no-place", "yaml-joint-key", "yaml-nested"])
+def test_model_file_errors_carry_the_key_path(old, new, fmt, key_path):
+    with pytest.raises(ModelError) as info:
+        loads_model(_bad(old, new, fmt), format=fmt)
+    assert info.value.key_path == key_path
+    if key_path:
+        assert f": {format_key_path(key_path)}: " in str(info.value)
+
+
+def _line_of(text: str, needle: str) -> int:
+    return text[:text.index(needle)].count("\n") + 1
+
+
+def test_a_builder_key_path_is_preferred_to_its_message(monkeypatch):
+    """Builders that give ``key_path`` (relative to what they build) are located by it,
+    whatever their message says; the message text after its location prefix is kept."""
+    real_joint = modelfile.Joint
+
+    def joint(name, *args, **kwargs):
+        if name == "j2":
+            raise ModelError("joint 'j2': the origin is off", key_path=("origin", "xyz"))
+        return real_joint(name, *args, **kwargs)
+
+    monkeypatch.setattr(modelfile, "Joint", joint)
+    with pytest.raises(ModelError) as info:
+        loads_model(GOOD)
+    line = _line_of(GOOD, "origin = {")
+    assert info.value.key_path == ("joints", 1, "origin", "xyz")
+    assert str(info.value) == f"<string>:{line}: joints[1].origin.xyz: the origin is off"
+
+
+def test_task_and_mechanism_key_paths_are_placed_in_the_document(monkeypatch):
+    def task(*args, **kwargs):
+        raise ModelError("task.point: made-up problem", key_path=("point",))
+
+    monkeypatch.setattr(modelfile, "Task", task)
+    with pytest.raises(ModelError) as info:
+        loads_model(GOOD)
+    assert info.value.key_path == ("task", "point")
+    assert str(info.value) == f"<string>:{_line_of(GOOD, 'point =')}: task.point: made-up problem"
+    monkeypatch.undo()
+
+    def mechanism(*args, **kwargs):
+        raise ModelError("joint 'j2'.child: made-up problem", key_path=("joints", 1, "child"))
+
+    monkeypatch.setattr(modelfile, "Mechanism", mechanism)
+    with pytest.raises(ModelError) as info:
+        loads_model(GOOD)
+    line = _line_of(GOOD, 'child = "b"')
+    assert info.value.key_path == ("joints", 1, "child")
+    assert str(info.value) == f"<string>:{line}: joints[1].child: made-up problem"

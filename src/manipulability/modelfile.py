@@ -2,7 +2,8 @@
 
 The format is documented in ``docs/models.md``. Every error is a
 :class:`~manipulability.errors.ModelError` naming the key path (``joints[2].axis``),
-the line where the format lets us find it, and what was expected.
+the line where the format lets us find it, and what was expected; the key path is
+also carried as data, ``exc.key_path == ("joints", 2, "axis")``.
 
 TOML is read with :mod:`tomllib` (Python ≥ 3.11; on 3.10 the ``tomli`` package);
 YAML needs ``pyyaml`` (the ``yaml`` extra).
@@ -22,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from .contacts import ContactType
-from .errors import ModelError
+from .errors import KeyPath, ModelError, format_key_path
 from .multibody import (
     JOINT_TYPES,
     TASK_COMPONENTS,
@@ -58,11 +59,34 @@ class _Ctx:
         self.lines = lines
         self.format = format
 
-    def error(self, path: str, what: str, *, at: str | None = None) -> ModelError:
-        """``source:line: path: what``; the line is that of ``at`` (default ``path``)."""
-        line = self.lines(at or path) if (at or path) else None
+    def error(self, path: str | KeyPath, what: str, *, at: str | None = None) -> ModelError:
+        """``source:line: path: what``; the line is that of ``at`` (default ``path``).
+
+        ``path`` is a key path, spelled (``"joints[2].axis"``) or as a tuple
+        (``("joints", 2, "axis")``); the error carries it as ``key_path``.
+        """
+        key_path = _parse_key_path(path) if isinstance(path, str) else tuple(path)
+        text = format_key_path(key_path)
+        line = self.lines(at or text) if (at or text) else None
         where = f"{self.source}:{line}" if line else self.source
-        return ModelError(f"{where}: {path}: {what}" if path else f"{where}: {what}")
+        return ModelError(f"{where}: {text}: {what}" if text else f"{where}: {what}",
+                          key_path=key_path)
+
+
+_KEY_RE = re.compile(r"([A-Za-z_]\w*)((?:\[\d+\])*)")
+
+
+def _parse_key_path(path: str) -> KeyPath:
+    """``"joints[2].axis"`` → ``("joints", 2, "axis")``; ``""`` → ``()``."""
+    out: list[str | int] = []
+    for part in path.split(".") if path else ():
+        m = _KEY_RE.fullmatch(part)
+        if m is None:  # pragma: no cover - every path here is built from keys
+            out.append(part)
+            continue
+        out.append(m.group(1))
+        out.extend(int(i) for i in re.findall(r"\[(\d+)\]", m.group(2)))
+    return tuple(out)
 
 
 def _unique(items: Any) -> list[str]:
@@ -213,25 +237,42 @@ def _body_ref(ctx: _Ctx, table: dict[str, Any], key: str, path: str,
     return name
 
 
-def _locate(msg: str, owners: list[tuple[str, str, str]]) -> tuple[str, str]:
-    """Key path and text of an error raised by the :mod:`~manipulability.multibody`
-    constructors (``joint 'q2'.child: …``, ``task.components: …``, ``loops[1].name: …``).
+#: A location prefix at the start of a builder's message: ``joint 'q2'.child: ``,
+#: ``task.components: ``, ``loops[1].name: `` (the rest is what went wrong).
+_PREFIX_RE = re.compile(
+    r"(?:(?:body|joint|loop|contact|mechanism) (?:'[^']*'|\"[^\"]*\")|[A-Za-z_]\w*(?:\[\d+\])*)"
+    r"(?:\.[A-Za-z_]\w*(?:\[\d+\])*)*: ")
 
-    ``owners`` holds ``(kind, name, path)``: ``("joint", "q2", "joints[1]")``.
+
+def _locate(exc: ModelError, owners: list[tuple[str, str, str]],
+            base: KeyPath = ()) -> tuple[KeyPath, str]:
+    """Key path (in the document) and text of an error raised by the
+    :mod:`~manipulability.multibody` constructors.
+
+    The place comes from ``exc.key_path`` when the builder gives one (relative to the
+    object it builds; ``base`` is that object's own path in the document: the
+    joint's ``("joints", 1)``, the task's ``("task",)``, ``()`` for the mechanism).
+    Otherwise it is read from the message (``joint 'q2'.child: …``,
+    ``task.components: …``, ``loops[1].name: …``), with ``owners`` holding
+    ``(kind, name, path)``: ``("joint", "q2", "joints[1]")``.
     """
+    msg = str(exc)
+    if exc.key_path:
+        m = _PREFIX_RE.match(msg)
+        return (*base, *exc.key_path), msg[m.end():] if m else msg
     for kind, name, path in owners:
         head = f"{kind} {name!r}"
         if msg.startswith(head + ": "):
-            return path, msg[len(head) + 2:]
+            return _parse_key_path(path), msg[len(head) + 2:]
         if msg.startswith(head + "."):
             key, sep, what = msg[len(head) + 1:].partition(": ")
             if sep and re.fullmatch(r"[A-Za-z_]\w*", key):
-                return f"{path}.{key}", what
+                return _parse_key_path(f"{path}.{key}"), what
     m = re.match(r"((?:bodies|joints|loops|contacts|task)(?:\[\d+\])?(?:\.\w+)?): (.*)$",
                  msg, re.S)
     if m:
-        return m.group(1), m.group(2)
-    return "", msg
+        return _parse_key_path(m.group(1)), m.group(2)
+    return base, msg
 
 
 def _type(ctx: _Ctx, table: dict[str, Any], path: str) -> str:
@@ -339,7 +380,7 @@ def _build(data: Any, ctx: _Ctx) -> Mechanism:
             joints.append(Joint(names[i], kind, parent, child, axis=axis, axis2=axis2,
                                 active=active or names[i] in active_names, **kwargs))
         except ModelError as exc:
-            raise ctx.error(*_locate(str(exc), owners[-1:])) from None
+            raise ctx.error(*_locate(exc, owners[-1:], ("joints", i))) from None
     loops = []
     for i, lt in enumerate(_list_of_tables(ctx, data, "loops")):
         path = f"loops[{i}]"
@@ -359,8 +400,8 @@ def _build(data: Any, ctx: _Ctx) -> Mechanism:
         try:
             loops.append(LoopClosure(lname, kind, parent, child, **kwargs))
         except ModelError as exc:
-            raise ctx.error(*_locate(str(exc), owners[-1:])) from None
-    contacts = [_contact(ctx, ct, f"contacts[{i}]", known)
+            raise ctx.error(*_locate(exc, owners[-1:], ("loops", i))) from None
+    contacts = [_contact(ctx, ct, i, known)
                 for i, ct in enumerate(_list_of_tables(ctx, data, "contacts"))]
     owners += [("contact", c.name, f"contacts[{i}]") for i, c in enumerate(contacts)]
     if "task" not in data:
@@ -380,11 +421,14 @@ def _build(data: Any, ctx: _Ctx) -> Mechanism:
     body = _body_ref(ctx, tt, "body", "task", known)
     try:
         task = Task(body, point, tuple(comps))
+    except ModelError as exc:
+        raise ctx.error(*_locate(exc, owners, ("task",))) from None
+    try:
         return Mechanism(tuple(bodies), tuple(joints), tuple(loops), task, name=name,
                          description=description, ground=ground, planar=planar,
                          contacts=tuple(contacts))
     except ModelError as exc:
-        raise ctx.error(*_locate(str(exc), owners)) from None
+        raise ctx.error(*_locate(exc, owners)) from None
 
 
 _CONTACT_TYPES = tuple(t.value for t in ContactType)
@@ -394,7 +438,8 @@ def _number(ctx: _Ctx, v: Any, path: str) -> float:
     return _float(ctx, v, path, "expected a finite number")
 
 
-def _contact(ctx: _Ctx, ct: Any, path: str, known: list[str]) -> Contact:
+def _contact(ctx: _Ctx, ct: Any, index: int, known: list[str]) -> Contact:
+    path = f"contacts[{index}]"
     ct = _check_keys(ctx, ct, path, _CONTACT)
     name = _str(ctx, ct, "name", path)
     kind = _str(ctx, ct, "type", path)
@@ -436,12 +481,8 @@ def _contact(ctx: _Ctx, ct: Any, path: str, known: list[str]) -> Contact:
     try:
         return Contact(name, kind, parent, child, point, normal, **kw)
     except ModelError as exc:
-        msg = str(exc)
-        prefix = f"contact {name!r}."
-        if msg.startswith(prefix):
-            key, _, what = msg[len(prefix):].partition(": ")
-            raise ctx.error(f"{path}.{key}", what) from None
-        raise ctx.error(path, msg) from None
+        raise ctx.error(*_locate(exc, [("contact", name, path)], ("contacts", index))) \
+            from None
 
 
 # --------------------------------------------------------------------- lines
