@@ -176,3 +176,21 @@ def test_bad_synthesis_arguments(args, message):
 
     with pytest.raises(mp.InputError, match=message):
         sweep.synthesize(design, *args, maxiter=1, popsize=2)
+
+
+def test_rank_margin_index_is_the_closest_decision_of_each_point() -> None:
+    gs = GoughStewart.paper_iv_c()
+    home = GoughStewart.paper_iv_c_home_position(1.0)
+    pts = home + np.array([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.0, -1.0]])
+    res = sweep.evaluate(lambda p: gs.constrained_jacobians(p, np.eye(3)), pts,
+                         indices=("is_singular", "rank_margin"))
+    for i, p in enumerate(pts):
+        jac = gs.constrained_jacobians(p, np.eye(3))
+        a = mp.analyze(jac.J_C, jac.J_T, jac.active)
+        expected = min(float(d.margin) for d in a.decisions.values())
+        assert res["rank_margin"][i] == pytest.approx(expected)
+    assert res["is_singular"][2] == 1          # the flat platform in the base plane
+    assert np.all(res["rank_margin"] >= 1.0)
+    with pytest.raises(mp.InputError, match="smaller-is-better or discrete"):
+        sweep.synthesize(lambda d: None, [(0.0, 1.0)], np.zeros((1, 1)),
+                         index="rank_margin")

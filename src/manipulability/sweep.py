@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import check_finite_array
+from ._validation import check_choice, check_finite_array
 from .analysis import Analysis, analyze
 from .errors import InputError, ManipulabilityError
 
@@ -57,6 +57,9 @@ INDICES: dict[str, Callable[[Analysis], NDArray[Any]]] = {
     "n_unstable": lambda r: r.n_unstable,
     "n_degenerate": lambda r: r.n_degenerate,
     "is_singular": lambda r: r.is_singular,
+    # how close the closest rank decision at the point was (see docs/theory.md)
+    "rank_margin": lambda r: np.min(np.stack([np.asarray(d.margin, dtype=float)
+                                              for d in r.decisions.values()]), axis=0),
 }
 
 Builder = Callable[[FloatArray], Any]
@@ -99,8 +102,7 @@ class SweepResult:
 
     def best(self, index: str, *, mode: str = "max") -> tuple[int, float]:
         """Point index and value of the best non-failed point for ``index``."""
-        if mode not in ("max", "min"):
-            raise InputError(f"unknown mode {mode!r}; expected one of: max, min")
+        check_choice(mode, ("max", "min"), "mode")
         v = np.where(self.failed, np.nan, self.values[self._name(index)])
         if np.all(np.isnan(v)):
             raise InputError(f"every point failed or is nan for {index!r}")
@@ -118,8 +120,7 @@ def _check_indices(indices: Sequence[str]) -> tuple[str, ...]:
     if not out:
         raise InputError("indices must name at least one index; got none")
     for name in out:
-        if name not in INDICES:
-            raise InputError(f"unknown index {name!r}; expected one of: {', '.join(INDICES)}")
+        check_choice(name, tuple(INDICES), "index")
     return out
 
 
@@ -251,8 +252,7 @@ def evaluate(
     if int(chunk) < 1:
         raise InputError(f"chunk must be a positive integer; got {chunk}")
     chunk = int(chunk)
-    if scheduler not in ("sync", "dask"):
-        raise InputError(f"unknown scheduler {scheduler!r}; expected one of: sync, dask")
+    check_choice(scheduler, ("sync", "dask"), "scheduler")
     kwargs = dict(analyze_kwargs or {})
     n = len(pts)
     starts = list(range(0, n, chunk))
@@ -353,12 +353,11 @@ def synthesize(
     """
     from scipy.optimize import differential_evolution
 
-    if index in ("condition_number", "n_unstable", "n_degenerate", "is_singular"):
+    if index in ("condition_number", "n_unstable", "n_degenerate", "is_singular", "rank_margin"):
         raise InputError(f"index {index!r} is smaller-is-better or discrete; synthesize "
                          "maximises the worst value of isotropy, min_length, max_length or measure")
     _check_indices([index])
-    if worst != "min":
-        raise InputError(f"unknown worst {worst!r}; expected one of: min")
+    check_choice(worst, ("min",), "worst")
     b: list[tuple[float, float]] = []
     for i, pair in enumerate(bounds):
         try:
