@@ -141,3 +141,12 @@ def test_errors_have_clear_messages():
         ct.contact_frame([0, 0, 1.0], tangent=[0, 0, 2.0])
     with pytest.raises(InputError, match=r"linearly independent"):
         ct.custom(np.ones((6, 2)))
+
+
+def test_custom_basis_rank_is_decided_by_the_policy_and_reported() -> None:
+    h = np.array([[1.0, 2.0], [2.0, 4.0 + 1e-12], [0.0, 0.0]])
+    with pytest.raises(InputError, match=r"rank 1 \(rank of motion_basis = 1 of 2 .*margin"):
+        ct.custom(h)
+    # the caller's tolerance decides
+    model = ct.custom(h, rtol=1e-15)
+    assert model.motion_basis.shape == (3, 2) and model.wrench_basis.shape == (3, 1)

@@ -108,3 +108,25 @@ def test_labels_select_components():
     p = res.velocity_ellipsoid.project(["vz", "vx"])
     assert p.labels == ("vz", "vx")
     np.testing.assert_allclose(p.lengths, [3.0, 1.0])
+
+
+def test_from_generators_records_its_rank_decisions() -> None:
+    g = np.array([[2.0, 0.0], [0.0, 1e-12], [0.0, 0.0]])
+    h = np.array([[0.0], [0.0], [3.0]])
+    e = Ellipsoid.from_generators(g, h)
+    d_inf, d_axes = e.decisions
+    assert int(d_inf.rank) == 1 and d_inf.rtol == mp.DEFAULT_RTOL
+    assert int(d_axes.rank) == 2                  # the infinite axis and the length-2 axis
+    np.testing.assert_array_equal(e.lengths, [np.inf, 2.0, 0.0])
+    assert float(d_axes.margin) == pytest.approx(1e-9 / 0.5e-12, rel=1e-6)
+    # a looser tolerance gives the same axes, a tighter one keeps the 1e-12 axis
+    assert Ellipsoid.from_generators(g, h, rtol=1e-14).n_degenerate == 0
+    # batched: the decisions are indexed with the ellipsoid
+    eb = Ellipsoid.from_generators(np.stack([g, 2 * g]), np.stack([h, h]))
+    assert eb.decisions[1].batch_shape == (2,)
+    assert eb[1].decisions[1].batch_shape == ()
+    assert "bounded axes" in eb[1].decisions[1].describe()
+    # an ellipsoid given by its axes stores copies and records no decision
+    axes, lengths = np.eye(2), np.array([2.0, 1.0])
+    e2 = Ellipsoid(axes, lengths)
+    assert e2.decisions == () and axes.flags.writeable and not e2.axes.flags.writeable

@@ -173,3 +173,11 @@ def test_bad_input() -> None:
 def test_symmetric_3rpr_radius_errors(bad):
     with pytest.raises(ModelError, match="base_radius must be a positive number"):
         Planar3RPR.symmetric(base_radius=bad, platform_radius=0.5)
+
+
+def test_planar_twist_labels_are_wz_vx_vy() -> None:
+    conf = fig6_configurations()[0]
+    assert conf.jacobians(task="twist").task_labels == ("wz", "vx", "vy")
+    assert conf.jacobians().task_labels == ("vx", "vy")
+    e = conf.jacobians(task="twist").analyze().velocity_ellipsoid
+    assert e.labels == ("wz", "vx", "vy")

@@ -282,3 +282,46 @@ def test_exp_twist_rejects_bad_input() -> None:
         sp.exp_twist(np.zeros(5))
     with pytest.raises(InputError, match="finite"):
         sp.exp_twist(np.zeros(6), np.nan)
+
+
+def test_check_rotation_names_the_first_bad_matrix_of_a_batch() -> None:
+    r = np.tile(np.eye(3), (2, 3, 1, 1))
+    r[1, 2] *= 1.01
+    with pytest.raises(InputError, match=r"proper rotation.*at batch index \(1, 2\).*0\.0201"):
+        sp.check_rotation(r)
+    r = np.tile(np.eye(3), (3, 1, 1))
+    r[2] = np.diag([1.0, -1.0, 1.0])
+    with pytest.raises(InputError, match=r"det R = \+1; got det R = -1 at batch index \(2,\)"):
+        sp.check_rotation(r)
+
+
+def test_rotation_tolerance_is_the_one_documented_value() -> None:
+    assert sp.ROTATION_ATOL == 1e-9
+    r = sp.rotation_about([0.0, 0.0, 1.0], 0.3)
+    sp.check_rotation(r + 1e-10)                 # within the tolerance
+    with pytest.raises(InputError, match=r"above the tolerance 1e-09"):
+        sp.check_rotation(r + 1e-8)
+
+
+def test_exp_rotation_is_the_rotation_block_of_exp_twist() -> None:
+    rng = np.random.default_rng(3)
+    phi = rng.normal(size=(4, 3))
+    phi[0] = 0.0
+    phi[1] *= 1e-9
+    rot = sp.exp_rotation(phi)
+    for p, r in zip(phi, rot, strict=True):
+        np.testing.assert_allclose(r, expm(sp.skew(p)), atol=1e-13)
+    sp.check_rotation(rot)
+    ang = np.linalg.norm(phi[2])
+    np.testing.assert_allclose(rot[2], sp.rotation_about(phi[2], ang), atol=1e-13)
+
+
+def test_nearest_rotation_projects_onto_so3() -> None:
+    rng = np.random.default_rng(4)
+    r = sp.exp_rotation(rng.normal(size=(5, 3)))
+    drifted = r + 1e-6 * rng.normal(size=r.shape)
+    out = sp.nearest_rotation(drifted)
+    sp.check_rotation(out, atol=1e-14)
+    np.testing.assert_allclose(out, r, atol=1e-5)
+    # a reflection is mapped to a proper rotation, not to itself
+    assert np.linalg.det(sp.nearest_rotation(np.diag([1.0, 1.0, -1.0]))) > 0

@@ -119,6 +119,16 @@ def _triple(v: Any, digits: int = 3) -> str:
     return "{" + ", ".join("∞" if np.isinf(x) else f"{float(x):.{digits}f}" for x in v) + "}"
 
 
+#: A computed unit direction ``u`` is "along x" when ``|u_x| >= 1 - _ALIGN_ATOL``: a
+#: reading of an axis the analysis returned, not a rank decision (those are made,
+#: with their margins, by :func:`manipulability.analyze`).
+_ALIGN_ATOL = 1e-6
+
+
+def _along_x(u: Any) -> bool:
+    return bool(abs(float(np.asarray(u)[0])) >= 1.0 - _ALIGN_ATOL)
+
+
 def _vec(v: Any, digits: int = 2) -> str:
     return "[" + " ".join(f"{float(x):+.{digits}f}" for x in v) + "]"
 
@@ -142,15 +152,19 @@ def _grasp_rows() -> list[PaperRow]:
         ("with pivoting", piv, printed[True], "2-D ellipse: v_T in both x and y"),
         ("no pivoting", weld, printed[False], "degenerate: a horizontal segment (x only)"),
     ):
-        e = g.analyze().velocity_ellipsoid
+        res = g.analyze()
+        e = res.velocity_ellipsoid
         el = analyze(*lit).velocity_ellipsoid
         ax = np.asarray(e.axes)[:, 0]
-        shape = ("segment along " + ("x" if abs(ax[0]) > 0.999 else _vec(ax))
-                 if float(e.lengths[1]) == 0.0 else "2-D ellipse")
-        ok = (float(e.lengths[1]) > 0) if name == "with pivoting" else (
-            float(e.lengths[1]) == 0.0 and abs(ax[0]) > 0.999)
+        # degenerate or not is the analysis' rank decision; its margin says how clear
+        degenerate = int(res.n_degenerate) > 0
+        margin = float(res.decisions["manipulability"].margin)
+        shape = ("segment along " + ("x" if _along_x(ax) else _vec(ax))
+                 if degenerate else "2-D ellipse")
+        ok = not degenerate if name == "with pivoting" else degenerate and _along_x(ax)
         rows.append(PaperRow("IV-A Fig. 5", f"velocity ellipse, {name}",
-                             f"{shape}, semi-axes {_triple(e.lengths)} (eqs. 31–32 as printed: "
+                             f"{shape} (rank decision margin x{margin:.2g}), semi-axes "
+                             f"{_triple(e.lengths)} (eqs. 31–32 as printed: "
                              f"{_triple(el.lengths)})", paper,
                              "yes (qualitative)" if ok else "no"))
     return rows
@@ -172,13 +186,14 @@ def _planar_rows() -> list[PaperRow]:
     u = np.asarray(res.unstable_directions)[:, 0]
     v = np.asarray(jac.J_T) @ FIG7_PASSIVE_MOTION
     unres = np.asarray(res.statics([1.0, 0.0]).unresisted)
-    is_x = abs(u[0]) > 1 - 1e-9
+    margin = float(res.decisions["unstable"].margin)
     rows.append(PaperRow("IV-B Fig. 7", "unstable; passive-only motion θ̇1 = θ̇2 = −θ̇3 = 1",
-                         f"unstable: {bool(res.is_unstable)}, infinite axis {_vec(u)}, task "
+                         f"unstable: {bool(res.is_unstable)} (rank decision margin "
+                         f"x{margin:.2g}), infinite axis {_vec(u)}, task "
                          f"velocity of the witness {_vec(v)}, x force unresisted "
                          f"{_vec(unres)}",
                          "pure horizontal motion with passive joints only; cannot resist x force",
-                         "yes" if bool(res.is_unstable) and is_x else "no"))
+                         "yes" if bool(res.is_unstable) and _along_x(u) else "no"))
     offsets = (0.2, 0.1, 0.05, 0.01)
     lens = [c.jacobians().analyze().velocity_ellipsoid.lengths for c in pp.fig8_configurations(offsets)]
     ratio = ", ".join(f"δ={d:g}: {float(l[0] / l[1]):.3g}" for d, l in zip(offsets, lens, strict=True))
