@@ -42,7 +42,14 @@ from ._validation import (
     readonly_float,
 )
 from .errors import InputError, ModelError
-from .spatial import check_transform, exp_twist, make_transform, rotation_about, shift_jacobian
+from .spatial import (
+    check_transform,
+    exp_twist,
+    make_transform,
+    rotate_jacobian,
+    rotation_about,
+    shift_jacobian,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -537,8 +544,7 @@ class SerialChain:
         # the space columns are twists at the world origin; move them to the point
         out = shift_jacobian(jac, from_point=np.zeros(3), to_point=pt)
         if frame != "world":
-            rt = np.swapaxes(pose[..., :3, :3], -1, -2)
-            out = np.concatenate([rt @ out[..., :3, :], rt @ out[..., 3:, :]], axis=-2)
+            out = rotate_jacobian(out, np.swapaxes(pose[..., :3, :3], -1, -2))
         return out
 
 

@@ -71,6 +71,7 @@ from ..spatial import (
     check_rotation,
     exp_rotation,
     nearest_rotation,
+    rotate_jacobian,
     rotation_about,
     skew,
     twist_transform,
@@ -505,8 +506,7 @@ class GoughStewart:
         jf: FloatArray = np.asarray(np.linalg.inv(jinv), dtype=float)
         if frame == "platform":
             _, rot = self._pose(position, rotation)
-            rt = np.swapaxes(rot, -1, -2)
-            jf = np.concatenate([rt @ jf[..., :3, :], rt @ jf[..., 3:, :]], axis=-2)
+            jf = rotate_jacobian(jf, np.swapaxes(rot, -1, -2))
         out: FloatArray = jf if task == "twist" else jf[..., 3:, :]
         return out
 
@@ -694,10 +694,7 @@ class GoughStewart:
             t_rep = np.array(t)
         if frame == "platform":
             rt = np.broadcast_to(np.swapaxes(rot, -1, -2), (*batch, 3, 3))
-            if j_t.shape[-2] == 6:
-                j_t = np.concatenate([rt @ j_t[..., :3, :], rt @ j_t[..., 3:, :]], axis=-2)
-            else:
-                j_t = rt @ j_t
+            j_t = rotate_jacobian(j_t, rt) if j_t.shape[-2] == 6 else rt @ j_t
         active = readonly(np.arange(6, dtype=np.intp))
         return StewartJacobians(
             J_C=readonly_float(j_c),
