@@ -163,9 +163,26 @@ def decide_rank(
     rtol: float,
     scale: ArrayLike | None = None,
 ) -> RankDecision:
-    """Decide a rank from singular values ``s`` (*batch, p), descending.
+    """Decide a rank from singular values — the one rank decision of the library.
 
-    ``scale`` defaults to the largest singular value itself.
+    Parameters
+    ----------
+    name : str
+        What is decided, for reports (``"rank of J_Cp"``).
+    s : array_like, shape (*batch, p)
+        Singular values, descending (``inf`` allowed for directions known to be
+        unbounded; they always count).
+    rtol : float
+        Relative tolerance; callers expose it as a keyword defaulting to
+        :data:`DEFAULT_RTOL`.
+    scale : array_like, shape (*batch,), optional
+        Reference magnitude; defaults to the largest singular value itself.
+
+    Returns
+    -------
+    RankDecision
+        ``σ_i > rtol · scale`` counts; the decision records the threshold and
+        its :attr:`~RankDecision.margin`.
     """
     s = np.asarray(s, dtype=float)
     if scale is None:
