@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import manipulability as mp
-from manipulability.errors import AssemblyError, InputError, ManipulabilityError, ModelError
+from manipulability.errors import AssemblyError, InputError, ModelError, SingularConfigurationError
 from manipulability.mechanisms.stewart import (
     PAPER_IV_C_LENGTHS,
     GoughStewart,
@@ -243,8 +243,9 @@ def test_fichter_singularity_is_unstable(psi: float, height: float) -> None:
     # (J_inv u = 0), and by the three-fold symmetry it is a screw about the z axis
     np.testing.assert_allclose(g.inverse_jacobian(pos, rot) @ direction, 0.0, atol=1e-10)
     np.testing.assert_allclose(direction[[0, 1, 3, 4], 0], 0.0, atol=1e-10)
-    with pytest.raises(ManipulabilityError, match="singular"):
+    with pytest.raises(SingularConfigurationError, match="singular") as info:
         g.closed_form_jacobian(pos, rot)
+    assert info.value.decision is not None and int(info.value.decision.rank) < 6
 
 
 def test_fichter_home_pose_is_regular_and_near_singular_is_badly_conditioned() -> None:
