@@ -11,7 +11,6 @@ closed forms (weight shared by the feet, Coulomb margin ``μ m g / 4``).
 from __future__ import annotations
 
 import dataclasses
-
 from dataclasses import replace
 
 import numpy as np
