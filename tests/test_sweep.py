@@ -194,3 +194,60 @@ def test_rank_margin_index_is_the_closest_decision_of_each_point() -> None:
     with pytest.raises(mp.InputError, match="smaller-is-better or discrete"):
         sweep.synthesize(lambda d: None, [(0.0, 1.0)], np.zeros((1, 1)),
                          index="rank_margin")
+
+
+# ------------------------------------------------------------- mechanisms directly
+def test_builtin_model_swept_over_active_values_matches_single_assemblies():
+    b = sweep.mechanism_builder("five-bar")
+    mech = b.mechanism
+    rng = np.random.default_rng(5)
+    pts = np.asarray(mech.assemble(b.q0).q)[[0, 2]] + rng.uniform(-0.2, 0.2, size=(12, 2))
+    res = sweep.evaluate(b, pts, indices=("isotropy", "measure"), chunk=5)
+    assert not res.failed.any()
+    for i, p in enumerate(pts):
+        one = mech.assemble(b.q0, active_values=p).q
+        single = mech.analyze(one)
+        np.testing.assert_allclose(res["isotropy"][i], single.velocity_ellipsoid.isotropy,
+                                   rtol=1e-9)
+        np.testing.assert_allclose(res["measure"][i], single.velocity_ellipsoid.measure,
+                                   rtol=1e-9)
+
+
+def test_unreachable_points_are_results_not_errors():
+    b = sweep.mechanism_builder("five-bar", over="task")
+    pts = np.array([[0.2, 1.3], [0.0, 5.0], [-0.1, 1.2]])     # (0, 5) is out of reach
+    res = sweep.evaluate(b, pts, indices=("isotropy",), chunk=3)
+    assert res.failed.tolist() == [False, True, False]
+    assert "unreachable" in res.errors[1] and "closure residual" in res.errors[1]
+    assert np.isnan(res["isotropy"][1]) and np.all(np.isfinite(res["isotropy"][[0, 2]]))
+
+
+def test_model_file_and_mechanism_sources_agree(tmp_path):
+    from manipulability import models
+
+    path = models.model_file("gough-stewart-6-6")
+    by_name = sweep.mechanism_builder("gough-stewart-6-6", over="task")
+    by_file = sweep.mechanism_builder(path, over="task", q0=by_name.q0)
+    by_mech = sweep.mechanism_builder(by_name.mechanism, over="task", q0=by_name.q0)
+    centre = np.asarray(by_name.mechanism.task_pose(by_name.q0)[0])
+    pts = centre + np.random.default_rng(1).uniform(-0.1, 0.1, size=(6, 3))
+    vals = [sweep.evaluate(b, pts, indices=("min_length",))["min_length"]
+            for b in (by_name, by_file, by_mech)]
+    np.testing.assert_allclose(vals[1], vals[0], rtol=1e-9)
+    np.testing.assert_allclose(vals[2], vals[0], rtol=1e-9)
+
+
+def test_over_q_and_bad_sources():
+    import pickle
+
+    b = sweep.mechanism_builder("five-bar", over="q")
+    q = np.stack([b.q0, b.q0 + 0.3])          # the second is not assembled
+    res = sweep.evaluate(b, q, indices=("measure",))
+    assert res.failed.tolist() == [False, True]
+    assert pickle.loads(pickle.dumps(b)).dim == 4      # shippable to Dask workers
+    with pytest.raises(mp.InputError, match="dedicated formulation"):
+        sweep.mechanism_builder("gough-stewart-paper-case1")
+    with pytest.raises(mp.InputError, match="over"):
+        sweep.mechanism_builder("five-bar", over="joints")
+    with pytest.raises(mp.InputError, match="2 active coordinates"):
+        sweep.evaluate(sweep.mechanism_builder("five-bar"), np.zeros((3, 3)))

@@ -32,20 +32,22 @@ import hashlib
 import json
 import os
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import check_choice, check_finite_array
+from ._validation import check_choice, check_finite_array, check_positive, readonly_float
 from .analysis import Analysis, analyze
 from .errors import InputError, ManipulabilityError
+from .system import System
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["INDICES", "SweepResult", "evaluate", "synthesize"]
+__all__ = ["INDICES", "MechanismBuilder", "SweepResult", "evaluate", "mechanism_builder",
+           "synthesize"]
 
 #: Index name → function of a batched :class:`Analysis` giving ``(c,)`` values.
 INDICES: dict[str, Callable[[Analysis], NDArray[Any]]] = {
@@ -148,9 +150,11 @@ def _analyse_chunk(builder: Builder, pts: FloatArray, indices: tuple[str, ...],
     Only the *builder* may fail at a point (an exception, or non-finite Jacobians);
     an error of the analysis itself (bad ``analyze_kwargs``, bad ``active``) is the
     caller's mistake and is raised."""
-    def run(p: FloatArray) -> dict[str, FloatArray]:
+    def run(p: FloatArray) -> tuple[dict[str, FloatArray], NDArray[np.bool_], dict[int, str]]:
         try:
             built = builder(p)
+        except _BuilderContractError:
+            raise
         except (ManipulabilityError, ValueError, np.linalg.LinAlgError) as exc:
             raise _PointFailure(f"{type(exc).__name__}: {exc}") from exc
         jc, jt, active = (built.J_C, built.J_T, built.active) if hasattr(built, "J_C") \
@@ -162,27 +166,48 @@ def _analyse_chunk(builder: Builder, pts: FloatArray, indices: tuple[str, ...],
                 f"{len(p)} points; got J_C {jc.shape} and J_T {jt.shape}")
         if not (np.all(np.isfinite(jc)) and np.all(np.isfinite(jt))):
             raise _PointFailure("the builder returned non-finite Jacobians")
+        bad, msgs = _unassembled(built, len(p))
         res = analyze(jc, jt, active, **analyze_kwargs)
-        return {name: np.asarray(INDICES[name](res), dtype=float) for name in indices}
+        vals = {name: np.array(INDICES[name](res), dtype=float) for name in indices}
+        for v in vals.values():
+            v[bad] = np.nan
+        return vals, bad, msgs
 
     n = len(pts)
     try:
-        vals = run(pts)
-        return {"values": vals, "failed": np.zeros(n, dtype=bool), "errors": {}}
+        vals, failed, errors = run(pts)
+        return {"values": vals, "failed": failed, "errors": errors}
     except _PointFailure:
         pass
     vals = {name: np.full(n, np.nan) for name in indices}
     failed = np.zeros(n, dtype=bool)
-    errors: dict[int, str] = {}
+    errors = {}
     for i in range(n):
         try:
-            one = run(pts[i:i + 1])
+            one, bad, msgs = run(pts[i:i + 1])
         except _PointFailure as exc:
             failed[i], errors[i] = True, str(exc)
+            continue
+        if bad[0]:
+            failed[i], errors[i] = True, msgs[0]
             continue
         for name in indices:
             vals[name][i] = one[name][0]
     return {"values": vals, "failed": failed, "errors": errors}
+
+
+def _unassembled(built: Any, count: int) -> tuple[NDArray[np.bool_], dict[int, str]]:
+    """Points of a chunk where the builder's mechanism could not be assembled (a
+    :class:`System` whose ``extras["converged"]`` is false there): results, recorded
+    as failed points with their closure residual."""
+    conv = getattr(built, "extras", {}).get("converged") if isinstance(built, System) else None
+    if conv is None:
+        return np.zeros(count, dtype=bool), {}
+    bad = ~np.asarray(conv, dtype=bool).reshape(count)
+    res = np.asarray(built.residual, dtype=float).reshape(count)
+    tol = built.extras.get("tol", float("nan"))
+    return bad, {int(i): f"unreachable: the mechanism cannot be assembled here (closure "
+                         f"residual {res[i]:.3g} > tol {tol:.3g})" for i in np.flatnonzero(bad)}
 
 
 def _save(path: Path, part: dict[str, Any]) -> None:
@@ -313,6 +338,147 @@ def evaluate(
         else np.zeros(0, dtype=bool)
     errors = {s + i: msg for s in starts for i, msg in parts[s]["errors"].items()}
     return SweepResult(pts, values, failed, errors, len(todo), loaded)
+
+
+@dataclass(frozen=True, eq=False)
+class MechanismBuilder:
+    """A sweep builder for a general-builder mechanism: a chunk of points → the
+    mechanism's :class:`System` at its assembled configurations, in one batched call.
+
+    Build one with :func:`mechanism_builder`. Points where the mechanism cannot be
+    assembled are marked (``extras["converged"]``) and become failed points of the
+    sweep ("unreachable"), never errors that lose the chunk. Picklable, so it can
+    be shipped to Dask workers.
+
+    Attributes
+    ----------
+    mechanism : Mechanism
+    over : {"active", "task", "q"}
+        What a point is: the active coordinates (``n_a`` values, forward problem),
+        the task components (one value per component of ``mechanism.task``, linear
+        ones as world coordinates of the task point, angular ones as the world
+        rotation vector of the task body; inverse problem), or every coordinate
+        (already assembled configurations).
+    q0 : ndarray, shape (n,)
+        Initial guess (and, with ``over="task"``, the reference pose for the
+        components the task does not impose).
+    tol : float
+        Closure tolerance of the assembly.
+    max_iter : int
+    """
+
+    mechanism: Any
+    over: str
+    q0: FloatArray
+    tol: float = 1e-10
+    max_iter: int = 100
+
+    @property
+    def dim(self) -> int:
+        """Number of values per point."""
+        mech = self.mechanism
+        return {"active": int(np.sum(mech.active_mask)), "task": len(mech.task.components),
+                "q": int(mech.n)}[self.over]
+
+    def __call__(self, points: FloatArray) -> System:
+        pts = np.asarray(points, dtype=float)
+        if pts.ndim != 2 or pts.shape[1] != self.dim:
+            what = {"active": "active coordinates", "task": "task components",
+                    "q": "coordinates"}[self.over]
+            raise _BuilderContractError(
+                f"points of this sweep are {self.dim} {what} each (over={self.over!r}); got "
+                f"shape {pts.shape}")
+        mech = self.mechanism
+        if self.over == "q":
+            system = mech.jacobians(pts)
+            conv = np.asarray(system.residual) <= self.tol
+        else:
+            if self.over == "active":
+                asm = mech.assemble(self.q0, active_values=pts, tol=self.tol,
+                                    max_iter=self.max_iter, strict=False)
+            else:
+                asm = mech.assemble_task(self.q0, **self._targets(pts), tol=self.tol,
+                                         max_iter=self.max_iter, strict=False)
+            system = mech.jacobians(asm.q)
+            conv = np.asarray(asm.converged, dtype=bool).reshape(len(pts))
+        return replace(system, extras={**system.extras, "converged": conv, "tol": self.tol})
+
+    def _targets(self, pts: FloatArray) -> dict[str, FloatArray]:
+        from .spatial import exp_rotation, log_rotation
+
+        comps = tuple(self.mechanism.task.components)
+        pos0, rot0 = self.mechanism.task_pose(self.q0)
+        out: dict[str, FloatArray] = {}
+        if any(c.startswith("v") for c in comps):
+            pos = np.repeat(np.asarray(pos0)[None], len(pts), axis=0)
+            for j, c in enumerate(comps):
+                if c.startswith("v"):
+                    pos[:, "xyz".index(c[1])] = pts[:, j]
+            out["position"] = pos
+        if any(c.startswith("w") for c in comps):
+            phi = np.repeat(log_rotation(np.asarray(rot0))[None], len(pts), axis=0)
+            for j, c in enumerate(comps):
+                if c.startswith("w"):
+                    phi[:, "xyz".index(c[1])] = pts[:, j]
+            out["rotation"] = exp_rotation(phi)
+        return out
+
+
+def mechanism_builder(source: Any, *, over: str = "active", q0: ArrayLike | None = None,
+                      tol: float = 1e-10, max_iter: int = 100) -> MechanismBuilder:
+    """A sweep builder for a built-in model, a model file or a mechanism.
+
+    Parameters
+    ----------
+    source : str, path or Mechanism
+        A built-in model with a general-builder mechanism (``manip models``), a model
+        file (``.toml``, ``.yaml``, ``.yml``), or a
+        :class:`~manipulability.multibody.Mechanism`.
+    over : {"active", "task", "q"}
+        What the sweep's points are (see :class:`MechanismBuilder`).
+    q0 : array_like, shape (n,), optional
+        Initial guess; default the built-in model's configuration, else zeros.
+    tol, max_iter
+        Assembly tolerance and iteration cap.
+
+    Returns
+    -------
+    MechanismBuilder
+
+    Raises
+    ------
+    InputError
+        An unknown model, a built-in model without a mechanism (a dedicated
+        formulation: sweep it with its own builder), or bad settings.
+    """
+    from . import models
+    from .multibody import Mechanism
+
+    check_choice(over, ("active", "task", "q"), "over")
+    guess: Any = None
+    if isinstance(source, Mechanism):
+        mech = source
+    elif isinstance(source, (str, os.PathLike)) and str(source) in models.names():
+        entry = models.entries()[str(source)]
+        if entry.mechanism is None or entry.configuration is None:
+            raise InputError(f"model {str(source)!r} is a dedicated formulation without a "
+                             "general-builder mechanism; sweep it with its own builder "
+                             "(docs/sweeps.md)")
+        mech = entry.mechanism()
+        guess = mech.assemble(entry.configuration()).q
+    elif isinstance(source, (str, os.PathLike)):
+        from .modelfile import load_model
+
+        mech = load_model(source)
+    else:
+        raise InputError(f"source must be a built-in model name, a model file or a "
+                         f"Mechanism; got {type(source).__name__}")
+    if q0 is not None:
+        guess = mech.check_q(q0, "q0")
+    elif guess is None:
+        guess = np.zeros(int(mech.n))
+    return MechanismBuilder(mech, over, readonly_float(guess), check_positive(tol, "tol"),
+                            int(check_positive(max_iter, "max_iter", integer=True)))
 
 
 def synthesize(
