@@ -8,6 +8,7 @@ import numpy as np
 
 from .analysis import Analysis, Statics, _ellipsoid_dict
 from .ellipsoid import Ellipsoid
+from .limits import mixed_units_note
 
 #: Version of the JSON document ``manip analyze --format json`` prints.
 SCHEMA_VERSION = 1
@@ -39,6 +40,13 @@ def _ellipsoid_lines(title: str, e: Ellipsoid) -> list[str]:
     return lines
 
 
+def _with_unit_note(res: Analysis, notes: tuple[str, ...]) -> tuple[str, ...]:
+    """``notes`` and, for a task mixing angular and linear components without a task
+    weight, the note that its condition number depends on the unit of length."""
+    extra = mixed_units_note(res.task_labels, res.task_weight)
+    return tuple(notes) + ((extra,) if extra else ())
+
+
 def format_analysis(res: Analysis, *, title: str = "", notes: tuple[str, ...] = (),
                     statics: Statics | None = None) -> str:
     """A readable report of one configuration."""
@@ -49,7 +57,7 @@ def format_analysis(res: Analysis, *, title: str = "", notes: tuple[str, ...] = 
     out.append(f"{sh['n']} joint rates ({sh['n_a']} active, {sh['n_p']} passive), "
                f"{sh['k']} constraints, {sh['m']} task components; rank tolerance "
                f"rtol = {res.rtol:.1e}")
-    out += [f"note: {n}" for n in notes]
+    out += [f"note: {n}" for n in _with_unit_note(res, notes)]
     out.append("")
     out += _ellipsoid_lines("Velocity manipulability", res.velocity_ellipsoid)
     out.append("")
@@ -93,7 +101,8 @@ def analysis_document(res: Analysis, *, model: str = "", description: str = "",
     """The JSON document of ``manip analyze --format json`` (schema version
     :data:`SCHEMA_VERSION`)."""
     doc: dict[str, Any] = {"schema": "manipulability.analysis", "schema_version": SCHEMA_VERSION,
-                           "model": model, "description": description, "notes": list(notes)}
+                           "model": model, "description": description,
+                           "notes": list(_with_unit_note(res, notes))}
     doc.update(res.to_dict())
     doc["internal_force_ellipsoid"] = _ellipsoid_dict(res.internal_force_ellipsoid())
     if statics is not None:

@@ -239,13 +239,31 @@ class System:
                        extras={key: take(v) for key, v in self.extras.items()})
 
     # -------------------------------------------------------------- analysis
-    def analyze(self, **kwargs: Any) -> Analysis:
+    def analyze(self, *, rate_limits: Any = None, torque_limits: Any = None,
+                task_scale: Any = None, characteristic_length: float | None = None,
+                **kwargs: Any) -> Analysis:
         """:func:`manipulability.analyze` of this system (task labels filled in).
 
         Keyword arguments (``active_weight``, ``task_weight``, ``rtol``) are passed on.
+        Limits as users state them set the weights instead (exact meanings in
+        :mod:`manipulability.limits`): ``rate_limits`` (per active joint rate, in the
+        order of :attr:`active_indices`, or a mapping from joint labels) gives
+        ``active_weight = diag(1/q̇_max²)``; ``torque_limits`` gives ``diag(τ_max²)``;
+        ``task_scale`` (per task component) gives ``task_weight = diag(1/s²)``;
+        ``characteristic_length`` ``L`` weighs the angular components by ``L²``.
         """
         from .analysis import analyze
 
+        if any(v is not None for v in (rate_limits, torque_limits, task_scale,
+                                        characteristic_length)):
+            from .limits import analysis_weights
+
+            kwargs.update(analysis_weights(
+                self.task_labels, [self.joint_labels[i] for i in self.active_indices],
+                rate_limits=rate_limits, torque_limits=torque_limits, task_scale=task_scale,
+                characteristic_length=characteristic_length,
+                active_weight=kwargs.get("active_weight"),
+                task_weight=kwargs.get("task_weight")))
         kwargs.setdefault("task_labels", self.task_labels)
         return analyze(self.J_C, self.J_T, self.active, **kwargs)
 
