@@ -1,4 +1,4 @@
-"""URDF chains (through yourdfpy) checked against closed forms and against Pinocchio.
+"""URDF chains (standard-library parser) checked against closed forms and against Pinocchio.
 
 The models in tests/data were written for this suite: ``planar_3r.urdf`` (a planar
 3R arm with a fixed tool joint) and ``arm_6dof.urdf`` (revolute, continuous and
@@ -20,8 +20,6 @@ from manipulability import spatial as sp
 from manipulability.chains import SerialChain
 from manipulability.conventions import jacobian_from_linear_first
 from manipulability.errors import ModelError
-
-pytest.importorskip("yourdfpy")
 
 DATA = Path(__file__).parent / "data"
 PLANAR = DATA / "planar_3r.urdf"

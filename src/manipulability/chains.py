@@ -9,7 +9,7 @@ one-degree-of-freedom joints, stored as a space-frame product of exponentials
 with screw axes ``S_i = [ω_i; v_i]`` (angular first, as everywhere in this library)
 expressed in the world frame at ``q = 0`` and ``M`` the tip pose at ``q = 0``.
 It can be built from screws, from Denavit–Hartenberg parameters (standard or
-modified) or from a URDF file (root link to tip link, through ``yourdfpy``).
+modified) or from a URDF file (root link to tip link; standard-library XML).
 Configurations are separate: every method takes ``q`` of shape ``(*batch, n)``.
 
 A :class:`PlanarChain` is the planar counterpart (revolute and prismatic joints in
@@ -424,8 +424,8 @@ class SerialChain:
                   tip_link: str) -> SerialChain:
         """The chain of joints from ``root_link`` to ``tip_link`` of a URDF model.
 
-        Needs the optional dependency ``yourdfpy`` (``pip install
-        "manipulability[urdf]"``). See :func:`manipulability.urdf.load_chain`.
+        See :func:`manipulability.urdf.load_chain` (no optional dependency; only the
+        kinematic tree is read).
 
         Parameters
         ----------
@@ -440,8 +440,6 @@ class SerialChain:
 
         Raises
         ------
-        ImportError
-            ``yourdfpy`` is not installed.
         ModelError
             Unknown links, ``tip_link`` not below ``root_link``, unsupported joints.
         """

@@ -1,8 +1,10 @@
 """Load a serial chain (root link to tip link) from a URDF model.
 
-Needs the optional dependency ``yourdfpy`` (``pip install "manipulability[urdf]"``),
-imported only when a URDF is loaded. Only the kinematic tree is read; meshes are
-never loaded.
+The kinematic tree is read by :func:`manipulability.importers.urdf.parse_urdf`
+(standard-library XML; no mesh library is imported). For trees with several tips,
+base placements, limits and mimic joints, use
+:func:`manipulability.importers.load_urdf`, which builds a general
+:class:`~manipulability.multibody.Mechanism`.
 
 Supported joints: ``revolute``, ``continuous`` (both as revolute joints, one
 coordinate, the angle), ``prismatic`` and ``fixed`` (merged into the neighbouring
@@ -21,65 +23,21 @@ Note: Pinocchio models a URDF ``continuous`` joint with two coordinates
 
 from __future__ import annotations
 
-import io
 import os
-import xml.etree.ElementTree as ET
-from typing import Any
 
 import numpy as np
 
 from .chains import SerialChain
 from .errors import ModelError
+from .importers.urdf import UrdfRobot, parse_urdf
 
 __all__ = ["load_chain"]
 
 _SUPPORTED = ("revolute", "continuous", "prismatic", "fixed")
 
 
-def _import_yourdfpy() -> Any:
-    try:
-        import yourdfpy
-    except ImportError as exc:  # pragma: no cover - depends on the environment
-        raise ImportError(
-            "loading URDF models needs the optional dependency 'yourdfpy'; install it with "
-            "pip install \"manipulability[urdf]\" (or pip install yourdfpy)"
-        ) from exc
-    return yourdfpy
-
-
-def _parse(path_or_string: str | os.PathLike[str]) -> Any:
-    yourdfpy = _import_yourdfpy()
-    kwargs = {"build_scene_graph": False, "load_meshes": False,
-              "build_collision_scene_graph": False, "load_collision_meshes": False}
-    text: str | None = None
-    if isinstance(path_or_string, str) and "<robot" in path_or_string:
-        text = path_or_string
-        source: Any = io.BytesIO(text.encode("utf-8"))
-        label = "the URDF string"
-    else:
-        path = os.fspath(path_or_string)
-        if not os.path.isfile(path):
-            raise ModelError(
-                f"URDF file {path!r} does not exist (pass a file path or the URDF XML itself, "
-                "a string containing '<robot')"
-            )
-        source = path
-        label = f"URDF file {path!r}"
-    # Check well-formedness first: yourdfpy would log and retry with a recovering parser.
-    try:
-        if text is None:
-            ET.parse(source)
-        else:
-            ET.fromstring(text)
-    except ET.ParseError as exc:
-        raise ModelError(f"{label} is not well-formed XML: {exc}") from exc
-    try:
-        model = yourdfpy.URDF.load(source, **kwargs)
-    except Exception as exc:
-        raise ModelError(f"could not parse {label}: {type(exc).__name__}: {exc}") from exc
-    if model is None or getattr(model, "robot", None) is None:
-        raise ModelError(f"could not parse {label}: no <robot> element")
-    return model.robot
+def _parse(path_or_string: str | os.PathLike[str]) -> UrdfRobot:
+    return parse_urdf(path_or_string)
 
 
 def load_chain(path_or_string: str | os.PathLike[str], *, root_link: str,
@@ -104,15 +62,13 @@ def load_chain(path_or_string: str | os.PathLike[str], *, root_link: str,
 
     Raises
     ------
-    ImportError
-        ``yourdfpy`` is not installed.
     ModelError
         Unparsable file, unknown link names, ``tip_link`` not below ``root_link``, an
         unsupported joint type or a mimic joint on the path, a zero joint axis, or no
         movable joint between the two links.
     """
     robot = _parse(path_or_string)
-    links = [lk.name for lk in robot.links]
+    links = list(robot.links)
     for role, name in (("root_link", root_link), ("tip_link", tip_link)):
         if name not in links:
             shown = ", ".join(links[:20]) + (", ..." if len(links) > 20 else "")
