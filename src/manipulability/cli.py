@@ -17,7 +17,7 @@ import textwrap
 from collections.abc import Sequence
 from dataclasses import replace
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -70,7 +70,10 @@ def _build_parser() -> argparse.ArgumentParser:
         description="Velocity and force ellipsoids, singularity findings and statics.",
         epilog="examples:\n  manip analyze\n  manip analyze planar-2r --format json\n"
                "  manip analyze two-finger-weld --load 0,1\n"
-               "  manip analyze my_five_bar.toml --config 0.14,1.68,2.84,-1.85",
+               "  manip analyze my_five_bar.toml --config 0.14,1.68,2.84,-1.85\n"
+               "  manip analyze panda.urdf --tip panda_hand_tcp --q 0,-0.3,0,-2,0,1.6,0.8 "
+               "--rate-limits file\n"
+               "  manip analyze five_bar.xml --site P1 --components vx,vy --planar --q 0.3,1.2,2,-1",
     )
     a.add_argument("model", nargs="?", default=None,
                    help=f"built-in model name (see 'manip models'; default {models.DEFAULT}) "
@@ -83,6 +86,7 @@ def _build_parser() -> argparse.ArgumentParser:
     a.add_argument("--load", type=_floats, default=None, metavar="F",
                    help="task wrench f_T, comma separated, for the statics section")
     a.add_argument("--rtol", type=float, default=None, help="relative rank tolerance (default 1e-9)")
+    _add_robot_arguments(a)
     pl = sub.add_parser(
         "plot", help="draw a built-in model with its ellipses (PNG, SVG or PDF)",
         description="Planar models: the mechanism with its velocity (solid) and force (dashed) "
@@ -205,14 +209,21 @@ def _system_from_file(path: str, config: list[float] | None) -> System:
 
 
 def _analyze(args: argparse.Namespace) -> int:
-    if _is_model_file(args.model):
+    if _is_robot_file(args.model):
+        problem, imported = _system_from_robot(args)
+    elif _robot_only_options(args):
+        raise UsageError(f"manip analyze: {_robot_only_options(args)} applies to URDF and MJCF "
+                         "files (see --help)")
+    elif _is_model_file(args.model):
         problem = _system_from_file(args.model, args.config)
     elif args.config is not None:
         raise UsageError("manip analyze: --config applies to model files; a built-in model "
                          "fixes its own configuration (see --help)")
     else:
         problem = models.get(args.model or models.DEFAULT)
-    res = problem.analyze(rtol=args.rtol)
+    if not _is_robot_file(args.model):
+        imported = None
+    res = problem.analyze(rtol=args.rtol, **_limit_options(args, imported, problem))
     statics = res.statics(np.asarray(args.load)) if args.load is not None else None
     if args.format == "json":
         doc = analysis_document(res, model=problem.name, description=problem.description,
@@ -223,6 +234,119 @@ def _analyze(args: argparse.Namespace) -> int:
         print(format_analysis(res, title=f"{problem.name}: {problem.description}",
                               notes=problem.notes, statics=statics))
     return 0
+
+
+# ------------------------------------------------------- URDF / MJCF robot files
+_ROBOT_SUFFIXES = (".urdf", ".xml", ".mjcf")
+
+
+def _add_robot_arguments(a: argparse.ArgumentParser) -> None:
+    g = a.add_argument_group("robot files (URDF: .urdf; MJCF: .xml, needs mujoco)")
+    g.add_argument("--tip", action="append", default=None, metavar="LINK",
+                   help="URDF: link whose frame is the task (repeat for a tree with several "
+                        "tips; the first is the task)")
+    g.add_argument("--base", default=None, metavar="LINK",
+                   help="URDF: link fixed to the ground (default the root link)")
+    g.add_argument("--site", default=None, help="MJCF: site whose twist is the task")
+    g.add_argument("--planar", action="store_true",
+                   help="MJCF: the mechanism moves in the xy plane (connects become pins)")
+    g.add_argument("--components", default=None, metavar="C",
+                   help="task components, comma separated (default wx,wy,wz,vx,vy,vz)")
+    g.add_argument("--q", type=_floats, default=None, metavar="Q",
+                   help="joint coordinates (default the file's reference configuration); "
+                        "closed loops are assembled from them")
+    a.add_argument("--rate-limits", default=None, metavar="R",
+                   help="maximal rate of each active joint, comma separated, or 'file' for "
+                        "the limits the robot file states (active_weight = diag(1/R^2))")
+    a.add_argument("--torque-limits", default=None, metavar="T",
+                   help="maximal torque of each active joint, comma separated, or 'file' "
+                        "(torques measured by sum (tau_i/T_i)^2)")
+    a.add_argument("--characteristic-length", type=float, default=None, metavar="L",
+                   help="metres: weigh angular task components by L so that a mixed 6-D "
+                        "task's condition number does not depend on the unit of length")
+
+
+def _is_robot_file(name: str | None) -> bool:
+    return name is not None and name.lower().endswith(_ROBOT_SUFFIXES)
+
+
+def _robot_only_options(args: argparse.Namespace) -> str:
+    for flag, value in (("--tip", args.tip), ("--base", args.base), ("--site", args.site),
+                        ("--q", args.q), ("--components", args.components)):
+        if value is not None:
+            return flag
+    return "--planar" if args.planar else ""
+
+
+def _system_from_robot(args: argparse.Namespace) -> tuple[System, object]:
+    """A URDF or MJCF file as a System at ``--q`` (assembled where it has loops)."""
+    from .importers import load_mjcf, load_urdf
+    from .multibody import TASK_COMPONENTS
+
+    comps = (tuple(c.strip() for c in args.components.split(",") if c.strip())
+             if args.components else TASK_COMPONENTS)
+    path = args.model
+    if path.lower().endswith(".urdf"):
+        if args.site is not None or args.planar:
+            raise UsageError("manip analyze: --site and --planar apply to MJCF files")
+        from .multibody import Task
+
+        tips = args.tip
+        imported = load_urdf(path, tips=tips, base=args.base,
+                             task=Task(tips[0], components=comps) if tips else None)
+        if not tips:
+            imported = imported.with_task(Task(imported.mechanism.task.body, components=comps))
+    else:
+        if args.tip is not None or args.base is not None:
+            raise UsageError("manip analyze: --tip and --base apply to URDF files; use --site "
+                             "for MJCF")
+        try:
+            imported = load_mjcf(path, task_site=args.site, components=comps,
+                                 planar=args.planar)
+        except ImportError as exc:
+            raise UsageError(f"manip analyze: {exc}") from None
+    q = np.asarray(imported.q0) if args.q is None else np.asarray(args.q, dtype=float)
+    if q.shape != (imported.n,):
+        raise UsageError(f"manip analyze: --q needs {imported.n} joint coordinates for {path} "
+                         f"({', '.join(imported.joint_labels)}); got {q.size}")
+    if imported.mechanism.loops or imported.mechanism.contacts or imported.couplings:
+        q = np.asarray(imported.assemble(q).q)
+    system = imported.system(q)
+    return replace(system, name=imported.mechanism.name, description=imported.mechanism.description,
+                   notes=(f"imported from {path} ({imported.format}); q = "
+                          f"{np.round(q, 6).tolist()}",)), imported
+
+
+def _limit_options(args: argparse.Namespace, imported: object, problem: System
+                   ) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, attr in (("rate_limits", "active_rate_limits"),
+                      ("torque_limits", "active_torque_limits")):
+        text = getattr(args, key)
+        if text is None:
+            continue
+        if text.strip().lower() == "file":
+            if imported is None:
+                raise UsageError(f"manip analyze: --{key.replace('_', '-')} file needs a URDF "
+                                 "or MJCF model")
+            values = np.asarray(getattr(imported, attr))
+            if not np.all(np.isfinite(values)):
+                missing = [problem.joint_labels[i] for i, v in
+                           zip(problem.active_indices, values, strict=True) if not np.isfinite(v)]
+                raise UsageError(f"manip analyze: {args.model} states no "
+                                 f"{key.replace('_', ' ')[:-1]} for active joints "
+                                 f"{', '.join(missing)}; give --{key.replace('_', '-')} as "
+                                 "numbers")
+            out[key] = values
+        else:
+            try:
+                vals = _floats(text)
+                out[key] = vals[0] if len(vals) == 1 else vals  # one number: every joint
+            except argparse.ArgumentTypeError as exc:
+                raise UsageError(f"manip analyze: --{key.replace('_', '-')}: {exc}") from None
+    if args.characteristic_length is not None:
+        out["characteristic_length"] = args.characteristic_length
+    return out
 
 
 def _one_line(text: str) -> str:
