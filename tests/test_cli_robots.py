@@ -69,4 +69,4 @@ def test_robot_options_need_a_robot_file(capsys) -> None:
     code, _, err = run(capsys, "analyze", "planar-2r", "--rate-limits", "file")
     assert code == 2 and "needs a URDF or MJCF model" in err
     code, out, _ = run(capsys, "analyze", "planar-2r", "--rate-limits", "2")
-    assert code == 0
+    assert code == 0 and "Velocity manipulability" in out
