@@ -251,6 +251,7 @@ def _list_of_tables(ctx: _Ctx, data: dict[str, Any], key: str) -> list[Any]:
 
 
 def _build(data: Any, ctx: _Ctx) -> Mechanism:
+    data = _expand_urdf_includes(data, ctx)
     data = _check_keys(ctx, data, "", _TOP)
     if "format_version" not in data:
         raise ctx.error("format_version", f"missing; expected format_version = "
@@ -385,6 +386,62 @@ def _build(data: Any, ctx: _Ctx) -> Mechanism:
                          contacts=tuple(contacts))
     except ModelError as exc:
         raise ctx.error(*_locate(str(exc), owners)) from None
+
+
+_URDF = ("path", "prefix", "tips", "base", "pose", "active")
+
+
+def _expand_urdf_includes(data: Any, ctx: _Ctx) -> Any:
+    """Replace each ``[[urdf]]`` table (a URDF tree included by path, relative to the
+    model file's folder, and placed by ``pose``) with the bodies and joints it
+    describes, listed before the file's own (docs/models.md)."""
+    if not isinstance(data, dict) or "urdf" not in data:
+        return data
+    from .importers.urdf import include_tables, resolve_include
+
+    data = dict(data)
+    entries = _list_of_tables(ctx, data, "urdf")
+    del data["urdf"]
+    bodies: list[Any] = []
+    joints: list[Any] = []
+    folder = Path(ctx.source).parent
+    ground = data.get("ground", "ground") if isinstance(data.get("ground"), str) else "ground"
+    for i, entry in enumerate(entries):
+        path = f"urdf[{i}]"
+        entry = _check_keys(ctx, entry, path, _URDF)
+        if "path" not in entry:
+            raise ctx.error(f"{path}.path", "missing; expected the path of a URDF file, "
+                                            "relative to this model file")
+        lists: dict[str, Any] = {}
+        for key in ("tips", "active"):
+            v = entry.get(key)
+            if v is not None and (not isinstance(v, list)
+                                  or not all(isinstance(x, str) for x in v)):
+                raise ctx.error(f"{path}.{key}", f"expected a list of names; got {_describe(v)}")
+            lists[key] = v
+        for key in ("prefix", "base"):
+            if key in entry and not isinstance(entry[key], str):
+                raise ctx.error(f"{path}.{key}", f"expected a string; got "
+                                                 f"{_describe(entry[key])}")
+        placement = None
+        if "pose" in entry:
+            _pose(ctx, entry["pose"], f"{path}.pose")  # checked here, with its key path
+            placement = entry["pose"]
+        try:
+            full = resolve_include(entry["path"], folder)
+            b, j = include_tables(full, prefix=entry.get("prefix", ""), tips=lists["tips"],
+                                  base=entry.get("base"), active=lists["active"],
+                                  placement=placement, ground=ground)
+        except ModelError as exc:
+            raise ctx.error(f"{path}.path" if "URDF file" in str(exc) else path,
+                            str(exc)) from None
+        bodies += b
+        joints += j
+    for key, extra in (("bodies", bodies), ("joints", joints)):
+        own = data.get(key, [])
+        if isinstance(own, list):  # otherwise _build reports the file's own mistake
+            data[key] = extra + own
+    return data
 
 
 _CONTACT_TYPES = tuple(t.value for t in ContactType)

@@ -79,6 +79,8 @@ class UrdfJoint:
     effort: float = np.inf
     velocity: float = np.inf
     mimic: UrdfMimic | None = None
+    xyz: tuple[float, ...] = (0.0, 0.0, 0.0)
+    rpy: tuple[float, ...] = (0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -235,7 +237,8 @@ def parse_urdf(source: str | os.PathLike[str]) -> UrdfRobot:
         joints.append(UrdfJoint(name, kind, ends["parent"], ends["child"],
                                 make_transform(rpy_rotation(rpy), xyz),
                                 axis / nrm if nrm else axis, bounds["lower"], bounds["upper"],
-                                bounds["effort"], bounds["velocity"], mimic))
+                                bounds["effort"], bounds["velocity"], mimic,
+                                tuple(float(v) for v in xyz), tuple(float(v) for v in rpy)))
     names = {j.name for j in joints}
     for j in joints:
         if j.mimic is not None and j.mimic.joint not in names:
@@ -408,3 +411,72 @@ def load_urdf(source: str | os.PathLike[str], *, tips: str | Sequence[str] | Non
     meta: dict[str, Any] = {"robot": robot.name, "base": base, "tips": tuple(tip_list or ())}
     return ImportedModel(mech, source_label, "urdf", lower, upper, rate, effort,
                          tuple(couplings), None, meta)
+
+
+#: Largest URDF file a model file may include (bytes).
+MAX_INCLUDE_BYTES = 8 * 1024 * 1024
+
+
+def resolve_include(path: str, folder: str | os.PathLike[str]) -> Path:
+    """The URDF file a model file names: ``path`` relative to the model file's
+    ``folder`` (``..`` allowed: ``../robots/panda.urdf``), which must be a regular file
+    of at most :data:`MAX_INCLUDE_BYTES`.
+
+    Raises
+    ------
+    ModelError
+        Not a string, no such regular file (a folder, a device, a FIFO), too large.
+    """
+    if not isinstance(path, str) or not path:
+        raise ModelError(f"expected the path of a URDF file (a string); got {path!r}")
+    p = Path(path)
+    full = (p if p.is_absolute() else Path(folder) / p).resolve()
+    if not full.exists():
+        raise ModelError(f"URDF file {path!r} does not exist (looked for {str(full)!r}, "
+                         "relative to the model file's folder)")
+    import stat
+
+    mode = full.stat().st_mode
+    if not stat.S_ISREG(mode):
+        raise ModelError(f"URDF file {path!r} ({str(full)!r}) is not a regular file")
+    size = full.stat().st_size
+    if size > MAX_INCLUDE_BYTES:
+        raise ModelError(f"URDF file {path!r} is {size} bytes; a model file includes URDF files "
+                         f"of at most {MAX_INCLUDE_BYTES} bytes")
+    return full
+
+
+def include_tables(full_path: Path, *, prefix: str = "", tips: Sequence[str] | None = None,
+                   base: str | None = None, active: Sequence[str] | None = None,
+                   placement: dict[str, Any] | None = None, ground: str = "ground"
+                   ) -> tuple[list[str], list[dict[str, Any]]]:
+    """The ``bodies`` and ``[[joints]]`` tables of a model file that describe a URDF
+    tree (see :func:`load_urdf` for the arguments); ``placement`` is the model file's
+    pose table (``xyz``, ``rpy``) of the base link in the ground frame. Joint origins
+    keep the URDF's own ``xyz`` / ``rpy``."""
+    robot = parse_urdf(full_path)
+    model = load_urdf(full_path, tips=tips, base=base, active=active, prefix=prefix,
+                      ground=ground)
+    by_name = {f"{prefix}{j.name}": j for j in robot.joints}
+    bodies = [b.name for b in model.mechanism.bodies]
+    tables: list[dict[str, Any]] = []
+    for j in model.mechanism.joints:
+        t: dict[str, Any] = {"name": j.name, "type": j.type, "parent": j.parent,
+                             "child": j.child}
+        src = by_name.get(j.name)
+        if src is None:  # the base placement
+            if placement:
+                t["origin"] = placement
+        else:
+            t["origin"] = {"xyz": list(src.xyz), "rpy": list(src.rpy)}
+            if j.axis is not None:
+                t["axis"] = [float(v) for v in j.axis]
+        if j.active:
+            t["active"] = True
+        tables.append(t)
+    if model.couplings:
+        raise ModelError(f"{str(full_path)!r}: mimic joints "
+                         f"({', '.join(c.joint for c in model.couplings)}) cannot be described "
+                         "in a model file; choose tips that avoid them, or use "
+                         "manipulability.importers.load_urdf")
+    return bodies, tables
