@@ -9,6 +9,8 @@ import pytest
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 BLOCK = re.compile(r"```python\n(.*?)```", re.S)
+#: Optional dependencies a page's code blocks use (skipped with that reason without).
+_NEEDS = {"importers.md": ("mujoco", "pinocchio")}
 
 
 def _pages():
@@ -17,6 +19,8 @@ def _pages():
 
 @pytest.mark.parametrize("page", _pages(), ids=lambda p: p.name)
 def test_code_blocks_run(page):
+    for module in _NEEDS.get(page.name, ()):
+        pytest.importorskip(module, reason=f"{page.name} runs {module}")
     namespace: dict = {}
     for block in BLOCK.findall(page.read_text()):
         exec(compile(block, str(page), "exec"), namespace)
