@@ -17,7 +17,6 @@ import pytest
 
 from manipulability.errors import ModelError
 from manipulability.importers import load_mjcf
-from manipulability.models import _as_system
 from manipulability.multibody.library import (
     delta_configuration,
     delta_robot,
@@ -115,7 +114,7 @@ def test_five_bar_reproduces_the_native_builder() -> None:
     for point in rng.uniform([-0.5, 1.0], [0.5, 1.9], size=(6, 2)):
         q = five_bar_configuration(native, point, elbows=(1, -1))
         a = fb.system(q)
-        b = _as_system(native.jacobians(q), native)
+        b = native.jacobians(q)
         assert float(np.asarray(a.residual)) < 1e-12
         np.testing.assert_allclose(a.J_C, b.J_C, atol=1e-12)
         np.testing.assert_allclose(a.J_T, b.J_T, atol=1e-12)
@@ -152,7 +151,7 @@ def test_delta_reproduces_the_native_builder_and_mujoco() -> None:
     for pos in rng.uniform([-0.15, -0.15, -0.85], [0.15, 0.15, -0.6], size=(5, 3)):
         q = delta_configuration(pos)
         a = imported.system(q)
-        b = _as_system(native.jacobians(q), native)
+        b = native.jacobians(q)
         assert float(np.asarray(a.residual)) < 1e-12
         np.testing.assert_allclose(a.J_T, b.J_T, atol=1e-12)
         _same_analysis(a.analyze(rate_limits=[2.0, 2.5, 3.0]),

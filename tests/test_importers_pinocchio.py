@@ -13,7 +13,6 @@ import pytest
 from manipulability.conventions import jacobian_from_linear_first
 from manipulability.errors import ModelError
 from manipulability.importers import from_pinocchio, load_urdf
-from manipulability.models import _as_system
 from manipulability.multibody.library import (
     TWO_ARM_ANGLES,
     five_bar,
@@ -77,7 +76,7 @@ def test_five_bar_constraint_jacobian_and_native_builder(kind) -> None:
         np.testing.assert_allclose(jacobian_from_linear_first(frame) @ velocity_map(spatial, q),
                                    system.J_T, atol=1e-10)
         a = planar.system(q)
-        b = _as_system(native.jacobians(q), native)
+        b = native.jacobians(q)
         np.testing.assert_allclose(a.J_C, b.J_C, atol=1e-12)
         ra, rb = a.analyze(), b.analyze()
         np.testing.assert_allclose(ra.velocity_ellipsoid.lengths, rb.velocity_ellipsoid.lengths,
@@ -121,7 +120,7 @@ def test_two_arms_holding_a_box_with_frame_constraints(kind) -> None:
         for k in range(2):
             np.testing.assert_allclose(jacobian_from_linear_first(ref[6 * k:6 * k + 6]),
                                        sign * jc[6 * k:6 * k + 6], atol=1e-10)
-        b = _as_system(native.jacobians(q), native)
+        b = native.jacobians(q)
         ra, rb = system.analyze(characteristic_length=0.5), b.analyze(characteristic_length=0.5)
         np.testing.assert_allclose(ra.velocity_ellipsoid.lengths, rb.velocity_ellipsoid.lengths,
                                    rtol=1e-9, atol=1e-12)

@@ -151,9 +151,8 @@ def test_two_arms_holding_a_box_reproduce_the_native_builder() -> None:
         np.testing.assert_allclose(q_imp, q, atol=1e-12)
         q_full = q  # rigid grips add no coordinates
         a = imported.system(q_full)
-        from manipulability.models import _as_system
 
-        b = _as_system(native.jacobians(q_full), native)
+        b = native.jacobians(q_full)
         assert a.joint_labels == b.joint_labels
         np.testing.assert_allclose(a.J_C, b.J_C, atol=1e-9)
         np.testing.assert_allclose(a.J_T, b.J_T, atol=1e-9)

@@ -193,16 +193,12 @@ class ImportedModel:
         q : array_like, shape (*batch, n)
             Should be assembled (:meth:`assemble`).
         """
-        from ..models import _as_system
-
         qq = self.check_q(q)
         batch = qq.shape[:-1]
         flat = qq.reshape(-1, self.n)
-        systems = [_as_system(self.mechanism.jacobians(x), self.mechanism) for x in flat]
-        first = systems[0]
-        jc = np.stack([np.asarray(s.J_C) for s in systems])
-        jt = np.stack([np.asarray(s.J_T) for s in systems])
-        res = np.array([float(np.asarray(s.residual)) for s in systems])
+        first = self.mechanism.jacobians(flat)                 # one batched evaluation
+        jc, jt = np.asarray(first.J_C), np.asarray(first.J_T)
+        res = np.asarray(first.residual, dtype=float).reshape(-1)
         rows = dict(first.row_blocks)
         kinds = dict(first.block_kinds)
         if self.couplings:
