@@ -496,13 +496,33 @@ def test_batched_fast_path_equals_the_general_engine(seed, n_p, n_a, weighted):
         for name in ("n_unstable", "n_degenerate", "n_passive_internal", "n_infeasible_active",
                      "n_hyperstatic", "n_redundant_constraints", "closed_form_valid"):
             assert getattr(res, name)[i] == getattr(one, name), name
-        for key, dec in res.decisions.items():
-            assert dec.rank[i] == one.decisions[key].rank, key
-            np.testing.assert_allclose(dec.singular_values[i], one.decisions[key].singular_values,
-                                       rtol=1e-7, atol=1e-12 * (1 + dec.scale[i]))
+        check_decisions(res, one, i)
         st1 = one.statics(f)
         np.testing.assert_allclose(stat.unresisted[i], st1.unresisted, atol=1e-9)
         np.testing.assert_allclose(stat.tau[i], st1.tau, rtol=1e-6, atol=1e-8 * scale * (1 + abs(f).max()))
+
+
+def check_decisions(res, one, i):
+    """Every decision of configuration ``i`` of a batched analysis against the dense
+    engine's: the same rank; the same singular values, except where a fast path proved a
+    full rank by bounds (``J_C``, ``J_Cp``): there the one value it reports is a lower
+    bound of the smallest singular value, its scale an upper bound of ``σ_max(J_C)``, and
+    its margin at least the fast-path margin and at most the dense engine's."""
+    fast = bool(res._engine.regular.reshape(-1)[i]) if res.batch_shape else False
+    for key, dec in res.decisions.items():
+        ref = one.decisions[key]
+        assert dec.rank.reshape(-1)[i] == ref.rank, key
+        size = ref.singular_values.shape[-1]
+        sv = dec.singular_values.reshape(int(np.prod(res.batch_shape)), size)[i]
+        if fast and key in ("J_C", "J_Cp") and sv.size:
+            assert np.all(np.isnan(sv[:-1])), key
+            assert sv[-1] <= ref.singular_values[-1] * (1 + 1e-9), key
+            assert dec.scale.reshape(-1)[i] >= ref.scale * (1 - 1e-12), key
+            margin = dec.margin.reshape(-1)[i]
+            assert _an.FAST_PATH_MARGIN <= margin <= ref.margin * (1 + 1e-9), key
+        else:
+            np.testing.assert_allclose(sv, ref.singular_values, rtol=1e-7,
+                                       atol=1e-12 * (1 + dec.scale.reshape(-1)[i]), err_msg=key)
 
 
 # ------------------------------------------------------- regressions from review

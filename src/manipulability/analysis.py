@@ -63,6 +63,8 @@ from .linalg import (
     orth,
     svd,
 )
+from .structure import MIN_ROWS as MIN_CHAIN_ROWS
+from .structure import ChainStructure, detect_chains, pattern_of
 
 FloatArray = NDArray[np.float64]
 
@@ -272,6 +274,7 @@ class Analysis:
         rtol: float,
         task_labels: tuple[str, ...] | None,
         kind: tuple[str, str] = ("velocity", "force"),
+        structure: ChainStructure | str | None = "auto",
     ) -> None:
         self._J_C = _ro(J_C)
         self._J_T = _ro(J_T)
@@ -283,6 +286,7 @@ class Analysis:
         self._rtol = rtol
         self._labels = task_labels
         self._kind = kind
+        self._structure_arg = structure
         self._frozen = True
 
     def __setattr__(self, name: str, value: object) -> None:
@@ -347,24 +351,38 @@ class Analysis:
         return Analysis(
             np.array(self._J_C[idx]), np.array(self._J_T[idx]),
             self._active, active_weight=self._wa, task_weight=self._wt, rtol=self._rtol,
-            task_labels=self._labels, kind=self._kind,
+            task_labels=self._labels, kind=self._kind, structure=self._structure_arg,
         )
+
+    @cached_property
+    def _structure(self) -> ChainStructure | None:
+        """The chain structure of ``J_Cp`` the structured fast path eliminates by, or
+        ``None`` (detected from the batch's structural zeros unless given)."""
+        arg = self._structure_arg
+        if not isinstance(arg, str):
+            return arg
+        k, n_p = self._J_C.shape[-2], len(self._passive)
+        if not self.batch_shape or k != n_p or k < MIN_CHAIN_ROWS:
+            return None
+        return detect_chains(pattern_of(self._J_C[..., self._passive]))
 
     # ----------------------------------------------------- scaled matrices
     @cached_property
-    def _scaling(self) -> _Scaling:
+    def _weights(self) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(L, L⁻ᵀ, R)`` with ``W_a = L Lᵀ`` and ``W_T = Rᵀ R`` (identities without weights)."""
         n_a = len(self._active)
         m = self._J_T.shape[-2]
         # W_a = L Lᵀ; scaled active rates β = Lᵀ θ̇_a. W_T = Rᵀ R; scaled task y = R v.
         lower = np.eye(n_a) if self._wa is None else np.linalg.cholesky(self._wa)
         upper = np.eye(m) if self._wt is None else np.linalg.cholesky(self._wt).T
-        lower_inv_t = np.linalg.inv(lower).T
+        return lower, np.linalg.inv(lower).T, upper
+
+    @cached_property
+    def _scaling(self) -> _Scaling:
+        lower, lower_inv_t, upper = self._weights
         perm = np.concatenate([self._active, self._passive])
-        jc = np.array(self._J_C[..., perm])
-        jt = np.array(self._J_T[..., perm])
-        jc[..., :n_a] = jc[..., :n_a] @ lower_inv_t
-        jt[..., :n_a] = jt[..., :n_a] @ lower_inv_t
-        jt = upper @ jt
+        jc, jt = _scaled_permuted(self._J_C, self._J_T, perm, len(self._active), lower_inv_t,
+                                  upper)
         return _Scaling(L=lower, L_inv_t=lower_inv_t, R=upper, perm=perm, jc=jc, jt=jt)
 
     def _joint_rates_to_original(self, x: FloatArray) -> FloatArray:
@@ -379,10 +397,12 @@ class Analysis:
     # ------------------------------------------------------------ the engine
     @cached_property
     def _engine(self) -> _Engine:
-        s = self._scaling
         if not self.batch_shape:
+            s = self._scaling
             return _general_engine(s.jc, s.jt, len(self._active), self._rtol)
-        return _batched_engine(s.jc, s.jt, len(self._active), self._rtol)
+        _, lower_inv_t, upper = self._weights
+        return _batched_engine(self._J_C, self._J_T, self._active, self._passive, lower_inv_t,
+                               upper, self._rtol, self._structure)
 
     @property
     def _jcp(self) -> _JcpFactors:
@@ -415,7 +435,7 @@ class Analysis:
         """The velocity manipulability ellipsoid of definition (20) (eq. 25 where it
         holds), with the task weight as metric."""
         mo = self._motion
-        axes = mo.axes_s if self._wt is None else np.linalg.solve(self._scaling.R, mo.axes_s)
+        axes = mo.axes_s if self._wt is None else np.linalg.solve(self._weights[2], mo.axes_s)
         return Ellipsoid(np.ascontiguousarray(axes), np.ascontiguousarray(mo.lengths),
                          self._wt, self._kind[0], self._labels)
 
@@ -431,10 +451,10 @@ class Analysis:
         """The manipulability Jacobian of eq. (24), ``J_Ta − J_Tp J_Cp⁺ J_Ca``,
         shape (*batch, m, n_a), in original units. Equals the ellipsoid's generator
         only where :attr:`closed_form_valid`."""
-        s = self._scaling
-        jb = self._jcp.jbar_s @ s.L.T
+        lower, _, upper = self._weights
+        jb = self._jcp.jbar_s @ lower.T
         if self._wt is not None:
-            jb = np.linalg.solve(s.R, jb)
+            jb = np.linalg.solve(upper, jb)
         return _ro(jb)
 
     @cached_property
@@ -442,10 +462,10 @@ class Analysis:
         """The map from *feasible* active rates to task twists that the ellipsoid is
         the image of (``J_T P_N B⁺``, off the unstable directions), shape
         (*batch, m, n_a). Equal to :attr:`jbar` where the closed form is valid."""
-        s = self._scaling
-        jb = self._motion.gp @ s.L.T
+        lower, _, upper = self._weights
+        jb = self._motion.gp @ lower.T
         if self._wt is not None:
-            jb = np.linalg.solve(s.R, jb)
+            jb = np.linalg.solve(upper, jb)
         return _ro(jb)
 
     @cached_property
@@ -1032,66 +1052,251 @@ def _bounded_part(g: FloatArray, u_inf: FloatArray, d_u: RankDecision, rtol: flo
                        dim_k=dim_k)
 
 
-def _batched_engine(jc: FloatArray, jt: FloatArray, n_a: int, rtol: float) -> _Engine:
-    """The batched records, with a fast path for *regular* configurations.
+#: A fast path's rank decision stands only where it is clear of the threshold by at
+#: least this factor (after the slack of its bounds); otherwise the configuration goes
+#: to the general engine.
+FAST_PATH_MARGIN = 100.0
+#: The velocity ellipsoid of a regular configuration comes from the eigen-decomposition
+#: of the Gram matrix ``J̄ J̄ᵀ`` (m ≤ :data:`GRAM_MAX_M`) only where ``J̄`` has a
+#: condition number below this: forming ``J̄ J̄ᵀ`` squares it, and the lengths keep a
+#: relative accuracy of about ``m ε κ²`` (≤ 1e-10 here); elsewhere ``J̄``'s SVD.
+GRAM_MAX_COND = 300.0
+GRAM_MAX_M = 6
+
+
+def _scaled_permuted(j_c: FloatArray, j_t: FloatArray, perm: NDArray[np.intp], n_a: int,
+                     lower_inv_t: FloatArray, upper: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """``J_C[..., perm]`` and ``R J_T[..., perm]``, active columns times ``L⁻ᵀ``."""
+    jc = np.array(j_c[..., perm])
+    jt = np.array(j_t[..., perm])
+    jc[..., :n_a] = jc[..., :n_a] @ lower_inv_t
+    jt[..., :n_a] = jt[..., :n_a] @ lower_inv_t
+    return jc, upper @ jt
+
+
+def _batched_engine(j_c: FloatArray, j_t: FloatArray, active: NDArray[np.intp],
+                    passive: NDArray[np.intp], lower_inv_t: FloatArray, upper: FloatArray,
+                    rtol: float, structure: ChainStructure | None) -> _Engine:
+    """The batched records: fast paths for *regular* configurations, the general engine
+    for the others (per-configuration dispatch).
 
     A configuration is regular when ``J_Cp`` is square and of full rank (so
     ``N(J_Cpᵀ) = {0}`` and every active rate is feasible): then
-    ``N(J_C) = range [I; −J_Cp⁻¹ J_Ca]``, definition (20) is exactly eq. (24), and
-    everything follows from LU solves and the singular values of ``J_C`` and
-    ``J_Cp``. The same rank decisions are taken on the same singular values as in
-    the general engine; every other configuration goes through the general engine.
+    ``N(J_C) = range [I; −J_Cp⁻¹ J_Ca]`` and definition (20) is exactly eq. (24). A
+    fast path proves regularity from its own factorisation — a lower bound of
+    ``σ_min(J_Cp)`` against an upper bound of ``σ_max(J_C)``, clear of the threshold
+    by :data:`FAST_PATH_MARGIN` — and everything else follows from ``J̄_T``:
+
+    * no constraints and no passive joints (serial): ``J̄_T = J_Ta``;
+    * a chain structure (:mod:`manipulability.structure`): each chain's passive joints
+      eliminated by a QR factorisation of its block, then one system of the size of
+      the shared columns (a Schur complement);
+    * otherwise one batched inverse of ``J_Cp``.
+
+    Configurations a fast path cannot prove regular go to the general engine, on the
+    original matrices: their records are the oracle's, bit for bit.
     """
-    batch = jc.shape[:-2]
-    k, n = jc.shape[-2:]
-    m = jt.shape[-2]
-    n_p = n - n_a
+    batch = j_c.shape[:-2]
+    k, n = j_c.shape[-2:]
+    m = j_t.shape[-2]
+    n_a, n_p = len(active), len(passive)
     count = int(np.prod(batch))
-    jc2 = jc.reshape(count, k, n)
-    jt2 = jt.reshape(count, m, n)
-    regular = np.zeros(count, dtype=bool)
-    sc: FloatArray = np.zeros((count, 0))
-    sp: FloatArray = np.zeros((count, 0))
-    if k == n_p:
-        if k:
-            sc = np.asarray(np.linalg.svd(jc2, compute_uv=False), dtype=float)
-            sp = np.asarray(np.linalg.svd(jc2[..., n_a:], compute_uv=False), dtype=float)
-        d_c = decide_rank(_D_NAMES["d_c"], sc, rtol)
-        d_p = decide_rank(_D_NAMES["d_p"], sp, rtol, scale=d_c.scale)
-        regular = d_p.rank == n_p
+    jc2 = j_c.reshape(count, k, n)
+    jt2 = j_t.reshape(count, m, n)
     parts: list[tuple[NDArray[np.intp], _Engine]] = []
-    reg = np.flatnonzero(regular)
-    if reg.size:
-        parts.append((reg, _regular_engine(jc2[reg], jt2[reg], n_a, rtol, sc[reg], sp[reg])))
-    irr = np.flatnonzero(~regular)
+    fast = np.zeros(count, dtype=bool)
+    if k == n_p and count:
+        jca = jc2[..., active] @ lower_inv_t
+        jta = upper @ (jt2[..., active] @ lower_inv_t)
+        jtp = upper @ jt2[..., passive]
+        jt_scale = _spectral_pair(jta, jtp)
+        if n_p == 0:
+            fast[:] = True
+            jbar = jta
+            d_c = decide_rank(_D_NAMES["d_c"], np.zeros((count, 0)), rtol)
+            d_p = decide_rank(_D_NAMES["d_p"], np.zeros((count, 0)), rtol, scale=d_c.scale)
+        else:
+            if structure is not None:
+                x, inv_fro, jc_fro = _structured_solve(jc2, jca, passive, structure)
+            else:
+                x, inv_fro, jc_fro = _dense_solve(jc2[..., passive], jca)
+            jbar = jta + jtp @ x
+            with np.errstate(divide="ignore", invalid="ignore"):
+                lower = 1.0 / inv_fro
+                fast = (np.isfinite(inv_fro) & np.all(np.isfinite(jbar), axis=(-2, -1))
+                        & (lower > FAST_PATH_MARGIN * rtol * jc_fro) & (lower > 0))
+            d_c = _certified_full_rank(_D_NAMES["d_c"], k, lower, jc_fro, rtol)
+            d_p = _certified_full_rank(_D_NAMES["d_p"], k, lower, jc_fro, rtol)
+        idx = np.flatnonzero(fast)
+        if idx.size:
+            sub = _take_decision
+            parts.append((idx, _regular_records(jbar[idx], sub(d_c, idx), sub(d_p, idx),
+                                                jt_scale[idx], rtol, k, n_p)))
+    irr = np.flatnonzero(~fast)
     if irr.size or count == 0:
-        parts.append((irr, _general_engine(jc2[irr], jt2[irr], n_a, rtol)))
+        perm = np.concatenate([active, passive])
+        jc_s, jt_s = _scaled_permuted(jc2[irr], jt2[irr], perm, n_a, lower_inv_t, upper)
+        parts.append((irr, _general_engine(jc_s, jt_s, n_a, rtol)))
     return _merge(parts, count, batch)
 
 
-def _regular_engine(jc: FloatArray, jt: FloatArray, n_a: int, rtol: float,
-                    sc: FloatArray, sp: FloatArray) -> _Engine:
-    """The batched records for regular configurations (see :func:`_batched_engine`)."""
-    count, k, n = jc.shape
-    m = jt.shape[-2]
-    n_p = n - n_a
-    d_c = decide_rank(_D_NAMES["d_c"], sc, rtol)
-    d_p = decide_rank(_D_NAMES["d_p"], sp, rtol, scale=d_c.scale)
-    jca, jcp = jc[..., :n_a], jc[..., n_a:]
-    jtp = jt[..., n_a:]
-    p_mat = np.linalg.solve(jcp, jca) if n_p else np.zeros((count, 0, n_a))
-    jbar_s = jt[..., :n_a] - jtp @ p_mat
-    c = _JcpFactors(d_c=d_c, d_p=d_p, jbar_s=jbar_s, y_m=np.zeros((count, k, k)))
-    jt_scale = _spectral(jt)
+def _take_decision(d: RankDecision, idx: NDArray[np.intp]) -> RankDecision:
+    return RankDecision(d.name, d.singular_values[idx], d.scale[idx], d.rtol, d.tol[idx],
+                        d.rank[idx])
+
+
+def _certified_full_rank(name: str, size: int, lower: FloatArray, scale: FloatArray,
+                         rtol: float) -> RankDecision:
+    """A full-rank decision proved by bounds: the smallest singular value is at least
+    ``lower`` and the scale (``σ_max(J_C)``) at most ``scale``. The singular values not
+    computed are NaN; the last one is the bound, so :attr:`RankDecision.margin` is a
+    lower bound of the dense engine's margin."""
+    count = lower.shape[0]
+    s = np.full((count, size), np.nan)
+    s[:, -1] = lower
+    tol = rtol * scale
+    dec = RankDecision(name, s, np.array(scale, dtype=float), float(rtol), np.asarray(tol),
+                       np.full(count, size, dtype=np.intp))
+    for a in (dec.singular_values, dec.scale, dec.tol, dec.rank):
+        a.setflags(write=False)
+    return dec
+
+
+def _spectral_pair(a: FloatArray, b: FloatArray) -> FloatArray:
+    """``σ_max([a | b])`` for a stack (the Gram matrix's largest eigenvalue for
+    ``m ≤ 6``: relative accuracy ``m ε``)."""
+    m = a.shape[-2]
+    if m == 0:
+        return np.zeros(a.shape[:-2])
+    if m > GRAM_MAX_M:
+        return _spectral(np.concatenate([a, b], axis=-1))
+    gram = a @ _t(a) + b @ _t(b)
+    return np.sqrt(np.maximum(np.linalg.eigvalsh(gram)[..., -1], 0.0))
+
+
+def _safe_inv(a: FloatArray) -> FloatArray:
+    """Batched inverse; exactly singular matrices give NaN (never an exception)."""
+    try:
+        return np.asarray(np.linalg.inv(a), dtype=float)
+    except np.linalg.LinAlgError:
+        sign, _ = np.linalg.slogdet(a)
+        bad = sign == 0
+        a2 = np.array(a)
+        a2[bad] = np.eye(a.shape[-1])
+        out = np.asarray(np.linalg.inv(a2), dtype=float)
+        out[bad] = np.nan
+        return out
+
+
+def _dense_solve(jcp: FloatArray, jca: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``X = −J_Cp⁻¹ J_Ca``, ``‖J_Cp⁻¹‖_F`` and ``‖J_C‖_F`` (one batched inverse)."""
+    inv = _safe_inv(jcp)
+    x = -(inv @ jca)
+    inv_fro = np.sqrt(np.einsum("...ij,...ij->...", inv, inv))
+    jc_fro = np.sqrt(np.einsum("...ij,...ij->...", jcp, jcp)
+                     + np.einsum("...ij,...ij->...", jca, jca))
+    return x, inv_fro, jc_fro
+
+
+def _sq(a: FloatArray, axes: tuple[int, ...]) -> FloatArray:
+    return np.sum(a * a, axis=axes)
+
+
+def _structured_solve(jc: FloatArray, jca: FloatArray, passive: NDArray[np.intp],
+                      chains: ChainStructure) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``X = −J_Cp⁻¹ J_Ca``, ``‖J_Cp⁻¹‖_F`` and ``‖J_C‖_F`` chain by chain.
+
+    For each chain ``g`` with rows ``[P_g, S_g, A_g]`` (private passive, shared
+    passive, scaled active columns) the full QR ``P_g = Q_g [R_g; 0]`` splits the rows
+    into ``R_g x_g + Y_g x_s + Y_ga θ̇_a = 0`` (solved for the chain's joints) and
+    ``Z_g x_s + Z_ga θ̇_a = 0``; the ``Z`` rows of every chain and the rows touching
+    shared columns only form the square Schur complement ``S x_s = −M θ̇_a``. The
+    block-diagonal ``Q_gᵀ`` is orthogonal, so ``J_Cp`` is orthogonally equivalent to
+    ``T = [[diag R_g, Y], [0, S]]`` and ``‖J_Cp⁻¹‖_F = ‖T⁻¹‖_F`` exactly, with
+    ``T⁻¹ = [[R⁻¹, −R⁻¹ Y S⁻¹], [0, S⁻¹]]``."""
+    count = jc.shape[0]
+    n_a = jca.shape[-1]
+    n_p = len(passive)
+    sh = passive[chains.shared]
+    n_s = len(sh)
+    fro2 = _sq(jca, (1, 2))
+    reduced: list[FloatArray] = []
+    tops: list[tuple[FloatArray, FloatArray, NDArray[np.intp]]] = []
+    for rows, cols in chains.classes():
+        g, r = rows.shape
+        p = cols.shape[1]
+        cp = jc[:, rows[:, :, None], passive[cols][:, None, :]]          # (c, G, r, p)
+        cs = jc[:, rows[:, :, None], sh[None, None, :]]                 # (c, G, r, s)
+        fro2 = fro2 + _sq(cp, (1, 2, 3)) + _sq(cs, (1, 2, 3))
+        q, rr = np.linalg.qr(cp, mode="complete")
+        w = _t(q) @ np.concatenate([cs, jca[:, rows]], axis=-1)        # (c, G, r, s + n_a)
+        reduced.append(w[..., p:, :].reshape(count, g * (r - p), n_s + n_a))
+        tops.append((rr[..., :p, :], w[..., :p, :], cols))
+    free = chains.free_rows
+    cf = jc[:, free[:, None], sh[None, :]]
+    fro2 = fro2 + _sq(cf, (1, 2))
+    reduced.append(np.concatenate([cf, jca[:, free]], axis=-1))
+    red = np.concatenate(reduced, axis=1)                                # (c, s, s + n_a)
+    s_inv = _safe_inv(red[..., :n_s])
+    xs = -(s_inv @ red[..., n_s:])
+    x = np.empty((count, n_p, n_a))
+    x[:, chains.shared] = xs
+    inv2 = _sq(s_inv, (1, 2))
+    for r1, top, cols in tops:
+        r1_inv = _safe_inv(r1)
+        ys = top[..., :n_s]
+        x[:, cols] = -(r1_inv @ (ys @ xs[:, None] + top[..., n_s:]))
+        cross = r1_inv @ (ys @ s_inv[:, None])
+        inv2 = inv2 + _sq(r1_inv, (1, 2, 3)) + _sq(cross, (1, 2, 3))
+    return x, np.sqrt(inv2), np.sqrt(fro2)
+
+
+def _regular_records(jbar_s: FloatArray, d_c: RankDecision, d_p: RankDecision,
+                     jt_scale: FloatArray, rtol: float, k: int, n_p: int) -> _Engine:
+    """The records of regular configurations, given ``J̄_T`` and the proved decisions."""
+    count, m, n_a = jbar_s.shape
+    c = _JcpFactors(d_c=d_c, d_p=d_p, jbar_s=jbar_s,
+                    y_m=np.broadcast_to(np.zeros((k, k)), (count, k, k)))
     d_u = decide_rank(_D_NAMES["d_u"], np.zeros((count, min(m, n_p))), rtol, scale=jt_scale)
-    mo = _bounded_part(jbar_s, np.zeros((count, m, m)), d_u, rtol, jt_scale,
-                       np.zeros(count, dtype=np.intp))
+    mo = _regular_motion(jbar_s, d_u, rtol, jt_scale)
     p_z = min(k, n_a)
     d_z = decide_rank(_D_NAMES["d_z"], np.zeros((count, p_z)), rtol, scale=d_c.scale)
     fo = _ForceSide(uz=np.broadcast_to(np.eye(k), (count, k, k)),
-                    sz=np.zeros((count, p_z)),
+                    sz=np.broadcast_to(np.zeros(p_z), (count, p_z)),
                     vhz=np.broadcast_to(np.eye(n_a), (count, n_a, n_a)), d_z=d_z)
     return _Engine(jcp=c, motion=mo, force=fo, regular=np.ones(count, dtype=bool))
+
+
+def _regular_motion(g: FloatArray, d_u: RankDecision, rtol: float,
+                    jt_scale: FloatArray) -> _MotionSide:
+    """The motion side of regular configurations (no unstable directions): the
+    ellipsoid of ``J̄_T``, from the Gram matrix where that is accurate (see
+    :data:`GRAM_MAX_COND`) and clear of the unmanipulable threshold by
+    :data:`FAST_PATH_MARGIN`, from :func:`_bounded_part` (SVD) elsewhere."""
+    count, m, n_a = g.shape
+    zeros_mm = np.broadcast_to(np.zeros((m, m)), (count, m, m))
+    dim_k = np.broadcast_to(np.zeros((), dtype=np.intp), (count,))
+    if not (0 < m <= min(n_a, GRAM_MAX_M)) or count == 0:
+        return _bounded_part(g, zeros_mm, d_u, rtol, jt_scale, dim_k)
+    w, v = np.linalg.eigh(g @ _t(g))
+    s = np.sqrt(np.maximum(w[..., ::-1], 0.0))
+    floor = 100.0 * max(m, n_a) * np.finfo(float).eps
+    scale = np.maximum(jt_scale, s[..., 0] * floor / rtol) if rtol > 0 else jt_scale
+    ok = ((s[..., -1] * GRAM_MAX_COND > s[..., 0]) & (s[..., -1] > FAST_PATH_MARGIN * rtol * scale)
+          & np.isfinite(s[..., 0]))
+    parts: list[tuple[NDArray[np.intp], _MotionSide]] = []
+    good = np.flatnonzero(ok)
+    if good.size:
+        d_m = decide_rank(_D_NAMES["d_m"], s[good], rtol, scale=scale[good])
+        parts.append((good, _MotionSide(
+            d_u=_take_decision(d_u, good), d_m=d_m, u_inf=zeros_mm[good], gp=g[good],
+            axes_s=np.ascontiguousarray(v[good][..., ::-1]), lengths=s[good],
+            dim_k=dim_k[good])))
+    bad = np.flatnonzero(~ok)
+    if bad.size:
+        parts.append((bad, _bounded_part(g[bad], zeros_mm[bad], _take_decision(d_u, bad), rtol,
+                                         jt_scale[bad], dim_k[bad])))
+    return _merge(parts, count, (count,))
 
 
 def _constraint_forces_per_task(jc: FloatArray, jt: FloatArray, n_a: int,
@@ -1197,6 +1402,7 @@ def analyze(
     task_weight: ArrayLike | None = None,
     rtol: float | None = None,
     task_labels: Sequence[str] | None = None,
+    structure: ChainStructure | str | None = "auto",
 ) -> Analysis:
     """Analyse a constrained mechanism given its Jacobians (paper Section III).
 
@@ -1220,6 +1426,11 @@ def analyze(
         :data:`manipulability.linalg.DEFAULT_RTOL`, ``1e-9``).
     task_labels : sequence of str, optional
         Names of the ``m`` task components.
+    structure : ChainStructure, "auto" or None, optional
+        The chain structure of ``J_Cp`` for the structured fast path of a batch
+        (:mod:`manipulability.structure`): ``"auto"`` (default) detects it from the
+        structural zeros of the batch, ``None`` uses the dense paths only. It changes
+        how regular configurations are computed, never the results beyond round-off.
 
     Returns
     -------
@@ -1240,8 +1451,10 @@ def analyze(
     wt = check_spd(task_weight, j_t.shape[-2], "task_weight")
     tol = check_rtol(rtol, DEFAULT_RTOL)
     labels = check_labels(task_labels, j_t.shape[-2], "task_labels")
+    if not (structure is None or structure == "auto" or isinstance(structure, ChainStructure)):
+        raise InputError(f"structure must be a ChainStructure, 'auto' or None; got {structure!r}")
     return Analysis(np.array(j_c), np.array(j_t), idx, active_weight=wa, task_weight=wt,
-                    rtol=tol, task_labels=labels)
+                    rtol=tol, task_labels=labels, structure=structure)
 
 
 def manipulability_jacobian(J_C: ArrayLike, J_T: ArrayLike, active: Sequence[int] | ArrayLike,
