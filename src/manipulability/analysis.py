@@ -364,7 +364,7 @@ class Analysis:
         k, n_p = self._J_C.shape[-2], len(self._passive)
         if not self.batch_shape or k != n_p or k < MIN_CHAIN_ROWS:
             return None
-        return detect_chains(pattern_of(self._J_C[..., self._passive]))
+        return detect_chains(pattern_of(self._J_C)[:, self._passive])
 
     # ----------------------------------------------------- scaled matrices
     @cached_property
@@ -1202,38 +1202,55 @@ def _sq(a: FloatArray, axes: tuple[int, ...]) -> FloatArray:
     return np.sum(a * a, axis=axes)
 
 
+def _back_substitute(r: FloatArray, b: FloatArray) -> FloatArray:
+    """``R⁻¹ B`` for a stack of upper-triangular ``R`` (*s, p, p) and ``B`` (*s, p, w),
+    row by row over the whole stack (backward stable, no LAPACK call per matrix)."""
+    p = r.shape[-1]
+    x = np.empty(np.broadcast_shapes(r.shape[:-2], b.shape[:-2]) + b.shape[-2:])
+    for i in range(p - 1, -1, -1):
+        acc = b[..., i, :]
+        if i < p - 1:
+            acc = acc - (r[..., i:i + 1, i + 1:] @ x[..., i + 1:, :])[..., 0, :]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x[..., i, :] = acc / r[..., i, i, None]
+    return x
+
+
 def _structured_solve(jc: FloatArray, jca: FloatArray, passive: NDArray[np.intp],
                       chains: ChainStructure) -> tuple[FloatArray, FloatArray, FloatArray]:
     """``X = −J_Cp⁻¹ J_Ca``, ``‖J_Cp⁻¹‖_F`` and ``‖J_C‖_F`` chain by chain.
 
-    For each chain ``g`` with rows ``[P_g, S_g, A_g]`` (private passive, shared
-    passive, scaled active columns) the full QR ``P_g = Q_g [R_g; 0]`` splits the rows
-    into ``R_g x_g + Y_g x_s + Y_ga θ̇_a = 0`` (solved for the chain's joints) and
-    ``Z_g x_s + Z_ga θ̇_a = 0``; the ``Z`` rows of every chain and the rows touching
-    shared columns only form the square Schur complement ``S x_s = −M θ̇_a``. The
-    block-diagonal ``Q_gᵀ`` is orthogonal, so ``J_Cp`` is orthogonally equivalent to
-    ``T = [[diag R_g, Y], [0, S]]`` and ``‖J_Cp⁻¹‖_F = ‖T⁻¹‖_F`` exactly, with
-    ``T⁻¹ = [[R⁻¹, −R⁻¹ Y S⁻¹], [0, S⁻¹]]``."""
-    count = jc.shape[0]
+    For each chain ``g`` the rows ``[P_g | S_g | A_g]`` (private passive, shared
+    passive, scaled active columns) are reduced by one Householder QR,
+    ``Q_gᵀ [P_g | S_g | A_g] = [[R_g, Y_g, Y_ga], [0, Z_g, Z_ga]]``: the top rows
+    ``R_g x_g + Y_g x_s + Y_ga θ̇_a = 0`` give the chain's joints, the bottom rows
+    ``Z_g x_s + Z_ga θ̇_a = 0`` are constraints on the shared columns alone. Those of
+    every chain and the rows touching shared columns only form the square Schur
+    complement ``S x_s = −M θ̇_a``. The block-diagonal ``Q_gᵀ`` is orthogonal, so
+    ``J_Cp`` is orthogonally equivalent to ``T = [[diag R_g, Y], [0, S]]`` and
+    ``‖J_Cp⁻¹‖_F = ‖T⁻¹‖_F`` exactly, with ``T⁻¹ = [[R⁻¹, −R⁻¹ Y S⁻¹], [0, S⁻¹]]``."""
+    count, k, n = jc.shape
     n_a = jca.shape[-1]
     n_p = len(passive)
     sh = passive[chains.shared]
     n_s = len(sh)
+    flat = jc.reshape(count, k * n)
     fro2 = _sq(jca, (1, 2))
     reduced: list[FloatArray] = []
     tops: list[tuple[FloatArray, FloatArray, NDArray[np.intp]]] = []
     for rows, cols in chains.classes():
         g, r = rows.shape
         p = cols.shape[1]
-        cp = jc[:, rows[:, :, None], passive[cols][:, None, :]]          # (c, G, r, p)
-        cs = jc[:, rows[:, :, None], sh[None, None, :]]                 # (c, G, r, s)
-        fro2 = fro2 + _sq(cp, (1, 2, 3)) + _sq(cs, (1, 2, 3))
-        q, rr = np.linalg.qr(cp, mode="complete")
-        w = _t(q) @ np.concatenate([cs, jca[:, rows]], axis=-1)        # (c, G, r, s + n_a)
-        reduced.append(w[..., p:, :].reshape(count, g * (r - p), n_s + n_a))
-        tops.append((rr[..., :p, :], w[..., :p, :], cols))
+        cidx = np.concatenate([passive[cols], np.broadcast_to(sh, (g, n_s))], axis=1)
+        blocks = np.take(flat, rows[:, :, None] * n + cidx[:, None, :], axis=1)  # (c,G,r,p+s)
+        fro2 = fro2 + _sq(blocks, (1, 2, 3))
+        aug = np.concatenate([blocks, jca[:, rows]], axis=-1)
+        h, _ = np.linalg.qr(aug, mode="raw")                   # R in the upper triangle of hᵀ
+        rr = np.triu(_t(h)[..., :r, :])
+        reduced.append(rr[..., p:, p:].reshape(count, g * (r - p), n_s + n_a))
+        tops.append((rr[..., :p, :p], rr[..., :p, p:], cols))
     free = chains.free_rows
-    cf = jc[:, free[:, None], sh[None, :]]
+    cf = np.take(flat, free[:, None] * n + sh[None, :], axis=1)
     fro2 = fro2 + _sq(cf, (1, 2))
     reduced.append(np.concatenate([cf, jca[:, free]], axis=-1))
     red = np.concatenate(reduced, axis=1)                                # (c, s, s + n_a)
@@ -1243,11 +1260,13 @@ def _structured_solve(jc: FloatArray, jca: FloatArray, passive: NDArray[np.intp]
     x[:, chains.shared] = xs
     inv2 = _sq(s_inv, (1, 2))
     for r1, top, cols in tops:
-        r1_inv = _safe_inv(r1)
+        p = r1.shape[-1]
         ys = top[..., :n_s]
-        x[:, cols] = -(r1_inv @ (ys @ xs[:, None] + top[..., n_s:]))
-        cross = r1_inv @ (ys @ s_inv[:, None])
-        inv2 = inv2 + _sq(r1_inv, (1, 2, 3)) + _sq(cross, (1, 2, 3))
+        rhs = np.concatenate([-(ys @ xs[:, None] + top[..., n_s:]), ys @ s_inv[:, None],
+                              np.broadcast_to(np.eye(p), r1.shape)], axis=-1)
+        sol = _back_substitute(r1, rhs)          # [X_g | R⁻¹ Y S⁻¹ | R⁻¹]
+        x[:, cols] = sol[..., :n_a]
+        inv2 = inv2 + _sq(sol[..., n_a:], (1, 2, 3))
     return x, np.sqrt(inv2), np.sqrt(fro2)
 
 

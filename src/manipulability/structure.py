@@ -88,13 +88,14 @@ class ChainStructure:
 
 def pattern_of(j_cp: NDArray[np.float64], chunk: int = 4096) -> NDArray[np.bool_]:
     """Structural nonzeros ``(k, n_p)`` of a stack ``(*batch, k, n_p)``: entries nonzero
-    in at least one configuration (read chunk by chunk, bounded temporaries)."""
+    (``-0.0`` counts as zero) in at least one configuration. One pass over the batch,
+    chunk by chunk: the bits of every configuration or-ed together."""
     k, n_p = j_cp.shape[-2:]
-    flat = j_cp.reshape(int(np.prod(j_cp.shape[:-2])), k, n_p)
-    out = np.zeros((k, n_p), dtype=bool)
+    flat = np.ascontiguousarray(j_cp).reshape(int(np.prod(j_cp.shape[:-2])), k, n_p)
+    bits = np.zeros((k, n_p), dtype=np.uint64)
     for s in range(0, flat.shape[0], chunk):
-        out |= np.any(flat[s:s + chunk] != 0.0, axis=0)
-    return out
+        bits |= np.bitwise_or.reduce(flat[s:s + chunk].view(np.uint64), axis=0)
+    return (bits << np.uint64(1)) != 0
 
 
 def _components(pattern: NDArray[np.bool_], cols: IntArray) -> list[IntArray]:
@@ -123,7 +124,7 @@ def _components(pattern: NDArray[np.bool_], cols: IntArray) -> list[IntArray]:
     return [np.asarray(g, dtype=np.intp) for g in groups.values()]
 
 
-def detect_chains(pattern: NDArray[np.bool_]) -> ChainStructure | None:
+def detect_chains(pattern: NDArray[np.bool_], *, min_rows: int = MIN_ROWS) -> ChainStructure | None:
     """The cheapest bordered block-diagonal split of a ``J_Cp`` pattern, or ``None``.
 
     Shared columns are taken greedily by decreasing row count; for each candidate
@@ -137,10 +138,12 @@ def detect_chains(pattern: NDArray[np.bool_]) -> ChainStructure | None:
     ----------
     pattern : ndarray of bool, shape (k, n_p)
         Structural nonzeros of ``J_Cp`` (see :func:`pattern_of`).
+    min_rows : int
+        Smaller patterns are left to the dense path (``None``).
     """
     pattern = np.asarray(pattern, dtype=bool)
     k, n_p = pattern.shape
-    if k < MIN_ROWS or n_p == 0 or not pattern.any(axis=0).all():
+    if k < min_rows or n_p == 0 or not pattern.any(axis=0).all():
         return None
     degree = pattern.sum(axis=0)
     order = np.argsort(-degree, kind="stable")

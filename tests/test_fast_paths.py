@@ -1,0 +1,271 @@
+"""Every fast path of the batched analysis against the dense reference engine.
+
+Configuration by configuration: the same classification and rank counts, lengths to
+1e-9 relative where finite, the same infinite and zero axes, the same ellipsoid —
+on every built-in model, on the paper's Gough–Stewart platform at random poses, on
+random mechanisms of every singularity class (including near-singular samples) and
+on random chain-structured mechanisms, with and without the chain structure.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import manipulability as mp
+from manipulability import analysis as _an
+from manipulability import models
+from manipulability.structure import ChainStructure, detect_chains, pattern_of
+from manipulability.system import System
+from test_core import SETTINGS, check_decisions, mechanisms, shape_matrix, singular_or_general_mechanisms
+
+COUNTS = ("n_unstable", "n_degenerate", "n_passive_internal", "n_infeasible_active",
+          "n_hyperstatic", "n_redundant_constraints", "closed_form_valid", "is_singular",
+          "is_under_constrained")
+
+
+def agree(res: mp.Analysis, i: int, one: mp.Analysis) -> None:
+    """Configuration ``i`` of a batched analysis equals the dense engine's analysis."""
+    flat = int(np.prod(res.batch_shape))
+    for name in COUNTS:
+        assert np.asarray(getattr(res, name)).reshape(flat)[i] == getattr(one, name), name
+    check_decisions(res, one, i)
+    eb = res.velocity_ellipsoid.lengths.reshape(flat, -1)[i]
+    e1 = one.velocity_ellipsoid.lengths
+    np.testing.assert_array_equal(np.isinf(eb), np.isinf(e1))
+    np.testing.assert_array_equal(eb == 0.0, e1 == 0.0)
+    fin = np.isfinite(e1) & (e1 > 0)
+    # 1e-9 relative, or the round-off level of any SVD of the generator (ε σ_max)
+    np.testing.assert_allclose(eb[fin], e1[fin], rtol=1e-9, atol=1e-13 * e1[fin].max(initial=0))
+    axes = res.velocity_ellipsoid.axes.reshape(flat, *one.velocity_ellipsoid.axes.shape)[i]
+    sub = mp.Ellipsoid(axes, eb)
+    big = 1 + np.abs(shape_matrix(one.velocity_ellipsoid)).max()
+    np.testing.assert_allclose(shape_matrix(sub), shape_matrix(one.velocity_ellipsoid),
+                               rtol=1e-8, atol=1e-10 * big)
+    jb = res.jbar.reshape(flat, *one.jbar.shape)[i]
+    np.testing.assert_allclose(jb, one.jbar, rtol=1e-7, atol=1e-9 * (1 + np.abs(one.jbar).max()))
+
+
+def check_batch(jc, jt, active, **kw):
+    """Analyse a batch with the chain structure (detected), without it, and compare
+    every configuration with the dense engine; returns the structured analysis."""
+    out = None
+    for structure in ("auto", None):
+        res = mp.analyze(jc, jt, active, structure=structure, **kw)
+        count = int(np.prod(jc.shape[:-2]))
+        flat = jc.reshape(count, *jc.shape[-2:])
+        tflat = jt.reshape(count, *jt.shape[-2:])
+        for i in range(flat.shape[0]):
+            agree(res, i, mp.analyze(flat[i], tflat[i], active, **kw))
+        out = res if out is None else out
+    return out
+
+
+# -------------------------------------------------------------- built-in models
+def _perturbed_batch(system, count, rng):
+    """Copies of a model's configuration with its nonzeros perturbed (same pattern)."""
+    jc, jt = np.asarray(system.J_C), np.asarray(system.J_T)
+    noise = lambda a: a + 1e-3 * rng.normal(size=(count, *a.shape)) * (a != 0)  # noqa: E731
+    jcb, jtb = noise(jc), noise(jt)
+    jcb[0], jtb[0] = jc, jt
+    return jcb, jtb
+
+
+@pytest.mark.parametrize("name", models.names())
+def test_every_built_in_model_agrees_with_the_dense_engine(name):
+    system = models.get(name)
+    rng = np.random.default_rng(0)
+    jc, jt = _perturbed_batch(system, 4, rng)
+    res = check_batch(jc, jt, system.active)
+    # the model's own configuration, alone in a batch of one, through System.analyze
+    sysres = System(jc[:1], jt[:1], system.active).analyze()
+    agree(sysres, 0, system.analyze())
+
+
+def test_gough_stewart_paper_poses_take_the_structured_path():
+    from manipulability.mechanisms.stewart import GoughStewart
+    from manipulability.spatial import rotation_about
+
+    rng = np.random.default_rng(1)
+    plat = GoughStewart.paper_iv_c()
+    home = GoughStewart.paper_iv_c_home_position(1.0)
+    n = 24
+    pos = home + rng.uniform(-0.1, 0.1, size=(n, 3))
+    rot = rotation_about(rng.normal(size=(n, 3)), rng.uniform(-0.2, 0.2, size=n))
+    jac = plat.constrained_jacobians(pos, rot)
+    res = check_batch(np.asarray(jac.J_C), np.asarray(jac.J_T), np.asarray(jac.active))
+    assert isinstance(res._structure, ChainStructure) and res._structure.n_chains == 5
+    assert res._engine.regular.all()
+
+
+# ------------------------------------------------------------ random mechanisms
+@SETTINGS
+@given(singular_or_general_mechanisms(), st.integers(0, 2**32 - 1))
+def test_random_mechanisms_of_every_class(mech, seed):
+    jc, jt, active = mech
+    rng = np.random.default_rng(seed)
+    k, n = jc.shape
+    n_a = len(active)
+    jcb = jc + 0.2 * rng.normal(size=(5, k, n))
+    jtb = jt + 0.2 * rng.normal(size=(5, *jt.shape))
+    jcb[0], jtb[0] = jc, jt
+    if n > n_a and k:
+        jcb[1, :, n_a] = 0.0                     # singular J_Cp
+        jcb[2, :, n_a:] *= 1e-7                  # near-singular
+        jcb[3, :, n_a:] *= 1e-8 * 3              # right at the fast path's margin
+    check_batch(jcb, jtb, active)
+
+
+@SETTINGS
+@given(mechanisms(near_singular=True), st.booleans())
+def test_near_singular_mechanisms(mech, weighted):
+    jc, jt, active, rng = mech
+    n_a, m = len(active), jt.shape[0]
+    kw = {"active_weight": rng.uniform(0.5, 2.0, n_a), "task_weight": rng.uniform(0.5, 2, m)} \
+        if weighted else {}
+    jcb = np.stack([jc, jc * (1 + 1e-3 * rng.normal(size=jc.shape))])
+    jtb = np.stack([jt, jt])
+    check_batch(jcb, jtb, active, **kw)
+
+
+@st.composite
+def chain_mechanisms(draw):
+    """Random arrowhead mechanisms: chains of passive joints, shared passive columns,
+    rows touching only shared columns, dense active columns; regular, singular (a
+    chain block or the Schur complement rank-deficient), near-singular, badly scaled."""
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    n_chains = draw(st.integers(2, 4))
+    sizes = [(int(rng.integers(1, 4)), int(rng.integers(0, 2))) for _ in range(n_chains)]
+    n_s = sum(extra for _, extra in sizes) + draw(st.integers(0, 2))
+    n_free = n_s - sum(extra for _, extra in sizes)
+    n_a, m = draw(st.integers(1, 4)), draw(st.integers(1, 4))
+    k = sum(p + e for p, e in sizes) + n_free
+    n_p = sum(p for p, _ in sizes) + n_s
+    jcp = np.zeros((k, n_p))
+    r0 = c0 = 0
+    for p, e in sizes:
+        jcp[r0:r0 + p + e, c0:c0 + p] = rng.normal(size=(p + e, p))
+        r0, c0 = r0 + p + e, c0 + p
+    jcp[:, c0:] = rng.normal(size=(k, n_s)) * (rng.random((k, n_s)) < 0.8)
+    jca = rng.normal(size=(k, n_a))
+    jt = rng.normal(size=(m, n_a + n_p))
+    case = draw(st.sampled_from(["regular", "chain", "schur", "near", "scaled"]))
+    if case == "chain":                     # a chain's block loses rank
+        jcp[:sizes[0][0] + sizes[0][1], 0] = 0.0
+    elif case == "schur" and n_s:           # the shared columns dependent
+        jcp[:, -1] = 0.0
+    elif case == "near":
+        jcp[:, : sizes[0][0]] *= 1e-7
+    elif case == "scaled":
+        jcp[0] *= 1e6
+        jca[0] *= 1e6
+    jc = np.concatenate([jca, jcp], axis=1)
+    perm = rng.permutation(n_a + n_p)
+    return jc[:, perm], jt[:, perm], np.argsort(perm)[:n_a], rng
+
+
+@SETTINGS
+@given(chain_mechanisms())
+def test_random_chain_mechanisms(mech):
+    jc, jt, active, rng = mech
+    jcb = np.stack([jc, jc * (1 + 1e-2 * rng.normal(size=jc.shape)), jc])
+    jtb = np.stack([jt, jt, jt + 0.1 * rng.normal(size=jt.shape)])
+    passive = np.setdiff1d(np.arange(jc.shape[1]), active)
+    pat = pattern_of(jcb)[:, passive]
+    chains = detect_chains(pat, min_rows=0)
+    if chains is not None:          # the structure found is the structure there is
+        for rows, cols in zip(chains.rows, chains.columns, strict=True):
+            others = np.setdiff1d(np.arange(len(passive)), np.concatenate([cols, chains.shared]))
+            assert not pat[np.ix_(rows, others)].any()
+            assert not pat[np.ix_(np.setdiff1d(np.arange(len(pat)), rows), cols)].any()
+            assert len(cols) <= len(rows)
+        assert not pat[np.ix_(chains.free_rows, np.setdiff1d(np.arange(len(passive)),
+                                                             chains.shared))].any()
+    for kw in ({}, {"active_weight": rng.uniform(0.5, 2, len(active))}):
+        res = mp.analyze(jcb, jtb, active, structure=chains, **kw)
+        for i in range(3):
+            agree(res, i, mp.analyze(jcb[i], jtb[i], active, **kw))
+
+
+# ------------------------------------------------------------------- rescaling
+@pytest.mark.parametrize("factor", [1e-6, 1e-3, 1e3, 1e6])
+def test_rescaling_a_constraint_row_changes_no_decision_and_no_length(factor):
+    """``J_C → D J_C`` changes nothing the analysis reports (the same constraints), and
+    the fast paths keep the dense engine's decisions, configuration by configuration."""
+    from manipulability.mechanisms.stewart import GoughStewart
+
+    plat = GoughStewart.paper_iv_c()
+    home = GoughStewart.paper_iv_c_home_position(1.0)
+    rng = np.random.default_rng(3)
+    jac = plat.constrained_jacobians(home + rng.uniform(-0.1, 0.1, size=(6, 3)), np.eye(3))
+    jc, jt, active = np.array(jac.J_C), np.asarray(jac.J_T), np.asarray(jac.active)
+    base = mp.analyze(jc, jt, active)
+    jc[:, 7] *= factor
+    scaled = check_batch(jc, jt, active)
+    for name in COUNTS:
+        np.testing.assert_array_equal(getattr(scaled, name), getattr(base, name))
+    np.testing.assert_allclose(scaled.velocity_ellipsoid.lengths, base.velocity_ellipsoid.lengths,
+                               rtol=1e-9)
+
+
+def test_the_dense_engine_is_scale_dependent_only_at_extreme_row_scalings():
+    """The dense engine's ``J_Cp`` decision is relative to ``σ_max(J_C)``: a row scaled
+    by 1e12 pushes a regular configuration under the threshold. A fast path must not
+    hide this: it falls back and reports the dense engine's decision."""
+    rng = np.random.default_rng(0)
+    jc = rng.normal(size=(3, 6))
+    jt = rng.normal(size=(2, 6))
+    for factor, regular in ((1e6, True), (1e12, False)):
+        d = np.ones(3)
+        d[0] = factor
+        one = mp.analyze(d[:, None] * jc, jt, [0, 1, 2])
+        assert (int(one.decisions["J_Cp"].rank) == 3) == regular
+        batch = mp.analyze(np.stack([d[:, None] * jc] * 2), np.stack([jt] * 2), [0, 1, 2])
+        agree(batch, 1, one)
+
+
+# -------------------------------------------------------------- the fast records
+def test_fast_path_decisions_state_tolerance_and_margin():
+    rng = np.random.default_rng(4)
+    jc, jt = rng.normal(size=(5, 4, 7)), rng.normal(size=(5, 3, 7))
+    res = mp.analyze(jc, jt, [0, 1, 2])
+    assert res._engine.regular.all()
+    dec = res.decisions["J_Cp"][2]
+    text = dec.describe()
+    assert "tol" in text and "margin" in text
+    assert dec.margin >= _an.FAST_PATH_MARGIN
+    assert np.isnan(dec.singular_values[:-1]).all() and dec.singular_values[-1] > 0
+
+
+def test_serial_batch_takes_the_shortest_path():
+    rng = np.random.default_rng(5)
+    j = rng.normal(size=(50, 6, 7))
+    res = mp.analyze(np.zeros((50, 0, 7)), j, np.arange(7))
+    assert res._engine.regular.all()
+    ref = np.linalg.svd(j, compute_uv=False)
+    np.testing.assert_allclose(res.velocity_ellipsoid.lengths, ref, rtol=1e-10)
+
+
+def test_structure_argument_is_checked():
+    with pytest.raises(mp.InputError, match="structure must be a ChainStructure, 'auto' or None"):
+        mp.analyze(np.zeros((1, 2)), np.zeros((1, 2)), [0], structure="chains")
+
+
+def test_chain_strategy_exercises_the_structured_path():
+    """The strategy above really reaches the structured path, regular and not."""
+    seen = {True: 0, False: 0}
+
+    @SETTINGS
+    @given(chain_mechanisms())
+    def run(mech):
+        jc, jt, active, _ = mech
+        passive = np.setdiff1d(np.arange(jc.shape[1]), active)
+        chains = detect_chains(pattern_of(jc)[:, passive], min_rows=0)
+        if chains is not None:
+            res = mp.analyze(jc[None], jt[None], active, structure=chains)
+            seen[bool(res._engine.regular[0])] += 1
+
+    run()
+    assert seen[True] > 5 and seen[False] > 2, seen
