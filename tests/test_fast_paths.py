@@ -78,7 +78,7 @@ def test_every_built_in_model_agrees_with_the_dense_engine(name):
     system = models.get(name)
     rng = np.random.default_rng(0)
     jc, jt = _perturbed_batch(system, 4, rng)
-    res = check_batch(jc, jt, system.active)
+    check_batch(jc, jt, system.active)
     # the model's own configuration, alone in a batch of one, through System.analyze
     sysres = System(jc[:1], jt[:1], system.active).analyze()
     agree(sysres, 0, system.analyze())
