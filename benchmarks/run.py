@@ -71,7 +71,18 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=2000, help="configurations per workload")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--targets", action="store_true",
+                    help="the table of the analysis speed targets (analysis_cases.py)")
+    ap.add_argument("--quick", action="store_true",
+                    help="every target case on a few configurations: runs, and the fast paths "
+                         "agree with the reference engine (timings not meaningful)")
     args = ap.parse_args()
+    if args.targets or args.quick:
+        import analysis_cases
+
+        analysis_cases.main(quick=args.quick, n=args.n if args.n != 2000 else None,
+                            repeat=max(args.repeat, 1))
+        return
     rng = np.random.default_rng(0)
     print(f"{'workload':20s} {'batched [s]':>12s} {'loop-analyze':>14s} {'loop-numpy':>12s}")
     for name, make in (("gough-stewart-42", stewart_workload), ("random-12", random_workload)):

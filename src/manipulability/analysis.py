@@ -1476,6 +1476,22 @@ def analyze(
                     rtol=tol, task_labels=labels, structure=structure)
 
 
+def _analyze_checked(j_c: FloatArray, j_t: FloatArray, active: NDArray[np.bool_], *,
+                     active_weight: ArrayLike | None = None,
+                     task_weight: ArrayLike | None = None, rtol: float | None = None,
+                     task_labels: Sequence[str] | None = None,
+                     structure: ChainStructure | str | None = "auto") -> Analysis:
+    """:func:`analyze` of matrices already checked, broadcast and read-only (a
+    :class:`~manipulability.system.System`'s): validated once, not copied again."""
+    idx = check_active(active, j_c.shape[-1])
+    wa = check_spd(active_weight, len(idx), "active_weight")
+    wt = check_spd(task_weight, j_t.shape[-2], "task_weight")
+    tol = check_rtol(rtol, DEFAULT_RTOL)
+    labels = check_labels(task_labels, j_t.shape[-2], "task_labels")
+    return Analysis(j_c, j_t, idx, active_weight=wa, task_weight=wt, rtol=tol,
+                    task_labels=labels, structure=structure)
+
+
 def manipulability_jacobian(J_C: ArrayLike, J_T: ArrayLike, active: Sequence[int] | ArrayLike,
                             **kwargs: Any) -> FloatArray:
     """Eq. (24), ``J̄_T = J_Ta − J_Tp J_Cp⁺ J_Ca``; see :func:`analyze`."""

@@ -184,6 +184,16 @@ def _analyse_chunk(builder: Builder, pts: FloatArray, indices: tuple[str, ...],
     return {"values": vals, "failed": failed, "errors": errors}
 
 
+def _chunk_job(builder: Builder, pts: FloatArray, names: tuple[str, ...],
+               kwargs: dict[str, Any], path: Path | None) -> dict[str, Any]:
+    """Analyse one chunk (and store it); a module-level function of the chunk's own
+    points, so that a Dask task holds nothing but its chunk."""
+    part = _analyse_chunk(builder, pts, names, kwargs)
+    if path is not None:
+        _save(path, part)
+    return part
+
+
 def _save(path: Path, part: dict[str, Any]) -> None:
     tmp = path.with_name(path.name + ".tmp.npz")
     np.savez(tmp, failed=part["failed"], errors=json.dumps({str(k): v for k, v in
@@ -285,15 +295,12 @@ def evaluate(
             todo.append(s)
     loaded = len(parts)
 
-    def job(s: int) -> dict[str, Any]:
-        part = _analyse_chunk(builder, pts[s:s + chunk], names, kwargs)
-        if folder is not None:
-            _save(folder / f"chunk-{s // chunk:06d}.npz", part)
-        return part
+    def path_of(s: int) -> Path | None:
+        return None if folder is None else folder / f"chunk-{s // chunk:06d}.npz"
 
     if scheduler == "sync":
         for i, s in enumerate(todo):
-            parts[s] = job(s)
+            parts[s] = _chunk_job(builder, pts[s:s + chunk], names, kwargs, path_of(s))
             if progress is not None:
                 progress(loaded + i + 1, len(starts))
     else:
@@ -302,7 +309,11 @@ def evaluate(
         except ImportError as exc:
             raise InputError("scheduler='dask' needs dask: pip install 'manipulability[dask]'") \
                 from exc
-        tasks = [dask.delayed(job)(s) for s in todo]
+        # each task carries its own chunk of points (a copy, not a view of the whole
+        # array) and a reference to the one shared builder, never the whole points array
+        shared = dask.delayed(builder, pure=True)
+        tasks = [dask.delayed(_chunk_job, pure=True)(shared, np.array(pts[s:s + chunk]), names,
+                                                     kwargs, path_of(s)) for s in todo]
         results = client.compute(tasks, sync=True) if client is not None else \
             dask.compute(*tasks)
         parts.update(dict(zip(todo, results, strict=True)))

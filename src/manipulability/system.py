@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import KW_ONLY, dataclass, field, replace
+from functools import cached_property
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
@@ -27,6 +28,7 @@ from .errors import InputError
 
 if TYPE_CHECKING:
     from .analysis import Analysis
+    from .structure import ChainStructure
 
 FloatArray = NDArray[np.float64]
 #: Annotation of array fields: array_like when constructed, a read-only ndarray once
@@ -239,15 +241,32 @@ class System:
                        extras={key: take(v) for key, v in self.extras.items()})
 
     # -------------------------------------------------------------- analysis
+    @cached_property
+    def chains(self) -> ChainStructure | None:
+        """The chain structure of ``J_Cp`` over this batch (which passive joints belong
+        to which leg, finger or foot, and which are shared), from the structural zeros
+        of every configuration; ``None`` where the dense path is as good
+        (:func:`manipulability.structure.detect_chains`). Computed once."""
+        from .structure import detect_chains, pattern_of
+
+        if not self.batch_shape:
+            return None
+        return detect_chains(pattern_of(self.J_C)[:, ~self.active])
+
     def analyze(self, **kwargs: Any) -> Analysis:
         """:func:`manipulability.analyze` of this system (task labels filled in).
 
-        Keyword arguments (``active_weight``, ``task_weight``, ``rtol``) are passed on.
+        Keyword arguments (``active_weight``, ``task_weight``, ``rtol``, ``structure``)
+        are passed on. The structured fast path of a batch uses :attr:`chains` (found
+        once per system); the matrices, checked when the system was built, are not
+        checked or copied again.
         """
-        from .analysis import analyze
+        from .analysis import _analyze_checked
 
         kwargs.setdefault("task_labels", self.task_labels)
-        return analyze(self.J_C, self.J_T, self.active, **kwargs)
+        if "structure" not in kwargs:
+            kwargs["structure"] = self.chains
+        return _analyze_checked(self.J_C, self.J_T, self.active, **kwargs)
 
     def with_task(self, J_T: ArrayLike, task_labels: Sequence[str] | None = None) -> System:
         """The same constraints and actuation with another task Jacobian."""

@@ -1,0 +1,306 @@
+"""Benchmark cases of the analysis engines against baselines timed in the same run.
+
+Imported by ``benchmarks/run.py`` (``--targets`` prints the table of the targets of
+the speed issue; ``--quick`` runs every case on a few configurations and checks that
+the fast paths agree with the dense reference engine, not the timings). Every number
+is a ratio against a baseline timed in the same process on the same data, or an
+absolute time per configuration stated with the machine's load before and after.
+Each timing is the median of ``repeat`` runs, the cases interleaved.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+import manipulability as mp
+from manipulability.chains import SerialChain
+from manipulability.mechanisms.stewart import GoughStewart
+from manipulability.spatial import rotation_about
+
+PANDA_URDF = """<robot name="panda">
+  <link name="panda_link0"/><link name="panda_link1"/><link name="panda_link2"/>
+  <link name="panda_link3"/><link name="panda_link4"/><link name="panda_link5"/>
+  <link name="panda_link6"/><link name="panda_link7"/><link name="panda_link8"/>
+  {joints}
+  <joint name="panda_joint8" type="fixed"><parent link="panda_link7"/>
+    <child link="panda_link8"/><origin xyz="0 0 0.107" rpy="0 0 0"/></joint>
+</robot>"""
+_PANDA_ORIGINS = [("0 0 0.333", "0 0 0"), ("0 0 0", "-1.5707963267948966 0 0"),
+                  ("0 -0.316 0", "1.5707963267948966 0 0"), ("0.0825 0 0", "1.5707963267948966 0 0"),
+                  ("-0.0825 0.384 0", "-1.5707963267948966 0 0"), ("0 0 0", "1.5707963267948966 0 0"),
+                  ("0.088 0 0", "1.5707963267948966 0 0")]
+
+
+def panda_urdf() -> str:
+    """Franka Panda kinematics (franka_description joint origins), no geometry."""
+    joints = "".join(
+        f'<joint name="panda_joint{i + 1}" type="revolute"><parent link="panda_link{i}"/>'
+        f'<child link="panda_link{i + 1}"/><origin xyz="{xyz}" rpy="{rpy}"/>'
+        f'<axis xyz="0 0 1"/><limit lower="-2.9" upper="2.9" effort="87" velocity="2.1"/></joint>'
+        for i, (xyz, rpy) in enumerate(_PANDA_ORIGINS))
+    return PANDA_URDF.format(joints=joints)
+
+
+def _load() -> tuple[float, float]:
+    one, five, _ = os.getloadavg()
+    return one, five
+
+
+def _median(fn: Callable[[], object], repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
+
+
+@dataclass
+class Row:
+    target: str
+    measured: str
+    goal: str
+    met: bool | None          # None: not measured (baseline missing, path not built)
+    note: str = ""
+
+
+# ---------------------------------------------------------------- workloads
+def stewart_poses(n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    home = GoughStewart.paper_iv_c_home_position(1.0)
+    pos = home + rng.uniform(-0.1, 0.1, size=(n, 3))
+    rot = rotation_about(rng.normal(size=(n, 3)), rng.uniform(-0.2, 0.2, size=n))
+    return pos, rot
+
+
+def naive_loop(jc: np.ndarray, jt: np.ndarray, active: np.ndarray) -> list[np.ndarray]:
+    """Written from the paper: J_Cp⁺ by pinv, eq. (24), SVD — per pose."""
+    passive = np.setdiff1d(np.arange(jc.shape[-1]), active)
+    out = []
+    for c, t in zip(jc, jt, strict=True):
+        jbar = t[:, active] - t[:, passive] @ np.linalg.pinv(c[:, passive]) @ c[:, active]
+        out.append(np.linalg.svd(jbar, compute_uv=False))
+    return out
+
+
+def classical_closed_form(plat: GoughStewart, pos: np.ndarray, rot: np.ndarray) -> np.ndarray:
+    """The classical vectorised 6×6 path: J_inv, its inverse, 3×3 eigenvalues."""
+    jinv = plat.inverse_jacobian(pos, rot)
+    jv = np.linalg.inv(jinv)[:, 3:, :]
+    return np.sqrt(np.linalg.eigvalsh(jv @ np.swapaxes(jv, -1, -2)))
+
+
+def _check_against_dense(res: mp.Analysis, jc: np.ndarray, jt: np.ndarray, active: np.ndarray,
+                         count: int) -> None:
+    """The fast paths agree with the dense reference engine, pose by pose."""
+    lengths = res.velocity_ellipsoid.lengths
+    for i in range(min(count, lengths.shape[0])):
+        one = mp.analyze(jc[i], jt[i], active)
+        e1 = one.velocity_ellipsoid.lengths
+        assert bool(res.is_singular[i]) == bool(one.is_singular)
+        np.testing.assert_array_equal(np.isinf(lengths[i]), np.isinf(e1))
+        fin = np.isfinite(e1)
+        np.testing.assert_allclose(lengths[i][fin], e1[fin], rtol=1e-9, atol=1e-13 * e1[fin].max())
+
+
+# ---------------------------------------------------------------- cases
+def gough_stewart_cases(n: int, repeat: int, rng: np.random.Generator, quick: bool) -> list[Row]:
+    plat = GoughStewart.paper_iv_c()
+    pos, rot = stewart_poses(n, rng)
+    system = plat.constrained_jacobians(pos, rot)
+    jc, jt, active = np.asarray(system.J_C), np.asarray(system.J_T), np.flatnonzero(system.active)
+    n_loop = min(n, 300)
+
+    def analysis() -> object:
+        r = mp.analyze(jc, jt, active)
+        return r.velocity_ellipsoid.lengths, r.is_singular
+
+    def dense() -> object:
+        r = mp.analyze(jc, jt, active, structure=None)
+        return r.velocity_ellipsoid.lengths, r.is_singular
+
+    def full_path() -> object:
+        r = plat.constrained_jacobians(pos, rot).analyze()
+        return r.velocity_ellipsoid.lengths, r.is_singular
+
+    res = mp.analyze(jc, jt, active)
+    _check_against_dense(res, jc, jt, active, 5 if quick else 50)
+    _check_against_dense(mp.analyze(jc, jt, active, structure=None), jc, jt, active, 5)
+    np.testing.assert_allclose(np.sort(classical_closed_form(plat, pos[:5], rot[:5]), axis=-1),
+                               np.sort(res.velocity_ellipsoid.lengths[:5], axis=-1), rtol=1e-9)
+    t = {"analysis": [], "dense": [], "full": [], "closed": [], "naive": []}
+    for _ in range(repeat):      # interleaved
+        t["analysis"].append(_median(analysis, 1) / n)
+        t["dense"].append(_median(dense, 1) / n)
+        t["full"].append(_median(full_path, 1) / n)
+        t["closed"].append(_median(lambda: classical_closed_form(plat, pos, rot), 1) / n)
+        t["naive"].append(_median(lambda: naive_loop(jc[:n_loop], jt[:n_loop], active), 1) / n_loop)
+    us = {k: 1e6 * float(np.median(v)) for k, v in t.items()}
+    fast = float(np.mean(res._engine.regular))
+    return [
+        Row("GS-42 analysis (numpy), µs/pose", f"{us['analysis']:.1f}", "≤ 3", us["analysis"] <= 3,
+            f"N={n}; {100 * fast:.0f}% on the structured fast path; dense LU path "
+            f"{us['dense']:.1f} µs"),
+        Row("GS-42 analysis vs naive paper loop", f"{us['naive'] / us['analysis']:.0f}x",
+            "≥ 130x", us["naive"] / us["analysis"] >= 130, f"naive {us['naive']:.0f} µs/pose"),
+        Row("GS-42 analysis vs classical 6x6 closed form", f"{us['analysis'] / us['closed']:.1f}x slower",
+            "≤ 1.3x", us["analysis"] / us["closed"] <= 1.3, f"closed form {us['closed']:.2f} µs/pose"),
+        Row("GS-42 compiled path (numba), µs/pose", "—", "≤ 1", None,
+            "not built: numba path not implemented"),
+        Row("GS-42 full path (Jacobians + analysis) vs analysis",
+            f"{us['full'] / us['analysis']:.1f}x", "≤ 2x", us["full"] / us["analysis"] <= 2,
+            f"full path {us['full']:.1f} µs/pose"),
+    ]
+
+
+def panda_cases(n: int, repeat: int, rng: np.random.Generator, quick: bool) -> list[Row]:
+    urdf = panda_urdf()
+    chain = SerialChain.from_urdf(urdf, root_link="panda_link0", tip_link="panda_link8")
+    q = rng.uniform(-2.5, 2.5, size=(n, 7))
+
+    def library() -> object:
+        r = chain.system(q).analyze()
+        return r.velocity_ellipsoid.lengths, r.is_singular
+
+    res = chain.system(q[:20]).analyze()
+    ref = np.linalg.svd(np.asarray(chain.jacobian(q[:20])), compute_uv=False)
+    np.testing.assert_allclose(res.velocity_ellipsoid.lengths, ref, rtol=1e-9)
+    rows: list[Row] = []
+    t_lib = [_median(library, 1) / n for _ in range(repeat)]
+    us_lib = 1e6 * float(np.median(t_lib))
+    rows.append(Row("Panda chain Jacobian + ellipsoid (library), µs/conf", f"{us_lib:.1f}", "—",
+                    None, f"N={n}"))
+    n_loop = min(n, 2000)
+    if importlib.util.find_spec("pinocchio") is None:
+        rows.append(Row("Panda vs Pinocchio Jacobian + SVD loop", "—", "≥ 5x", None,
+                        "baseline missing: pinocchio not installed"))
+    else:
+        import pinocchio as pin
+
+        model = pin.buildModelFromXML(urdf)
+        data = model.createData()
+        fid = model.getFrameId("panda_link8")
+        jac0 = pin.computeFrameJacobian(model, data, q[0], fid, pin.LOCAL_WORLD_ALIGNED)
+        jl = np.asarray(chain.jacobian(q[0]))
+        np.testing.assert_allclose(np.linalg.svd(jac0, compute_uv=False),
+                                   np.linalg.svd(jl, compute_uv=False), rtol=1e-9)
+
+        def pin_loop() -> object:
+            out = []
+            for qi in q[:n_loop]:
+                j = pin.computeFrameJacobian(model, data, qi, fid, pin.LOCAL_WORLD_ALIGNED)
+                out.append(np.linalg.svd(j, compute_uv=False))
+            return out
+
+        us_pin = 1e6 * float(np.median([_median(pin_loop, 1) / n_loop for _ in range(repeat)]))
+        rows.append(Row("Panda vs Pinocchio Jacobian + SVD loop", f"{us_pin / us_lib:.1f}x", "≥ 5x",
+                        us_pin / us_lib >= 5, f"Pinocchio loop {us_pin:.1f} µs/conf"))
+    if importlib.util.find_spec("pycapacity") is None:
+        rows.append(Row("Panda vs pycapacity velocity_ellipsoid", "—", "≥ 10x", None,
+                        "baseline missing: pycapacity not installed"))
+    else:
+        from pycapacity.robot import velocity_ellipsoid
+
+        jq = np.asarray(chain.jacobian(q[:n_loop]))
+        dq = np.ones(7)
+
+        def pyc() -> object:
+            return [velocity_ellipsoid(j, dq) for j in jq]
+
+        us_pyc = 1e6 * float(np.median([_median(pyc, 1) / n_loop for _ in range(repeat)]))
+        rows.append(Row("Panda vs pycapacity velocity_ellipsoid (J given)", f"{us_pyc / us_lib:.1f}x",
+                        "≥ 10x", us_pyc / us_lib >= 10, f"pycapacity {us_pyc:.1f} µs/conf"))
+    if importlib.util.find_spec("roboticstoolbox") is None:
+        rows.append(Row("Panda vs Robotics Toolbox manipulability(q)", "—", "≥ 10x", None,
+                        "baseline missing: roboticstoolbox-python not installed"))
+    else:
+        import roboticstoolbox as rtb
+
+        robot = rtb.models.DH.Panda()
+
+        def rtb_loop() -> object:
+            return [robot.manipulability(qi) for qi in q[:n_loop]]
+
+        us_rtb = 1e6 * float(np.median([_median(rtb_loop, 1) / n_loop for _ in range(repeat)]))
+        rows.append(Row("Panda vs Robotics Toolbox manipulability(q)", f"{us_rtb / us_lib:.1f}x",
+                        "≥ 10x", us_rtb / us_lib >= 10, f"RTB {us_rtb:.1f} µs/conf"))
+    return rows
+
+
+_SWEEP_CHILD = """
+import json, resource, sys, numpy as np
+sys.path.insert(0, {bench!r})
+from manipulability import sweep
+from manipulability.mechanisms.stewart import GoughStewart
+from manipulability.spatial import rotation_about
+plat = GoughStewart.paper_iv_c()
+home = GoughStewart.paper_iv_c_home_position(1.0)
+n = {n}
+rng = np.random.default_rng(0)
+pts = np.concatenate([rng.uniform(-0.1, 0.1, size=(n, 3)), rng.uniform(-0.2, 0.2, size=(n, 3))], 1)
+def build(p):
+    ang = np.linalg.norm(p[:, 3:], axis=1)
+    axis = np.where(ang[:, None] > 0, p[:, 3:], [[1.0, 0, 0]])
+    return plat.constrained_jacobians(home + p[:, :3], rotation_about(axis, ang))
+r = sweep.evaluate(build, pts, indices=("isotropy", "is_singular"), chunk=1024)
+print(json.dumps({{"rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+                  "points": n, "singular": int(np.sum(r["is_singular"]))}}))
+"""
+
+
+def sweep_memory_cases(n: int) -> list[Row]:
+    """Peak resident memory of a Gough–Stewart sweep in a fresh process, at two sizes:
+    memory bounded by the chunk means the two peaks differ by the result arrays only."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    peaks = {}
+    for size in (max(n // 10, 2048), n):
+        out = subprocess.run([sys.executable, "-c", _SWEEP_CHILD.format(bench=here, n=size)],
+                             capture_output=True, text=True, check=True, env=dict(os.environ))
+        peaks[size] = json.loads(out.stdout.strip().splitlines()[-1])["rss_mib"]
+    (n1, p1), (n2, p2) = sorted(peaks.items())
+    per_point = max(p2 - p1, 0.0) / (n2 - n1)
+    at_1e7 = p1 + per_point * (1e7 - n1)
+    return [Row("GS sweep peak RSS (10⁷ poses, extrapolated)", f"{at_1e7:.0f} MiB", "≤ 2048 MiB",
+                at_1e7 <= 2048, f"measured {p1:.0f} MiB at N={n1}, {p2:.0f} MiB at N={n2} "
+                f"({1024 * per_point:.2f} KiB/point: points and results)")]
+
+
+def run_cases(*, n: int, n_panda: int, n_sweep: int, repeat: int, quick: bool) -> list[Row]:
+    rng = np.random.default_rng(0)
+    rows = gough_stewart_cases(n, repeat, rng, quick)
+    rows += panda_cases(n_panda, repeat, rng, quick)
+    rows.append(Row("general builder (delta, GS-6-6) vs dedicated, N=10⁴", "—", "≤ 3x", None,
+                    "measured by the general-builder cases of run.py"))
+    rows += sweep_memory_cases(n_sweep)
+    return rows
+
+
+def print_table(rows: list[Row], load_before: tuple[float, float],
+                load_after: tuple[float, float]) -> None:
+    print(f"machine load (1 min, 5 min): before {load_before[0]:.2f} {load_before[1]:.2f}, "
+          f"after {load_after[0]:.2f} {load_after[1]:.2f}; {os.cpu_count()} CPUs")
+    w = max(len(r.target) for r in rows)
+    print(f"{'target':{w}s}  {'measured':>16s}  {'goal':>12s}  {'':9s}  note")
+    for r in rows:
+        status = "—" if r.met is None else ("met" if r.met else "not met")
+        print(f"{r.target:{w}s}  {r.measured:>16s}  {r.goal:>12s}  {status:9s}  {r.note}")
+
+
+def main(argv: list[str] | None = None, *, quick: bool = False, n: int | None = None,
+         repeat: int = 5) -> list[Row]:
+    before = _load()
+    if quick:
+        rows = run_cases(n=64, n_panda=64, n_sweep=2048 * 2, repeat=1, quick=True)
+    else:
+        rows = run_cases(n=n or 10_000, n_panda=n or 10_000, n_sweep=200_000, repeat=repeat,
+                         quick=False)
+    print_table(rows, before, _load())
+    return rows
