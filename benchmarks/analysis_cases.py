@@ -153,12 +153,35 @@ def gough_stewart_cases(n: int, repeat: int, rng: np.random.Generator, quick: bo
             "≥ 130x", us["naive"] / us["analysis"] >= 130, f"naive {us['naive']:.0f} µs/pose"),
         Row("GS-42 analysis vs classical 6x6 closed form", f"{us['analysis'] / us['closed']:.1f}x slower",
             "≤ 1.3x", us["analysis"] / us["closed"] <= 1.3, f"closed form {us['closed']:.2f} µs/pose"),
-        Row("GS-42 compiled path (numba), µs/pose", "—", "≤ 1", None,
-            "not built: numba path not implemented"),
+        _compiled_row(jc, jt, active, n, repeat),
         Row("GS-42 full path (Jacobians + analysis) vs analysis",
             f"{us['full'] / us['analysis']:.1f}x", "≤ 2x", us["full"] / us["analysis"] <= 2,
             f"full path {us['full']:.1f} µs/pose"),
     ]
+
+
+def _compiled_row(jc: np.ndarray, jt: np.ndarray, active: np.ndarray, n: int,
+                  repeat: int) -> Row:
+    if importlib.util.find_spec("numba") is None:
+        return Row("GS-42 compiled path (numba), µs/pose", "—", "≤ 1", None,
+                   "not measured: numba not installed (pip install 'manipulability[fast]')")
+    old = os.environ.get("MANIPULABILITY_NUMBA")
+    os.environ["MANIPULABILITY_NUMBA"] = "1"
+    try:
+        def run() -> object:
+            r = mp.analyze(jc, jt, active)
+            return r.velocity_ellipsoid.lengths, r.is_singular
+
+        res = mp.analyze(jc[:8], jt[:8], active)           # compile (cached) and check
+        _check_against_dense(res, jc, jt, active, 8)
+        us = 1e6 * float(np.median([_median(run, 1) / n for _ in range(repeat)]))
+    finally:
+        if old is None:
+            del os.environ["MANIPULABILITY_NUMBA"]
+        else:
+            os.environ["MANIPULABILITY_NUMBA"] = old
+    return Row("GS-42 compiled path (numba), µs/pose", f"{us:.1f}", "≤ 1", us <= 1,
+               "structured elimination compiled; ellipsoid and records in numpy")
 
 
 def panda_cases(n: int, repeat: int, rng: np.random.Generator, quick: bool) -> list[Row]:

@@ -269,3 +269,26 @@ def test_chain_strategy_exercises_the_structured_path():
 
     run()
     assert seen[True] > 5 and seen[False] > 2, seen
+
+
+def test_compiled_structured_solve_agrees_with_the_numpy_path():
+    pytest.importorskip("numba")
+    from manipulability import _compiled
+    from manipulability.mechanisms.stewart import GoughStewart
+    from manipulability.spatial import rotation_about
+
+    rng = np.random.default_rng(6)
+    plat = GoughStewart.paper_iv_c()
+    pos = GoughStewart.paper_iv_c_home_position(1.0) + rng.uniform(-0.1, 0.1, size=(8, 3))
+    rot = rotation_about(rng.normal(size=(8, 3)), rng.uniform(-0.2, 0.2, size=8))
+    system = plat.constrained_jacobians(pos, rot)
+    jc = np.array(system.J_C)
+    jc[3, :, 10] = 0.0                               # one singular pose among them
+    active, passive = np.flatnonzero(system.active), np.flatnonzero(~system.active)
+    jca = jc[..., active]
+    ref = _an._structured_solve(jc, jca, passive, system.chains)
+    out = _compiled.structured_solve(jc, jca, passive, system.chains)
+    ok = np.isfinite(ref[1]) & np.isfinite(out[1])
+    assert ok.sum() >= 7
+    for a, b in zip(ref, out, strict=True):
+        np.testing.assert_allclose(b[ok], a[ok], rtol=1e-10, atol=1e-12 * np.abs(a[ok]).max())

@@ -43,6 +43,7 @@ from typing import Any, TypeVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _compiled
 from ._validation import (
     check_active,
     check_labels,
@@ -1116,7 +1117,9 @@ def _batched_engine(j_c: FloatArray, j_t: FloatArray, active: NDArray[np.intp],
             d_c = decide_rank(_D_NAMES["d_c"], np.zeros((count, 0)), rtol)
             d_p = decide_rank(_D_NAMES["d_p"], np.zeros((count, 0)), rtol, scale=d_c.scale)
         else:
-            if structure is not None:
+            if structure is not None and _compiled.enabled():
+                x, inv_fro, jc_fro = _compiled.structured_solve(jc2, jca, passive, structure)
+            elif structure is not None:
                 x, inv_fro, jc_fro = _structured_solve(jc2, jca, passive, structure)
             else:
                 x, inv_fro, jc_fro = _dense_solve(jc2[..., passive], jca)
