@@ -59,7 +59,11 @@ class RankDecision:
     name : str
         What was decided, e.g. ``"rank of J_Cp"``.
     singular_values : ndarray, shape (*batch, s)
-        All singular values of the matrix, descending.
+        All singular values of the matrix, descending. Where a batched fast path
+        proved a full rank without an SVD (``docs/theory.md``, "Batched evaluation")
+        the values it did not compute are NaN and the last is a proved lower bound
+        of the smallest, with ``scale`` an upper bound, so that :attr:`margin` is a
+        lower bound of the dense engine's margin.
     scale : ndarray, shape (*batch,)
         Reference magnitude the tolerance is relative to.
     rtol : float
