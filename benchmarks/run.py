@@ -159,7 +159,18 @@ def main() -> None:
                     help="configurations the per-configuration reference loops over")
     ap.add_argument("--only", choices=("analysis", "builder"), default=None,
                     help="run one group of workloads")
+    ap.add_argument("--targets", action="store_true",
+                    help="the table of the analysis speed targets (analysis_cases.py)")
+    ap.add_argument("--quick", action="store_true",
+                    help="every target case on a few configurations: runs, and the fast paths "
+                         "agree with the reference engine (timings not meaningful)")
     args = ap.parse_args()
+    if args.targets or args.quick:
+        import analysis_cases
+
+        analysis_cases.main(quick=args.quick, n=args.n if args.n != 2000 else None,
+                            repeat=max(args.repeat, 1))
+        return
     rng = np.random.default_rng(0)
     if args.only != "builder":
         analysis_workloads(args, rng)
