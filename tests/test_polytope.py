@@ -48,9 +48,9 @@ def corners(lo, hi):
 def test_flat_point_sets_reduce_to_their_affine_hull():
     rng = np.random.default_rng(0)
     plane = rng.normal(size=(40, 2)) @ np.array([[1.0, 0.0, 1.0], [0.0, 1.0, -1.0]])
-    p = Polytope.from_vertices(plane + [0.0, 0.0, 0.5])
+    p = Polytope.from_vertices(plane + np.array([0.0, 0.0, 0.5]))
     assert p.dim == 2 and p.is_flat and p.volume == 0.0 and p.inscribed_radius == 0.0
-    assert p.hull_volume > 0 and np.all(p.contains(plane + [0.0, 0.0, 0.5]))
+    assert p.hull_volume > 0 and np.all(p.contains(plane + np.array([0.0, 0.0, 0.5])))
     assert not p.contains([0.0, 0.0, 0.0])  # off the plane
     seg = Polytope.from_vertices([[0, 0, 0], [1, 1, 1], [2, 2, 2.0]])
     assert seg.dim == 1 and seg.hull_volume == pytest.approx(2 * np.sqrt(3))
