@@ -5,7 +5,8 @@ one line to stderr and returns 2; nothing here shows a traceback for it.
 
 Commands: ``analyze`` (report, text or JSON), ``plot`` (a figure of a built-in
 model), ``paper`` (every example of the paper's Section IV: figures and a table),
-``models`` (list the built-in models). See docs/cli.md.
+``models`` (list the built-in models), ``advise`` (which joints to actuate or release
+to remove a singularity). See docs/cli.md.
 """
 
 from __future__ import annotations
@@ -117,6 +118,30 @@ def _build_parser() -> argparse.ArgumentParser:
         epilog="examples:\n  manip validate my_robot.toml\n  manip validate 3rpr-fig7",
     )
     v.add_argument("model", help="model file (.toml, .yaml, .yml) or built-in model name")
+    ad = sub.add_parser(
+        "advise", help="which joints to actuate or release to remove a singularity",
+        description="Tries every change of the active joints up to --max-changes (actuate passive "
+                    "joints, release active ones, swap), keeps those after which the mechanism is "
+                    "neither unstable nor unmanipulable, and ranks them: fewest changes first, then "
+                    "the worst-case isotropy over the configuration and its neighbourhood.",
+        epilog="examples:\n  manip advise 3rpr-fig7\n  manip advise five-bar --neighbourhood 0.05\n"
+               "  manip advise octahedral-truss-singular --max-changes 1 --format json",
+    )
+    ad.add_argument("model", help="built-in model name (see 'manip models') or a model file "
+                                  "(.toml, .yaml, .yml)")
+    ad.add_argument("--config", type=_floats, default=None, metavar="Q",
+                    help="model files only: joint coordinates (see 'manip analyze --help')")
+    ad.add_argument("--max-changes", type=int, default=2, metavar="N",
+                    help="largest number of joints whose actuation changes (default 2)")
+    ad.add_argument("--neighbourhood", type=float, default=None, metavar="R",
+                    help="also require the fix at configurations sampled within R of the model's "
+                         "(general-builder models only)")
+    ad.add_argument("--samples", type=int, default=16, help="neighbourhood samples (default 16)")
+    ad.add_argument("--moves", default="actuate,release,swap",
+                    help="comma-separated subset of actuate, release, swap (default all)")
+    ad.add_argument("--index", choices=("isotropy", "min_length"), default="isotropy")
+    ad.add_argument("--limit", type=int, default=10, help="candidates to print (default 10)")
+    ad.add_argument("--format", choices=("text", "json"), default="text")
     sub.add_parser("models", help="list the built-in models", description="List the built-in models.",
                    epilog="example: manip models")
     return p
@@ -225,6 +250,32 @@ def _analyze(args: argparse.Namespace) -> int:
     return 0
 
 
+def _advise(args: argparse.Namespace) -> int:
+    from .advisor import advise
+
+    if _is_model_file(args.model):
+        problem = _system_from_file(args.model, args.config)
+    elif args.config is not None:
+        raise UsageError("manip advise: --config applies to model files; a built-in model "
+                         "fixes its own configuration (see --help)")
+    else:
+        problem = models.get(args.model)
+    if args.max_changes < 1 or args.samples < 1 or args.limit < 0:
+        raise UsageError("manip advise: --max-changes and --samples must be at least 1, "
+                         "--limit at least 0")
+    moves = tuple(m.strip() for m in args.moves.split(",") if m.strip())
+    advice = advise(problem, neighbourhood_radius=args.neighbourhood, samples=args.samples,
+                    rng=np.random.default_rng(0), max_changes=args.max_changes, moves=moves,
+                    index=args.index)
+    if args.format == "json":
+        doc = advice.to_dict()
+        doc["candidates"] = doc["candidates"][: args.limit]
+        print(json.dumps(doc, indent=2))
+    else:
+        print(advice.format(limit=args.limit))
+    return 0
+
+
 def _one_line(text: str) -> str:
     return " ".join(text.split())
 
@@ -250,6 +301,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 return _paper(args)
             if args.command == "validate":
                 return _validate(args)
+            if args.command == "advise":
+                return _advise(args)
             return _analyze(args)
     except UsageError as exc:
         print(str(exc), file=sys.stderr)
