@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm
 
-from manipulability._validation import check_vector
+from manipulability._validation import PLANAR_MOTION_RTOL, ROTATION_ATOL, check_vector, readonly
 from manipulability.analysis import Analysis, analyze
 from manipulability.errors import AssemblyError, InputError, ModelError
 from manipulability.multibody.core import (
@@ -29,8 +29,6 @@ from manipulability.multibody.core import (
     TASK_COMPONENTS,
     LoopClosure,
     Mechanism,
-    _finite_vector,
-    _readonly,
     plane_basis,
 )
 from manipulability.spatial import check_rotation, exp_twist, log_transform, make_transform
@@ -262,26 +260,15 @@ class ReferenceMechanism:
         full = _shift(jacs[t.body], point)
         jt = full[[TASK_COMPONENTS.index(c) for c in t.components]]
         return ReferenceJacobians(
-            _readonly(jc), _readonly(jt), _readonly(self.active_mask).astype(bool),
-            _readonly(qq), dict(rows), self.joint_columns, self.joint_labels,
+            readonly(jc), readonly(jt), readonly(self.active_mask, dtype=bool),
+            readonly(qq), dict(rows), self.joint_columns, self.joint_labels,
             tuple(t.components), float(np.linalg.norm(r)), crows, self.contact_columns,
         )
 
     def _check_planar(self, jacs: Mapping[str, FloatArray]) -> None:
         for b, jac in jacs.items():
             out = jac[[0, 1, 5]]
-            if np.max(np.abs(out), initial=0.0) > 1e-9 * max(1.0, np.max(np.abs(jac),
-                                                                          initial=0.0)):
-                raise ModelError(f"mechanism {self.name!r} is declared planar but body {b!r} "
-                                 "moves out of the xy plane (its twist has wx, wy or vz "
-                                 "components); joint axes must be along z (revolute) or "
-                                 "in the xy plane (prismatic)")
-
-
-    def _check_planar(self, jacs: Mapping[str, FloatArray]) -> None:
-        for b, jac in jacs.items():
-            out = jac[[0, 1, 5]]
-            if np.max(np.abs(out), initial=0.0) > 1e-9 * max(1.0, np.max(np.abs(jac),
+            if np.max(np.abs(out), initial=0.0) > PLANAR_MOTION_RTOL * max(1.0, np.max(np.abs(jac),
                                                                           initial=0.0)):
                 raise ModelError(f"mechanism {self.name!r} is declared planar but body {b!r} "
                                  "moves out of the xy plane (its twist has wx, wy or vz "
@@ -324,7 +311,8 @@ class ReferenceMechanism:
         act = self.active_mask
         if active_values is not None:
             labels = [lab for lab, a in zip(self.joint_labels, act, strict=False) if a]
-            av = _finite_vector(active_values, "active_values", int(act.sum()), labels)
+            av = check_vector(active_values, "active_values", size=int(act.sum()),
+                              labels=labels)
             x[act] = av
         pas = ~act
         with np.errstate(all="ignore"):
@@ -365,7 +353,7 @@ class ReferenceMechanism:
                 f"closure residual {total:.3g} > tol {tol:.3g} after {it} iterations "
                 f"(per loop: {worst}); the active values may be outside the workspace, "
                 "or the initial guess is too far from an assembly")
-        return ReferenceAssembly(_readonly(x), total, res, it)
+        return ReferenceAssembly(readonly(x), total, res, it)
 
 
     def task_pose(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
@@ -373,7 +361,7 @@ class ReferenceMechanism:
         poses, _ = self._tree(self.check_q(q))
         tb = poses[self.task.body]
         point = tb[:3, :3] @ np.asarray(self.task.point, dtype=float) + tb[:3, 3]
-        return _readonly(point), _readonly(tb[:3, :3])
+        return readonly(point), readonly(tb[:3, :3])
 
 
     def assemble_task(self, q: ArrayLike, *, position: ArrayLike | None = None,
@@ -418,7 +406,7 @@ class ReferenceMechanism:
             raise InputError(f"assemble_task: the task has angular components "
                              f"{[c for c in comps if c.startswith('w')]}; pass rotation=")
         p_t = None if position is None else check_vector(position, "position", size=3)
-        r_t = None if rotation is None else check_rotation(rotation, "rotation", atol=1e-9)
+        r_t = None if rotation is None else check_rotation(rotation, "rotation", atol=ROTATION_ATOL)
         row_lin = [i for i, c in enumerate(comps) if c.startswith("v")]
         row_ang = [i for i, c in enumerate(comps) if c.startswith("w")]
 
@@ -468,7 +456,7 @@ class ReferenceMechanism:
                 f"residual {total:.3g} > tol {tol:.3g} after {it} iterations (closures and "
                 "task together); the target may be outside the workspace, or the initial "
                 "guess too far")
-        return ReferenceAssembly(_readonly(x), float(np.linalg.norm(self._closure(x)[0])),
+        return ReferenceAssembly(readonly(x), float(np.linalg.norm(self._closure(x)[0])),
                         self.residual(x), it)
 
 

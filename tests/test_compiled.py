@@ -224,7 +224,8 @@ def test_batch_input_errors_are_clear():
     mech = lib.five_bar()
     with pytest.raises(InputError, match=r"q must have shape \(\*batch, 4\)"):
         mech.jacobians(np.zeros((3, 5)))
-    with pytest.raises(InputError, match=r"q\[1, 2\] \(q3\) is nan"):
+    with pytest.raises(InputError, match=r"q must contain only finite numbers; found nan at index "
+                                         r"\[1, 2\] \(q3\)"):
         mech.jacobians(np.where(np.arange(8).reshape(2, 4) == 6, np.nan, 0.0))
     with pytest.raises(InputError, match="do not broadcast"):
         mech.assemble(np.zeros((3, 4)), active_values=np.zeros((2, 2)))

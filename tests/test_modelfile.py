@@ -465,3 +465,107 @@ def test_task_and_mechanism_key_paths_are_placed_in_the_document(monkeypatch):
     line = _line_of(GOOD, 'child = "b"')
     assert info.value.key_path == ("joints", 1, "child")
     assert str(info.value) == f"<string>:{line}: joints[1].child: made-up problem"
+
+
+# ------------------------------------------- builder errors placed by their key path
+def _joint_table(name, kind, parent, child, extra=""):
+    return (f'[[joints]]\nname = "{name}"\ntype = "{kind}"\nparent = "{parent}"\n'
+            f'child = "{child}"\n{extra}\n')
+
+
+_PLANAR = GOOD.replace("bodies", "planar = true\nbodies").replace(
+    'components = ["vx", "vy"]', 'components = ["wz", "vx", "vy"]')
+
+
+def _with(text, block):
+    head, task = text.split("[task]")
+    return head + block + "[task]" + task
+
+
+# Errors only the builders find (the loader's own checks pass): each must land on the
+# line of its key, which the loader reads from ``exc.key_path`` alone.
+_BUILDER_CASES = [
+    ("universal-parallel-axes",
+     GOOD.replace('type = "revolute"\nparent = "a"', 'type = "universal"\nparent = "a"')
+     .replace('origin = { xyz = [1, 0, 0] }\naxis = [0, 0, 1]',
+              'origin = { xyz = [1, 0, 0] }\naxis = [0, 0, 1]\naxis2 = [0, 0, 2]'),
+     ("joints", 1, "axis2"), "axis2 = [0, 0, 2]", "must not be parallel to axis"),
+    ("floating-cut-joint",
+     _with(GOOD, '[[loops]]\nname = "c"\ntype = "floating"\nparent = "a"\nchild = "b"\n\n'),
+     ("loops", 0, "type"), 'type = "floating"', "a floating cut joint constrains nothing"),
+    ("cut-joint-without-axis",
+     _with(GOOD, '[[loops]]\nname = "c"\ntype = "revolute"\nparent = "a"\nchild = "b"\n\n'),
+     ("loops", 0, "axis"), '[[loops]]', "a revolute cut joint needs an axis"),
+    ("contact-tangent-parallel-to-normal",
+     CONTACT.replace("mu = 0.4", "mu = 0.4\ntangent = [0, 2, 0]"),
+     ("contacts", 0, "tangent"), "tangent = [0, 2, 0]", None),
+    ("planar-contact-normal-out-of-plane",
+     _with(_PLANAR, '[[contacts]]\nname = "touch"\ntype = "planar_pivot"\nparent = "b"\n'
+                    'child = "ground"\npoint = [1, 0, 0]\nnormal = [0, 1, 1]\n\n'),
+     ("contacts", 0, "normal"), "normal = [0, 1, 1]", "needs a normal in the xy plane"),
+    ("spatial-contact-in-planar-mechanism",
+     _with(_PLANAR, CONTACT.split("[task]")[0].split(GOOD.split("[task]")[0])[1]),
+     ("contacts", 0, "type"), 'type = "point_with_friction"', "needs planar contact models"),
+    ("body-already-a-child",
+     _with(GOOD, _joint_table("j3", "revolute", "ground", "b", "axis = [0, 0, 1]")),
+     ("joints", 2, "child"), 'child = "b"\naxis = [0, 0, 1]\n[task]',
+     "is already the child of joint 'j2'"),
+    ("ground-as-a-child",
+     _with(GOOD, _joint_table("j3", "revolute", "b", "ground", "axis = [0, 0, 1]")),
+     ("joints", 2, "child"), 'child = "ground"', "the ground cannot be a child"),
+    ("planar-task-component",
+     GOOD.replace("bodies", "planar = true\nbodies").replace(
+         'components = ["vx", "vy"]', 'components = ["vx", "vz"]'),
+     ("task", "components"), "components =", "a planar mechanism has only wz, vx, vy"),
+]
+
+
+@pytest.mark.parametrize(("text", "key_path", "needle", "what"),
+                         [c[1:] for c in _BUILDER_CASES], ids=[c[0] for c in _BUILDER_CASES])
+def test_builder_errors_are_placed_by_their_key_path(text, key_path, needle, what):
+    with pytest.raises(ModelError) as info:
+        loads_model(text)
+    assert info.value.key_path == key_path
+    line = _line_of(text, needle)
+    head = f"<string>:{line}: {format_key_path(key_path)}: "
+    assert str(info.value).startswith(head), str(info.value)
+    if what is not None:
+        assert what in str(info.value)
+
+
+@pytest.mark.parametrize(("text", "key_path", "needle", "what"),
+                         [c[1:] for c in _BUILDER_CASES], ids=[c[0] for c in _BUILDER_CASES])
+def test_builder_errors_need_no_message_to_be_placed(monkeypatch, text, key_path, needle, what):
+    """The loader reads the place from ``key_path`` only: with every builder message
+    reduced to a bare sentence, the errors still land on the same key and line."""
+    def bare(cls):
+        def build(*args, **kwargs):
+            try:
+                return cls(*args, **kwargs)
+            except ModelError as exc:
+                raise ModelError("something is wrong here", key_path=exc.key_path) from None
+        return build
+
+    for name in ("Joint", "LoopClosure", "Contact", "Task", "Mechanism"):
+        monkeypatch.setattr(modelfile, name, bare(getattr(modelfile, name)))
+    with pytest.raises(ModelError) as info:
+        loads_model(text)
+    assert info.value.key_path == key_path
+    assert str(info.value) == (f"<string>:{_line_of(text, needle)}: "
+                               f"{format_key_path(key_path)}: something is wrong here")
+
+
+def test_a_builder_error_without_key_path_is_placed_at_its_object(monkeypatch):
+    """No message parsing: a builder error that gives no key path is placed at the
+    object being built, whatever its message looks like."""
+    real_joint = modelfile.Joint
+
+    def joint(name, *args, **kwargs):
+        if name == "j2":
+            raise ModelError("joint 'j2'.axis: made-up problem")
+        return real_joint(name, *args, **kwargs)
+
+    monkeypatch.setattr(modelfile, "Joint", joint)
+    with pytest.raises(ModelError) as info:
+        loads_model(GOOD)
+    assert info.value.key_path == ("joints", 1)

@@ -424,31 +424,38 @@ def test_axes_near_the_float_limits_normalise_robustly(axis, unit):
 
 
 def test_non_finite_or_oversized_axes_are_rejected():
-    with pytest.raises(ModelError, match=r"joint 'j'\.axis: expected finite numbers; got "
-                                         r"\[1\.0, inf, 0\.0\]"):
+    with pytest.raises(ModelError, match=r"joint 'j'\.axis: axis must contain only finite "
+                                         r"numbers; found inf at index \[1\]") as info:
         Joint("j", "revolute", "ground", "a", axis=(1, np.inf, 0))
-    with pytest.raises(ModelError, match=r"joint 'j'\.axis: expected 3 finite real numbers"):
+    assert info.value.key_path == ("axis",)
+    with pytest.raises(ModelError, match=r"joint 'j'\.axis: axis must contain only finite "
+                                         r"numbers; an integer is too large for a float: an "
+                                         r"integer of 401 digits \(10000000…\) at index \[1\]"):
         Joint("j", "revolute", "ground", "a", axis=(1, 10**400, 0))
     with pytest.raises(InputError, match="plane_basis: normal must not be zero"):
         plane_basis((0.0, 0.0, 0.0))
 
 
 def test_check_q_names_the_bad_entry():
+    """The error names the index, the coordinate's label and the value."""
     mech = lib.five_bar()
-    head = r"q must be 4 finite numbers \(one per coordinate: q1, q2, q3, q4\); "
-    with pytest.raises(InputError, match=head + r"q\[0\] \(q1\) is nan$"):
+    head = r"q must contain only finite numbers; "
+    with pytest.raises(InputError, match=head + r"found nan at index \[0\] \(q1\)$"):
         mech.check_q([np.nan, 0, 0, 0])
-    with pytest.raises(InputError, match=head + r"q\[3\] \(q4\) is -inf$"):
+    with pytest.raises(InputError, match=head + r"found -inf at index \[3\] \(q4\)$"):
         mech.check_q([0, 0, 0, -np.inf])
-    with pytest.raises(InputError, match=head + r"q\[2\] \(q3\) is an integer of 401 digits"):
+    with pytest.raises(InputError, match=head + r"an integer is too large for a float: an "
+                                              r"integer of 401 digits \(10000000…\) at "
+                                              r"index \[2\] \(q3\)$"):
         mech.check_q([0, 0, 10**400, 0])
-    with pytest.raises(InputError, match=head + r"q\[1\] \(q2\) is 'x', not a finite real"):
+    with pytest.raises(InputError, match=r"q must be an array of real numbers; found 'x' at "
+                                         r"index \[1\] \(q2\)$"):
         mech.check_q([0, "x", 0, 0])
-    with pytest.raises(InputError, match=head + r"got shape \(3,\)$"):
+    with pytest.raises(InputError, match=r"q must have shape \(\*batch, 4\) \(one per "
+                                         r"coordinate: q1, q2, q3, q4\); got shape \(3,\)$"):
         mech.check_q([0, 0, 0])
-    with pytest.raises(InputError, match=r"active_values must be 2 finite numbers \(one per "
-                                         r"coordinate: q1, q3\); active_values\[1\] \(q3\) "
-                                         r"is nan"):
+    with pytest.raises(InputError, match=r"active_values must contain only finite numbers; "
+                                         r"found nan at index \[1\] \(q3\)"):
         mech.assemble(mech.zero(), active_values=[0.0, np.nan])
 
 
@@ -459,7 +466,7 @@ def test_cli_config_with_nan_names_the_entry(capsys):
 
     path = str(files("manipulability") / "data" / "models" / "five-bar.toml")
     assert main(["analyze", path, "--config", "nan,0,0,0"]) == 2
-    assert "q[0] (q1) is nan" in capsys.readouterr().err
+    assert "found nan at index [0] (q1)" in capsys.readouterr().err
 
 
 def test_mechanism_structure_errors_carry_the_key_path():
@@ -486,3 +493,95 @@ def test_mechanism_structure_errors_carry_the_key_path():
     with pytest.raises(ModelError, match=r"^joint 'k'\.parent: body 'b' is not connected to "
                                          r"'ground': joints \['k', 'l'\] form a cycle"):
         Mechanism(("a", "b"), (k, Joint("l", "revolute", "a", "b", axis=Z)), (), Task("a"))
+
+
+# --------------------------------------------------- key paths of builder errors
+_J = Joint("j", "revolute", "ground", "a", axis=Z)
+_PIVOT = dict(point=(0, 0, 0), normal=(0, 1, 0))
+
+
+@pytest.mark.parametrize(("build", "key_path"), [
+    (lambda: Joint("", "revolute", "ground", "a", axis=Z), ("name",)),
+    (lambda: Joint("j", "hinge", "ground", "a", axis=Z), ("type",)),
+    (lambda: Joint("j", "revolute", "ground", "a", origin=np.ones((4, 4)), axis=Z), ("origin",)),
+    (lambda: Joint("j", "revolute", "ground", "a", axis=Z, child_origin=np.eye(3)),
+     ("child_origin",)),
+    (lambda: Joint("j", "revolute", "ground", "a"), ("axis",)),
+    (lambda: Joint("j", "revolute", "ground", "a", axis=(0, 0, 0)), ("axis",)),
+    (lambda: Joint("j", "revolute", "ground", "a", axis=(0, np.nan, 1)), ("axis",)),
+    (lambda: Joint("j", "universal", "ground", "a", axis=Z), ("axis2",)),
+    (lambda: Joint("j", "universal", "ground", "a", axis=Z, axis2=(0, 0, -3)), ("axis2",)),
+    (lambda: Joint("j", "revolute", "ground", "a", axis=Z, active="yes"), ("active",)),
+    (lambda: LoopClosure("c", "floating", "a", "b"), ("type",)),
+    (lambda: LoopClosure("c", "prismatic", "a", "b"), ("axis",)),
+    (lambda: LoopClosure("c", "universal", "a", "b", axis=Z), ("axis2",)),
+    (lambda: Contact("c", "pointy", "a", "b", (0, 0, 0), Z), ("type",)),
+    (lambda: Contact("c", "rigid", "a", "b", (0, 0, 0), Z, mu=0.3), ("mu",)),
+    (lambda: Contact("c", "soft_finger", "a", "b", (0, 0, 0), Z, torsional_mu=-1.0),
+     ("torsional_mu",)),
+    (lambda: Contact("c", "custom", "a", "b", (0, 0, 0), Z), ("motion_basis",)),
+    (lambda: Contact("c", "point_with_friction", "a", "b", (0, np.inf, 0), Z), ("point",)),
+    (lambda: Contact("c", "point_with_friction", "a", "b", (0, 0, 0)), ("normal",)),
+    (lambda: Contact("c", "planar_pivot", "a", "b", (0, 0, 0), (0, 1, 1)), ("normal",)),
+    (lambda: Contact("c", "planar_pivot", "a", "b", **_PIVOT, tangent=X), ("tangent",)),
+    (lambda: Contact("c", "point_with_friction", "a", "b", (0, 0, 0), Z, tangent=(0, 0, 2)),
+     ("tangent",)),
+    (lambda: Contact("c", "rigid", "a", "b", child_origin=np.zeros((4, 4))), ("child_origin",)),
+    (lambda: Task("a", point=(0, 0)), ("point",)),
+    (lambda: Task("a", components=()), ("components",)),
+    (lambda: Task("a", components=("vx", "vw")), ("components", 1)),
+    (lambda: Task("a", components=("vx", "wz", "vx")), ("components", 2)),
+], ids=lambda v: None if callable(v) else "-".join(map(str, v)))
+def test_part_errors_carry_their_key_path(build, key_path):
+    """Paths count from the object being built (a joint's axis is ``("axis",)``)."""
+    with pytest.raises(ModelError) as info:
+        build()
+    assert info.value.key_path == key_path
+
+
+def _mech(**kw):
+    args = dict(bodies=("a",), joints=(_J,), loops=(), task=Task("a"))
+    args.update(kw)
+    return Mechanism(**args)
+
+
+@pytest.mark.parametrize(("kwargs", "key_path"), [
+    (dict(bodies=("a", "")), ("bodies", 1)),
+    (dict(bodies=("a", "a")), ("bodies", 1)),
+    (dict(bodies=("a", "b")), ("bodies", 1)),
+    (dict(bodies=("ground", "a")), ("bodies", 0)),
+    (dict(joints=(_J, "j2")), ("joints", 1)),
+    (dict(joints=(_J, Joint("j", "revolute", "a", "b", axis=Z)), bodies=("a", "b")),
+     ("joints", 1, "name")),
+    (dict(joints=(_J, Joint("k", "revolute", "ghost", "a", axis=Z))), ("joints", 1, "parent")),
+    (dict(joints=(_J, Joint("k", "revolute", "a", "ghost", axis=Z))), ("joints", 1, "child")),
+    (dict(joints=(_J, Joint("k", "revolute", "a", "ground", axis=Z))), ("joints", 1, "child")),
+    (dict(joints=(_J, Joint("k", "revolute", "a", "a", axis=Z))), ("joints", 1, "child")),
+    (dict(joints=(_J, Joint("k", "revolute", "ground", "a", axis=Z))), ("joints", 1, "child")),
+    (dict(bodies=("a", "b"), joints=(Joint("k", "revolute", "b", "a", axis=Z),
+                                     Joint("l", "revolute", "a", "b", axis=Z))),
+     ("joints", 0, "parent")),
+    (dict(loops=("c",)), ("loops", 0)),
+    (dict(loops=(LoopClosure("c", "spherical", "a", "ghost"),)), ("loops", 0, "child")),
+    (dict(loops=(LoopClosure("c", "spherical", "a", "a"),)), ("loops", 0, "child")),
+    (dict(loops=(LoopClosure("j", "spherical", "a", "ground"),)), ("loops", 0, "name")),
+    (dict(contacts=(None,)), ("contacts", 0)),
+    (dict(contacts=(Contact("c", "rigid", "ghost", "a"),)), ("contacts", 0, "parent")),
+    (dict(contacts=(Contact("c", "rigid", "a", "a"),)), ("contacts", 0, "child")),
+    (dict(contacts=(Contact("c", "planar_rigid", "a", "ground"),)), ("contacts", 0, "type")),
+    (dict(task="a"), ("task",)),
+    (dict(task=Task("ghost")), ("task", "body")),
+    (dict(task=Task("a", components=("wz", "vz")), planar=True), ("task", "components")),
+], ids=lambda v: "-".join(map(str, v)) if isinstance(v, tuple) else None)
+def test_mechanism_errors_carry_the_document_key_path(kwargs, key_path):
+    with pytest.raises(ModelError) as info:
+        _mech(**kwargs)
+    assert info.value.key_path == key_path
+
+
+def test_a_planar_mechanism_leaving_the_plane_names_the_joint():
+    mech = Mechanism(("a", "b"), (_J, Joint("k", "revolute", "a", "b", axis=X)), (),
+                     Task("b", components=("wz", "vx", "vy")), planar=True)
+    with pytest.raises(ModelError, match="from joint 'k'") as info:
+        mech.jacobians(mech.zero())
+    assert info.value.key_path == ("joints", 1)

@@ -46,6 +46,19 @@ COINCIDENT_RTOL = 1e-12
 #: A leg shorter than this, relative to the size of the geometry, has length zero
 #: (its two joints coincide): such a pose is rejected.
 ZERO_LENGTH_RTOL = 1e-9
+#: An axis or normal of a mechanism description shorter than this (absolute, in the
+#: units it is written in) has length zero and is rejected; any longer one is
+#: normalised (exactly, even near the float limits).
+ZERO_AXIS_ATOL = 1e-12
+#: Two unit axes whose cross product is shorter than this are parallel (the two axes
+#: of a universal joint must not be).
+PARALLEL_ATOL = 1e-9
+#: Largest out-of-plane (``z``) component of the unit normal of a planar contact.
+PLANAR_NORMAL_ATOL = 1e-12
+#: A body of a mechanism declared planar moves out of the plane when a joint twist on
+#: its path has a ``wx``, ``wy`` or ``vz`` component above this, relative to
+#: ``max(1, largest twist component)``.
+PLANAR_MOTION_RTOL = 1e-9
 
 
 def readonly(a: ArrayLike, dtype: DTypeLike | None = None) -> NDArray[Any]:
@@ -68,20 +81,70 @@ def _describe_shape(shape: tuple[int, ...]) -> str:
     return "(" + ", ".join(str(s) for s in shape) + (",)" if len(shape) == 1 else ")")
 
 
-def check_finite_array(x: ArrayLike, name: str) -> FloatArray:
-    """Convert ``x`` to a float array and reject NaN or infinite entries."""
+def _short(v: Any, limit: int = 60) -> str:
+    """``repr(v)``, shortened in the middle (a 400-digit integer, a long list)."""
+    text = repr(v)
+    if isinstance(v, int) and not isinstance(v, bool) and len(text) > limit:
+        return f"an integer of {len(text.lstrip('-'))} digits ({text[:8]}…)"
+    return text if len(text) <= limit else text[:limit - 21] + "…" + text[-20:]
+
+
+def _first_unconvertible(x: Any) -> tuple[tuple[int, ...], Any] | None:
+    """Index and value of the first entry of a nested list/tuple that is not a real
+    number a float can hold (``None`` when there is none or ``x`` is not a sequence)."""
+    if isinstance(x, (list, tuple)):
+        for i, v in enumerate(x):
+            found = _first_unconvertible(v)
+            if found is not None:
+                return (i, *found[0]), found[1]
+        return None
+    if isinstance(x, (str, bytes)) or x is None:
+        return (), x
+    try:
+        float(x)
+    except (TypeError, ValueError, OverflowError):
+        return (), x
+    return None
+
+
+def _where(index: Sequence[int], labels: Sequence[str] | None) -> str:
+    """``[0, 2]``, with the label of the last index when ``labels`` are given:
+    ``[2] (q3)``."""
+    text = "[" + ", ".join(str(int(i)) for i in index) + "]"
+    if labels is not None and len(index) and 0 <= int(index[-1]) < len(labels):
+        text += f" ({labels[int(index[-1])]})"
+    return text
+
+
+def check_finite_array(x: ArrayLike, name: str, *,
+                       labels: Sequence[str] | None = None) -> FloatArray:
+    """Convert ``x`` to a float array and reject NaN or infinite entries.
+
+    The error names the first bad entry: its index, the label of its last index
+    when ``labels`` (one per entry of the last axis) are given, and its value.
+    """
     try:
         arr = np.asarray(x, dtype=float)
-    except OverflowError as exc:
-        raise InputError(f"{name} must contain only finite numbers; an integer is too large "
-                         "for a float") from exc
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{name} must be an array of real numbers; got {type(x).__name__}") from exc
+    except (OverflowError, TypeError, ValueError) as exc:
+        found = _first_unconvertible(x)
+        if found is not None and found[0]:
+            index, value = found
+            if isinstance(exc, OverflowError):
+                raise InputError(f"{name} must contain only finite numbers; an integer is too "
+                                 f"large for a float: {_short(value)} at index "
+                                 f"{_where(index, labels)}") from None
+            raise InputError(f"{name} must be an array of real numbers; found {_short(value)} "
+                             f"at index {_where(index, labels)}") from None
+        if isinstance(exc, OverflowError):
+            raise InputError(f"{name} must contain only finite numbers; an integer is too "
+                             "large for a float") from None
+        raise InputError(f"{name} must be an array of real numbers; got "
+                         f"{type(x).__name__}") from None
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
-        where = "[" + ", ".join(str(int(i)) for i in bad) + "]"
         raise InputError(
-            f"{name} must contain only finite numbers; found {arr[tuple(bad)]} at index {where}"
+            f"{name} must contain only finite numbers; found {arr[tuple(bad)]} at index "
+            f"{_where(bad, labels)}"
         )
     return arr
 
@@ -108,16 +171,24 @@ def check_matrix_stack(x: ArrayLike, name: str, *, rows: int | None = None,
     return arr
 
 
-def check_vector(x: ArrayLike, name: str, *, size: int | None = None) -> FloatArray:
-    """A finite float array of shape ``(*batch, size)``."""
-    arr = check_finite_array(x, name)
+def check_vector(x: ArrayLike, name: str, *, size: int | None = None,
+                 labels: Sequence[str] | None = None) -> FloatArray:
+    """A finite float array of shape ``(*batch, size)``.
+
+    ``labels`` (one per component, e.g. coordinate names) are named in the errors:
+    the expected components, and the label of a bad entry beside its index.
+    """
+    arr = check_finite_array(x, name, labels=labels)
+    per = "" if labels is None else f" (one per coordinate: {', '.join(labels)})"
     if arr.ndim < 1:
         if size is not None:
-            raise InputError(f"{name} must have shape (*batch, {size}); got shape () (a scalar)")
-        raise InputError(f"{name} must be a vector of shape (*batch, n); got a scalar")
+            raise InputError(f"{name} must have shape (*batch, {size}){per}; got shape () "
+                             "(a scalar)")
+        raise InputError(f"{name} must be a vector of shape (*batch, n){per}; got a scalar")
     if size is not None and arr.shape[-1] != size:
         raise InputError(
-            f"{name} must have shape (*batch, {size}); got shape {_describe_shape(arr.shape)}"
+            f"{name} must have shape (*batch, {size}){per}; got shape "
+            f"{_describe_shape(arr.shape)}"
         )
     return arr
 

@@ -244,35 +244,19 @@ _PREFIX_RE = re.compile(
     r"(?:\.[A-Za-z_]\w*(?:\[\d+\])*)*: ")
 
 
-def _locate(exc: ModelError, owners: list[tuple[str, str, str]],
-            base: KeyPath = ()) -> tuple[KeyPath, str]:
+def _locate(exc: ModelError, base: KeyPath = ()) -> tuple[KeyPath, str]:
     """Key path (in the document) and text of an error raised by the
     :mod:`~manipulability.multibody` constructors.
 
-    The place comes from ``exc.key_path`` when the builder gives one (relative to the
-    object it builds; ``base`` is that object's own path in the document: the
-    joint's ``("joints", 1)``, the task's ``("task",)``, ``()`` for the mechanism).
-    Otherwise it is read from the message (``joint 'q2'.child: …``,
-    ``task.components: …``, ``loops[1].name: …``), with ``owners`` holding
-    ``(kind, name, path)``: ``("joint", "q2", "joints[1]")``.
+    The place is ``exc.key_path``, relative to the object the constructor builds;
+    ``base`` is that object's own path in the document (the joint's ``("joints", 1)``,
+    the task's ``("task",)``, ``()`` for the mechanism). The text is the message
+    without its location prefix (``joint 'q2'.child: ``), which the file error
+    replaces by the document's key path and line.
     """
     msg = str(exc)
-    if exc.key_path:
-        m = _PREFIX_RE.match(msg)
-        return (*base, *exc.key_path), msg[m.end():] if m else msg
-    for kind, name, path in owners:
-        head = f"{kind} {name!r}"
-        if msg.startswith(head + ": "):
-            return _parse_key_path(path), msg[len(head) + 2:]
-        if msg.startswith(head + "."):
-            key, sep, what = msg[len(head) + 1:].partition(": ")
-            if sep and re.fullmatch(r"[A-Za-z_]\w*", key):
-                return _parse_key_path(f"{path}.{key}"), what
-    m = re.match(r"((?:bodies|joints|loops|contacts|task)(?:\[\d+\])?(?:\.\w+)?): (.*)$",
-                 msg, re.S)
-    if m:
-        return _parse_key_path(m.group(1)), m.group(2)
-    return base, msg
+    m = _PREFIX_RE.match(msg)
+    return (*base, *exc.key_path), msg[m.end():] if m else msg
 
 
 def _type(ctx: _Ctx, table: dict[str, Any], path: str) -> str:
@@ -358,7 +342,6 @@ def _build(data: Any, ctx: _Ctx) -> Mechanism:
                                                 f"active[{act.index(a)}]); list each active "
                                                 "joint once")
         active_names = set(act)
-    owners: list[tuple[str, str, str]] = []
     joints = []
     for i, jt in enumerate(joints_raw):
         path = f"joints[{i}]"
@@ -375,12 +358,11 @@ def _build(data: Any, ctx: _Ctx) -> Mechanism:
         for key in ("origin", "child_origin"):
             if key in jt:
                 kwargs[key] = _pose(ctx, jt[key], f"{path}.{key}")
-        owners.append(("joint", names[i], path))
         try:
             joints.append(Joint(names[i], kind, parent, child, axis=axis, axis2=axis2,
                                 active=active or names[i] in active_names, **kwargs))
         except ModelError as exc:
-            raise ctx.error(*_locate(exc, owners[-1:], ("joints", i))) from None
+            raise ctx.error(*_locate(exc, ("joints", i))) from None
     loops = []
     for i, lt in enumerate(_list_of_tables(ctx, data, "loops")):
         path = f"loops[{i}]"
@@ -396,14 +378,12 @@ def _build(data: Any, ctx: _Ctx) -> Mechanism:
         for key in ("axis", "axis2"):
             if key in lt:
                 kwargs[key] = _axis(ctx, lt[key], f"{path}.{key}")
-        owners.append(("loop", lname, path))
         try:
             loops.append(LoopClosure(lname, kind, parent, child, **kwargs))
         except ModelError as exc:
-            raise ctx.error(*_locate(exc, owners[-1:], ("loops", i))) from None
+            raise ctx.error(*_locate(exc, ("loops", i))) from None
     contacts = [_contact(ctx, ct, i, known)
                 for i, ct in enumerate(_list_of_tables(ctx, data, "contacts"))]
-    owners += [("contact", c.name, f"contacts[{i}]") for i, c in enumerate(contacts)]
     if "task" not in data:
         raise ctx.error("task", "missing; expected a [task] table with body, point, "
                                 "components")
@@ -422,13 +402,13 @@ def _build(data: Any, ctx: _Ctx) -> Mechanism:
     try:
         task = Task(body, point, tuple(comps))
     except ModelError as exc:
-        raise ctx.error(*_locate(exc, owners, ("task",))) from None
+        raise ctx.error(*_locate(exc, ("task",))) from None
     try:
         return Mechanism(tuple(bodies), tuple(joints), tuple(loops), task, name=name,
                          description=description, ground=ground, planar=planar,
                          contacts=tuple(contacts))
     except ModelError as exc:
-        raise ctx.error(*_locate(exc, owners)) from None
+        raise ctx.error(*_locate(exc)) from None
 
 
 _CONTACT_TYPES = tuple(t.value for t in ContactType)
@@ -481,12 +461,11 @@ def _contact(ctx: _Ctx, ct: Any, index: int, known: list[str]) -> Contact:
     try:
         return Contact(name, kind, parent, child, point, normal, **kw)
     except ModelError as exc:
-        raise ctx.error(*_locate(exc, [("contact", name, path)], ("contacts", index))) \
-            from None
+        raise ctx.error(*_locate(exc, ("contacts", index))) from None
 
 
 # --------------------------------------------------------------------- lines
-_PATH_RE = re.compile(r"([A-Za-z_]+)(?:\[(\d+)\])?")
+_PATH_RE = re.compile(r"([A-Za-z_]\w*)(?:\[(\d+)\])?")
 
 
 def _toml_lines(text: str) -> LineFinder:

@@ -32,11 +32,12 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
+from .._validation import PLANAR_MOTION_RTOL, readonly
 from ..errors import ModelError
 from ..spatial import exp_rotation, exp_twist, log_rotation, log_transform, right_jacobian, skew
 
@@ -55,12 +56,6 @@ JOINT_CODES: dict[str, int] = {
 }
 _PLANAR_IDX = np.array([2, 3, 4])
 _TASK_COMPONENTS = ("wx", "wy", "wz", "vx", "vy", "vz")
-
-
-def _ro(a: Any) -> Any:
-    out = np.array(a)
-    out.setflags(write=False)
-    return out
 
 
 def _inv(t: FloatArray) -> FloatArray:
@@ -188,6 +183,8 @@ class CompiledMechanism:
     planar : bool
     joint_names : tuple of str
         Tree joints in topological order (a parent's joint before its children's).
+    joint_index : ndarray of int, shape (n_joints,)
+        Position of each of them in the mechanism's ``joints``.
     joint_parent, joint_child : ndarray of int, shape (n_joints,)
     joint_type : ndarray of int, shape (n_joints,)
         Codes of :data:`JOINT_CODES`.
@@ -226,6 +223,7 @@ class CompiledMechanism:
     body_names: tuple[str, ...]
     planar: bool
     joint_names: tuple[str, ...]
+    joint_index: IntArray
     joint_parent: IntArray
     joint_child: IntArray
     joint_type: IntArray
@@ -514,19 +512,30 @@ class CompiledMechanism:
 
     def check_planar(self, kin: Kinematics) -> None:
         """Raise :class:`ModelError` when a body of a planar mechanism moves out of the
-        xy plane (a twist with ``wx``, ``wy`` or ``vz`` components)."""
+        xy plane (a twist with ``wx``, ``wy`` or ``vz`` components); its ``key_path`` is
+        the first joint on the body's path whose twist leaves the plane,
+        ``("joints", i)``."""
         a = np.abs(kin.S)
         out_col = a[:, [0, 1, 5]].max(axis=1)  # (B, n)
         all_col = a.max(axis=1)
         out_b = (out_col[:, None, :] * self.body_mask).max(axis=-1, initial=0.0)  # (B, nb)
         all_b = (all_col[:, None, :] * self.body_mask).max(axis=-1, initial=0.0)
-        bad = out_b > 1e-9 * np.maximum(1.0, all_b)
+        bad = out_b > PLANAR_MOTION_RTOL * np.maximum(1.0, all_b)
         if np.any(bad):
             b = int(np.flatnonzero(bad.any(axis=0))[0])
+            conf = int(np.flatnonzero(bad[:, b])[0])
+            cols = (out_col[conf] * self.body_mask[b]
+                    > PLANAR_MOTION_RTOL * max(1.0, float(all_b[conf, b])))
+            col = int(np.flatnonzero(cols)[0]) if cols.any() else int(np.argmax(
+                out_col[conf] * self.body_mask[b]))
+            k = int(np.flatnonzero((self.joint_col <= col)
+                                   & (col < self.joint_col + self.joint_dof))[0])
             raise ModelError(f"mechanism {self.mechanism_name!r} is declared planar but body "
                              f"{self.body_names[b]!r} moves out of the xy plane (its twist "
-                             "has wx, wy or vz components); joint axes must be along z "
-                             "(revolute) or in the xy plane (prismatic)")
+                             "has wx, wy or vz components, from joint "
+                             f"{self.joint_names[k]!r}); joint axes must be along z "
+                             "(revolute) or in the xy plane (prismatic)",
+                             key_path=("joints", int(self.joint_index[k])))
 
 
 def compile_mechanism(mech: Mechanism) -> CompiledMechanism:
@@ -578,38 +587,39 @@ def compile_mechanism(mech: Mechanism) -> CompiledMechanism:
         body_names=body_names,
         planar=bool(mech.planar),
         joint_names=tuple(j.name for j in order),
-        joint_parent=_ro(np.array([index[j.parent] for j in order], dtype=ints)),
-        joint_child=_ro(np.array([index[j.child] for j in order], dtype=ints)),
-        joint_type=_ro(np.array([JOINT_CODES[j.type] for j in order], dtype=ints)),
-        joint_axis=_ro(stack([z if j.axis is None else j.axis for j in order], (3,))),
-        joint_axis2=_ro(stack([z if j.axis2 is None else j.axis2 for j in order], (3,))),
-        joint_origin=_ro(stack([j.origin for j in order], (4, 4))),
-        joint_child_origin_inv=_ro(stack([_inv(j.child_origin) for j in order], (4, 4))),
-        joint_col=_ro(np.array([cols[j.name].start for j in order], dtype=ints)),
-        joint_dof=_ro(np.array([j.dof for j in order], dtype=ints)),
-        body_mask=_ro(mask),
+        joint_index=readonly(np.array(mech._order, dtype=ints)),
+        joint_parent=readonly(np.array([index[j.parent] for j in order], dtype=ints)),
+        joint_child=readonly(np.array([index[j.child] for j in order], dtype=ints)),
+        joint_type=readonly(np.array([JOINT_CODES[j.type] for j in order], dtype=ints)),
+        joint_axis=readonly(stack([z if j.axis is None else j.axis for j in order], (3,))),
+        joint_axis2=readonly(stack([z if j.axis2 is None else j.axis2 for j in order], (3,))),
+        joint_origin=readonly(stack([j.origin for j in order], (4, 4))),
+        joint_child_origin_inv=readonly(stack([_inv(j.child_origin) for j in order], (4, 4))),
+        joint_col=readonly(np.array([cols[j.name].start for j in order], dtype=ints)),
+        joint_dof=readonly(np.array([j.dof for j in order], dtype=ints)),
+        body_mask=readonly(mask),
         loop_names=tuple(lp.name for lp in loops),
-        loop_parent=_ro(np.array([index[lp.parent] for lp in loops], dtype=ints)),
-        loop_child=_ro(np.array([index[lp.child] for lp in loops], dtype=ints)),
-        loop_type=_ro(np.array([JOINT_CODES[lp.type] for lp in loops], dtype=ints)),
-        loop_axis=_ro(stack([z if lp.axis is None else lp.axis for lp in loops], (3,))),
-        loop_axis2=_ro(stack([z if lp.axis2 is None else lp.axis2 for lp in loops], (3,))),
-        loop_origin=_ro(stack([lp.origin for lp in loops], (4, 4))),
-        loop_child_origin=_ro(stack([lp.child_origin for lp in loops], (4, 4))),
-        loop_sign=_ro(stack([sign(lp.parent, lp.child) for lp in loops], (n,))),
-        loop_rows=_ro(np.array(lrows, dtype=ints)),
-        loop_jc_rows=_ro(np.array(jrows, dtype=ints)),
+        loop_parent=readonly(np.array([index[lp.parent] for lp in loops], dtype=ints)),
+        loop_child=readonly(np.array([index[lp.child] for lp in loops], dtype=ints)),
+        loop_type=readonly(np.array([JOINT_CODES[lp.type] for lp in loops], dtype=ints)),
+        loop_axis=readonly(stack([z if lp.axis is None else lp.axis for lp in loops], (3,))),
+        loop_axis2=readonly(stack([z if lp.axis2 is None else lp.axis2 for lp in loops], (3,))),
+        loop_origin=readonly(stack([lp.origin for lp in loops], (4, 4))),
+        loop_child_origin=readonly(stack([lp.child_origin for lp in loops], (4, 4))),
+        loop_sign=readonly(stack([sign(lp.parent, lp.child) for lp in loops], (n,))),
+        loop_rows=readonly(np.array(lrows, dtype=ints)),
+        loop_jc_rows=readonly(np.array(jrows, dtype=ints)),
         contact_names=tuple(c.name for c in contacts),
-        contact_parent=_ro(np.array([index[c.parent] for c in contacts], dtype=ints)),
-        contact_child=_ro(np.array([index[c.child] for c in contacts], dtype=ints)),
-        contact_origin=_ro(stack([c.origin for c in contacts], (4, 4))),
-        contact_child_origin=_ro(stack([c.child_origin for c in contacts], (4, 4))),
-        contact_basis=tuple(_ro(np.asarray(c.basis, dtype=float)) for c in contacts),
-        contact_col=_ro(np.array(ccols, dtype=ints)),
-        contact_sign=_ro(stack([sign(c.parent, c.child) for c in contacts], (n,))),
+        contact_parent=readonly(np.array([index[c.parent] for c in contacts], dtype=ints)),
+        contact_child=readonly(np.array([index[c.child] for c in contacts], dtype=ints)),
+        contact_origin=readonly(stack([c.origin for c in contacts], (4, 4))),
+        contact_child_origin=readonly(stack([c.child_origin for c in contacts], (4, 4))),
+        contact_basis=tuple(readonly(np.asarray(c.basis, dtype=float)) for c in contacts),
+        contact_col=readonly(np.array(ccols, dtype=ints)),
+        contact_sign=readonly(stack([sign(c.parent, c.child) for c in contacts], (n,))),
         task_body=index[mech.task.body],
-        task_point=_ro(np.asarray(mech.task.point, dtype=float)),
-        task_rows=_ro(np.array([_TASK_COMPONENTS.index(c) for c in mech.task.components],
+        task_point=readonly(np.asarray(mech.task.point, dtype=float)),
+        task_rows=readonly(np.array([_TASK_COMPONENTS.index(c) for c in mech.task.components],
                                dtype=ints)),
         mechanism_name=mech.name,
     )

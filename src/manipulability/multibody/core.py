@@ -68,10 +68,19 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_vector, readonly
+from .._validation import (
+    PARALLEL_ATOL,
+    PLANAR_NORMAL_ATOL,
+    ROTATION_ATOL,
+    ZERO_AXIS_ATOL,
+    check_finite_array,
+    check_vector,
+    readonly,
+    readonly_float,
+)
 from ..analysis import Analysis
 from ..contacts import ContactModel, ContactType, contact_frame, contact_model
-from ..errors import AssemblyError, InputError, ModelError
+from ..errors import AssemblyError, InputError, KeyPath, ModelError, format_key_path
 from ..solvers import LeastSquaresResult, damped_gauss_newton
 from ..spatial import check_rotation, check_transform, exp_rotation, log_rotation
 from ..system import System
@@ -106,19 +115,10 @@ JOINT_TYPES: tuple[str, ...] = tuple(JOINT_DOF)
 TASK_COMPONENTS: tuple[str, ...] = ("wx", "wy", "wz", "vx", "vy", "vz")
 _PLANAR_COMPONENTS = ("wz", "vx", "vy")
 _PLANAR_IDX = np.array([2, 3, 4])
-_AXIS_ATOL = 1e-12
-
-
-def _readonly(a: ArrayLike) -> FloatArray:
-    out = np.array(a, dtype=float)
-    out.setflags(write=False)
-    return out
-
-
 def _check_type(kind: str, where: str) -> str:
     if not isinstance(kind, str) or kind not in JOINT_DOF:
-        raise ModelError(f"{where}: unknown joint type {kind!r}; expected one of: "
-                         f"{', '.join(JOINT_TYPES)}")
+        raise ModelError(f"{where}.type: unknown joint type {kind!r}; expected one of: "
+                         f"{', '.join(JOINT_TYPES)}", key_path=("type",))
     return kind
 
 
@@ -135,39 +135,6 @@ def _unit(a: FloatArray) -> tuple[FloatArray, float]:
     return scaled / nrm, big * nrm  # the length may be inf; the direction never is
 
 
-def _finite_vector(x: ArrayLike, name: str, size: int,
-                   labels: Sequence[str] | None = None) -> FloatArray:
-    """``x`` as a float vector of shape ``(size,)`` with finite entries; the error names
-    the first bad entry (index, label when given, value)."""
-    def what() -> str:
-        if labels is None:
-            return f"{name} must be {size} finite numbers"
-        return (f"{name} must be {size} finite numbers (one per coordinate: "
-                f"{', '.join(labels)})")
-    try:
-        arr = np.asarray(x, dtype=float)
-    except (TypeError, ValueError, OverflowError):
-        arr = None
-    if arr is None:
-        seq = list(x) if isinstance(x, (list, tuple)) and len(x) == size else None
-        for i, v in enumerate(seq or ()):
-            try:
-                float(v)
-            except (TypeError, ValueError, OverflowError):
-                lab = f" ({labels[i]})" if labels is not None else ""
-                raise InputError(f"{what()}; {name}[{i}]{lab} is {_short(v)}, not a "
-                                 "finite real number") from None
-        raise InputError(f"{what()}; got {_short(x)}")
-    if arr.shape != (size,):
-        raise InputError(f"{what()}; got shape {arr.shape}")
-    bad = np.flatnonzero(~np.isfinite(arr))
-    if bad.size:
-        i = int(bad[0])
-        lab = f" ({labels[i]})" if labels is not None else ""
-        raise InputError(f"{what()}; {name}[{i}]{lab} is {arr[i]}")
-    return arr
-
-
 def _first_repeat(items: Sequence[Any]) -> tuple[int, int] | None:
     """``(k, first)``: the first index ``k`` whose item already occurred, at ``first``."""
     seen: dict[Any, int] = {}
@@ -178,39 +145,40 @@ def _first_repeat(items: Sequence[Any]) -> tuple[int, int] | None:
     return None
 
 
-def _short(v: Any, limit: int = 60) -> str:
-    """``repr(v)``, shortened in the middle (a 400-digit integer, a long list)."""
-    text = repr(v)
-    if isinstance(v, int) and not isinstance(v, bool) and len(text) > limit:
-        return f"an integer of {len(text.lstrip('-'))} digits ({text[:8]}…)"
-    return text if len(text) <= limit else text[:limit - 21] + "…" + text[-20:]
-
-
-def _check_axis(axis: ArrayLike, where: str) -> FloatArray:
+def _model_vector(x: ArrayLike, where: str, key: str, size: int = 3) -> FloatArray:
+    """``x`` as ``size`` finite numbers, for the field ``key`` of the object described
+    as ``where`` (``joint 'j'``); a :class:`ModelError` with ``key_path=(key,)``."""
     try:
-        a = np.asarray(axis, dtype=float)
-    except (TypeError, ValueError, OverflowError) as exc:
-        raise ModelError(f"{where}: expected 3 finite real numbers; got {axis!r}") from exc
-    if a.shape != (3,):
-        raise ModelError(f"{where}: expected a vector of length 3; got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ModelError(f"{where}: expected finite numbers; got {a.tolist()}")
-    unit, nrm = _unit(a)
-    if nrm < _AXIS_ATOL:
-        raise ModelError(f"{where}: an axis must have non-zero length; got {a.tolist()}")
-    return _readonly(unit)
-
-
-def _check_pose(pose: ArrayLike | None, where: str) -> FloatArray:
-    if pose is None:
-        return _readonly(np.eye(4))
-    try:
-        t = check_transform(pose, where)
+        v = check_finite_array(x, key)
     except InputError as exc:
-        raise ModelError(f"{where}: {exc}") from exc
+        raise ModelError(f"{where}.{key}: {exc}", key_path=(key,)) from None
+    if v.shape != (size,):
+        raise ModelError(f"{where}.{key}: expected a vector of length {size}; got shape "
+                         f"{v.shape}", key_path=(key,))
+    return v
+
+
+def _check_axis(axis: ArrayLike, where: str, key: str) -> FloatArray:
+    """A unit axis from a non-zero finite 3-vector (field ``key`` of ``where``)."""
+    a = _model_vector(axis, where, key)
+    unit, nrm = _unit(a)
+    if nrm < ZERO_AXIS_ATOL:
+        raise ModelError(f"{where}.{key}: an axis must have non-zero length; got {a.tolist()}",
+                         key_path=(key,))
+    return readonly_float(unit)
+
+
+def _check_pose(pose: ArrayLike | None, where: str, key: str) -> FloatArray:
+    if pose is None:
+        return readonly_float(np.eye(4))
+    try:
+        t = check_transform(pose, key)
+    except InputError as exc:
+        raise ModelError(f"{where}.{key}: {exc}", key_path=(key,)) from None
     if t.shape != (4, 4):
-        raise ModelError(f"{where}: expected one 4×4 transform; got shape {t.shape}")
-    return _readonly(t)
+        raise ModelError(f"{where}.{key}: expected one 4×4 transform; got shape {t.shape}",
+                         key_path=(key,))
+    return readonly_float(t)
 
 
 def plane_basis(normal: ArrayLike) -> FloatArray:
@@ -234,7 +202,9 @@ def plane_basis(normal: ArrayLike) -> FloatArray:
     InputError
         ``normal`` is not 3 finite numbers, or is zero.
     """
-    raw = _finite_vector(normal, "plane_basis: normal", 3)
+    raw = check_vector(normal, "plane_basis: normal", size=3)
+    if raw.shape != (3,):
+        raise InputError(f"plane_basis: normal must have shape (3,); got shape {raw.shape}")
     n, nrm = _unit(raw)
     if nrm == 0.0:
         raise InputError(f"plane_basis: normal must not be zero; got {raw.tolist()}")
@@ -257,7 +227,8 @@ class Body:
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
-            raise ModelError(f"body name must be a non-empty string; got {self.name!r}")
+            raise ModelError(f"body name must be a non-empty string; got {self.name!r}",
+                             key_path=("name",))
 
 
 @dataclass(frozen=True, eq=False)
@@ -291,42 +262,45 @@ class Joint:
     type: str
     parent: str
     child: str
-    origin: ArrayField = field(default_factory=lambda: _readonly(np.eye(4)))
+    origin: ArrayField = field(default_factory=lambda: readonly_float(np.eye(4)))
     axis: ArrayField = None
     axis2: ArrayField = None
     active: bool = False
-    child_origin: ArrayField = field(default_factory=lambda: _readonly(np.eye(4)))
+    child_origin: ArrayField = field(default_factory=lambda: readonly_float(np.eye(4)))
 
     def __post_init__(self) -> None:
         where = f"joint {self.name!r}"
         if not isinstance(self.name, str) or not self.name:
-            raise ModelError(f"joint name must be a non-empty string; got {self.name!r}")
-        _check_type(self.type, f"{where}.type")
-        object.__setattr__(self, "origin", _check_pose(self.origin, f"{where}.origin"))
+            raise ModelError(f"joint name must be a non-empty string; got {self.name!r}",
+                             key_path=("name",))
+        _check_type(self.type, where)
+        object.__setattr__(self, "origin", _check_pose(self.origin, where, "origin"))
         object.__setattr__(self, "child_origin",
-                           _check_pose(self.child_origin, f"{where}.child_origin"))
+                           _check_pose(self.child_origin, where, "child_origin"))
         needs_axis = self.type not in ("spherical", "fixed", "floating")
         if needs_axis:
             if self.axis is None:
                 raise ModelError(f"{where}.axis: a {self.type} joint needs an axis "
-                                 "(3 numbers); none given")
-            object.__setattr__(self, "axis", _check_axis(self.axis, f"{where}.axis"))
+                                 "(3 numbers); none given", key_path=("axis",))
+            object.__setattr__(self, "axis", _check_axis(self.axis, where, "axis"))
         else:
             object.__setattr__(self, "axis", None)
         if self.type == "universal":
             if self.axis2 is None:
                 raise ModelError(f"{where}.axis2: a universal joint needs a second axis; "
-                                 "none given")
-            a2 = _check_axis(self.axis2, f"{where}.axis2")
+                                 "none given", key_path=("axis2",))
+            a2 = _check_axis(self.axis2, where, "axis2")
             assert self.axis is not None
-            if np.linalg.norm(np.cross(self.axis, a2)) < 1e-9:
+            if np.linalg.norm(np.cross(self.axis, a2)) < PARALLEL_ATOL:
                 raise ModelError(f"{where}.axis2: must not be parallel to axis "
-                                 f"{self.axis.tolist()}; got {a2.tolist()}")
+                                 f"{self.axis.tolist()}; got {a2.tolist()}",
+                                 key_path=("axis2",))
             object.__setattr__(self, "axis2", a2)
         else:
             object.__setattr__(self, "axis2", None)
         if not isinstance(self.active, (bool, np.bool_)):
-            raise ModelError(f"{where}.active: expected true or false; got {self.active!r}")
+            raise ModelError(f"{where}.active: expected true or false; got {self.active!r}",
+                             key_path=("active",))
         object.__setattr__(self, "active", bool(self.active))
 
     @property
@@ -376,34 +350,36 @@ class LoopClosure:
     type: str
     parent: str
     child: str
-    origin: ArrayField = field(default_factory=lambda: _readonly(np.eye(4)))
-    child_origin: ArrayField = field(default_factory=lambda: _readonly(np.eye(4)))
+    origin: ArrayField = field(default_factory=lambda: readonly_float(np.eye(4)))
+    child_origin: ArrayField = field(default_factory=lambda: readonly_float(np.eye(4)))
     axis: ArrayField = None
     axis2: ArrayField = None
 
     def __post_init__(self) -> None:
         where = f"loop {self.name!r}"
         if not isinstance(self.name, str) or not self.name:
-            raise ModelError(f"loop name must be a non-empty string; got {self.name!r}")
-        _check_type(self.type, f"{where}.type")
+            raise ModelError(f"loop name must be a non-empty string; got {self.name!r}",
+                             key_path=("name",))
+        _check_type(self.type, where)
         if self.type == "floating":
             raise ModelError(f"{where}.type: a floating cut joint constrains nothing; "
-                             "remove the loop, or use a floating tree joint")
-        object.__setattr__(self, "origin", _check_pose(self.origin, f"{where}.origin"))
+                             "remove the loop, or use a floating tree joint",
+                             key_path=("type",))
+        object.__setattr__(self, "origin", _check_pose(self.origin, where, "origin"))
         object.__setattr__(self, "child_origin",
-                           _check_pose(self.child_origin, f"{where}.child_origin"))
+                           _check_pose(self.child_origin, where, "child_origin"))
         if self.type in ("spherical", "fixed"):
             object.__setattr__(self, "axis", None)
         else:
             if self.axis is None:
                 raise ModelError(f"{where}.axis: a {self.type} cut joint needs an axis; "
-                                 "none given")
-            object.__setattr__(self, "axis", _check_axis(self.axis, f"{where}.axis"))
+                                 "none given", key_path=("axis",))
+            object.__setattr__(self, "axis", _check_axis(self.axis, where, "axis"))
         if self.type == "universal":
             if self.axis2 is None:
                 raise ModelError(f"{where}.axis2: a universal cut joint needs a second "
-                                 "axis; none given")
-            object.__setattr__(self, "axis2", _check_axis(self.axis2, f"{where}.axis2"))
+                                 "axis; none given", key_path=("axis2",))
+            object.__setattr__(self, "axis2", _check_axis(self.axis2, where, "axis2"))
         else:
             object.__setattr__(self, "axis2", None)
 
@@ -474,9 +450,9 @@ class Contact:
     type: Any
     parent: str
     child: str
-    point: ArrayField = field(default_factory=lambda: _readonly(np.zeros(3)))
+    point: ArrayField = field(default_factory=lambda: readonly_float(np.zeros(3)))
     normal: ArrayField = None
-    child_origin: ArrayField = field(default_factory=lambda: _readonly(np.eye(4)))
+    child_origin: ArrayField = field(default_factory=lambda: readonly_float(np.eye(4)))
     tangent: ArrayField = None
     mu: float | None = None
     torsional_mu: float | None = None
@@ -488,39 +464,31 @@ class Contact:
     def __post_init__(self) -> None:
         where = f"contact {self.name!r}"
         if not isinstance(self.name, str) or not self.name:
-            raise ModelError(f"contact name must be a non-empty string; got {self.name!r}")
-        try:
-            mdl = contact_model(self.type, mu=self.mu, torsional_mu=self.torsional_mu,
-                                motion_basis=self.motion_basis)
-        except ModelError:
-            raise
-        except InputError as exc:
-            raise ModelError(f"{where}.{_contact_key(str(exc))}: {exc}") from None
+            raise ModelError(f"contact name must be a non-empty string; got {self.name!r}",
+                             key_path=("name",))
+        mdl = _contact_model(self, where)
         if isinstance(self.type, ContactModel) and (self.mu is not None
                                                     or self.torsional_mu is not None):
-            raise ModelError(f"{where}: give mu / torsional_mu to the ContactModel, not to "
-                             "the Contact")
-        try:
-            p = np.asarray(self.point, dtype=float)
-        except (TypeError, ValueError, OverflowError) as exc:
-            raise ModelError(f"{where}.point: expected 3 real numbers; got "
-                             f"{self.point!r}") from exc
-        if p.shape != (3,) or not np.all(np.isfinite(p)):
-            raise ModelError(f"{where}.point: expected 3 finite numbers; got shape {p.shape}")
+            raise ModelError(f"{where}.{'mu' if self.mu is not None else 'torsional_mu'}: "
+                             "give mu / torsional_mu to the ContactModel, not to the Contact",
+                             key_path=("mu" if self.mu is not None else "torsional_mu",))
+        p = _model_vector(self.point, where, "point")
         if self.normal is None:
             if mdl.kind not in (ContactType.RIGID, ContactType.PLANAR_RIGID):
                 raise ModelError(f"{where}.normal: a {mdl.kind.value} contact needs a normal "
-                                 "(3 numbers, parent's frame); none given")
+                                 "(3 numbers, parent's frame); none given",
+                                 key_path=("normal",))
             n = np.array([0.0, 0.0, 1.0]) if not mdl.planar else np.array([0.0, 1.0, 0.0])
         else:
-            n = np.array(_check_axis(self.normal, f"{where}.normal"))
+            n = np.array(_check_axis(self.normal, where, "normal"))
         if mdl.planar:
-            if abs(n[2]) > 1e-12:
+            if abs(n[2]) > PLANAR_NORMAL_ATOL:
                 raise ModelError(f"{where}.normal: a planar contact ({mdl.kind.value}) needs "
-                                 f"a normal in the xy plane; got {n.tolist()}")
+                                 f"a normal in the xy plane; got {n.tolist()}",
+                                 key_path=("normal",))
             if self.tangent is not None:
                 raise ModelError(f"{where}.tangent: a planar contact frame takes no tangent; "
-                                 "it is fixed by the normal")
+                                 "it is fixed by the normal", key_path=("tangent",))
             f2 = contact_frame(n[:2])
             rot = np.eye(3)
             rot[:2, :2] = f2
@@ -528,25 +496,24 @@ class Contact:
             emb[2, 0] = emb[3, 1] = emb[4, 2] = 1.0  # [ω, v_t, v_n] -> [ωz; v_x, v_y]
             basis = emb @ mdl.motion_basis
         else:
-            tan = None if self.tangent is None else _check_axis(self.tangent,
-                                                                 f"{where}.tangent")
+            tan = None if self.tangent is None else _check_axis(self.tangent, where, "tangent")
             try:
                 rot = contact_frame(n, tan)
             except InputError as exc:
-                raise ModelError(f"{where}.tangent: {exc}") from None
+                raise ModelError(f"{where}.tangent: {exc}", key_path=("tangent",)) from None
             basis = np.array(mdl.motion_basis)
-        object.__setattr__(self, "point", _readonly(p))
-        object.__setattr__(self, "normal", _readonly(n))
+        object.__setattr__(self, "point", readonly_float(p))
+        object.__setattr__(self, "normal", readonly_float(n))
         object.__setattr__(self, "tangent", None if self.tangent is None
-                           else _readonly(np.asarray(self.tangent, dtype=float)))
+                           else readonly_float(np.asarray(self.tangent, dtype=float)))
         object.__setattr__(self, "child_origin",
-                           _check_pose(self.child_origin, f"{where}.child_origin"))
+                           _check_pose(self.child_origin, where, "child_origin"))
         object.__setattr__(self, "model", mdl)
         pose = np.eye(4)
         pose[:3, :3] = rot
         pose[:3, 3] = p
-        object.__setattr__(self, "origin", _readonly(pose))
-        object.__setattr__(self, "basis", _readonly(basis))
+        object.__setattr__(self, "origin", readonly_float(pose))
+        object.__setattr__(self, "basis", readonly_float(basis))
 
     @property
     def dof(self) -> int:
@@ -580,27 +547,25 @@ class Task:
     """
 
     body: str
-    point: ArrayField = field(default_factory=lambda: _readonly(np.zeros(3)))
+    point: ArrayField = field(default_factory=lambda: readonly_float(np.zeros(3)))
     components: Sequence[str] = TASK_COMPONENTS
 
     def __post_init__(self) -> None:
-        try:
-            p = np.asarray(self.point, dtype=float)
-        except (TypeError, ValueError, OverflowError) as exc:
-            raise ModelError(f"task.point: expected 3 real numbers; got {self.point!r}") from exc
-        if p.shape != (3,) or not np.all(np.isfinite(p)):
-            raise ModelError(f"task.point: expected 3 finite numbers; got {p.tolist()}")
-        object.__setattr__(self, "point", _readonly(p))
+        p = _model_vector(self.point, "task", "point")
+        object.__setattr__(self, "point", readonly_float(p))
         comps = tuple(self.components)
         if not comps:
             raise ModelError("task.components: expected at least one of "
-                             f"{', '.join(TASK_COMPONENTS)}; got none")
-        for c in comps:
+                             f"{', '.join(TASK_COMPONENTS)}; got none",
+                             key_path=("components",))
+        for k, c in enumerate(comps):
             if c not in TASK_COMPONENTS:
                 raise ModelError(f"task.components: unknown component {c!r}; expected one "
-                                 f"of: {', '.join(TASK_COMPONENTS)}")
-        if len(set(comps)) != len(comps):
-            raise ModelError(f"task.components: repeated component in {list(comps)}")
+                                 f"of: {', '.join(TASK_COMPONENTS)}", key_path=("components", k))
+        rep = _first_repeat(comps)
+        if rep is not None:
+            raise ModelError(f"task.components: repeated component {comps[rep[0]]!r} in "
+                             f"{list(comps)}", key_path=("components", rep[0]))
         object.__setattr__(self, "components", comps)
 
 
@@ -687,60 +652,68 @@ class Mechanism:
     _parent_joint: Mapping[str, int] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        bodies = tuple(b if isinstance(b, Body) else Body(b) for b in self.bodies)
+        bodies = tuple(self._body(i, b) for i, b in enumerate(self.bodies))
         object.__setattr__(self, "bodies", bodies)
         object.__setattr__(self, "joints", tuple(self.joints))
         object.__setattr__(self, "loops", tuple(self.loops))
         object.__setattr__(self, "contacts", tuple(self.contacts))
         names = [b.name for b in bodies]
         if self.ground in names:
-            raise ModelError(f"bodies[{names.index(self.ground)}]: {self.ground!r} is the "
-                             "ground body and must not be listed among the bodies")
+            i = names.index(self.ground)
+            raise ModelError(f"bodies[{i}]: {self.ground!r} is the ground body and must not "
+                             "be listed among the bodies", key_path=("bodies", i))
         if "ground" in names:
-            raise ModelError(f"bodies[{names.index('ground')}]: 'ground' is reserved for the "
-                             f"fixed body (here named {self.ground!r}); give this body "
-                             "another name")
+            i = names.index("ground")
+            raise ModelError(f"bodies[{i}]: 'ground' is reserved for the fixed body (here "
+                             f"named {self.ground!r}); give this body another name",
+                             key_path=("bodies", i))
         rep = _first_repeat(names)
         if rep is not None:
             raise ModelError(f"bodies[{rep[0]}]: duplicate body name {names[rep[0]]!r} "
-                             f"(also bodies[{rep[1]}])")
+                             f"(also bodies[{rep[1]}])", key_path=("bodies", rep[0]))
         known = set(names) | {self.ground}
         valid = ", ".join([self.ground, *names])
-        keyed = ([(f"joints[{i}]", getattr(j, "name", "")) for i, j in enumerate(self.joints)]
-                 + [(f"loops[{i}]", getattr(lp, "name", "")) for i, lp in enumerate(self.loops)]
-                 + [(f"contacts[{i}]", getattr(c, "name", ""))
-                    for i, c in enumerate(self.contacts)])
+        keyed: list[tuple[KeyPath, str]] = (
+            [(("joints", i), getattr(j, "name", "")) for i, j in enumerate(self.joints)]
+            + [(("loops", i), getattr(lp, "name", "")) for i, lp in enumerate(self.loops)]
+            + [(("contacts", i), getattr(c, "name", "")) for i, c in enumerate(self.contacts)])
         rep = _first_repeat([n for _, n in keyed])
         if rep is not None:
-            raise ModelError(f"{keyed[rep[0]][0]}.name: duplicate name {keyed[rep[0]][1]!r} "
-                             f"(also {keyed[rep[1]][0]}.name); joints, loops and contacts "
-                             "need distinct names")
+            here, there = keyed[rep[0]][0], keyed[rep[1]][0]
+            raise ModelError(f"{format_key_path((*here, 'name'))}: duplicate name "
+                             f"{keyed[rep[0]][1]!r} (also {format_key_path((*there, 'name'))}); "
+                             "joints, loops and contacts need distinct names",
+                             key_path=(*here, "name"))
         parent_joint: dict[str, int] = {}
         for i, j in enumerate(self.joints):
             if not isinstance(j, Joint):
-                raise ModelError(f"joints[{i}]: expected a Joint; got {type(j).__name__}")
+                raise ModelError(f"joints[{i}]: expected a Joint; got {type(j).__name__}",
+                                 key_path=("joints", i))
             for role in ("parent", "child"):
                 b = getattr(j, role)
                 if b not in known:
                     raise ModelError(f"joint {j.name!r}.{role}: unknown body {b!r}; "
-                                     f"expected one of: {valid}")
+                                     f"expected one of: {valid}", key_path=("joints", i, role))
             if j.child == self.ground:
-                raise ModelError(f"joint {j.name!r}.child: the ground cannot be a child")
+                raise ModelError(f"joint {j.name!r}.child: the ground cannot be a child",
+                                 key_path=("joints", i, "child"))
             if j.child == j.parent:
                 raise ModelError(f"joint {j.name!r}.child: parent and child are the same "
-                                 f"body {j.child!r}")
+                                 f"body {j.child!r}", key_path=("joints", i, "child"))
             if j.child in parent_joint:
                 other = self.joints[parent_joint[j.child]].name
                 raise ModelError(
                     f"joint {j.name!r}.child: body {j.child!r} is already the child of "
                     f"joint {other!r}; a body has one parent joint in the spanning tree, "
-                    "close further connections with a loop (cut joint)")
+                    "close further connections with a loop (cut joint)",
+                    key_path=("joints", i, "child"))
             parent_joint[j.child] = i
         missing = [n for n in names if n not in parent_joint]
         if missing:
-            raise ModelError(f"bodies[{names.index(missing[0])}]: body {missing[0]!r} is not "
-                             "the child of any joint; every body needs a parent joint (bodies "
-                             f"without one: {', '.join(missing)})")
+            i = names.index(missing[0])
+            raise ModelError(f"bodies[{i}]: body {missing[0]!r} is not the child of any joint; "
+                             "every body needs a parent joint (bodies without one: "
+                             f"{', '.join(missing)})", key_path=("bodies", i))
         order: list[int] = []
         placed = {self.ground}
         remaining = list(range(len(self.joints)))
@@ -751,51 +724,67 @@ class Mechanism:
                 first = self.joints[remaining[0]]
                 raise ModelError(f"joint {first.name!r}.parent: body {first.parent!r} is not "
                                  f"connected to {self.ground!r}: joints {cyc} form a cycle "
-                                 "of parent links")
+                                 "of parent links", key_path=("joints", remaining[0], "parent"))
             for i in nxt:
                 order.append(i)
                 placed.add(self.joints[i].child)
             remaining = [i for i in remaining if i not in nxt]
-        for lp in self.loops:
+        for i, lp in enumerate(self.loops):
             if not isinstance(lp, LoopClosure):
-                raise ModelError(f"loops: expected LoopClosure objects; got "
-                                 f"{type(lp).__name__}")
+                raise ModelError(f"loops[{i}]: expected a LoopClosure; got "
+                                 f"{type(lp).__name__}", key_path=("loops", i))
             for role in ("parent", "child"):
                 b = getattr(lp, role)
                 if b not in known:
                     raise ModelError(f"loop {lp.name!r}.{role}: unknown body {b!r}; "
-                                     f"expected one of: {valid}")
+                                     f"expected one of: {valid}", key_path=("loops", i, role))
             if lp.parent == lp.child:
                 raise ModelError(f"loop {lp.name!r}.child: parent and child are the same "
-                                 f"body {lp.child!r}; a loop connects two different bodies")
+                                 f"body {lp.child!r}; a loop connects two different bodies",
+                                 key_path=("loops", i, "child"))
         for i, c in enumerate(self.contacts):
             if not isinstance(c, Contact):
-                raise ModelError(f"contacts[{i}]: expected a Contact; got {type(c).__name__}")
+                raise ModelError(f"contacts[{i}]: expected a Contact; got {type(c).__name__}",
+                                 key_path=("contacts", i))
             for role in ("parent", "child"):
                 b = getattr(c, role)
                 if b not in known:
                     raise ModelError(f"contact {c.name!r}.{role}: unknown body {b!r}; "
-                                     f"expected one of: {valid}")
+                                     f"expected one of: {valid}",
+                                     key_path=("contacts", i, role))
             if c.parent == c.child:
                 raise ModelError(f"contact {c.name!r}.child: parent and child are the same "
-                                 f"body {c.child!r}")
+                                 f"body {c.child!r}", key_path=("contacts", i, "child"))
             if c.planar != self.planar:
                 raise ModelError(
                     f"contact {c.name!r}.type: a {'planar' if self.planar else 'spatial'} "
                     f"mechanism needs {'planar' if self.planar else 'spatial'} contact models;"
-                    f" got {c.kind}")
+                    f" got {c.kind}", key_path=("contacts", i, "type"))
         if not isinstance(self.task, Task):
-            raise ModelError(f"task: expected a Task; got {type(self.task).__name__}")
+            raise ModelError(f"task: expected a Task; got {type(self.task).__name__}",
+                             key_path=("task",))
         if self.task.body not in known:
             raise ModelError(f"task.body: unknown body {self.task.body!r}; expected one of: "
-                             f"{valid}")
+                             f"{valid}", key_path=("task", "body"))
         if self.planar:
-            bad = [c for c in self.task.components if c not in _PLANAR_COMPONENTS]
+            bad = [k for k, c in enumerate(self.task.components) if c not in _PLANAR_COMPONENTS]
             if bad:
                 raise ModelError(f"task.components: a planar mechanism has only "
-                                 f"{', '.join(_PLANAR_COMPONENTS)}; got {bad}")
+                                 f"{', '.join(_PLANAR_COMPONENTS)}; got "
+                                 f"{[self.task.components[k] for k in bad]}",
+                                 key_path=("task", "components"))
         object.__setattr__(self, "_order", tuple(order))
         object.__setattr__(self, "_parent_joint", parent_joint)
+
+    @staticmethod
+    def _body(i: int, b: Any) -> Body:
+        """Entry ``i`` of ``bodies`` as a :class:`Body` (errors keyed ``("bodies", i)``)."""
+        if isinstance(b, Body):
+            return b
+        try:
+            return Body(b)
+        except ModelError as exc:
+            raise ModelError(f"bodies[{i}]: {exc}", key_path=("bodies", i)) from None
 
     # ------------------------------------------------------------------ layout
     @property
@@ -921,7 +910,7 @@ class Mechanism:
             t[:, :3, :3] = kin.rotation[i]
             t[:, :3, 3] = kin.position[i]
             t[:, 3, 3] = 1.0
-            out[b] = _readonly(t.reshape(*batch, 4, 4))
+            out[b] = readonly_float(t.reshape(*batch, 4, 4))
         return out
 
     def body_jacobian(self, q: ArrayLike, body: str, *,
@@ -949,7 +938,7 @@ class Mechanism:
         batch, kin = self._kinematics(q)
         i = cm.body_names.index(body)
         world = kin.position[i] + kin.rotation[i] @ pt
-        return _readonly(cm.body_jacobian(kin, i, world).reshape(*batch, 6, self.n))
+        return readonly_float(cm.body_jacobian(kin, i, world).reshape(*batch, 6, self.n))
 
     def residual(self, q: ArrayLike) -> dict[str, Any]:
         """Norm of each loop's and each contact's closure residual at ``q`` (position
@@ -977,7 +966,7 @@ class Mechanism:
             out[name] = np.linalg.norm(r[:, c0 + 6 * i:c0 + 6 * i + 6], axis=-1)
         if not batch:
             return {k: float(v[0]) for k, v in out.items()}
-        return {k: _readonly(v.reshape(batch)) for k, v in out.items()}
+        return {k: readonly_float(v.reshape(batch)) for k, v in out.items()}
 
     def jacobians(self, q: ArrayLike) -> System:
         """``J_C``, ``J_T`` and the structure of the mechanism at ``q``.
@@ -1146,22 +1135,9 @@ class Mechanism:
 
     @staticmethod
     def _check_rows(x: ArrayLike, name: str, size: int, labels: Sequence[str]) -> FloatArray:
-        """``x`` as finite floats of shape ``(*batch, size)``; one row checked as before."""
-        try:
-            arr = np.asarray(x, dtype=float)
-        except (TypeError, ValueError, OverflowError):
-            arr = None
-        if arr is None or arr.ndim <= 1:
-            return _finite_vector(x, name, size, labels)
-        if arr.shape[-1] != size:
-            raise InputError(f"{name} must have shape (*batch, {size}) (one column per "
-                             f"coordinate: {', '.join(labels)}); got shape {arr.shape}")
-        bad = np.argwhere(~np.isfinite(arr))
-        if bad.size:
-            where = tuple(int(i) for i in bad[0])
-            raise InputError(f"{name} must be finite; {name}[{', '.join(map(str, where))}] "
-                             f"({labels[where[-1]]}) is {arr[where]}")
-        return arr
+        """``x`` as finite floats of shape ``(*batch, size)``; errors name the bad entry
+        (index, coordinate label, value)."""
+        return check_vector(x, name, size=size, labels=labels)
 
     def _solve(self, fun: Any, free: NDArray[np.bool_], flat0: FloatArray,
                batch: tuple[int, ...], tol: float, max_iter: int, continuation: bool
@@ -1200,12 +1176,12 @@ class Mechanism:
         loops = self._split_residual(r, batch)
         closure = np.linalg.norm(r, axis=-1)
         if not batch:
-            return Assembly(_readonly(x[0]), float(closure[0]), loops,
+            return Assembly(readonly_float(x[0]), float(closure[0]), loops,
                             int(res.iterations[0]), bool(res.converged[0]),
                             float(total[0]))
-        return Assembly(_readonly(x.reshape(*batch, self.n)), _readonly(closure.reshape(batch)),
+        return Assembly(readonly_float(x.reshape(*batch, self.n)), readonly_float(closure.reshape(batch)),
                         loops, readonly(res.iterations.reshape(batch)),
-                        readonly(res.converged.reshape(batch)), _readonly(total.reshape(batch)))
+                        readonly(res.converged.reshape(batch)), readonly_float(total.reshape(batch)))
 
     def _raise_unless_converged(self, out: Assembly, res: LeastSquaresResult, tol: float,
                                 *, task: bool) -> None:
@@ -1250,7 +1226,7 @@ class Mechanism:
         """
         batch, kin = self._kinematics(q)
         point, rot = self.compile().task_pose(kin)
-        return _readonly(point.reshape(*batch, 3)), _readonly(rot.reshape(*batch, 3, 3))
+        return readonly_float(point.reshape(*batch, 3)), readonly_float(rot.reshape(*batch, 3, 3))
 
     def assemble_task(self, q: ArrayLike, *, position: ArrayLike | None = None,
                       rotation: ArrayLike | None = None, tol: float = 1e-10,
@@ -1303,7 +1279,7 @@ class Mechanism:
             raise InputError(f"assemble_task: the task has angular components "
                              f"{[c for c in comps if c.startswith('w')]}; pass rotation=")
         p_t = None if position is None else check_vector(position, "position", size=3)
-        r_t = None if rotation is None else check_rotation(rotation, "rotation", atol=1e-9)
+        r_t = None if rotation is None else check_rotation(rotation, "rotation", atol=ROTATION_ATOL)
         guess = self.check_q(q)
         shapes = [guess.shape[:-1]]
         if p_t is not None:
@@ -1394,14 +1370,40 @@ def _no_broadcast(a: tuple[int, ...], b: tuple[int, ...]) -> tuple[int, ...]:
                      "that do not broadcast")
 
 
-def _contact_key(message: str) -> str:
-    """The Contact field a :func:`~manipulability.contacts.contact_model` error is about."""
-    if message.startswith("unknown contact type"):
-        return "type"
-    for key in ("torsional_mu", "motion_basis", "mu"):
-        if key in message:
-            return key
-    return "type"
+def _contact_model(contact: Contact, where: str) -> ContactModel:
+    """The contact model of ``contact``; a :class:`ModelError` keyed by the field at
+    fault.
+
+    The fields are checked in turn (the type, then ``motion_basis``, ``mu`` and
+    ``torsional_mu`` added one at a time), so the failing step names the field.
+    """
+    kind = contact.type
+    if isinstance(kind, ContactModel):
+        return kind
+    steps: list[tuple[str, dict[str, Any]]] = [
+        ("type", {}),
+        ("motion_basis", {"motion_basis": contact.motion_basis}),
+        ("mu", {"mu": contact.mu}),
+        ("torsional_mu", {"torsional_mu": contact.torsional_mu}),
+    ]
+    given: dict[str, Any] = {}
+    mdl: ContactModel | None = None
+    for key, extra in steps:
+        given.update(extra)
+        try:
+            if key == "type":
+                ContactType(kind)  # only the type: the custom type needs its basis
+            else:
+                mdl = contact_model(kind, **given)
+        except (TypeError, ValueError) as exc:
+            if not isinstance(exc, InputError):
+                try:
+                    contact_model(kind)
+                except InputError as named:
+                    exc = named
+            raise ModelError(f"{where}.{key}: {exc}", key_path=(key,)) from None
+    assert mdl is not None
+    return mdl
 
 
 def __getattr__(name: str) -> Any:
