@@ -645,13 +645,18 @@ def _right_jacobian(xi: FloatArray) -> FloatArray:
 
 def _contact_residual(basis: FloatArray, fa: FloatArray, fb: FloatArray, w: FloatArray
                       ) -> tuple[FloatArray, FloatArray]:
-    """Closure residual ``log(exp(Hᵀ W)⁻¹ F_a⁻¹ F_b)`` of a contact (6 rows, ``F_b``'s
-    axes) and its derivative with respect to the contact coordinates ``W``
-    (``−J_r(Hᵀ W) Hᵀ``, exact at closure)."""
-    xi = basis @ w
-    e = exp_twist(xi)
-    r = log_transform(_inv(e) @ _inv(fa) @ fb)
-    return np.asarray(r, dtype=float), -_right_jacobian(xi) @ basis
+    """Closure residual ``log(G(W)⁻¹ F_a⁻¹ F_b)`` of a contact (6 rows, ``F_b``'s axes),
+    ``G(W) = Trans(V W) Rot(exp(Ω W))`` for ``Hᵀ = [Ω; V]``, and its derivative with
+    respect to the contact coordinates ``W``: minus the body twist of ``G`` per unit
+    rate, ``−[J_r(Ω W) Ω; Rot(Ω W)ᵀ V]`` (exact at closure)."""
+    phi = basis[:3] @ w
+    g = np.eye(4)
+    g[:3, :3] = exp_twist(np.concatenate([phi, np.zeros(3)]))[:3, :3]
+    g[:3, 3] = basis[3:] @ w
+    r = log_transform(_inv(g) @ _inv(fa) @ fb)
+    jr = _right_jacobian(np.concatenate([phi, np.zeros(3)]))[:3, :3]
+    dw = -np.vstack([jr @ basis[:3], g[:3, :3].T @ basis[3:]])
+    return np.asarray(r, dtype=float), dw
 
 
 def _planar_rows(w_world: FloatArray, rel_world: FloatArray, k: int) -> FloatArray:

@@ -20,6 +20,7 @@ from manipulability.multibody import library as lib
 from manipulability.spatial import exp_rotation, log_rotation, right_jacobian
 from manipulability.system import System
 from reference_multibody import ReferenceMechanism, _right_jacobian
+from test_multibody import CONTACT_CASES, CONTACT_IDS, _contact_pair
 
 SHAPES = [(), (7,), (3, 4)]
 
@@ -111,6 +112,25 @@ def _ref_assemble(ref, q, av):
         return ref.assemble(q, active_values=av)
     except AssemblyError:
         return None
+
+
+@pytest.mark.parametrize(("kind", "extra"), CONTACT_CASES, ids=CONTACT_IDS)
+def test_every_contact_type_equals_the_reference_away_from_w_zero(kind, extra):
+    """Contacts at random configurations with large contact coordinates (closed and
+    not): the compiled rows and residuals are the reference's."""
+    rng = np.random.default_rng(21)
+    mech, q0, _ = _contact_pair(kind, extra, rng)
+    q = q0 + 0.3 * rng.standard_normal((5, mech.n))
+    q[0] = q0
+    ref = ReferenceMechanism(mech)
+    sys_ = mech.jacobians(q)
+    res = mech.residual(q)
+    for i, qi in enumerate(q):
+        r = ref.jacobians(qi)
+        np.testing.assert_allclose(sys_.J_C[i], r.J_C, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(sys_.residual[i], r.residual, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(res["c"][i], ref.residual(qi)["c"], rtol=0, atol=1e-12)
+    assert sys_.residual[0] < 1e-12 < sys_.residual[1]
 
 
 @pytest.mark.parametrize(("name", "mech", "q0"),

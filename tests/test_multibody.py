@@ -241,61 +241,162 @@ def test_descriptions_are_immutable():
 # ------------------------------------------------------------------------- contacts
 CONTACT_CASES = [("point_with_friction", {"mu": 0.5}), ("frictionless_point", {}),
                  ("soft_finger", {"mu": 0.5, "torsional_mu": 0.01}), ("rigid", {}),
-                 ("custom", {"motion_basis": "random"})]
+                 ("custom", {"motion_basis": "random"}),
+                 ("custom", {"motion_basis": "screw"}),
+                 ("custom", {"motion_basis": "spin-and-slide"}),
+                 ("custom", {"motion_basis": "free-point"}),
+                 ("planar_frictionless_point", {}), ("planar_point_with_friction", {"mu": 0.3}),
+                 ("planar_pivot", {}), ("planar_rigid", {})]
+CONTACT_IDS = [k + ("-" + e["motion_basis"] if "motion_basis" in e else "")
+               for k, e in CONTACT_CASES]
+#: Contact models whose allowed motions are not closed under composition (two
+#: rotation axes): their holonomic model is exact at W = 0 only.
+NON_HOLONOMIC = {"soft_finger", "custom-random"}
+
+
+def contact_pose(basis, w):
+    """``G(W) = Trans(V W) Rot(exp(Ω W))`` for ``Hᵀ = [Ω; V]``: the relative pose of a
+    contact's child-side frame in its parent-side frame (the documented model)."""
+    basis = np.asarray(basis)
+    g = np.eye(4)
+    g[:3, :3] = exp_twist(np.concatenate([basis[:3] @ w, np.zeros(3)]))[:3, :3]
+    g[:3, 3] = basis[3:] @ w
+    return g
+
+
+def _custom_basis(which, rng):
+    if which == "random":
+        return rng.standard_normal((6, 2))
+    if which == "screw":  # one screw with pitch: rotation and translation mixed
+        return rng.standard_normal((6, 1))
+    if which == "free-point":  # the frictionless point's motions, columns mixed
+        return np.eye(6)[:, :5] @ rng.standard_normal((5, 5))
+    # spin about the normal and sliding in the tangent plane, columns mixed
+    return np.array([[0, 0, 1, 0, 0, 0], [0, 0, 0, 1, 0, 0], [0, 0, 0, 0, 1, 0]]).T \
+        @ rng.standard_normal((3, 3))
 
 
 def _contact_pair(kind, extra, rng):
-    """Body a on a revolute, body b floating; a contact a→b closed at random q and
-    random contact coordinates W."""
+    """Body a on a revolute, body b free (floating; planar joint for planar contacts);
+    a contact a→b closed at random q and random non-zero contact coordinates W."""
     from manipulability.multibody import Contact
 
-    if extra.get("motion_basis") == "random":
-        extra = {"motion_basis": rng.standard_normal((6, 2))}
-    joints = (Joint("f", "floating", "ground", "b", _random_pose(rng)),
-              Joint("r", "revolute", "ground", "a", _random_pose(rng), rng.standard_normal(3),
-                    active=True))
-    probe = Contact("c", kind, "a", "b", rng.standard_normal(3), rng.standard_normal(3),
-                    **extra)
-    free = Mechanism(("a", "b"), joints, (), Task("b"))
-    q = rng.uniform(-1, 1, 7)
-    w = rng.uniform(-0.5, 0.5, probe.dof)
+    if "motion_basis" in extra:
+        extra = {"motion_basis": _custom_basis(extra["motion_basis"], rng)}
+    planar = kind.startswith("planar")
+    if planar:
+        def pose():
+            return make_transform(rotation_about(Z, rng.uniform(-2, 2)),
+                                  [*rng.standard_normal(2), 0.0])
+        joints = (Joint("f", "planar", "ground", "b", pose(), Z),
+                  Joint("r", "revolute", "ground", "a", pose(), Z, active=True))
+        point, normal = [*rng.standard_normal(2), 0.0], [*rng.standard_normal(2), 0.0]
+        task = Task("b", components=("wz", "vx", "vy"))
+    else:
+        joints = (Joint("f", "floating", "ground", "b", _random_pose(rng)),
+                  Joint("r", "revolute", "ground", "a", _random_pose(rng),
+                        rng.standard_normal(3), active=True))
+        point, normal = rng.standard_normal(3), rng.standard_normal(3)
+        task = Task("b")
+    probe = Contact("c", kind, "a", "b", point, normal, **extra)
+    free = Mechanism(("a", "b"), joints, (), task, planar=planar)
+    nj = free.n
+    q = rng.uniform(-1, 1, nj)
+    w = rng.choice([-1.0, 1.0], probe.dof) * rng.uniform(0.3, 0.8, probe.dof)  # W ≠ 0
     poses = free.forward(q)
-    fb = poses["a"] @ probe.origin @ exp_twist(probe.basis @ w)
+    fb = poses["a"] @ probe.origin @ contact_pose(probe.basis, w)
     c = Contact("c", kind, "a", "b", probe.point, probe.normal,
                 np.linalg.solve(poses["b"], fb), **extra)
-    return Mechanism(("a", "b"), joints, (), Task("b"), contacts=(c,)), np.concatenate([q, w]), c
+    mech = Mechanism(("a", "b"), joints, (), task, contacts=(c,), planar=planar)
+    return mech, np.concatenate([q, w]), c
 
 
-@pytest.mark.parametrize(("kind", "extra"), CONTACT_CASES)
+@pytest.mark.parametrize(("kind", "extra"), CONTACT_CASES, ids=CONTACT_IDS)
 def test_contact_rows_are_the_residual_derivative_and_the_papers_rows(kind, extra):
     rng = np.random.default_rng(7)
     mech, q, c = _contact_pair(kind, extra, rng)
+    nj = mech.n - c.dof
+    assert np.all(np.abs(q[nj:]) >= 0.3)  # well away from W = 0
     assert mech.residual(q)["c"] < 1e-12
     jac = mech.jacobians(q)
-    assert jac.J_C.shape == (6, 7 + c.dof)
-    assert jac.rows_of("contact") == {"c": slice(0, 6)}
-    assert jac.columns_of("contact") == {"c": slice(7, 7 + c.dof)}
-    assert not jac.active[7:].any()
+    d = 3 if c.planar else 6
+    assert jac.J_C.shape == (d, nj + c.dof)
+    assert jac.rows_of("contact") == {"c": slice(0, d)}
+    assert jac.columns_of("contact") == {"c": slice(nj, nj + c.dof)}
+    assert not jac.active[nj:].any()
+    rows = [2, 3, 4] if c.planar else slice(None)
     h = 1e-6
     for i in range(mech.n):
         fd = (_closure_residual(mech, _perturb(mech, q, i, h))
               - _closure_residual(mech, _perturb(mech, q, i, -h))) / (2 * h)
-        np.testing.assert_allclose(jac.J_C[:, i], fd, atol=1e-6)
+        np.testing.assert_allclose(jac.J_C[:, i], fd[rows], atol=1e-6)
+        if c.planar:  # the dropped rows stay closed
+            np.testing.assert_allclose(fd[[0, 1, 5]], 0.0, atol=1e-6)
     # at zero contact coordinates the rows are the paper's eq. (5): the relative twist
     # of b w.r.t. a at the contact point in contact-frame axes, minus Hᵀ W
     q0 = q.copy()
-    q0[7:] = 0.0
+    q0[nj:] = 0.0
     poses = mech.forward(q0)
     fa = poses["a"] @ c.origin
     fb = poses["b"] @ c.child_origin
     rel = (mech.body_jacobian(q0, "b", point=c.child_origin[:3, 3])
            - mech.body_jacobian(q0, "a", point=c.point))
     rot = np.kron(np.eye(2), fb[:3, :3].T)
-    expected = np.hstack([(rot @ rel)[:, :7], -np.asarray(c.basis)])
+    expected = np.hstack([(rot @ rel)[:, :nj], -np.asarray(c.basis)])[rows]
     jc0 = mech.jacobians(q0).J_C
     # q0 is not closed (W changed); the tree part is evaluated at the same poses
-    np.testing.assert_allclose(jc0[:, 7:], expected[:, 7:], atol=1e-12)
+    np.testing.assert_allclose(jc0[:, nj:], expected[:, nj:], atol=1e-12)
     np.testing.assert_allclose(fa[:3, 3], poses["a"][:3, :3] @ c.point + poses["a"][:3, 3])
+
+
+@pytest.mark.parametrize(("kind", "extra"), CONTACT_CASES, ids=CONTACT_IDS)
+def test_the_allowed_relative_motions_are_the_models_at_every_w(kind, extra):
+    """At an assembled configuration with W far from zero, the relative twists the
+    contact allows — its columns of J_C, in the parent-side contact frame's axes at the
+    contact point — span exactly the model's ``Hᵀ``: a frictionless point slides in
+    the tangent plane and turns freely, without any normal velocity."""
+    rng = np.random.default_rng(11)
+    mech, q, c = _contact_pair(kind, extra, rng)
+    nj = mech.n - c.dof
+    g = contact_pose(c.basis, q[nj:])
+    rows = [2, 3, 4] if c.planar else slice(None)
+    spatial = np.zeros((6, c.dof))
+    spatial[rows] = -mech.jacobians(q).J_C[:, nj:]       # body twists of G, child axes
+    allowed = np.kron(np.eye(2), g[:3, :3]) @ spatial     # parent-side contact axes
+    basis = np.asarray(c.basis)
+    assert np.linalg.matrix_rank(allowed, tol=1e-9) == c.dof
+    # the component of the allowed twists outside span(Hᵀ)
+    q_h = np.linalg.qr(basis)[0] if c.dof else np.zeros((6, 0))
+    leak = np.linalg.norm(allowed - q_h @ (q_h.T @ allowed))
+    label = kind + ("-" + extra["motion_basis"] if "motion_basis" in extra else "")
+    if label in NON_HOLONOMIC:
+        assert leak > 1e-3  # documented: exact only at W = 0
+    else:
+        assert leak < 1e-12
+
+
+def test_frictionless_quadruped_slides_and_spins_exactly():
+    """Frictionless feet at the standing configuration (non-zero contact rotations):
+    the trunk can spin about z and slide in x and y with every actuator locked, and
+    nothing else (no wx, wy or vz component)."""
+    from manipulability.multibody import Contact
+
+    base = lib.quadruped()
+    contacts = tuple(Contact(c.name, "frictionless_point", c.parent, c.child, c.point,
+                             c.normal, c.child_origin) for c in base.contacts)
+    mech = Mechanism(base.bodies, base.joints, base.loops, base.task, contacts=contacts)
+    q_std = lib.quadruped_configuration()
+    nj = q_std.size - 12
+    q = np.concatenate([q_std[:nj]] + [np.concatenate([q_std[nj + 3 * k:nj + 3 * k + 3],
+                                                       [0.0, 0.0]]) for k in range(4)])
+    assert np.abs(q[nj:]).max() > 0.5
+    assert max(mech.residual(q).values()) < 1e-12
+    res = mech.analyze(q)
+    assert res.is_unstable and res.n_unstable == 3
+    dirs = res.unstable_directions                        # task rows wx wy wz vx vy vz
+    basis = np.eye(6)[:, [2, 3, 4]]                       # wz, vx, vy
+    np.testing.assert_allclose(dirs @ np.linalg.pinv(dirs) @ basis, basis, atol=1e-12)
+    np.testing.assert_allclose(dirs[[0, 1, 5]], 0.0, atol=1e-12)
 
 
 def _reactuated(mech, active):

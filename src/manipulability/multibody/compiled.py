@@ -39,7 +39,7 @@ from numpy.typing import NDArray
 
 from .._validation import PLANAR_MOTION_RTOL, readonly
 from ..errors import ModelError
-from ..spatial import exp_rotation, exp_twist, log_rotation, log_transform, right_jacobian, skew
+from ..spatial import exp_rotation, log_rotation, log_transform, right_jacobian, skew
 
 if TYPE_CHECKING:
     from .core import Mechanism
@@ -378,28 +378,34 @@ class CompiledMechanism:
         for i in range(len(self.contact_names)):
             ra, pa = self._frame(kin, int(self.contact_parent[i]), self.contact_origin[i])
             rb, pb = self._frame(kin, int(self.contact_child[i]), self.contact_child_origin[i])
-            basis = self.contact_basis[i]
+            basis = self.contact_basis[i]  # Hᵀ = [Ω; V]
             cs = slice(int(self.contact_col[i]), int(self.contact_col[i + 1]))
-            xi = kin.q[:, cs] @ basis.T
-            e = exp_twist(xi, check=False)
-            ret = np.swapaxes(e[:, :3, :3], -1, -2)
+            w = kin.q[:, cs]
+            # G(W) = Trans(V W) Rot(exp(Ω W)): slide in the tangent plane, then turn
+            # about the contact point
+            phi = w @ basis[:3].T
+            rgt = np.swapaxes(exp_rotation(phi, check=False), -1, -2)
             rat = np.swapaxes(ra, -1, -2)
-            # log(exp(ξ)⁻¹ F_a⁻¹ F_b)
+            # log(G(W)⁻¹ F_a⁻¹ F_b)
             t = np.zeros((nb, 4, 4))
-            t[:, :3, :3] = ret @ (rat @ rb)
-            t[:, :3, 3] = (ret @ ((rat @ (pb - pa)[..., None])[..., 0] - e[:, :3, 3])[..., None]
-                           )[..., 0]
+            t[:, :3, :3] = rgt @ (rat @ rb)
+            t[:, :3, 3] = (rgt @ ((rat @ (pb - pa)[..., None])[..., 0] - w @ basis[3:].T
+                                  )[..., None])[..., 0]
             t[:, 3, 3] = 1.0
             sl = slice(c_rows + 6 * i, c_rows + 6 * i + 6)
             r_all[:, sl] = log_transform(t, check=False)
-            # relative twist at fb's origin in fb's axes, minus J_r(ξ) Hᵀ Ẇ
+            # relative twist at fb's origin in fb's axes, minus the body twist of G:
+            # [J_r(Ω W) Ω; Rot(Ω W)ᵀ V] Ẇ
             rbt = np.swapaxes(rb, -1, -2)
             wp = np.zeros((nb, 6, 6))
             wp[:, :3, :3] = rbt
             wp[:, 3:, 3:] = rbt
             wp[:, 3:, :3] = -rbt @ skew(pb, check=False)
             d = self._apply(wp, kin.S, self.contact_sign[i], out=d_all[:, sl])
-            d[:, :, cs] -= right_jacobian(xi, check=False) @ basis
+            jr = right_jacobian(np.concatenate([phi, np.zeros_like(phi)], axis=-1),
+                                check=False)[:, :3, :3]
+            d[:, :3, cs] -= jr @ basis[:3]
+            d[:, 3:, cs] -= rgt @ basis[3:]
             if jc and self.planar:
                 planar_blocks.append(d[:, _PLANAR_IDX])
         j_c: FloatArray | None = None

@@ -398,9 +398,9 @@ class Contact:
     the contact adds ``r = model.n_motions`` **passive** coordinates ``W`` (the
     relative motions the contact allows, paper eq. 5: ``v⁺ + Hᵀ W = v⁻``) and ``d``
     closure rows (6 spatial, 3 planar): the relative twist of ``child`` with
-    respect to ``parent`` at the contact point, in contact-frame axes, minus
-    ``Hᵀ W``. At zero contact coordinates these rows are exactly the paper's
-    ``v⁻ − v⁺ − Hᵀ W``.
+    respect to ``parent`` at the contact point, in contact-frame axes, minus the
+    allowed motion (Notes). At zero contact coordinates these rows are exactly the
+    paper's ``v⁻ − v⁺ − Hᵀ Ẇ``.
 
     Parameters
     ----------
@@ -437,13 +437,20 @@ class Contact:
 
     Notes
     -----
-    Coordinates ``W`` of a contact: the relative pose of the child-side contact frame
-    in the parent-side one is ``exp(Hᵀ W)`` (twist exponential, contact-frame
-    axes). Rates are ``Ẇ``; the allowed relative twist is ``J_r(Hᵀ W) Hᵀ Ẇ``
-    (``J_r`` the right Jacobian of the exponential), equal to ``Hᵀ Ẇ`` at ``W = 0``
-    and for point contacts with friction (pure rotations) spanning the same
-    space for every ``W``. For soft-finger and custom models, whose constraints are
-    non-holonomic in general, this is a holonomic model that is exact at ``W = 0``.
+    Coordinates ``W`` of a contact, with ``Hᵀ = [Ω; V]`` (rotational and
+    translational rows, contact-frame axes): the relative pose of the child-side
+    contact frame in the parent-side one is ``G(W) = Trans(V W) · Rot(exp(Ω W))``, a
+    slide in the tangent plane followed by a rotation about the contact point. Rates
+    are ``Ẇ``; the allowed relative twist, in the parent-side contact axes at the
+    contact point, is ``[J_l(Ω W) Ω; V] Ẇ`` (``J_l`` the left Jacobian of SO(3)),
+    equal to ``Hᵀ Ẇ`` at ``W = 0``. The contact point's velocity ``V Ẇ`` stays in the
+    span of ``V`` for every ``W``, and the angular part spans the allowed rotations
+    when there are none, one axis or all three: the allowed motions are exactly
+    those of ``Hᵀ`` for every ``W`` for point contacts with and without friction,
+    rigid contacts, the planar types, and custom bases of that kind (with the
+    sliding independent of the rotations when all three are allowed). Two rotation
+    axes (the soft finger) are non-holonomic: the model is exact at ``W = 0`` and
+    along either axis alone.
     """
 
     name: str
