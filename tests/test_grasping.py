@@ -305,7 +305,7 @@ def test_quadruped_standing_on_the_ground():
 
 def test_quadruped_on_ice_is_unstable():
     # frictionless feet, their frames re-attached so that the standing pose has zero
-    # contact coordinates (where the builder's sliding coordinates are exact)
+    # contact coordinates (the non-zero ones: test_quadruped_on_ice_away_from_w_zero)
     base = lib.quadruped()
     q0 = lib.quadruped_configuration()
     poses = base.forward(q0)
@@ -395,3 +395,79 @@ def test_planar_grasp_components_are_spelled_wz():
     assert g.stability().labels == ("wz", "vx", "vy")
     with pytest.raises(InputError, match="expected one of: wz, vx, vy"):
         Grasp(g.fingers, g.contacts, task_point=g.task_point, task_components=["w"])
+
+
+def test_quadruped_on_ice_away_from_w_zero():
+    """The feet keep their frames (contact rotations ``φ + κ`` at the standing pose):
+    sliding stays in the ground plane for every contact coordinate."""
+    base = lib.quadruped()
+    q0 = lib.quadruped_configuration()
+    feet = [replace(c, type="frictionless_point", mu=None) for c in base.contacts]
+    mech = Mechanism(base.bodies, base.joints, base.loops, base.task, contacts=tuple(feet))
+    q = np.concatenate([q0[:18]] + [np.concatenate([q0[18 + 3 * k:21 + 3 * k], [0.0, 0.0]])
+                                    for k in range(4)])
+    assert max(mech.residual(q).values()) < 1e-12 and np.abs(q[18:]).max() > 0.5
+    stab = gr.grasp_stability(as_system(mech, q), object="trunk")
+    assert not stab.ok
+    same_subspace(stab.directions, np.eye(6)[:, [2, 3, 4]], atol=1e-12)
+
+
+def _sliding_bar():
+    base = lib.planar_two_finger_grasp()
+    mech = with_contact_type(base, "planar_frictionless_point")
+    return as_system(mech, padded(base, mech, lib.planar_two_finger_configuration()))
+
+
+def test_the_load_decision_is_a_rank_decision_with_its_tolerance_and_margin():
+    from manipulability.linalg import DEFAULT_RTOL
+
+    sysm = _sliding_bar()  # the bar slides along x with the fingers locked
+    push = gr.friction_feasibility(sysm, [0.0, 1.0, 0.5], object="bar")
+    assert not push.feasible and "the load cannot be resisted" in push.method
+    dec = push.load_decision
+    assert dec is push.decisions[-1] and int(dec.rank) == 1 and dec.rtol == DEFAULT_RTOL
+    assert float(dec.margin) > 1e6  # |unresisted| / |f_T| = 0.89: far from the threshold
+    # the same decision, with a tolerance that accepts a 1e-3 relative unresisted part
+    slight = [0.0, 1e-3, 0.5]
+    assert int(gr.friction_feasibility(sysm, slight, object="bar").load_decision.rank) == 1
+    loose = gr.friction_feasibility(sysm, slight, object="bar", rtol=1e-2)
+    assert int(loose.load_decision.rank) == 0 and loose.load_decision.rtol == 1e-2
+    assert "cannot be resisted" not in loose.method
+    # a resisted load: rank 0, every decision of the statics reported with its margin
+    held = gr.friction_feasibility(sysm, [0.0, 0.0, 0.3], object="bar")
+    assert int(held.load_decision.rank) == 0
+    st = gr.grasp_statics(sysm, [0.0, 0.0, 0.3], object="bar")
+    names = [d.name for d in st.decisions]
+    assert names == ["rank of J_Cp", "rank of the object motion with every actuator locked",
+                     "rank of the internal contact forces"]
+    assert held.decisions[:-1] == st.decisions or [d.name for d in held.decisions[:-1]] == names
+    assert all(float(d.margin) >= 1.0 for d in st.decisions)
+    assert st.decision is min(st.decisions, key=lambda d: float(d.margin))
+
+
+def test_a_failing_lp_is_a_convergence_error(monkeypatch):
+    from types import SimpleNamespace
+
+    from manipulability.errors import ConvergenceError
+
+    def broken(*args, **kwargs):
+        return SimpleNamespace(status=4, message="numerical difficulties encountered")
+
+    base = lib.planar_two_finger_grasp()
+    mech = with_contact_type(base, "planar_point_with_friction", mu=0.5)
+    sysm = as_system(mech, padded(base, mech, lib.planar_two_finger_configuration()))
+    assert gr.friction_feasibility(sysm, object="bar").method.startswith("lp: inscribed")
+    monkeypatch.setattr(gr, "linprog", broken)
+    for method in ("lp", "socp"):
+        with pytest.raises(ConvergenceError, match=r"friction LP failed \(HiGHS status 4\): "
+                                                   r"numerical difficulties"):
+            gr.friction_feasibility(sysm, object="bar", method=method)
+
+
+def test_one_vector_inputs_reject_batches():
+    chain = PlanarChain([1.0, 1.0])
+    with pytest.raises(InputError, match=r"q must be one vector of shape \(2,\), not a batch; "
+                                         r"got shape \(3, 2\)"):
+        Finger.from_chain(chain, np.zeros((3, 2)))
+    with pytest.raises(InputError, match=r"f_T must be one vector of shape \(3,\)"):
+        gr.grasp_statics(_sliding_bar(), np.zeros((2, 3)), object="bar")

@@ -172,14 +172,18 @@ def check_matrix_stack(x: ArrayLike, name: str, *, rows: int | None = None,
 
 
 def check_vector(x: ArrayLike, name: str, *, size: int | None = None,
-                 labels: Sequence[str] | None = None) -> FloatArray:
-    """A finite float array of shape ``(*batch, size)``.
+                 labels: Sequence[str] | None = None, single: bool = False) -> FloatArray:
+    """A finite float array of shape ``(*batch, size)`` (``(size,)`` when ``single``).
 
     ``labels`` (one per component, e.g. coordinate names) are named in the errors:
     the expected components, and the label of a bad entry beside its index.
     """
     arr = check_finite_array(x, name, labels=labels)
     per = "" if labels is None else f" (one per coordinate: {', '.join(labels)})"
+    if single and arr.ndim != 1:
+        want = "n" if size is None else str(size)
+        raise InputError(f"{name} must be one vector of shape ({want},){per}, not a batch; "
+                         f"got shape {_describe_shape(arr.shape)}")
     if arr.ndim < 1:
         if size is not None:
             raise InputError(f"{name} must have shape (*batch, {size}){per}; got shape () "

@@ -61,7 +61,7 @@ from ._validation import check_positive, check_vector
 from ._validation import readonly_float as _ro
 from .contacts import ContactModel, ContactType, cone_margin, linearized_cone
 from .ellipsoid import Ellipsoid
-from .errors import InputError
+from .errors import ConvergenceError, InputError
 from .linalg import DEFAULT_RTOL, RankDecision, decide_rank, masked_pinv, svd
 from .spatial import exp_twist
 from .system import System
@@ -157,6 +157,11 @@ class GraspStatics:
         unstable grasp): its projection on the unstable object twists.
     constraint_forces : ndarray, shape (k,)
         The multipliers ``f_C`` of every constraint row.
+    decisions : tuple of RankDecision
+        Every rank decision behind these forces, each with its tolerance and
+        margin: the rank of ``J_Cp`` (its pseudo-inverse and null spaces), the rank of
+        the object motion with every actuator locked (which part of ``f_T`` is
+        ``unresisted``), and the rank of the internal forces (``internal_basis``).
     """
 
     f_T: FloatArray
@@ -166,6 +171,12 @@ class GraspStatics:
     internal_basis: FloatArray
     unresisted: FloatArray
     constraint_forces: FloatArray
+    decisions: tuple[RankDecision, ...] = ()
+
+    @property
+    def decision(self) -> RankDecision | None:
+        """The closest of :attr:`decisions` (smallest margin), ``None`` if there are none."""
+        return min(self.decisions, key=lambda d: float(d.margin)) if self.decisions else None
 
 
 #: The statics of contacts of any system.
@@ -198,6 +209,9 @@ class FrictionFeasibility:
         The internal-force coordinates ``η`` (in ``GraspStatics.internal_basis``).
     method : str
         ``"lp"`` or ``"socp"``, with the solver details.
+    decisions : tuple of RankDecision
+        The rank decisions behind the verdict, with their tolerances and margins: those
+        of the statics (:attr:`GraspStatics.decisions`), then :attr:`load_decision`.
     """
 
     feasible: bool
@@ -207,6 +221,13 @@ class FrictionFeasibility:
     contact_margins: FloatArray
     internal: FloatArray
     method: str
+    decisions: tuple[RankDecision, ...] = ()
+
+    @property
+    def load_decision(self) -> RankDecision | None:
+        """Whether the load can be resisted: the rank (0 or 1) of the part of ``f_T`` that
+        no contact forces produce, relative to ``|f_T|``; rank 1 means it cannot."""
+        return self.decisions[-1] if self.decisions else None
 
 
 # --------------------------------------------------------------- system → grasp form
@@ -525,9 +546,7 @@ def grasp_statics(system: Any, f_T: ArrayLike | None = None, *, object: Any = No
     """
     f = _form(system, object, contacts)
     d = f.d
-    ft = np.zeros(d) if f_T is None else check_vector(f_T, "f_T", size=d)
-    if ft.ndim != 1:
-        raise InputError(f"f_T must have shape ({d},); got shape {ft.shape}")
+    ft = np.zeros(d) if f_T is None else check_vector(f_T, "f_T", size=d, single=True)
     stab = grasp_stability(f, rtol=rtol)
     un = stab.directions
     unres = un @ (un.T @ ft)
@@ -535,30 +554,30 @@ def grasp_statics(system: Any, f_T: ArrayLike | None = None, *, object: Any = No
     jcp = f.J_C[:, ~f.active]
     jca = f.J_C[:, f.active]
     top, toa = f.T_o[:, ~f.active], f.T_o[:, f.active]
-    _, nfp, _ = _passive_null(f, rtol)
+    _, nfp, dec_p = _passive_null(f, rtol)
     if jcp.size:
         u, s, vh = svd(jcp.T)
-        dec = decide_rank("rank of J_Cp", s, rtol, np.asarray(_spectral(f.J_C)))
-        f_c = masked_pinv(u, s, vh, dec.rank) @ (-(top.T @ ft_res))
+        f_c = masked_pinv(u, s, vh, dec_p.rank) @ (-(top.T @ ft_res))
     else:
         f_c = np.zeros(f.J_C.shape[0])
     lam = f.wrench_map @ f_c + f.load_map @ ft_res
     tau = jca.T @ f_c + toa.T @ ft_res
-    basis = _orth(f.wrench_map @ nfp, rtol)
+    basis, dec_i = _orth(f.wrench_map @ nfp, rtol, "rank of the internal contact forces")
     return GraspStatics(_ro(ft), _ro(lam), _ro(f.wrench_axes @ lam), _ro(tau), _ro(basis),
-                        _ro(unres), _ro(f_c))
+                        _ro(unres), _ro(f_c), (*stab.decisions, dec_i))
 
 
 #: Another name of :func:`grasp_statics`: the contact forces of any system.
 contact_forces = grasp_statics
 
 
-def _orth(a: FloatArray, rtol: float) -> FloatArray:
+def _orth(a: FloatArray, rtol: float, name: str) -> tuple[FloatArray, RankDecision]:
+    """Orthonormal basis of the range of ``a`` and the rank decision behind it."""
     if a.size == 0:
-        return np.zeros((a.shape[0], 0))
+        return np.zeros((a.shape[0], 0)), decide_rank(name, np.zeros(0), rtol, np.asarray(0.0))
     u, s, _ = svd(a)
-    r = int(decide_rank("rank", s, rtol).rank)
-    return np.ascontiguousarray(u[:, :r])
+    dec = decide_rank(name, s, rtol)
+    return np.ascontiguousarray(u[:, :int(dec.rank)]), dec
 
 
 def internal_forces(system: Any, *, object: Any = None, contacts: Any = None,
@@ -658,13 +677,18 @@ def friction_feasibility(system: Any, f_T: ArrayLike | None = None, *, object: A
         limit what is reachable: gaps much below 1e-7 stall.
     max_iter : int, keyword-only
     rtol : float, keyword-only
-        Rank tolerance of the statics.
+        Rank tolerance of the statics and of the decision whether the load can be
+        resisted at all (its unresisted part against ``|f_T|``; reported as
+        :attr:`FrictionFeasibility.load_decision`).
 
     Raises
     ------
     InputError
         A frictional contact without ``mu``, non-positive ``max_normal_force``,
         unknown method.
+    ConvergenceError
+        The LP solver failed for a reason other than infeasibility (the message
+        gives its status).
     """
     if method not in ("lp", "socp"):
         raise InputError(f"unknown method {method!r}; expected one of: lp, socp")
@@ -683,16 +707,25 @@ def friction_feasibility(system: Any, f_T: ArrayLike | None = None, *, object: A
     lam0 = np.asarray(st.components)
     nb = np.asarray(st.internal_basis)
     h = nb.shape[1]
-    if np.linalg.norm(st.unresisted) > 1e-9 * max(1.0, float(np.linalg.norm(st.f_T))):
-        return FrictionFeasibility(False, -np.inf, -np.inf, _ro(lam0),
-                                   _ro(np.full(nc, -np.inf)),
-                                   _ro(np.zeros(h)), f"{method}: the load cannot be resisted")
+    # the part of the load that no contact forces produce, against the load itself
+    dec_load = decide_rank("rank of the unresisted load", np.array([np.linalg.norm(st.unresisted)]),
+                           rtol, np.asarray(np.linalg.norm(st.f_T)))
+    decisions = (*st.decisions, dec_load)
+
+    def result(feasible: bool, margin: float, upper: float, lam: FloatArray,
+               per: FloatArray, eta: FloatArray, method_text: str) -> FrictionFeasibility:
+        return FrictionFeasibility(feasible, margin, upper, _ro(lam), _ro(per), _ro(eta),
+                                   method_text, decisions)
+
+    if int(dec_load.rank):
+        return result(False, -np.inf, -np.inf, lam0, np.full(nc, -np.inf), np.zeros(h),
+                      f"{method}: the load cannot be resisted ({dec_load.describe()})")
     uni = [j for j, m in enumerate(models) if m.unilateral]
     for j in uni:
         linearized_cone(models[j], facets=3)  # raises without mu
     if not uni:
-        return FrictionFeasibility(True, np.inf, np.inf, _ro(lam0), _ro(np.full(nc, np.inf)),
-                                   _ro(np.zeros(h)), f"{method}: every contact is bilateral")
+        return result(True, np.inf, np.inf, lam0, np.full(nc, np.inf), np.zeros(h),
+                      f"{method}: every contact is bilateral")
 
     def rows_for(inscribed: bool) -> list[tuple[int, FloatArray, float]]:
         out: list[tuple[int, FloatArray, float]] = []
@@ -730,7 +763,8 @@ def friction_feasibility(system: Any, f_T: ArrayLike | None = None, *, object: A
         if res.status == 2:  # infeasible: some normal force must exceed the bound
             return -np.inf, np.zeros(h)
         if res.status != 0:
-            raise InputError(f"friction LP failed: {res.message}")
+            raise ConvergenceError(f"friction LP failed (HiGHS status {res.status}): "
+                                   f"{res.message}")
         return float(-res.fun), np.asarray(res.x[:h])
 
     def exact(eta: FloatArray) -> tuple[float, FloatArray, FloatArray]:
@@ -742,13 +776,11 @@ def friction_feasibility(system: Any, f_T: ArrayLike | None = None, *, object: A
         inner, eta = solve(rows_for(True))
         upper, _ = solve(rows_for(False))
         if not np.isfinite(inner):  # no internal forces keep every f_n within F
-            return FrictionFeasibility(False, -np.inf, upper, _ro(lam0),
-                                       _ro(np.full(nc, -np.inf)), _ro(np.zeros(h)),
-                                       "lp: no forces within the normal-force bound")
+            return result(False, -np.inf, upper, lam0, np.full(nc, -np.inf), np.zeros(h),
+                          "lp: no forces within the normal-force bound")
         marg, per, lam = exact(eta)
         desc = f"lp: inscribed/circumscribed {facets}-facet pyramids, scipy linprog (HiGHS)"
-        return FrictionFeasibility(bool(marg > 0.0), marg, upper, _ro(lam), _ro(per),
-                                   _ro(eta), desc)
+        return result(bool(marg > 0.0), marg, upper, lam, per, eta, desc)
     rows = rows_for(False)
     best: tuple[float, FloatArray, FloatArray, FloatArray] | None = None
     upper = np.inf
@@ -779,12 +811,11 @@ def friction_feasibility(system: Any, f_T: ArrayLike | None = None, *, object: A
                 g[lab.index("f_t1")], g[lab.index("f_t2")] = -ft / nrm
                 rows.append((j, g, 1.0))
     if best is None:
-        return FrictionFeasibility(False, -np.inf, upper, _ro(lam0), _ro(np.full(nc, -np.inf)),
-                                   _ro(np.zeros(h)), "socp: no forces within the bounds")
+        return result(False, -np.inf, upper, lam0, np.full(nc, -np.inf), np.zeros(h),
+                      "socp: no forces within the bounds")
     marg, per, lam, eta = best
     desc = f"socp: Kelley cutting planes on scipy linprog (HiGHS), {n_lp} LPs"
-    return FrictionFeasibility(bool(marg > 0.0), marg, upper, _ro(lam), _ro(per), _ro(eta),
-                               desc)
+    return result(bool(marg > 0.0), marg, upper, lam, per, eta, desc)
 
 
 # ------------------------------------------------------------------------ helpers

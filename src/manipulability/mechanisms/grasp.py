@@ -43,7 +43,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import block_diag
 
 from .. import grasping
-from .._validation import check_matrix_stack, check_vector
+from .._validation import check_matrix_stack, check_vector, readonly
 from .._validation import readonly_float as _ro
 from ..analysis import Analysis
 from ..contacts import ContactModel, ContactType, contact_frame, contact_model, world_bases
@@ -131,9 +131,7 @@ class Finger:
                 f"got {type(chain).__name__}"
             )
         n = int(chain.n)
-        qq = check_vector(q, "q", size=n)
-        if qq.ndim != 1:
-            raise InputError(f"q must have shape ({n},) (one configuration); got shape {qq.shape}")
+        qq = check_vector(q, "q", size=n, single=True)
         probe = np.asarray(chain.jacobian(qq))
         if probe.shape not in ((6, n), (3, n)):
             raise InputError(
@@ -166,9 +164,7 @@ class Finger:
                 f"jacobian must have shape (6, n) or (3, n) (planar); got shape {jac.shape}"
             )
         d = jac.shape[0]
-        pt = check_vector(point, "point", size=3 if d == 6 else 2)
-        if pt.ndim != 1:
-            raise InputError(f"point must be one point; got shape {pt.shape}")
+        pt = check_vector(point, "point", size=3 if d == 6 else 2, single=True)
         return cls(name=name or "finger", n=int(jac.shape[1]), dim=d, tip_jacobian=_ro(jac),
                    tip_point=_ro(pt))
 
@@ -270,16 +266,14 @@ class Contact:
         if isinstance(model, ContactModel) and (mu is not None or torsional_mu is not None):
             raise InputError("give mu / torsional_mu to the ContactModel, not to Contact")
         size = 2 if mdl.planar else 3
-        pt = check_vector(point, "point", size=size)
-        if pt.ndim != 1:
-            raise InputError(f"point must have shape ({size},); got shape {pt.shape}")
+        pt = check_vector(point, "point", size=size, single=True)
         if normal is None:
             if mdl.kind not in (ContactType.RIGID, ContactType.PLANAR_RIGID):
                 raise InputError(f"a {mdl.kind.value} contact needs a normal; got None")
             frame = np.eye(size)
             nrm = None
         else:
-            nrm = check_vector(normal, "normal", size=size)
+            nrm = check_vector(normal, "normal", size=size, single=True)
             frame = contact_frame(nrm, tangent)
             nrm = nrm / np.linalg.norm(nrm)
         object.__setattr__(self, "finger", int(finger))
@@ -390,15 +384,11 @@ class Grasp:
                     f"({c.model.kind.value}) but the fingers are {kind}"
                 )
             fs[c.finger].check_link(c.link, where)
-        tp = check_vector(task_point, "task_point", size=2 if planar else 3)
-        if tp.ndim != 1:
-            raise InputError(f"task_point must be one point; got shape {tp.shape}")
+        tp = check_vector(task_point, "task_point", size=2 if planar else 3, single=True)
         object.__setattr__(self, "fingers", fs)
         object.__setattr__(self, "contacts", cs)
         object.__setattr__(self, "task_point", _ro(tp))
-        sel = _task_selection(task_components, planar)
-        sel.setflags(write=False)
-        object.__setattr__(self, "selection", sel)
+        object.__setattr__(self, "selection", readonly(_task_selection(task_components, planar)))
 
     @property
     def planar(self) -> bool:
