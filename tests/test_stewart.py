@@ -92,8 +92,11 @@ def test_forward_kinematics_round_trip_batched() -> None:
     np.testing.assert_allclose(r2, rot, atol=1e-10)
     # from one common far guess it may reach another assembly mode, but whatever it
     # returns reproduces the lengths (never a silent wrong pose)
-    p3, r3 = g.forward_kinematics(d, initial_position=[0.0, 0.0, 1.5])
+    fk = g.forward_kinematics(d, initial_position=[0.0, 0.0, 1.5])
+    assert fk.converged.shape == (5,) and fk.converged.all()
+    p3, r3 = fk
     np.testing.assert_allclose(g.leg_lengths(p3, r3), d, rtol=1e-11)
+    assert np.all(fk.residual <= 1e-12)
     np.testing.assert_allclose(np.swapaxes(r3, -1, -2) @ r3, np.broadcast_to(np.eye(3), r3.shape),
                                atol=1e-12)
 
@@ -107,6 +110,34 @@ def test_forward_kinematics_raises_when_not_reachable() -> None:
     d = g.leg_lengths([0.0, 0.0, 1.3], rotation_about([0, 0, 1], 0.2))
     with pytest.raises(AssemblyError):
         g.forward_kinematics(d, initial_position=[0.5, 0.5, 3.0], max_iter=1)
+
+
+def test_forward_kinematics_flags_a_batch_and_raises_for_one_pose_like_assemble() -> None:
+    """``strict`` as in ``Mechanism.assemble``: a batch reports each pose, one pose
+    raises; a failing pose does not disturb the others."""
+    g = _fichter()
+    good = g.leg_lengths(np.array([[0.0, 0.0, 1.3], [0.1, 0.0, 1.2]]),
+                         np.stack([rotation_about([0, 0, 1], 0.2), np.eye(3)]))
+    lengths = np.stack([good[0], np.full(6, 0.1), good[1]])
+    guess = [[0.0, 0.0, 1.25], [0.0, 0.0, 1.0], [0.1, 0.0, 1.25]]
+    fk = g.forward_kinematics(lengths, initial_position=guess)
+    assert fk.converged.tolist() == [True, False, True]
+    assert fk.residual[1] > 1e-3 and fk.iterations.shape == (3,)
+    for i in (0, 2):
+        alone = g.forward_kinematics(lengths[i], initial_position=guess[i])
+        assert alone.converged is True and isinstance(alone.residual, float)
+        np.testing.assert_array_equal(fk.position[i], alone.position)
+        np.testing.assert_array_equal(fk.rotation[i], alone.rotation)
+        np.testing.assert_allclose(g.leg_lengths(fk.position[i], fk.rotation[i]), lengths[i],
+                                   rtol=1e-11)
+    with pytest.raises(AssemblyError, match=r"did not converge in \d+ iterations: the largest "
+                                            r"relative leg-length error is .* \(pose \(1,\) "
+                                            r"of the batch, 1 of 3 failed\)"):
+        g.forward_kinematics(lengths, initial_position=guess, strict=True)
+    flagged = g.forward_kinematics(lengths[1], initial_position=guess[1], strict=False)
+    assert flagged.converged is False
+    with pytest.raises(AssemblyError, match="did not converge"):
+        g.forward_kinematics(lengths[1], initial_position=guess[1])
 
 
 # ---------------------------------------------------------------- the 42-rate formulation

@@ -62,10 +62,12 @@ from .._validation import (
     check_positive,
     check_rtol,
     check_vector,
+    readonly,
     readonly_float,
 )
 from ..errors import AssemblyError, InputError, ModelError, SingularConfigurationError
 from ..linalg import DEFAULT_RTOL, decide_rank
+from ..solvers import damped_gauss_newton
 from ..spatial import (
     check_rotation,
     exp_rotation,
@@ -83,6 +85,7 @@ __all__ = [
     "PAPER_IV_C_LENGTHS",
     "GoughStewart",
     "LegState",
+    "PlatformPose",
     "paper_stewart_cases",
     "translational_axis_lower_bound",
 ]
@@ -141,6 +144,36 @@ class LegState:
     vectors: FloatArray
     lengths: FloatArray
     unit_vectors: FloatArray
+
+
+@dataclass(frozen=True, eq=False)
+class PlatformPose:
+    """Result of :meth:`GoughStewart.forward_kinematics`.
+
+    Unpacks as ``position, rotation = g.forward_kinematics(...)``. For one pose the
+    scalar fields are ``float``, ``int`` and ``bool``; for a batch they are read-only
+    arrays of the batch shape.
+
+    Attributes
+    ----------
+    position : ndarray, shape (*batch, 3)
+    rotation : ndarray, shape (*batch, 3, 3)
+        The pose found (where a pose did not converge, the best one reached).
+    residual : float or ndarray, shape (*batch,)
+        Largest relative leg-length error ``max |d(pose) − lengths| / max(lengths)``.
+    iterations : int or ndarray of int, shape (*batch,)
+    converged : bool or ndarray of bool, shape (*batch,)
+        Whether the leg lengths are reproduced to ``tol``.
+    """
+
+    position: FloatArray
+    rotation: FloatArray
+    residual: Any
+    iterations: Any
+    converged: Any
+
+    def __iter__(self) -> Any:
+        return iter((self.position, self.rotation))
 
 
 def __getattr__(name: str) -> Any:
@@ -482,13 +515,19 @@ class GoughStewart:
         initial_rotation: ArrayLike | None = None,
         tol: float = 1e-12,
         max_iter: int = 50,
-    ) -> tuple[FloatArray, FloatArray]:
-        """Pose from leg lengths by Newton's method with the 6×6 inverse Jacobian.
+        strict: bool | None = None,
+    ) -> PlatformPose:
+        """Pose from leg lengths: damped Gauss–Newton with the 6×6 inverse Jacobian.
 
-        A Gough–Stewart platform has up to 40 assembly modes; Newton returns the one
-        its iteration reaches from the initial guess. The returned pose always
-        reproduces the given lengths to ``tol`` (relative to the largest length);
-        otherwise :class:`~manipulability.errors.AssemblyError` is raised.
+        The batched solver of :func:`manipulability.solvers.damped_gauss_newton` on the
+        relative leg-length errors, stepping the pose by a twist ``[δω; δp]``
+        (``R ← exp(δω) R``, ``p ← p + δp``: a retraction on SO(3) × R³); every pose of
+        a batch has its own damping and iterations. A Gough–Stewart platform has up
+        to 40 assembly modes; the solver returns the one its iteration reaches from
+        the initial guess. A pose counts as converged when it reproduces the lengths
+        to ``tol`` (relative to the largest length) — never a silent wrong pose: the
+        non-converged ones raise or are flagged (``strict``), as in
+        :meth:`manipulability.multibody.Mechanism.assemble`.
 
         Parameters
         ----------
@@ -500,19 +539,24 @@ class GoughStewart:
         tol : float
             Convergence tolerance on ``max |d(pose) - lengths| / max(lengths)``.
         max_iter : int
+        strict : bool, optional
+            Raise :class:`~manipulability.errors.AssemblyError` when a pose does not
+            converge. Default: raise for one pose, flag each pose of a batch
+            (``converged``).
 
         Returns
         -------
-        position : ndarray, shape (*batch, 3)
-        rotation : ndarray, shape (*batch, 3, 3)
+        PlatformPose
+            Unpacks as ``(position, rotation)``, shapes ``(*batch, 3)`` and
+            ``(*batch, 3, 3)``.
 
         Raises
         ------
         InputError
             Non-positive or non-finite lengths, bad shapes.
         AssemblyError
-            Newton did not converge (lengths not reachable near the guess, or the
-            iteration met a singular pose).
+            With ``strict``: a pose did not converge (lengths not reachable near the
+            guess, or the iteration stalled at a singular pose).
         """
         d = check_vector(lengths, "lengths", size=6)
         if np.any(d <= 0):
@@ -522,47 +566,61 @@ class GoughStewart:
         rot0 = np.eye(3) if initial_rotation is None else initial_rotation
         pos, rot = self._pose(initial_position, rot0)
         batch = np.broadcast_shapes(d.shape[:-1], pos.shape[:-1])
-        pos = np.array(np.broadcast_to(pos, (*batch, 3)))
-        rot = np.array(np.broadcast_to(rot, (*batch, 3, 3)))
-        d = np.broadcast_to(d, (*batch, 6))
-        scale = d.max(axis=-1)
-        p_anchor = self.platform_anchors
-        resid = np.full(batch, np.inf)
-        for _ in range(int(max_iter)):
-            tips = pos[..., None, :] + np.einsum("...ij,kj->...ki", rot, p_anchor)
-            vec = tips - self.base_anchors
+        n_flat = int(np.prod(batch, dtype=int))
+        d_flat = np.broadcast_to(d, (*batch, 6)).reshape(n_flat, 6)
+        scale = d_flat.max(axis=-1)
+        # x = [R (9, row-major), p (3)]
+        x0 = np.concatenate([np.broadcast_to(rot, (*batch, 3, 3)).reshape(n_flat, 9),
+                             np.broadcast_to(pos, (*batch, 3)).reshape(n_flat, 3)], axis=1)
+        base, anchors = self.base_anchors, self.platform_anchors
+
+        def fun(x: FloatArray, idx: Any) -> tuple[FloatArray, FloatArray]:
+            r_m, p = x[:, :9].reshape(-1, 3, 3), x[:, 9:]
+            arm = np.einsum("mij,kj->mki", r_m, anchors)      # R a_k
+            vec = p[:, None, :] + arm - base
             cur = np.linalg.norm(vec, axis=-1)
-            r = cur - d
-            resid = np.abs(r).max(axis=-1) / scale
-            if np.all(resid <= tol):
-                break
             e = vec / np.where(cur > 0, cur, 1.0)[..., None]
-            jinv = np.concatenate([np.cross(tips - pos[..., None, :], e), e], axis=-1)
-            try:
-                step = np.linalg.solve(jinv, -r[..., None])[..., 0]
-            except np.linalg.LinAlgError as exc:
-                raise AssemblyError(
-                    "forward kinematics met a singular pose (6x6 inverse Jacobian not "
-                    "invertible); try another initial guess"
-                ) from exc
-            if not np.all(np.isfinite(step)):
-                raise AssemblyError("forward kinematics diverged (non-finite Newton step)")
-            # limit the step to keep Newton in its basin
-            norm = np.linalg.norm(step, axis=-1, keepdims=True)
-            step = step * np.minimum(1.0, 0.5 * scale[..., None] / np.maximum(norm, 1e-300))
-            rot = nearest_rotation(exp_rotation(step[..., :3]) @ rot)
-            pos = pos + step[..., 3:]
-        else:
-            tips = pos[..., None, :] + np.einsum("...ij,kj->...ki", rot, p_anchor)
-            resid = np.abs(np.linalg.norm(tips - self.base_anchors, axis=-1) - d).max(-1) / scale
-        if not np.all(resid <= tol):
-            worst = float(np.max(resid))
+            # d|l_k| = (R a_k × e_k)·δω + e_k·δp: the rows of the inverse Jacobian
+            jinv = np.concatenate([np.cross(arm, e), e], axis=-1)
+            sc = scale[idx][:, None]
+            return (cur - d_flat[idx]) / sc, jinv / sc[..., None]
+
+        def retract(x: FloatArray, step: FloatArray, idx: Any) -> FloatArray:
+            r_m = exp_rotation(step[:, :3], check=False) @ x[:, :9].reshape(-1, 3, 3)
+            return np.concatenate([nearest_rotation(r_m).reshape(-1, 9), x[:, 9:] + step[:, 3:]],
+                                  axis=1)
+
+        # the solver's threshold is on |r|₂ ≥ max |r|: tol on it guarantees the promise
+        res = damped_gauss_newton(fun, retract, x0, tol=tol, max_iter=max_iter)
+        r_m, p = res.x[:, :9].reshape(-1, 3, 3), res.x[:, 9:]
+        with np.errstate(all="ignore"):
+            cur = np.linalg.norm(p[:, None, :] + np.einsum("mij,kj->mki", r_m, anchors) - base,
+                                 axis=-1)
+            resid = np.abs(cur - d_flat).max(axis=-1) / scale
+        ok = res.converged & (resid <= tol)
+        if strict is None:
+            strict = not batch
+        if strict and not bool(np.all(ok)):
+            bad = int(np.flatnonzero(~ok)[0])
+            where = "" if not batch else (
+                f" (pose {tuple(int(i) for i in np.unravel_index(bad, batch))} of the batch, "
+                f"{int(np.sum(~ok))} of {ok.size} failed)")
+            if not res.finite[bad]:
+                raise AssemblyError("forward kinematics diverged: the leg lengths are not "
+                                    f"finite at the initial guess{where}")
             raise AssemblyError(
-                f"forward kinematics did not converge in {max_iter} iterations: the largest "
-                f"relative leg-length error is {worst:.3g} (tolerance {tol:g}); the lengths "
-                "may be unreachable, or the initial guess is too far from a solution"
+                f"forward kinematics did not converge in {int(res.iterations[bad])} "
+                f"iterations: the largest relative leg-length error is {float(resid[bad]):.3g} "
+                f"(tolerance {tol:g}){where}; the lengths may be unreachable, or the initial "
+                "guess is too far from a solution"
             )
-        return pos, rot
+        position, r_out = p.reshape(*batch, 3), r_m.reshape(*batch, 3, 3)
+        if not batch:
+            return PlatformPose(readonly_float(position), readonly_float(r_out),
+                                float(resid[0]), int(res.iterations[0]), bool(ok[0]))
+        return PlatformPose(readonly_float(position), readonly_float(r_out),
+                            readonly_float(resid.reshape(batch)),
+                            readonly(res.iterations.reshape(batch)), readonly(ok.reshape(batch)))
 
     # ------------------------------------------------------------------ the paper's formulation
     def constrained_jacobians(
