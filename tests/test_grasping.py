@@ -471,3 +471,26 @@ def test_one_vector_inputs_reject_batches():
         Finger.from_chain(chain, np.zeros((3, 2)))
     with pytest.raises(InputError, match=r"f_T must be one vector of shape \(3,\)"):
         gr.grasp_statics(_sliding_bar(), np.zeros((2, 3)), object="bar")
+
+
+def test_grasp_description_errors_carry_the_key_path():
+    from manipulability.errors import ModelError
+
+    ch = PlanarChain([1.0, 1.0])
+    f = Finger.from_chain(ch, [0.3, 0.4])
+    cases = [
+        (lambda: Grasp([f], [Contact(1, [1.0, 1.0], [0.0, 1.0], "planar_pivot")],
+                       task_point=[1.0, 1.0]),
+         ("contacts", 0, "finger")),
+        (lambda: Grasp([f], [Contact(0, [1.0, 1.0], [0.0, 1.0], "planar_pivot"),
+                             Contact(0, [1.0, 1.0, 0.0], Z, "point_with_friction", mu=0.5)],
+                       task_point=[1.0, 1.0]),
+         ("contacts", 1, "model")),
+        (lambda: Grasp([f], [Contact(0, [1.0, 1.0], [0.0, 1.0], "planar_pivot", link=7)],
+                       task_point=[1.0, 1.0]),
+         ("contacts", 0, "link")),
+    ]
+    for build, key_path in cases:
+        with pytest.raises(ModelError) as info:
+            build()
+        assert info.value.key_path == key_path

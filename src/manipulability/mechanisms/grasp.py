@@ -171,31 +171,34 @@ class Finger:
     def _link_count(self) -> int:
         return self.n
 
-    def check_link(self, link: int | str | None, where: str) -> None:
-        """Raise :class:`ModelError` unless ``link`` is a body on this finger's chain."""
+    def check_link(self, link: int | str | None, where: str,
+                   key_path: tuple[str | int, ...] = ("link",)) -> None:
+        """Raise :class:`ModelError` (with ``key_path``) unless ``link`` is a body on this
+        finger's chain."""
         if link is None:
             return
         if self.chain is None:
             raise ModelError(
                 f"{where} is attached to link {link!r} of finger {self.name!r}, but that finger is "
-                "given by its tip Jacobian only: a contact on it must be on the tip (link=None)"
-            )
+                "given by its tip Jacobian only: a contact on it must be on the tip (link=None)",
+                key_path=key_path)
         names = tuple(getattr(self.chain, "link_names", ()) or ())
         if isinstance(link, str):
             if link not in names:
                 listed = f"one of: {', '.join(names)}" if names else "an integer link index"
                 raise ModelError(
                     f"{where} is attached to body {link!r}, which is not on the chain of finger "
-                    f"{self.name!r}; expected {listed} or an index in 0..{self.n}"
-                )
+                    f"{self.name!r}; expected {listed} or an index in 0..{self.n}",
+                    key_path=key_path)
             return
         if isinstance(link, (bool, np.bool_)) or not isinstance(link, (int, np.integer)):
-            raise ModelError(f"{where}: link must be an integer index or a link name; got {link!r}")
+            raise ModelError(f"{where}: link must be an integer index or a link name; got "
+                             f"{link!r}", key_path=key_path)
         if not 0 <= int(link) <= self.n:
             raise ModelError(
                 f"{where} is attached to link {int(link)}, which is not on the chain of finger "
-                f"{self.name!r}: expected a link index in 0..{self.n} (0 = base, {self.n} = tip)"
-            )
+                f"{self.name!r}: expected a link index in 0..{self.n} (0 = base, {self.n} = tip)",
+                key_path=key_path)
 
     def jacobian_at(self, point: FloatArray, link: int | str | None = None) -> FloatArray:
         """Twist Jacobian ``(dim, n)`` of body ``link`` (default the tip) at a world point."""
@@ -209,7 +212,8 @@ class Finger:
         if hasattr(self.chain, "link_jacobian"):
             return np.asarray(self.chain.link_jacobian(self.q, link, point=point), dtype=float)
         if isinstance(link, str):
-            raise ModelError(f"finger {self.name!r}: this chain has no named links; use an index")
+            raise ModelError(f"finger {self.name!r}: this chain has no named links; use an index",
+                             key_path=("link",))
         # column j is joint j's unit twist at `point`, whatever distal body it moves
         jac = np.array(self.chain.jacobian(self.q, point=point), dtype=float)
         jac[:, int(link):] = 0.0
@@ -366,7 +370,8 @@ class Grasp:
                 )
         dims = {f.dim for f in fs}
         if len(dims) != 1:
-            raise ModelError("all fingers must be spatial (6-row) or all planar (3-row Jacobians)")
+            raise ModelError("all fingers must be spatial (6-row) or all planar (3-row Jacobians)",
+                             key_path=("fingers",))
         d = dims.pop()
         planar = d == 3
         for j, c in enumerate(cs):
@@ -375,15 +380,15 @@ class Grasp:
             where = f"contact {j}" + (f" ({c.name!r})" if c.name else "")
             if not 0 <= c.finger < len(fs):
                 raise ModelError(
-                    f"{where} refers to finger {c.finger}; the grasp has fingers 0..{len(fs) - 1}"
-                )
+                    f"{where} refers to finger {c.finger}; the grasp has fingers 0..{len(fs) - 1}",
+                    key_path=("contacts", j, "finger"))
             if c.model.planar != planar:
                 kind = "planar" if planar else "spatial"
                 raise ModelError(
                     f"{where} has a {'planar' if c.model.planar else 'spatial'} contact model "
-                    f"({c.model.kind.value}) but the fingers are {kind}"
-                )
-            fs[c.finger].check_link(c.link, where)
+                    f"({c.model.kind.value}) but the fingers are {kind}",
+                    key_path=("contacts", j, "model"))
+            fs[c.finger].check_link(c.link, where, ("contacts", j, "link"))
         tp = check_vector(task_point, "task_point", size=2 if planar else 3, single=True)
         object.__setattr__(self, "fingers", fs)
         object.__setattr__(self, "contacts", cs)
