@@ -241,61 +241,162 @@ def test_descriptions_are_immutable():
 # ------------------------------------------------------------------------- contacts
 CONTACT_CASES = [("point_with_friction", {"mu": 0.5}), ("frictionless_point", {}),
                  ("soft_finger", {"mu": 0.5, "torsional_mu": 0.01}), ("rigid", {}),
-                 ("custom", {"motion_basis": "random"})]
+                 ("custom", {"motion_basis": "random"}),
+                 ("custom", {"motion_basis": "screw"}),
+                 ("custom", {"motion_basis": "spin-and-slide"}),
+                 ("custom", {"motion_basis": "free-point"}),
+                 ("planar_frictionless_point", {}), ("planar_point_with_friction", {"mu": 0.3}),
+                 ("planar_pivot", {}), ("planar_rigid", {})]
+CONTACT_IDS = [k + ("-" + e["motion_basis"] if "motion_basis" in e else "")
+               for k, e in CONTACT_CASES]
+#: Contact models whose allowed motions are not closed under composition (two
+#: rotation axes): their holonomic model is exact at W = 0 only.
+NON_HOLONOMIC = {"soft_finger", "custom-random"}
+
+
+def contact_pose(basis, w):
+    """``G(W) = Trans(V W) Rot(exp(Ω W))`` for ``Hᵀ = [Ω; V]``: the relative pose of a
+    contact's child-side frame in its parent-side frame (the documented model)."""
+    basis = np.asarray(basis)
+    g = np.eye(4)
+    g[:3, :3] = exp_twist(np.concatenate([basis[:3] @ w, np.zeros(3)]))[:3, :3]
+    g[:3, 3] = basis[3:] @ w
+    return g
+
+
+def _custom_basis(which, rng):
+    if which == "random":
+        return rng.standard_normal((6, 2))
+    if which == "screw":  # one screw with pitch: rotation and translation mixed
+        return rng.standard_normal((6, 1))
+    if which == "free-point":  # the frictionless point's motions, columns mixed
+        return np.eye(6)[:, :5] @ rng.standard_normal((5, 5))
+    # spin about the normal and sliding in the tangent plane, columns mixed
+    return np.array([[0, 0, 1, 0, 0, 0], [0, 0, 0, 1, 0, 0], [0, 0, 0, 0, 1, 0]]).T \
+        @ rng.standard_normal((3, 3))
 
 
 def _contact_pair(kind, extra, rng):
-    """Body a on a revolute, body b floating; a contact a→b closed at random q and
-    random contact coordinates W."""
+    """Body a on a revolute, body b free (floating; planar joint for planar contacts);
+    a contact a→b closed at random q and random non-zero contact coordinates W."""
     from manipulability.multibody import Contact
 
-    if extra.get("motion_basis") == "random":
-        extra = {"motion_basis": rng.standard_normal((6, 2))}
-    joints = (Joint("f", "floating", "ground", "b", _random_pose(rng)),
-              Joint("r", "revolute", "ground", "a", _random_pose(rng), rng.standard_normal(3),
-                    active=True))
-    probe = Contact("c", kind, "a", "b", rng.standard_normal(3), rng.standard_normal(3),
-                    **extra)
-    free = Mechanism(("a", "b"), joints, (), Task("b"))
-    q = rng.uniform(-1, 1, 7)
-    w = rng.uniform(-0.5, 0.5, probe.dof)
+    if "motion_basis" in extra:
+        extra = {"motion_basis": _custom_basis(extra["motion_basis"], rng)}
+    planar = kind.startswith("planar")
+    if planar:
+        def pose():
+            return make_transform(rotation_about(Z, rng.uniform(-2, 2)),
+                                  [*rng.standard_normal(2), 0.0])
+        joints = (Joint("f", "planar", "ground", "b", pose(), Z),
+                  Joint("r", "revolute", "ground", "a", pose(), Z, active=True))
+        point, normal = [*rng.standard_normal(2), 0.0], [*rng.standard_normal(2), 0.0]
+        task = Task("b", components=("wz", "vx", "vy"))
+    else:
+        joints = (Joint("f", "floating", "ground", "b", _random_pose(rng)),
+                  Joint("r", "revolute", "ground", "a", _random_pose(rng),
+                        rng.standard_normal(3), active=True))
+        point, normal = rng.standard_normal(3), rng.standard_normal(3)
+        task = Task("b")
+    probe = Contact("c", kind, "a", "b", point, normal, **extra)
+    free = Mechanism(("a", "b"), joints, (), task, planar=planar)
+    nj = free.n
+    q = rng.uniform(-1, 1, nj)
+    w = rng.choice([-1.0, 1.0], probe.dof) * rng.uniform(0.3, 0.8, probe.dof)  # W ≠ 0
     poses = free.forward(q)
-    fb = poses["a"] @ probe.origin @ exp_twist(probe.basis @ w)
+    fb = poses["a"] @ probe.origin @ contact_pose(probe.basis, w)
     c = Contact("c", kind, "a", "b", probe.point, probe.normal,
                 np.linalg.solve(poses["b"], fb), **extra)
-    return Mechanism(("a", "b"), joints, (), Task("b"), contacts=(c,)), np.concatenate([q, w]), c
+    mech = Mechanism(("a", "b"), joints, (), task, contacts=(c,), planar=planar)
+    return mech, np.concatenate([q, w]), c
 
 
-@pytest.mark.parametrize(("kind", "extra"), CONTACT_CASES)
+@pytest.mark.parametrize(("kind", "extra"), CONTACT_CASES, ids=CONTACT_IDS)
 def test_contact_rows_are_the_residual_derivative_and_the_papers_rows(kind, extra):
     rng = np.random.default_rng(7)
     mech, q, c = _contact_pair(kind, extra, rng)
+    nj = mech.n - c.dof
+    assert np.all(np.abs(q[nj:]) >= 0.3)  # well away from W = 0
     assert mech.residual(q)["c"] < 1e-12
     jac = mech.jacobians(q)
-    assert jac.J_C.shape == (6, 7 + c.dof)
-    assert jac.rows_of("contact") == {"c": slice(0, 6)}
-    assert jac.columns_of("contact") == {"c": slice(7, 7 + c.dof)}
-    assert not jac.active[7:].any()
+    d = 3 if c.planar else 6
+    assert jac.J_C.shape == (d, nj + c.dof)
+    assert jac.rows_of("contact") == {"c": slice(0, d)}
+    assert jac.columns_of("contact") == {"c": slice(nj, nj + c.dof)}
+    assert not jac.active[nj:].any()
+    rows = [2, 3, 4] if c.planar else slice(None)
     h = 1e-6
     for i in range(mech.n):
         fd = (_closure_residual(mech, _perturb(mech, q, i, h))
               - _closure_residual(mech, _perturb(mech, q, i, -h))) / (2 * h)
-        np.testing.assert_allclose(jac.J_C[:, i], fd, atol=1e-6)
+        np.testing.assert_allclose(jac.J_C[:, i], fd[rows], atol=1e-6)
+        if c.planar:  # the dropped rows stay closed
+            np.testing.assert_allclose(fd[[0, 1, 5]], 0.0, atol=1e-6)
     # at zero contact coordinates the rows are the paper's eq. (5): the relative twist
     # of b w.r.t. a at the contact point in contact-frame axes, minus Hᵀ W
     q0 = q.copy()
-    q0[7:] = 0.0
+    q0[nj:] = 0.0
     poses = mech.forward(q0)
     fa = poses["a"] @ c.origin
     fb = poses["b"] @ c.child_origin
     rel = (mech.body_jacobian(q0, "b", point=c.child_origin[:3, 3])
            - mech.body_jacobian(q0, "a", point=c.point))
     rot = np.kron(np.eye(2), fb[:3, :3].T)
-    expected = np.hstack([(rot @ rel)[:, :7], -np.asarray(c.basis)])
+    expected = np.hstack([(rot @ rel)[:, :nj], -np.asarray(c.basis)])[rows]
     jc0 = mech.jacobians(q0).J_C
     # q0 is not closed (W changed); the tree part is evaluated at the same poses
-    np.testing.assert_allclose(jc0[:, 7:], expected[:, 7:], atol=1e-12)
+    np.testing.assert_allclose(jc0[:, nj:], expected[:, nj:], atol=1e-12)
     np.testing.assert_allclose(fa[:3, 3], poses["a"][:3, :3] @ c.point + poses["a"][:3, 3])
+
+
+@pytest.mark.parametrize(("kind", "extra"), CONTACT_CASES, ids=CONTACT_IDS)
+def test_the_allowed_relative_motions_are_the_models_at_every_w(kind, extra):
+    """At an assembled configuration with W far from zero, the relative twists the
+    contact allows — its columns of J_C, in the parent-side contact frame's axes at the
+    contact point — span exactly the model's ``Hᵀ``: a frictionless point slides in
+    the tangent plane and turns freely, without any normal velocity."""
+    rng = np.random.default_rng(11)
+    mech, q, c = _contact_pair(kind, extra, rng)
+    nj = mech.n - c.dof
+    g = contact_pose(c.basis, q[nj:])
+    rows = [2, 3, 4] if c.planar else slice(None)
+    spatial = np.zeros((6, c.dof))
+    spatial[rows] = -mech.jacobians(q).J_C[:, nj:]       # body twists of G, child axes
+    allowed = np.kron(np.eye(2), g[:3, :3]) @ spatial     # parent-side contact axes
+    basis = np.asarray(c.basis)
+    assert np.linalg.matrix_rank(allowed, tol=1e-9) == c.dof
+    # the component of the allowed twists outside span(Hᵀ)
+    q_h = np.linalg.qr(basis)[0] if c.dof else np.zeros((6, 0))
+    leak = np.linalg.norm(allowed - q_h @ (q_h.T @ allowed))
+    label = kind + ("-" + extra["motion_basis"] if "motion_basis" in extra else "")
+    if label in NON_HOLONOMIC:
+        assert leak > 1e-3  # documented: exact only at W = 0
+    else:
+        assert leak < 1e-12
+
+
+def test_frictionless_quadruped_slides_and_spins_exactly():
+    """Frictionless feet at the standing configuration (non-zero contact rotations):
+    the trunk can spin about z and slide in x and y with every actuator locked, and
+    nothing else (no wx, wy or vz component)."""
+    from manipulability.multibody import Contact
+
+    base = lib.quadruped()
+    contacts = tuple(Contact(c.name, "frictionless_point", c.parent, c.child, c.point,
+                             c.normal, c.child_origin) for c in base.contacts)
+    mech = Mechanism(base.bodies, base.joints, base.loops, base.task, contacts=contacts)
+    q_std = lib.quadruped_configuration()
+    nj = q_std.size - 12
+    q = np.concatenate([q_std[:nj]] + [np.concatenate([q_std[nj + 3 * k:nj + 3 * k + 3],
+                                                       [0.0, 0.0]]) for k in range(4)])
+    assert np.abs(q[nj:]).max() > 0.5
+    assert max(mech.residual(q).values()) < 1e-12
+    res = mech.analyze(q)
+    assert res.is_unstable and res.n_unstable == 3
+    dirs = res.unstable_directions                        # task rows wx wy wz vx vy vz
+    basis = np.eye(6)[:, [2, 3, 4]]                       # wz, vx, vy
+    np.testing.assert_allclose(dirs @ np.linalg.pinv(dirs) @ basis, basis, atol=1e-12)
+    np.testing.assert_allclose(dirs[[0, 1, 5]], 0.0, atol=1e-12)
 
 
 def _reactuated(mech, active):
@@ -424,31 +525,38 @@ def test_axes_near_the_float_limits_normalise_robustly(axis, unit):
 
 
 def test_non_finite_or_oversized_axes_are_rejected():
-    with pytest.raises(ModelError, match=r"joint 'j'\.axis: expected finite numbers; got "
-                                         r"\[1\.0, inf, 0\.0\]"):
+    with pytest.raises(ModelError, match=r"joint 'j'\.axis: axis must contain only finite "
+                                         r"numbers; found inf at index \[1\]") as info:
         Joint("j", "revolute", "ground", "a", axis=(1, np.inf, 0))
-    with pytest.raises(ModelError, match=r"joint 'j'\.axis: expected 3 finite real numbers"):
+    assert info.value.key_path == ("axis",)
+    with pytest.raises(ModelError, match=r"joint 'j'\.axis: axis must contain only finite "
+                                         r"numbers; an integer is too large for a float: an "
+                                         r"integer of 401 digits \(10000000…\) at index \[1\]"):
         Joint("j", "revolute", "ground", "a", axis=(1, 10**400, 0))
     with pytest.raises(InputError, match="plane_basis: normal must not be zero"):
         plane_basis((0.0, 0.0, 0.0))
 
 
 def test_check_q_names_the_bad_entry():
+    """The error names the index, the coordinate's label and the value."""
     mech = lib.five_bar()
-    head = r"q must be 4 finite numbers \(one per coordinate: q1, q2, q3, q4\); "
-    with pytest.raises(InputError, match=head + r"q\[0\] \(q1\) is nan$"):
+    head = r"q must contain only finite numbers; "
+    with pytest.raises(InputError, match=head + r"found nan at index \[0\] \(q1\)$"):
         mech.check_q([np.nan, 0, 0, 0])
-    with pytest.raises(InputError, match=head + r"q\[3\] \(q4\) is -inf$"):
+    with pytest.raises(InputError, match=head + r"found -inf at index \[3\] \(q4\)$"):
         mech.check_q([0, 0, 0, -np.inf])
-    with pytest.raises(InputError, match=head + r"q\[2\] \(q3\) is an integer of 401 digits"):
+    with pytest.raises(InputError, match=head + r"an integer is too large for a float: an "
+                                              r"integer of 401 digits \(10000000…\) at "
+                                              r"index \[2\] \(q3\)$"):
         mech.check_q([0, 0, 10**400, 0])
-    with pytest.raises(InputError, match=head + r"q\[1\] \(q2\) is 'x', not a finite real"):
+    with pytest.raises(InputError, match=r"q must be an array of real numbers; found 'x' at "
+                                         r"index \[1\] \(q2\)$"):
         mech.check_q([0, "x", 0, 0])
-    with pytest.raises(InputError, match=head + r"got shape \(3,\)$"):
+    with pytest.raises(InputError, match=r"q must have shape \(\*batch, 4\) \(one per "
+                                         r"coordinate: q1, q2, q3, q4\); got shape \(3,\)$"):
         mech.check_q([0, 0, 0])
-    with pytest.raises(InputError, match=r"active_values must be 2 finite numbers \(one per "
-                                         r"coordinate: q1, q3\); active_values\[1\] \(q3\) "
-                                         r"is nan"):
+    with pytest.raises(InputError, match=r"active_values must contain only finite numbers; "
+                                         r"found nan at index \[1\] \(q3\)"):
         mech.assemble(mech.zero(), active_values=[0.0, np.nan])
 
 
@@ -459,7 +567,7 @@ def test_cli_config_with_nan_names_the_entry(capsys):
 
     path = str(files("manipulability") / "data" / "models" / "five-bar.toml")
     assert main(["analyze", path, "--config", "nan,0,0,0"]) == 2
-    assert "q[0] (q1) is nan" in capsys.readouterr().err
+    assert "found nan at index [0] (q1)" in capsys.readouterr().err
 
 
 def test_mechanism_structure_errors_carry_the_key_path():
@@ -486,3 +594,95 @@ def test_mechanism_structure_errors_carry_the_key_path():
     with pytest.raises(ModelError, match=r"^joint 'k'\.parent: body 'b' is not connected to "
                                          r"'ground': joints \['k', 'l'\] form a cycle"):
         Mechanism(("a", "b"), (k, Joint("l", "revolute", "a", "b", axis=Z)), (), Task("a"))
+
+
+# --------------------------------------------------- key paths of builder errors
+_J = Joint("j", "revolute", "ground", "a", axis=Z)
+_PIVOT = dict(point=(0, 0, 0), normal=(0, 1, 0))
+
+
+@pytest.mark.parametrize(("build", "key_path"), [
+    (lambda: Joint("", "revolute", "ground", "a", axis=Z), ("name",)),
+    (lambda: Joint("j", "hinge", "ground", "a", axis=Z), ("type",)),
+    (lambda: Joint("j", "revolute", "ground", "a", origin=np.ones((4, 4)), axis=Z), ("origin",)),
+    (lambda: Joint("j", "revolute", "ground", "a", axis=Z, child_origin=np.eye(3)),
+     ("child_origin",)),
+    (lambda: Joint("j", "revolute", "ground", "a"), ("axis",)),
+    (lambda: Joint("j", "revolute", "ground", "a", axis=(0, 0, 0)), ("axis",)),
+    (lambda: Joint("j", "revolute", "ground", "a", axis=(0, np.nan, 1)), ("axis",)),
+    (lambda: Joint("j", "universal", "ground", "a", axis=Z), ("axis2",)),
+    (lambda: Joint("j", "universal", "ground", "a", axis=Z, axis2=(0, 0, -3)), ("axis2",)),
+    (lambda: Joint("j", "revolute", "ground", "a", axis=Z, active="yes"), ("active",)),
+    (lambda: LoopClosure("c", "floating", "a", "b"), ("type",)),
+    (lambda: LoopClosure("c", "prismatic", "a", "b"), ("axis",)),
+    (lambda: LoopClosure("c", "universal", "a", "b", axis=Z), ("axis2",)),
+    (lambda: Contact("c", "pointy", "a", "b", (0, 0, 0), Z), ("type",)),
+    (lambda: Contact("c", "rigid", "a", "b", (0, 0, 0), Z, mu=0.3), ("mu",)),
+    (lambda: Contact("c", "soft_finger", "a", "b", (0, 0, 0), Z, torsional_mu=-1.0),
+     ("torsional_mu",)),
+    (lambda: Contact("c", "custom", "a", "b", (0, 0, 0), Z), ("motion_basis",)),
+    (lambda: Contact("c", "point_with_friction", "a", "b", (0, np.inf, 0), Z), ("point",)),
+    (lambda: Contact("c", "point_with_friction", "a", "b", (0, 0, 0)), ("normal",)),
+    (lambda: Contact("c", "planar_pivot", "a", "b", (0, 0, 0), (0, 1, 1)), ("normal",)),
+    (lambda: Contact("c", "planar_pivot", "a", "b", **_PIVOT, tangent=X), ("tangent",)),
+    (lambda: Contact("c", "point_with_friction", "a", "b", (0, 0, 0), Z, tangent=(0, 0, 2)),
+     ("tangent",)),
+    (lambda: Contact("c", "rigid", "a", "b", child_origin=np.zeros((4, 4))), ("child_origin",)),
+    (lambda: Task("a", point=(0, 0)), ("point",)),
+    (lambda: Task("a", components=()), ("components",)),
+    (lambda: Task("a", components=("vx", "vw")), ("components", 1)),
+    (lambda: Task("a", components=("vx", "wz", "vx")), ("components", 2)),
+], ids=lambda v: None if callable(v) else "-".join(map(str, v)))
+def test_part_errors_carry_their_key_path(build, key_path):
+    """Paths count from the object being built (a joint's axis is ``("axis",)``)."""
+    with pytest.raises(ModelError) as info:
+        build()
+    assert info.value.key_path == key_path
+
+
+def _mech(**kw):
+    args = dict(bodies=("a",), joints=(_J,), loops=(), task=Task("a"))
+    args.update(kw)
+    return Mechanism(**args)
+
+
+@pytest.mark.parametrize(("kwargs", "key_path"), [
+    (dict(bodies=("a", "")), ("bodies", 1)),
+    (dict(bodies=("a", "a")), ("bodies", 1)),
+    (dict(bodies=("a", "b")), ("bodies", 1)),
+    (dict(bodies=("ground", "a")), ("bodies", 0)),
+    (dict(joints=(_J, "j2")), ("joints", 1)),
+    (dict(joints=(_J, Joint("j", "revolute", "a", "b", axis=Z)), bodies=("a", "b")),
+     ("joints", 1, "name")),
+    (dict(joints=(_J, Joint("k", "revolute", "ghost", "a", axis=Z))), ("joints", 1, "parent")),
+    (dict(joints=(_J, Joint("k", "revolute", "a", "ghost", axis=Z))), ("joints", 1, "child")),
+    (dict(joints=(_J, Joint("k", "revolute", "a", "ground", axis=Z))), ("joints", 1, "child")),
+    (dict(joints=(_J, Joint("k", "revolute", "a", "a", axis=Z))), ("joints", 1, "child")),
+    (dict(joints=(_J, Joint("k", "revolute", "ground", "a", axis=Z))), ("joints", 1, "child")),
+    (dict(bodies=("a", "b"), joints=(Joint("k", "revolute", "b", "a", axis=Z),
+                                     Joint("l", "revolute", "a", "b", axis=Z))),
+     ("joints", 0, "parent")),
+    (dict(loops=("c",)), ("loops", 0)),
+    (dict(loops=(LoopClosure("c", "spherical", "a", "ghost"),)), ("loops", 0, "child")),
+    (dict(loops=(LoopClosure("c", "spherical", "a", "a"),)), ("loops", 0, "child")),
+    (dict(loops=(LoopClosure("j", "spherical", "a", "ground"),)), ("loops", 0, "name")),
+    (dict(contacts=(None,)), ("contacts", 0)),
+    (dict(contacts=(Contact("c", "rigid", "ghost", "a"),)), ("contacts", 0, "parent")),
+    (dict(contacts=(Contact("c", "rigid", "a", "a"),)), ("contacts", 0, "child")),
+    (dict(contacts=(Contact("c", "planar_rigid", "a", "ground"),)), ("contacts", 0, "type")),
+    (dict(task="a"), ("task",)),
+    (dict(task=Task("ghost")), ("task", "body")),
+    (dict(task=Task("a", components=("wz", "vz")), planar=True), ("task", "components")),
+], ids=lambda v: "-".join(map(str, v)) if isinstance(v, tuple) else None)
+def test_mechanism_errors_carry_the_document_key_path(kwargs, key_path):
+    with pytest.raises(ModelError) as info:
+        _mech(**kwargs)
+    assert info.value.key_path == key_path
+
+
+def test_a_planar_mechanism_leaving_the_plane_names_the_joint():
+    mech = Mechanism(("a", "b"), (_J, Joint("k", "revolute", "a", "b", axis=X)), (),
+                     Task("b", components=("wz", "vx", "vy")), planar=True)
+    with pytest.raises(ModelError, match="from joint 'k'") as info:
+        mech.jacobians(mech.zero())
+    assert info.value.key_path == ("joints", 1)
