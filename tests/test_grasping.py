@@ -326,14 +326,18 @@ def test_quadruped_on_ice_is_unstable():
 
 def test_the_feet_forces_need_the_contact_frames_at_the_configuration():
     # the feet's contact coordinates are not zero at the standing pose: the contact
-    # rows are in the foot-side frames, which the contact objects turn back into the
-    # ground's (normal up); bare models cannot
+    # rows are in the foot-side frames, which are turned back into the ground's (normal
+    # up) — also when the contacts are named by their bare models
     mech = lib.quadruped()
     q = lib.quadruped_configuration()
     jac = mech.jacobians(q)
     bare = {c.name: c.model for c in mech.contacts}
-    st = gr.grasp_statics(jac, [0, 0, 0, 0, 0, 1.0], object="trunk", contacts=bare)
-    assert np.max(np.abs(st.components.reshape(4, 3)[:, 0])) > 0.05
+    load = [0, 0, 0, 0, 0, 1.0]
+    by_model = gr.grasp_statics(jac, load, object="trunk", contacts=bare)
+    by_object = gr.grasp_statics(jac, load, object="trunk", contacts=mech.contacts)
+    np.testing.assert_allclose(by_model.components, by_object.components, atol=1e-12)
+    # the vertical load is carried by normal forces only: no tangential components
+    assert np.max(np.abs(by_object.components.reshape(4, 3)[:, :2])) < 1e-9
 
 
 # ------------------------------------------------------ the grasp's System

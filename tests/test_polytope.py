@@ -183,11 +183,17 @@ def test_friction_cones_on_the_quadruped_match_a_direct_linear_program():
     s = full.with_task(np.asarray(full.J_T)[3:], ("vx", "vy", "vz"))  # trunk force only
     cm = contact_models(s)
     f = force_polytope(s, limits=20.0, contacts=cm, facets=4)
+    # independent cone rows: the contact rows are in the child-side (foot) contact frame;
+    # the parent-side (ground) frame is where the cone lives, R = R_aᵀ R_b between them
+    mech = full.mechanism
+    poses = mech.forward(full.q)
     rows = []
-    for name, model in cm.items():
-        g, _ = linearized_cone(model, facets=4)
+    for c in mech.contacts:
+        g, _ = linearized_cone(c.model, facets=4)
+        r_ab = (poses[c.parent] @ c.origin)[:3, :3].T @ (poses[c.child] @ c.child_origin)[:3, :3]
+        rot = np.kron(np.eye(2), r_ab)
         block = np.zeros((g.shape[0], s.k))
-        block[:, s.row_blocks[name]] = -g @ model.wrench_basis.T
+        block[:, s.row_blocks[c.name]] = -g @ c.model.wrench_basis.T @ rot
         rows.append(block)
     rows = np.vstack(rows)
     rng = np.random.default_rng(2)

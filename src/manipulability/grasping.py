@@ -76,6 +76,7 @@ __all__ = [
     "GraspCheck",
     "GraspStatics",
     "contact_forces",
+    "contact_wrench_map",
     "friction_feasibility",
     "grasp_manipulability",
     "grasp_stability",
@@ -359,7 +360,6 @@ def _form(system: Any, obj: Any = None, contacts: Any = None) -> _Form:
         return system
     p = _parts(system)
     jc = p["J_C"]
-    k = jc.shape[0]
     t_o = _object_map(p, obj)
     ex = p["extras"]
     if contacts is None and "contact_wrench_map" in ex:
@@ -370,6 +370,18 @@ def _form(system: Any, obj: Any = None, contacts: Any = None) -> _Form:
         return _Form(jc, p["active"], t_o, np.asarray(ex["contact_wrench_map"], dtype=float),
                      np.asarray(ex["contact_load_map"], dtype=float),
                      np.asarray(ex["B"], dtype=float), models, names, wc)
+    models, names, lc, wc = _wrench_map(p, contacts)
+    d = 3 if models[0].planar else 6
+    axes = np.zeros((d * len(models), lc.shape[0]))
+    for j, model in enumerate(models):
+        axes[j * d:(j + 1) * d, wc[j]] = model.wrench_basis
+    return _Form(jc, p["active"], t_o, lc, np.zeros((lc.shape[0], t_o.shape[0])), axes,
+                 models, names, wc)
+
+
+def _wrench_map(p: Mapping[str, Any], contacts: Any
+                ) -> tuple[tuple[ContactModel, ...], tuple[str, ...], FloatArray,
+                           tuple[slice, ...]]:
     clist = _contact_list(p, contacts)
     rows = p["row_blocks"]
     planar = {m.planar for _, m, _ in clist}
@@ -379,9 +391,11 @@ def _form(system: Any, obj: Any = None, contacts: Any = None) -> _Form:
     d = 3 if is_planar else 6
     nw = [m.n_wrenches for _, m, _ in clist]
     wc = _offsets(nw)
-    lc = np.zeros((sum(nw), k))
-    axes = np.zeros((d * len(clist), sum(nw)))
+    lc = np.zeros((sum(nw), p["J_C"].shape[0]))
+    own = {getattr(c, "name", None): c for c in getattr(p["mechanism"], "contacts", ()) or ()}
     for j, (name, model, c) in enumerate(clist):
+        if c is None and name in own and own[name].model == model:
+            c = own[name]       # a bare model of the mechanism's own contact: its frames
         if name not in rows:
             raise InputError(f"contact {name!r} has no row block; the system's row blocks "
                              f"are: {', '.join(rows) or '(none)'}")
@@ -392,9 +406,39 @@ def _form(system: Any, obj: Any = None, contacts: Any = None) -> _Form:
         rot = _frame_change(c, p["q"], p["column_blocks"].get(name), is_planar)
         # λ = -Bᵀ R f_C[rows]: the parent's wrench on the child, parent-side axes
         lc[wc[j], sl] = -(model.wrench_basis.T @ rot)
-        axes[j * d:(j + 1) * d, wc[j]] = model.wrench_basis
-    return _Form(jc, p["active"], t_o, lc, np.zeros((sum(nw), t_o.shape[0])), axes,
-                 tuple(m for _, m, _ in clist), tuple(n for n, _, _ in clist), wc)
+    return tuple(m for _, m, _ in clist), tuple(n for n, _, _ in clist), lc, wc
+
+
+def contact_wrench_map(system: System, contacts: Any = None
+                       ) -> tuple[tuple[str, ...], tuple[ContactModel, ...], FloatArray,
+                                  tuple[slice, ...]]:
+    """The map from a system's constraint forces to its contact wrenches.
+
+    ``λ = L f_C``: the wrench components of each contact (the wrench its parent exerts
+    on its child, in the parent-side contact frame, normal compressive positive), from
+    the constraint forces ``f_C`` of the system's rows (eqs. 13–16). Where the contact
+    coordinates are not zero the general builder's rows are in the child-side frame;
+    ``L`` rotates them back.
+
+    Parameters
+    ----------
+    system : System
+        One configuration.
+    contacts : optional
+        The contacts (objects with ``.name`` and ``.model``, or a mapping of row-block
+        names to :class:`~manipulability.contacts.ContactModel`); default the system's
+        mechanism's contacts.
+
+    Returns
+    -------
+    names : tuple of str
+    models : tuple of ContactModel
+    L : ndarray, shape (n_w, k)
+    columns : tuple of slice
+        The components of each contact in ``λ``.
+    """
+    models, names, lc, wc = _wrench_map(_parts(system), contacts)
+    return names, models, _ro(lc), wc
 
 
 def _offsets(sizes: Sequence[int]) -> tuple[slice, ...]:

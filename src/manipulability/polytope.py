@@ -663,20 +663,17 @@ def _contact_rows_matrix(system: System, contacts: Mapping[str, ContactModel],
     its child is ``−f_C`` (eq. 16 with ``f_T`` the wrench the mechanism exerts), so
     its components are ``λ = −wrench_basisᵀ f_C``.
     """
-    rows = []
-    for name, model in contacts.items():
+    from .grasping import contact_wrench_map
+
+    for name in contacts:
         if name not in system.row_blocks:
             raise InputError(f"unknown contact row block {name!r}; expected one of: "
                              f"{', '.join(system.rows_of('contact')) or '(none)'}")
-        sl = system.row_blocks[name]
-        width = sl.stop - sl.start
-        if width != model.dim:
-            raise InputError(f"contact {name!r}: the row block has {width} rows but the "
-                             f"{model.kind.value} model is {model.dim}-dimensional")
-        g, _ = linearized_cone(model, facets=facets)
-        block = np.zeros((g.shape[0], system.k))
-        block[:, sl] = -g @ np.asarray(model.wrench_basis).T
-        rows.append(block)
+    if not contacts:
+        return np.zeros((0, system.k))
+    _, models, lmap, cols = contact_wrench_map(system, contacts)
+    rows = [linearized_cone(model, facets=facets)[0] @ lmap[sl]
+            for model, sl in zip(models, cols, strict=True)]
     return np.vstack(rows) if rows else np.zeros((0, system.k))
 
 
