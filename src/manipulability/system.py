@@ -14,6 +14,7 @@ read-only views. Index it like an array over its batch dimensions
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import KW_ONLY, dataclass, field, replace
 from functools import cached_property
@@ -161,8 +162,8 @@ class System:
         if q is not None and q.shape[:-1] != batch:
             raise InputError(f"q must have shape (*{batch}, n_q); got {q.shape}")
         set_ = object.__setattr__
-        set_(self, "J_C", readonly(jc.astype(float)))
-        set_(self, "J_T", readonly(jt.astype(float)))
+        set_(self, "J_C", readonly(jc, dtype=float))
+        set_(self, "J_T", readonly(jt, dtype=float))
         set_(self, "active", readonly(mask))
         set_(self, "joint_labels", jl)
         set_(self, "task_labels", tl)
@@ -175,6 +176,51 @@ class System:
         set_(self, "reference", _frozen_map(self.reference))
         set_(self, "extras", _frozen_map({key: readonly(v) if isinstance(v, np.ndarray) else v
                                           for key, v in dict(self.extras or {}).items()}))
+
+    @classmethod
+    def _from_builder(cls, J_C: FloatArray, J_T: FloatArray, active: NDArray[np.bool_],
+                      joint_labels: tuple[str, ...], task_labels: tuple[str, ...],
+                      **fields: Any) -> System:
+        """A System from a library builder's own, freshly computed arrays: no checks and
+        no copies (validation happens at the public boundary, not in the hot loop). The
+        arrays are made read-only in place; the builder must not keep writing them.
+
+        ``J_C``/``J_T`` float arrays of one batch shape, ``active`` a boolean mask,
+        labels complete, blocks within the matrices: the builder's contract.
+        """
+        obj = object.__new__(cls)
+        values: dict[str, Any] = {}
+        for f in dataclasses.fields(cls):
+            if f.name in fields:
+                values[f.name] = fields.pop(f.name)
+            elif f.default is not dataclasses.MISSING:
+                values[f.name] = f.default
+            elif f.default_factory is not dataclasses.MISSING:
+                values[f.name] = f.default_factory()
+        if fields:
+            raise TypeError(f"unknown System fields: {', '.join(fields)}")
+        batch = J_C.shape[:-2]
+        for arr in (J_C, J_T, active):
+            arr.setflags(write=False)
+        res = values["residual"]
+        res = np.zeros(batch) if res is None else res
+        res.setflags(write=False)
+        if values["q"] is not None:
+            values["q"].setflags(write=False)
+        extras = {}
+        for key, v in dict(values["extras"] or {}).items():
+            if isinstance(v, np.ndarray):
+                v.setflags(write=False)
+            extras[key] = v
+        values.update(J_C=J_C, J_T=J_T, active=active, joint_labels=joint_labels,
+                      task_labels=task_labels, residual=res, notes=tuple(values["notes"]),
+                      row_blocks=MappingProxyType(dict(values["row_blocks"])),
+                      column_blocks=MappingProxyType(dict(values["column_blocks"])),
+                      block_kinds=_frozen_map(values["block_kinds"]),
+                      reference=_frozen_map(values["reference"]), extras=_frozen_map(extras))
+        for key, v in values.items():
+            object.__setattr__(obj, key, v)
+        return obj
 
     # ----------------------------------------------------------------- shape
     @property

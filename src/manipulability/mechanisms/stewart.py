@@ -75,7 +75,6 @@ from ..spatial import (
     rotate_jacobian,
     rotation_about,
     skew,
-    twist_transform,
 )
 from ..system import System
 
@@ -677,40 +676,58 @@ class GoughStewart:
         dl = np.broadcast_to(legs.lengths, (*batch, 6))
         tips = np.broadcast_to(legs.platform_points, (*batch, 6, 3))
 
-        # J of eq. (9): (*batch, 36, 42)
-        jac = np.zeros((*batch, 36, 42))
-        eye = np.eye(3)
-        for i in range(6):
-            r0, c_w = 6 * i, 6 + 6 * i
-            jac[..., r0:r0 + 3, c_w:c_w + 3] = eye
-            jac[..., r0:r0 + 3, c_w + 3:c_w + 6] = eye
-            jac[..., r0 + 3:r0 + 6, i] = e[..., i, :]
-            jac[..., r0 + 3:r0 + 6, c_w:c_w + 3] = -dl[..., i, None, None] * skew(e[..., i, :])
-        # A of eq. (10) and its structured annihilator
-        lever = t[..., None, :] - tips                                   # L_it = t - tip_i
-        a_blocks = twist_transform(lever)                                # (*batch, 6, 6, 6)
-        a_inv = twist_transform(-lever)
-        a_mat = a_blocks.reshape(*batch, 36, 6)
-        ann = np.zeros((*batch, 30, 36))
+        # J of eq. (9), leg by leg: leg i's rows touch only its own 7 columns
+        # [ḋ_i, ω_i, W_i]: J_i = [[0, I, I], [e_i, −d_i [e_i]×, 0]]
+        cols = np.array([[i, *range(6 + 6 * i, 12 + 6 * i)] for i in range(6)])
+        se = skew(e, check=False)                                        # (*batch, 6, 3, 3)
+        de = -dl[..., None, None] * se                                   # −d_i [e_i]×
+        # A_i of eq. (10) = [[I, 0], [S_i, I]], S_i = [L_i]×, L_i = t − tip_i; the
+        # structured annihilator's block row k is A_{k+1}⁻¹ J_{k+1} − A_0⁻¹ J_0 with
+        # A_i⁻¹ J_i = [[0, I, I], [e_i, −d_i [e_i]× − S_i, −S_i]] (closed form)
+        lever = t[..., None, :] - tips
+        sl_ = skew(lever, check=False)                                   # (*batch, 6, 3, 3)
+        p_legs = np.zeros((*batch, 6, 6, 7))
+        p_legs[..., :3, 1:4] = np.eye(3)
+        p_legs[..., :3, 4:7] = np.eye(3)
+        p_legs[..., 3:, 0] = e
+        p_legs[..., 3:, 1:4] = de - sl_
+        p_legs[..., 3:, 4:7] = -sl_
+        off = 6 if spin_constraints else 0
+        j_c = np.zeros((*batch, off + 30, 42))
         for k in range(5):
-            ann[..., 6 * k:6 * k + 6, 6 * (k + 1):6 * (k + 2)] = a_inv[..., k + 1, :, :]
-            ann[..., 6 * k:6 * k + 6, 0:6] = -a_inv[..., 0, :, :]
-        jc_rest = ann @ jac
+            rows_k = slice(off + 6 * k, off + 6 * k + 6)
+            j_c[..., rows_k, cols[k + 1]] = p_legs[..., k + 1, :, :]
+            j_c[..., rows_k, cols[0]] = -p_legs[..., 0, :, :]
         if spin_constraints:
-            spin = np.zeros((*batch, 6, 42))
             for i in range(6):
-                spin[..., i, 6 + 6 * i:9 + 6 * i] = e[..., i, :]
-            j_c = np.concatenate([spin, jc_rest], axis=-2)
-        else:
-            j_c = jc_rest
+                j_c[..., i, 6 + 6 * i:9 + 6 * i] = e[..., i, :]
 
+        j_t = np.zeros((*batch, 6, 42))
         if task == "as_printed":
-            trans_rows = jac.reshape(*batch, 6, 6, 42)[..., 3:, :]        # (*b, 6 legs, 3, 42)
-            j_t = trans_rows.mean(axis=-3)
+            # eq. (37) literally: the mean of the legs' tip velocities (linear rows of J)
+            for i in range(6):
+                j_t[..., 3:, i] = e[..., i, :] / 6.0
+                j_t[..., 3:, 6 + 6 * i:9 + 6 * i] = de[..., i, :, :] / 6.0
+            j_t = j_t[..., 3:, :]
             t_rep = tips.mean(axis=-2)
             labels: tuple[str, ...] = ("vx", "vy", "vz")
         else:
-            j_t = np.linalg.pinv(a_mat) @ jac
+            # A⁺ J = (AᵀA)⁻¹ Aᵀ J with AᵀA = Σ [[I + S_iᵀS_i, −S_i], [S_i, I]] and
+            # A_iᵀ J_i = [[−L_i × e_i, I + d_i S_i [e_i]×, I], [e_i, −d_i [e_i]×, 0]]
+            gram = np.zeros((*batch, 6, 6))
+            gram[..., :3, :3] = 6.0 * np.eye(3) - (sl_ @ sl_).sum(axis=-3)
+            ssum = sl_.sum(axis=-3)
+            gram[..., :3, 3:] = -ssum
+            gram[..., 3:, :3] = ssum
+            gram[..., 3:, 3:] = 6.0 * np.eye(3)
+            rhs = np.zeros((*batch, 6, 42))
+            rhs[..., :3, :6] = np.swapaxes(-np.cross(lever, e), -1, -2)
+            rhs[..., 3:, :6] = np.swapaxes(e, -1, -2)
+            for i in range(6):
+                rhs[..., :3, 6 + 6 * i:9 + 6 * i] = np.eye(3) - sl_[..., i, :, :] @ de[..., i, :, :]
+                rhs[..., :3, 9 + 6 * i:12 + 6 * i] = np.eye(3)
+                rhs[..., 3:, 6 + 6 * i:9 + 6 * i] = de[..., i, :, :]
+            j_t = np.linalg.solve(gram, rhs)
             if task == "translation":
                 j_t = j_t[..., 3:, :]
                 labels = ("vx", "vy", "vz")
@@ -721,23 +738,24 @@ class GoughStewart:
             rt = np.broadcast_to(np.swapaxes(rot, -1, -2), (*batch, 3, 3))
             j_t = rotate_jacobian(j_t, rt) if j_t.shape[-2] == 6 else rt @ j_t
         rows = {"spin": slice(0, 6)} if spin_constraints else {}
-        off = 6 if spin_constraints else 0
         rows.update({f"leg{k + 2}-leg1": slice(off + 6 * k, off + 6 * k + 6) for k in range(5)})
-        cols = {f"d{i + 1}": slice(i, i + 1) for i in range(6)}
+        blocks = {f"d{i + 1}": slice(i, i + 1) for i in range(6)}
         for i in range(6):
-            cols[f"omega{i + 1}"] = slice(6 + 6 * i, 9 + 6 * i)
-            cols[f"W{i + 1}"] = slice(9 + 6 * i, 12 + 6 * i)
+            blocks[f"omega{i + 1}"] = slice(6 + 6 * i, 9 + 6 * i)
+            blocks[f"W{i + 1}"] = slice(9 + 6 * i, 12 + 6 * i)
         kinds = {name: "loop" for name in rows if name != "spin"}
         kinds["spin"] = "spin"
-        kinds.update({name: "joint" for name in cols})
-        return System(
-            j_c, j_t, np.arange(6), _JOINT_LABELS, labels,
-            row_blocks=rows, column_blocks=cols, block_kinds=kinds,
+        kinds.update({name: "joint" for name in blocks})
+        active = np.zeros(42, dtype=bool)
+        active[:6] = True
+        return System._from_builder(       # the builder's own fresh arrays, not re-checked
+            j_c, np.ascontiguousarray(j_t), active, _JOINT_LABELS, labels,
+            row_blocks=rows, column_blocks=blocks, block_kinds=kinds,
             name=self.name, mechanism=self,
             description=f"Gough–Stewart platform, 42-rate formulation (eqs. 8–11); task "
                         f"{task!r} in {frame} axes"
                         + ("" if spin_constraints else ", without the leg-spin constraints"),
-            extras={"task_point": t_rep, "task": task, "frame": frame,
+            extras={"task_point": np.array(t_rep), "task": task, "frame": frame,
                     "spin_constraints": bool(spin_constraints)},
         )
 

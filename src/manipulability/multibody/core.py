@@ -1018,13 +1018,15 @@ class Mechanism:
         columns = {**self.joint_columns, **self.contact_columns}
         kinds.update({name: "joint" for name in self.joint_columns})
         kinds.update({name: "contact" for name in self.contact_columns})
-        return System(
-            jc.reshape(*batch, *jc.shape[1:]), jt.reshape(*batch, *jt.shape[1:]),
-            self.active_mask, self.joint_labels, tuple(self.task.components),
-            row_blocks=rows, column_blocks=columns, block_kinds=kinds,
-            residual=np.linalg.norm(r, axis=-1).reshape(batch),
-            q=kin.q.reshape(*batch, self.n), name=self.name, description=self.description,
-            mechanism=self,
+        # the builder's own fresh arrays: no re-validation, no copies (checked q above)
+        return System._from_builder(
+            np.ascontiguousarray(jc.reshape(*batch, *jc.shape[1:]), dtype=float),
+            np.ascontiguousarray(jt.reshape(*batch, *jt.shape[1:]), dtype=float),
+            np.array(self.active_mask, dtype=bool), self.joint_labels,
+            tuple(self.task.components), row_blocks=rows, column_blocks=columns,
+            block_kinds=kinds, residual=np.linalg.norm(r, axis=-1).reshape(batch),
+            q=np.array(kin.q.reshape(*batch, self.n)), name=self.name,
+            description=self.description, mechanism=self,
         )
 
     def analyze(self, q: ArrayLike, **kwargs: Any) -> Analysis:
