@@ -19,8 +19,9 @@ __all__ = ["draw_mechanism", "map_figure", "plot_design", "plot_map", "plot_map_
            "plot_path"]
 
 #: Colours of the loci (unstable red, unmanipulable orange, boundary black).
-LOCUS_STYLE: dict[str, dict[str, Any]] = {"unstable": {"color": "#d62728", "lw": 2.2, "label": "unstable singularity"},
-               "unmanipulable": {"color": "#ff7f0e", "lw": 2.2, "ls": "--",
+LOCUS_STYLE: dict[str, dict[str, Any]] = {
+    "unstable": {"color": "#d62728", "lw": 2.2, "label": "unstable singularity"},
+    "unmanipulable": {"color": "#ff7f0e", "lw": 2.2, "ls": "--",
                                  "label": "unmanipulable singularity"},
                "boundary": {"color": "k", "lw": 1.6, "label": "reachable boundary"}}
 
