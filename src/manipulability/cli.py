@@ -5,7 +5,8 @@ one line to stderr and returns 2; nothing here shows a traceback for it.
 
 Commands: ``analyze`` (report, text or JSON), ``plot`` (a figure of a built-in
 model), ``paper`` (every example of the paper's Section IV: figures and a table),
-``models`` (list the built-in models). See docs/cli.md.
+``models`` (list the built-in models); ``sweep``, ``path`` and ``design`` (workspace,
+path and design studies, in :mod:`manipulability.studies.cli`). See docs/cli.md.
 """
 
 from __future__ import annotations
@@ -115,6 +116,9 @@ def _build_parser() -> argparse.ArgumentParser:
     v.add_argument("model", help="model file (.toml, .yaml, .yml) or built-in model name")
     sub.add_parser("models", help="list the built-in models", description="List the built-in models.",
                    epilog="example: manip models")
+    from .studies import cli as studies_cli
+
+    studies_cli.add_parsers(sub)
     return p
 
 
@@ -246,6 +250,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                 return _paper(args)
             if args.command == "validate":
                 return _validate(args)
+            if args.command in ("sweep", "path", "design"):
+                from .studies import cli as studies_cli
+
+                return studies_cli.run(args)
             return _analyze(args)
     except UsageError as exc:
         print(str(exc), file=sys.stderr)

@@ -101,10 +101,16 @@ def plot_map(wmap: Any, index: str = "isotropy", *, ax: Any = None, loci: Sequen
             ax.plot(loc.points[:, i], loc.points[:, j], ls="none", marker=".", ms=4,
                     color=style["color"], label=label, zorder=4)
     world = _world_axes(wmap)
+    xlim, ylim = [x.min(), x.max()], [y.min(), y.max()]
     if mechanism and world is not None:
         draw_mechanism(wmap.mechanism, wmap.reference, ax=ax, axes=world)
-    ax.set_xlim(x.min(), x.max())
-    ax.set_ylim(y.min(), y.max())
+        d = mechanism_drawing(wmap.mechanism, wmap.reference)
+        pts = np.vstack([*d["links"], *d["bodies"], d["ground"], d["task_point"][None]])
+        pad = 0.03 * max(np.ptp(x), np.ptp(y))
+        xlim = [min(xlim[0], pts[:, world[0]].min() - pad), max(xlim[1], pts[:, world[0]].max() + pad)]
+        ylim = [min(ylim[0], pts[:, world[1]].min() - pad), max(ylim[1], pts[:, world[1]].max() + pad)]
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
     if world is not None:
         ax.set_aspect("equal")
     ax.set_xlabel(wmap.labels[i])
