@@ -6,7 +6,8 @@ one line to stderr and returns 2; nothing here shows a traceback for it.
 Commands: ``analyze`` (report, text or JSON), ``plot`` (a figure of a built-in
 model), ``paper`` (every example of the paper's Section IV: figures and a table),
 ``models`` (list the built-in models), ``advise`` (which joints to actuate or release
-to remove a singularity). See docs/cli.md.
+to remove a singularity); ``sweep``, ``path`` and ``design`` (workspace, path and design
+studies, in :mod:`manipulability.studies.cli`). See docs/cli.md.
 """
 
 from __future__ import annotations
@@ -144,6 +145,9 @@ def _build_parser() -> argparse.ArgumentParser:
     ad.add_argument("--format", choices=("text", "json"), default="text")
     sub.add_parser("models", help="list the built-in models", description="List the built-in models.",
                    epilog="example: manip models")
+    from .studies import cli as studies_cli
+
+    studies_cli.add_parsers(sub)
     return p
 
 
@@ -423,6 +427,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                 return _validate(args)
             if args.command == "advise":
                 return _advise(args)
+            if args.command in ("sweep", "path", "design"):
+                from .studies import cli as studies_cli
+
+                return studies_cli.run(args)
             return _analyze(args)
     except UsageError as exc:
         print(str(exc), file=sys.stderr)
