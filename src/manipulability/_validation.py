@@ -68,22 +68,144 @@ def _describe_shape(shape: tuple[int, ...]) -> str:
     return "(" + ", ".join(str(s) for s in shape) + (",)" if len(shape) == 1 else ")")
 
 
-def check_finite_array(x: ArrayLike, name: str) -> FloatArray:
-    """Convert ``x`` to a float array and reject NaN or infinite entries."""
+#: Largest accepted magnitude of an entry of a numeric input. The analysis forms
+#: sums and products of entries; within ``1e300`` it has headroom below the float
+#: maximum (about ``1.8e308``), where ``2 * x`` already overflows. Inputs beyond it are
+#: refused (rescale the units) rather than answered with overflowed numbers.
+MAX_ABS_ENTRY = 1e300
+#: Largest number of entries of one numeric input (``2**31``, 16 GiB as float64): a
+#: larger array (``np.broadcast_to`` of 10¹² configurations) cannot be checked, let
+#: alone analysed, and is refused with its size rather than with a ``MemoryError``.
+MAX_ARRAY_ENTRIES = 2**31
+#: Smallest accepted largest entry of a non-zero matrix (``1e-300``): a matrix all of
+#: whose entries are smaller (subnormal numbers, which carry fewer digits) is refused
+#: rather than analysed in the range where quotients overflow.
+MIN_MATRIX_SCALE = 1e-300
+
+_REAL_KINDS = "biuf"
+
+
+def _describe_value(v: Any) -> str:
+    """A short description of a value for messages (never its whole repr)."""
+    if v is None:
+        return "None"
+    if isinstance(v, (str, bytes)):
+        text = repr(v)
+        return f"the string {text[:40] + '…' if len(text) > 40 else text}"
+    if isinstance(v, (bool, np.bool_, int, float, np.integer, np.floating)):
+        return repr(v.item() if isinstance(v, np.generic) else v)
+    return f"an object of type {type(v).__name__}"
+
+
+def _entries(shape: tuple[int, ...]) -> int:
+    out = 1
+    for s in shape:
+        out *= int(s)
+    return out
+
+
+def _check_size(shape: tuple[int, ...], name: str) -> None:
+    size = _entries(shape)
+    if size > MAX_ARRAY_ENTRIES:
+        raise InputError(
+            f"{name} is too large: shape {_describe_shape(shape)} has {size:.3g} entries "
+            f"({8 * size / 2**30:.3g} GiB as float64), more than the {MAX_ARRAY_ENTRIES:.3g} "
+            "this library checks and analyses at once; split the batch into chunks "
+            "(manipulability.sweep.evaluate does)")
+
+
+def _object_to_float(arr: NDArray[Any], x: Any, name: str) -> FloatArray:
+    """An object array from nested lists: convert when every entry is a real number."""
+    if isinstance(x, np.ndarray):
+        raise InputError(f"{name} must be an array of real numbers; got an array of dtype "
+                         "object (convert it to float first)")
+    flat = arr.reshape(-1)
+    for k, v in enumerate(flat):
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer,
+                                                                  np.floating)):
+            where = "[" + ", ".join(str(int(i)) for i in np.unravel_index(k, arr.shape)) + "]"
+            raise InputError(f"{name} must be an array of real numbers; got dtype object with "
+                             f"{_describe_value(v)} at index {where}")
     try:
-        arr = np.asarray(x, dtype=float)
+        return np.asarray(arr, dtype=float)
     except OverflowError as exc:
         raise InputError(f"{name} must contain only finite numbers; an integer is too large "
                          "for a float") from exc
+
+
+def check_finite_array(x: ArrayLike, name: str) -> FloatArray:
+    """Convert ``x`` to a float array; reject anything that is not honestly real numbers.
+
+    Refused, with a message that names ``name`` and what arrived: ``None``, strings,
+    complex, masked, object (other than nested lists of real numbers), datetime and
+    structured arrays; NaN or infinite entries; entries beyond :data:`MAX_ABS_ENTRY`;
+    arrays of more than :data:`MAX_ARRAY_ENTRIES` entries.
+    """
+    if x is None:
+        raise InputError(f"{name} must be an array of real numbers; got None")
+    if isinstance(x, np.ma.MaskedArray):
+        raise InputError(f"{name} must be a plain array of real numbers; got a masked array "
+                         f"(dtype {x.dtype}); fill or drop the masked entries first "
+                         "(numpy.ma.filled)")
+    if isinstance(x, (str, bytes)):
+        raise InputError(f"{name} must be an array of real numbers; got {_describe_value(x)}")
+    shape = getattr(x, "shape", None)
+    if isinstance(shape, tuple) and all(isinstance(s, (int, np.integer)) for s in shape):
+        _check_size(tuple(int(s) for s in shape), name)   # before anything is allocated
+    try:
+        arr = np.asarray(x)
+    except MemoryError:
+        raise InputError(f"{name} is too large to convert to an array") from None
     except (TypeError, ValueError) as exc:
-        raise InputError(f"{name} must be an array of real numbers; got {type(x).__name__}") from exc
-    if not np.all(np.isfinite(arr)):
-        bad = np.argwhere(~np.isfinite(arr))[0]
+        raise InputError(f"{name} must be an array of real numbers; got {type(x).__name__} "
+                         f"({_one_line(str(exc))[:80]})") from None
+    _check_size(arr.shape, name)
+    kind = arr.dtype.kind
+    if kind == "O":
+        if arr.ndim == 0:
+            raise InputError(f"{name} must be an array of real numbers; got "
+                             f"{_describe_value(arr.item())}")
+        arr = _object_to_float(arr, x, name)
+    elif kind == "c":
+        raise InputError(f"{name} must be real; got a complex array (dtype {arr.dtype}); pass "
+                         "the real part explicitly if that is what is meant")
+    elif kind not in _REAL_KINDS:
+        raise InputError(f"{name} must be an array of real numbers; got dtype {arr.dtype}")
+    else:
+        try:
+            with np.errstate(over="raise"):
+                arr = np.asarray(arr, dtype=float)
+        except FloatingPointError:
+            raise InputError(f"{name} must contain only finite numbers; an entry is too large "
+                             f"for a float (dtype {x.dtype if hasattr(x, 'dtype') else arr.dtype})"
+                             ) from None
+        except MemoryError:
+            raise InputError(f"{name} is too large to convert to float "
+                             f"(shape {_describe_shape(arr.shape)})") from None
+    try:
+        finite = np.isfinite(arr)
+    except MemoryError:
+        raise InputError(f"{name} is too large to check (shape {_describe_shape(arr.shape)})") \
+            from None
+    if not finite.all():
+        bad = np.argwhere(~finite)[0]
         where = "[" + ", ".join(str(int(i)) for i in bad) + "]"
         raise InputError(
             f"{name} must contain only finite numbers; found {arr[tuple(bad)]} at index {where}"
         )
+    big = np.abs(arr) > MAX_ABS_ENTRY
+    if big.any():
+        bad = np.argwhere(big)[0]
+        where = "[" + ", ".join(str(int(i)) for i in bad) + "]"
+        raise InputError(
+            f"{name} has an entry too large to compute with: {arr[tuple(bad)]:.3g} at index "
+            f"{where}; entries must be at most {MAX_ABS_ENTRY:.0e} in magnitude (express the "
+            "input in other units)")
     return arr
+
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split())
 
 
 def check_matrix_stack(x: ArrayLike, name: str, *, rows: int | None = None,
@@ -95,6 +217,17 @@ def check_matrix_stack(x: ArrayLike, name: str, *, rows: int | None = None,
             f"{name} must have shape (*batch, rows, cols) with at least 2 dimensions; "
             f"got shape {_describe_shape(arr.shape)}"
         )
+    if arr.size:
+        top = np.max(np.abs(arr), axis=(-2, -1))
+        tiny = (top > 0.0) & (top < MIN_MATRIX_SCALE)
+        if np.any(tiny):
+            where = tuple(int(i) for i in np.argwhere(np.atleast_1d(tiny))[0]) \
+                if arr.ndim > 2 else ()
+            at = f" (batch index {list(where)})" if where else ""
+            raise InputError(
+                f"{name} is too small to compute with{at}: its largest entry is "
+                f"{float(np.atleast_1d(top)[np.atleast_1d(tiny)][0]):.3g}, below "
+                f"{MIN_MATRIX_SCALE:.0e} (express it in other units)")
     if rows is not None and arr.shape[-2] != rows:
         raise InputError(
             f"{name} must have {rows} rows (shape (*batch, {rows}, n)); "
@@ -123,15 +256,28 @@ def check_vector(x: ArrayLike, name: str, *, size: int | None = None) -> FloatAr
 
 
 def check_active(active: Any, n: int, name: str = "active") -> NDArray[np.intp]:
-    """Normalise ``active`` (indices in any order, or a boolean mask) to sorted indices.
+    """Normalise ``active`` (indices in any order, or a boolean mask) to indices.
 
     Returns the active indices in the order the user gave them (which fixes the
-    order of the active rates and torques in every result).
+    order of the active rates and torques in every result). Refused, naming the
+    value: a mask mixed with indices (``[True, 2]``), indices that are not whole
+    numbers (``1.5``, ``inf``, ``nan``), strings, ``None``, complex or object arrays.
     """
+    expected = f"a sequence of joint indices or a boolean mask of shape ({n},)"
+    if active is None or isinstance(active, (str, bytes)):
+        raise InputError(f"{name} must be {expected}; got {_describe_value(active)}")
+    if isinstance(active, np.ma.MaskedArray):
+        raise InputError(f"{name} must be {expected}; got a masked array")
+    if isinstance(active, (list, tuple)):
+        kinds = {isinstance(v, (bool, np.bool_)) for v in active}
+        if len(kinds) > 1:
+            first = next(v for v in active if isinstance(v, (bool, np.bool_)))
+            raise InputError(f"{name} mixes booleans and indices (e.g. {_describe_value(first)} "
+                             f"beside integers); give {expected}, not both")
     try:
         arr = np.asarray(active)
-    except Exception as exc:  # pragma: no cover - numpy accepts nearly anything
-        raise InputError(f"{name} must be a sequence of joint indices or a boolean mask") from exc
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name} must be {expected}; got {type(active).__name__}") from exc
     if arr.dtype == bool:
         if arr.shape != (n,):
             raise InputError(
@@ -139,6 +285,9 @@ def check_active(active: Any, n: int, name: str = "active") -> NDArray[np.intp]:
                 f"got shape {_describe_shape(arr.shape)}"
             )
         return np.flatnonzero(arr).astype(np.intp)
+    if arr.ndim == 0:
+        raise InputError(f"{name} must be {expected}; got the scalar "
+                         f"{_describe_value(arr.item())} (write [{arr.item()!r}] for one joint)")
     if arr.ndim != 1:
         raise InputError(
             f"{name} must be a 1-D sequence of joint indices or a boolean mask of shape ({n},); "
@@ -146,11 +295,33 @@ def check_active(active: Any, n: int, name: str = "active") -> NDArray[np.intp]:
         )
     if arr.size == 0:
         return np.zeros(0, dtype=np.intp)
-    if not np.issubdtype(arr.dtype, np.integer):
-        if np.issubdtype(arr.dtype, np.floating) and np.all(arr == np.round(arr)):
-            arr = arr.astype(np.intp)
-        else:
-            raise InputError(f"{name} must hold integer joint indices; got dtype {arr.dtype}")
+    if arr.dtype.kind == "O":
+        for v in arr:
+            if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, np.integer, float,
+                                                                      np.floating)):
+                raise InputError(f"{name} must hold integer joint indices; got "
+                                 f"{_describe_value(v)}")
+            if isinstance(v, (int, np.integer)) and not 0 <= int(v) < n:
+                raise InputError(f"{name} index {int(v)} is out of range; expected indices in "
+                                 f"0..{n - 1} for {n} joints")
+        arr = np.array([float(v) for v in arr])
+    if arr.dtype.kind not in "iuf":
+        raise InputError(f"{name} must hold integer joint indices; got dtype {arr.dtype}")
+    if arr.dtype.kind == "f":
+        whole = np.isfinite(arr) & (arr == np.round(arr))
+        if not whole.all():
+            bad = arr[~whole][0]
+            raise InputError(f"{name} must hold integer joint indices; got {float(bad)!r}")
+        out_of_range = arr[(arr < 0) | (arr >= n)]
+        if out_of_range.size:
+            raise InputError(
+                f"{name} index {float(out_of_range[0]):g} is out of range; expected indices in "
+                f"0..{n - 1} for {n} joints")
+    elif arr.dtype.kind == "u":
+        big = arr[arr >= n]
+        if big.size:
+            raise InputError(f"{name} index {int(big[0])} is out of range; expected indices in "
+                             f"0..{n - 1} for {n} joints")
     idx = arr.astype(np.intp)
     out_of_range = idx[(idx < 0) | (idx >= n)]
     if out_of_range.size:
@@ -206,12 +377,17 @@ def check_positive(value: Any, name: str, *, integer: bool = False) -> float:
 
 
 def check_rtol(rtol: float | None, default: float, name: str = "rtol") -> float:
-    """A relative tolerance in [0, 1)."""
+    """A relative tolerance in [0, 1): a real number (not a string, a boolean or an array)."""
     if rtol is None:
         return default
+    if isinstance(rtol, np.ndarray) and rtol.ndim == 0:
+        rtol = rtol.item()
+    if isinstance(rtol, (bool, np.bool_)) or not isinstance(rtol, (int, float, np.integer,
+                                                                   np.floating)):
+        raise InputError(f"{name} must be a number in [0, 1); got {_describe_value(rtol)}")
     try:
         val = float(rtol)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise InputError(f"{name} must be a number; got {type(rtol).__name__}") from exc
     if not np.isfinite(val) or val < 0.0 or val >= 1.0:
         raise InputError(f"{name} must be a finite number in [0, 1); got {val}")
@@ -219,10 +395,21 @@ def check_rtol(rtol: float | None, default: float, name: str = "rtol") -> float:
 
 
 def check_labels(labels: Sequence[str] | None, size: int, name: str) -> tuple[str, ...] | None:
-    """Optional component labels, one string per component."""
+    """Optional component labels: a sequence of ``size`` strings (not one string)."""
     if labels is None:
         return None
-    out = tuple(str(s) for s in labels)
+    if isinstance(labels, (str, bytes)):
+        raise InputError(f"{name} must be a sequence of {size} strings, one per component; "
+                         f"got the single string {_describe_value(labels)[11:]}")
+    try:
+        items = list(labels)
+    except TypeError:
+        raise InputError(f"{name} must be a sequence of {size} strings; got "
+                         f"{_describe_value(labels)}") from None
+    for k, s in enumerate(items):
+        if not isinstance(s, str):
+            raise InputError(f"{name} must be strings; entry {k} is {_describe_value(s)}")
+    out = tuple(str(s) for s in items)
     if len(out) != size:
         raise InputError(f"{name} must name each of the {size} components; got {len(out)} labels")
     return out

@@ -1,0 +1,107 @@
+"""The input checks refuse what they cannot honestly use, naming the argument and the fault."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import manipulability as mp
+from manipulability import _validation as v
+
+JC = np.zeros((0, 2))
+JT = np.eye(2)
+
+
+@pytest.mark.parametrize("bad, words", [
+    (JT + 1j, ["J_T", "complex"]),
+    (np.ma.masked_array(JT, mask=[[1, 0], [0, 0]]), ["J_T", "masked"]),
+    ([["1", "0"], ["0", "1"]], ["J_T", "<U1"]),
+    (None, ["J_T", "None"]),
+    (np.array([[1, 0], [0, 1]], dtype=object), ["J_T", "dtype object"]),
+    ([[1, None], [0, 1]], ["J_T", "None at index [0, 1]"]),
+    (np.eye(2).astype("datetime64[s]"), ["J_T", "datetime64"]),
+    ("eye", ["J_T", "the string 'eye'"]),
+])
+def test_arrays_that_are_not_real_numbers_are_refused_naming_argument_and_dtype(bad, words):
+    with pytest.raises(mp.InputError) as exc:
+        mp.analyze(JC, bad, [0, 1])
+    for w in words:
+        assert w in str(exc.value)
+
+
+def test_complex_imaginary_part_is_never_dropped_silently():
+    with pytest.raises(mp.InputError, match="complex"):
+        v.check_finite_array(np.array([1.0 + 0j]), "x")   # even a zero imaginary part
+
+
+@pytest.mark.parametrize("active, word", [
+    ([True, 2], "mixes booleans and indices"),
+    ([0, 1.5], "1.5"),
+    ([np.inf, 1], "inf"),
+    ([np.nan, 1], "nan"),
+    ("01", "the string '01'"),
+    (None, "None"),
+    (0, "the scalar 0"),
+    ([2**70], "out of range"),
+    (np.array([1 + 0j]), "complex"),
+])
+def test_active_is_refused_naming_the_value(active, word):
+    with pytest.raises(mp.InputError) as exc:
+        mp.analyze(np.zeros((0, 3)), np.eye(3), active)
+    assert word in str(exc.value) and "-9223372036854775808" not in str(exc.value)
+
+
+def test_whole_float_indices_and_masks_still_work():
+    assert v.check_active([0.0, 2.0], 3).tolist() == [0, 2]
+    assert v.check_active([True, False, True], 3).tolist() == [0, 2]
+    assert v.check_active(np.array([2, 0], dtype=np.uint8), 3).tolist() == [2, 0]
+
+
+@pytest.mark.parametrize("rtol", ["1e-9", True, False, 1j, np.array([1e-9, 1e-9]), b"1"])
+def test_rtol_must_be_a_real_number(rtol):
+    with pytest.raises(mp.InputError, match="rtol"):
+        mp.analyze(JC, JT, [0, 1], rtol=rtol)
+
+
+def test_rtol_as_a_numpy_scalar_is_fine():
+    assert mp.analyze(JC, JT, [0, 1], rtol=np.float32(1e-6)).rtol == pytest.approx(1e-6)
+
+
+@pytest.mark.parametrize("labels, word", [("vx", "single string"), ("ab", "single string"),
+                                          ([1, 2], "entry 0"), (5, "sequence")])
+def test_task_labels_are_a_sequence_of_strings(labels, word):
+    with pytest.raises(mp.InputError, match=word):
+        mp.analyze(JC, JT, [0, 1], task_labels=labels)
+
+
+def test_an_enormous_broadcast_batch_says_how_large_it_is():
+    huge = np.broadcast_to(JT, (10**12, 2, 2))
+    with pytest.raises(mp.InputError, match=r"too large: shape \(1000000000000, 2, 2\)"):
+        mp.analyze(JC, huge, [0, 1])
+
+
+@pytest.mark.parametrize("scale", [1e308, 1.7e308, 1e301])
+def test_entries_near_the_float_maximum_are_refused_not_an_svd_failure(scale):
+    for jc, jt in ((JC, JT * scale), (np.array([[1.0, 1.0, 0.0]]) * scale, np.eye(3)[:2])):
+        with pytest.raises(mp.InputError, match="too large to compute with"):
+            mp.analyze(jc, jt, [0])
+
+
+@pytest.mark.parametrize("scale", [1e-308, 5e-324])
+def test_matrices_of_subnormal_numbers_are_refused(scale):
+    with pytest.raises(mp.InputError, match="too small to compute with"):
+        mp.analyze(np.array([[1.0, 1.0, 0.0]]) * scale, np.eye(3)[:2], [0])
+
+
+def test_large_but_representable_inputs_give_the_scaled_answer():
+    rng = np.random.default_rng(0)
+    jc, jt = rng.normal(size=(2, 5)), rng.normal(size=(3, 5))
+    ref = mp.analyze(jc, jt, [0, 1, 2])
+    for s in (1e-290, 1e290):
+        res = mp.analyze(jc * s, jt, [0, 1, 2])       # J_C rows are homogeneous
+        assert res.kinds == ref.kinds
+        np.testing.assert_allclose(res.velocity_ellipsoid.lengths,
+                                   ref.velocity_ellipsoid.lengths, rtol=1e-9)
+    res = mp.analyze(jc, jt * 1e290, [0, 1, 2])
+    np.testing.assert_allclose(res.velocity_ellipsoid.lengths / 1e290,
+                               ref.velocity_ellipsoid.lengths, rtol=1e-9)
