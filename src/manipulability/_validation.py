@@ -141,6 +141,35 @@ def check_finite_array(x: ArrayLike, name: str) -> FloatArray:
     structured arrays; NaN or infinite entries; entries beyond :data:`MAX_ABS_ENTRY`;
     arrays of more than :data:`MAX_ARRAY_ENTRIES` entries.
     """
+    if type(x) is np.ndarray and x.dtype.kind in _REAL_KINDS and x.dtype.itemsize <= 8:
+        _check_size(x.shape, name)      # the common case, kept cheap for inner loops
+        arr = np.asarray(x, dtype=float)
+    else:
+        arr = _to_float(x, name)
+    # one pass for NaN, infinities and entries too large (NaN fails every comparison)
+    try:
+        ok = bool((np.abs(arr) <= MAX_ABS_ENTRY).all())
+    except MemoryError:
+        raise InputError(f"{name} is too large to check (shape {_describe_shape(arr.shape)})") \
+            from None
+    if not ok:
+        finite = np.isfinite(arr)
+        if not finite.all():
+            bad = np.argwhere(~finite)[0]
+            where = "[" + ", ".join(str(int(i)) for i in bad) + "]"
+            raise InputError(f"{name} must contain only finite numbers; found "
+                             f"{arr[tuple(bad)]} at index {where}")
+        bad = np.argwhere(np.abs(arr) > MAX_ABS_ENTRY)[0]
+        where = "[" + ", ".join(str(int(i)) for i in bad) + "]"
+        raise InputError(
+            f"{name} has an entry too large to compute with: {arr[tuple(bad)]:.3g} at index "
+            f"{where}; entries must be at most {MAX_ABS_ENTRY:.0e} in magnitude (express the "
+            "input in other units)")
+    return arr
+
+
+def _to_float(x: Any, name: str) -> FloatArray:
+    """Anything but a plain real ndarray, converted to float or refused."""
     if x is None:
         raise InputError(f"{name} must be an array of real numbers; got None")
     if isinstance(x, np.ma.MaskedArray):
@@ -165,43 +194,21 @@ def check_finite_array(x: ArrayLike, name: str) -> FloatArray:
         if arr.ndim == 0:
             raise InputError(f"{name} must be an array of real numbers; got "
                              f"{_describe_value(arr.item())}")
-        arr = _object_to_float(arr, x, name)
-    elif kind == "c":
+        return _object_to_float(arr, x, name)
+    if kind == "c":
         raise InputError(f"{name} must be real; got a complex array (dtype {arr.dtype}); pass "
                          "the real part explicitly if that is what is meant")
-    elif kind not in _REAL_KINDS:
+    if kind not in _REAL_KINDS:
         raise InputError(f"{name} must be an array of real numbers; got dtype {arr.dtype}")
-    else:
-        try:
-            with np.errstate(over="raise"):
-                arr = np.asarray(arr, dtype=float)
-        except FloatingPointError:
-            raise InputError(f"{name} must contain only finite numbers; an entry is too large "
-                             f"for a float (dtype {x.dtype if hasattr(x, 'dtype') else arr.dtype})"
-                             ) from None
-        except MemoryError:
-            raise InputError(f"{name} is too large to convert to float "
-                             f"(shape {_describe_shape(arr.shape)})") from None
     try:
-        finite = np.isfinite(arr)
+        with np.errstate(over="raise"):
+            return np.asarray(arr, dtype=float)
+    except FloatingPointError:
+        raise InputError(f"{name} must contain only finite numbers; an entry is too large "
+                         f"for a float (dtype {arr.dtype})") from None
     except MemoryError:
-        raise InputError(f"{name} is too large to check (shape {_describe_shape(arr.shape)})") \
-            from None
-    if not finite.all():
-        bad = np.argwhere(~finite)[0]
-        where = "[" + ", ".join(str(int(i)) for i in bad) + "]"
-        raise InputError(
-            f"{name} must contain only finite numbers; found {arr[tuple(bad)]} at index {where}"
-        )
-    big = np.abs(arr) > MAX_ABS_ENTRY
-    if big.any():
-        bad = np.argwhere(big)[0]
-        where = "[" + ", ".join(str(int(i)) for i in bad) + "]"
-        raise InputError(
-            f"{name} has an entry too large to compute with: {arr[tuple(bad)]:.3g} at index "
-            f"{where}; entries must be at most {MAX_ABS_ENTRY:.0e} in magnitude (express the "
-            "input in other units)")
-    return arr
+        raise InputError(f"{name} is too large to convert to float "
+                         f"(shape {_describe_shape(arr.shape)})") from None
 
 
 def _one_line(text: str) -> str:

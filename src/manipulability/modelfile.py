@@ -16,6 +16,8 @@ import json
 import math
 import os
 import re
+import reprlib
+import stat
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -35,10 +37,32 @@ from .multibody import (
 )
 from .spatial import make_transform, rotation_about
 
-__all__ = ["FORMAT_VERSION", "dumps_model", "load_model", "loads_model"]
+__all__ = ["FORMAT_VERSION", "MAX_ANGLE", "MAX_DEPTH", "MAX_FILE_BYTES", "MAX_LENGTH",
+           "MAX_MESSAGE", "MAX_YAML_NODES", "dumps_model", "load_model", "loads_model"]
 
 #: The model-file format version this library reads and writes.
 FORMAT_VERSION = 1
+
+# Limits on hostile (rather than wrong) model files; docs/models.md, "Limits".
+#: Largest model file read, in bytes (32 MiB; a 20,000-joint chain is about 3 MB).
+#: Override per call (``load_model(path, max_bytes=...)``) or, for the ``manip``
+#: command, with the environment variable ``MANIPULABILITY_MAX_MODEL_BYTES``.
+MAX_FILE_BYTES = 32 * 2**20
+#: Deepest nesting of lists and tables (a model file needs about 5 levels).
+MAX_DEPTH = 32
+#: Most nodes a YAML document may have once its aliases are expanded (an alias bomb
+#: stays small as text and explodes when expanded).
+MAX_YAML_NODES = 1_000_000
+#: Largest magnitude of a length, point coordinate, friction coefficient or basis
+#: entry (1e12: beyond it no mechanism is meant, and downstream products overflow).
+MAX_LENGTH = 1e12
+#: Largest magnitude of an angle in radians (``rpy``): beyond it the angle's own
+#: rounding (its ulp) is a visible rotation.
+MAX_ANGLE = 1e3
+#: Longest error message, in characters (the rest is cut and marked).
+MAX_MESSAGE = 2000
+
+_ENV_MAX_BYTES = "MANIPULABILITY_MAX_MODEL_BYTES"
 
 _TOP = ("format_version", "name", "description", "ground", "planar", "bodies", "joints",
         "loops", "contacts", "task", "active")
@@ -69,8 +93,33 @@ class _Ctx:
         text = format_key_path(key_path)
         line = self.lines(at or text) if (at or text) else None
         where = f"{self.source}:{line}" if line else self.source
-        return ModelError(f"{where}: {text}: {what}" if text else f"{where}: {what}",
+        return ModelError(_cap(f"{where}: {text}: {what}" if text else f"{where}: {what}"),
                           key_path=key_path)
+
+
+def _cap(message: str) -> str:
+    """``message`` cut to :data:`MAX_MESSAGE` characters (marked where it was cut)."""
+    if len(message) <= MAX_MESSAGE:
+        return message
+    return message[:MAX_MESSAGE] + f"… (message cut; {len(message) - MAX_MESSAGE} more characters)"
+
+
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxtuple, _REPR.maxdict = 3, 8, 8, 6
+_REPR.maxstring, _REPR.maxother, _REPR.maxlong = 60, 60, 40
+
+
+def _short(v: Any) -> str:
+    """A bounded ``repr`` of a parsed value for messages (never an expanded alias bomb
+    or a megabyte string)."""
+    return _REPR.repr(v)
+
+
+def _choices(items: Any, limit: int = 20) -> str:
+    """``a, b, c`` for messages; at most ``limit`` names, then how many more."""
+    names = _unique(items)
+    shown = ", ".join(_short(n)[1:-1] if len(n) > 60 else n for n in names[:limit])
+    return shown + (f", … ({len(names) - limit} more)" if len(names) > limit else "")
 
 
 _KEY_RE = re.compile(r"([A-Za-z_]\w*)((?:\[\d+\])*)")
@@ -98,6 +147,8 @@ def _suggest(word: str, choices: Any) -> str:
     """`` (did you mean 'x'?)`` for the closest choice; every choice that is exactly as
     close is named (``'prox'`` is as close to ``prox1`` as to ``prox2``)."""
     options = _unique(choices)
+    if len(str(word)) > 100 or len(options) > 2000:
+        return ""       # difflib is quadratic: no suggestion for huge words or lists
     close = difflib.get_close_matches(str(word), options, n=len(options) or 1)
     if not close:
         return ""
@@ -122,7 +173,7 @@ def _describe(v: Any) -> str:
     if isinstance(v, float):
         return f"the number {v!r}"
     if isinstance(v, str):
-        return f"the string {v[:40] + '…' if len(v) > 40 else v!r}"
+        return f"the string {_short(v[:40] + '…' if len(v) > 40 else v)}"
     if v is None:
         return "null (an empty value)"
     if isinstance(v, dict):
@@ -151,9 +202,11 @@ def _string_hint(ctx: _Ctx, v: Any) -> str:
 
 
 def _float(ctx: _Ctx, x: Any, path: str, what: str, got: str = "got",
-           *, at: str | None = None) -> float:
+           *, at: str | None = None, limit: float | None = None,
+           unit: str = "a length") -> float:
     """``x`` as a finite float; else the error ``path: what; got <what x is>, <why>``
-    (``got`` may name the entry: ``"entry 2 is"``)."""
+    (``got`` may name the entry: ``"entry 2 is"``). With ``limit``, a magnitude above
+    it is refused here, at its key, before it overflows downstream."""
     if isinstance(x, bool) or not isinstance(x, (int, float)):
         raise ctx.error(path, f"{what}; {got} {_describe(x)}{_string_hint(ctx, x)}", at=at)
     try:
@@ -163,6 +216,9 @@ def _float(ctx: _Ctx, x: Any, path: str, what: str, got: str = "got",
                               "most about 1.8e308)", at=at) from None
     if not math.isfinite(f):
         raise ctx.error(path, f"{what}; {got} {_describe(x)}", at=at)
+    if limit is not None and abs(f) > limit:
+        raise ctx.error(path, f"{got} {_describe(x)}, too large for {unit} (at most "
+                              f"{limit:.0e} in magnitude; docs/models.md, \"Limits\")", at=at)
     return f
 
 
@@ -176,7 +232,7 @@ def _check_keys(ctx: _Ctx, table: Any, path: str, allowed: tuple[str, ...]) -> d
     for key in table:
         if key not in allowed:
             raise ctx.error(f"{path}.{key}" if path else str(key),
-                            f"unknown key {key!r}{_suggest(key, allowed)}; expected one of: "
+                            f"unknown key {_short(key)}{_suggest(key, allowed)}; expected one of: "
                             f"{', '.join(allowed)}")
     return table
 
@@ -194,9 +250,10 @@ def _str(ctx: _Ctx, table: dict[str, Any], key: str, path: str, *,
     return v
 
 
-def _vec(ctx: _Ctx, v: Any, path: str, size: int = 3) -> np.ndarray:
-    """A list of ``size`` finite numbers; the error names the first bad entry (counted
-    from 0, like the ``[i]`` of key paths) and what it is."""
+def _vec(ctx: _Ctx, v: Any, path: str, size: int = 3, *, limit: float | None = MAX_LENGTH,
+         unit: str = "a length") -> np.ndarray:
+    """A list of ``size`` finite numbers of magnitude at most ``limit``; the error names
+    the first bad entry (counted from 0, like the ``[i]`` of key paths) and what it is."""
     if not isinstance(v, (list, tuple)):
         raise ctx.error(path, f"expected a list of {size} numbers; got {_describe(v)}")
     if len(v) != size:
@@ -206,34 +263,43 @@ def _vec(ctx: _Ctx, v: Any, path: str, size: int = 3) -> np.ndarray:
         what = (f"expected a list of {size} numbers"
                 if isinstance(x, bool) or not isinstance(x, (int, float))
                 else "expected finite numbers")
-        out.append(_float(ctx, x, path, what, f"entry {k} is", at=f"{path}[{k}]"))
+        out.append(_float(ctx, x, path, what, f"entry {k} is", at=f"{path}[{k}]",
+                          limit=limit, unit=unit))
     return np.array(out)
 
 
 def _axis(ctx: _Ctx, v: Any, path: str) -> np.ndarray:
-    a = _vec(ctx, v, path)
+    a = _vec(ctx, v, path, limit=None)   # a direction: normalised, any finite size
     big = float(np.max(np.abs(a)))
     # the length computed without overflow: components may reach the float maximum
     if big == 0.0 or big * float(np.linalg.norm(a / big)) < 1e-12:
-        raise ctx.error(path, f"an axis must have non-zero length; got {v!r}")
+        raise ctx.error(path, f"an axis must have non-zero length; got {_short(v)}")
     return a
 
 
 def _pose(ctx: _Ctx, v: Any, path: str) -> np.ndarray:
     t = _check_keys(ctx, v, path, _POSE)
     xyz = _vec(ctx, t["xyz"], f"{path}.xyz") if "xyz" in t else np.zeros(3)
-    rpy = _vec(ctx, t["rpy"], f"{path}.rpy") if "rpy" in t else np.zeros(3)
-    rot = (rotation_about((0.0, 0.0, 1.0), rpy[2]) @ rotation_about((0.0, 1.0, 0.0), rpy[1])
-           @ rotation_about((1.0, 0.0, 0.0), rpy[0]))
+    rpy = (_vec(ctx, t["rpy"], f"{path}.rpy", limit=MAX_ANGLE, unit="an angle in radians")
+           if "rpy" in t else np.zeros(3))
+    if not rpy.any():               # the common case; exactly what the product gives
+        out = np.eye(4)
+        out[:3, 3] = xyz
+        return out
+    rot = np.eye(3)
+    for k, axis in ((2, (0.0, 0.0, 1.0)), (1, (0.0, 1.0, 0.0)), (0, (1.0, 0.0, 0.0))):
+        if rpy[k]:                  # a zero angle is the identity, exactly
+            rot = rot @ rotation_about(axis, rpy[k])
     return make_transform(rot, xyz)
 
 
 def _body_ref(ctx: _Ctx, table: dict[str, Any], key: str, path: str,
-              known: list[str]) -> str:
+              known: dict[str, int]) -> str:
+    """A body name among ``known`` (a dict, for constant-time look-ups)."""
     name = _str(ctx, table, key, path)
     if name not in known:
-        raise ctx.error(f"{path}.{key}", f"unknown body {name!r}{_suggest(name, known)}; "
-                                         f"expected one of: {', '.join(_unique(known))}")
+        raise ctx.error(f"{path}.{key}", f"unknown body {_short(name)}{_suggest(name, known)}; "
+                                         f"expected one of: {_choices(known)}")
     return name
 
 
@@ -278,7 +344,7 @@ def _locate(exc: ModelError, owners: list[tuple[str, str, str]],
 def _type(ctx: _Ctx, table: dict[str, Any], path: str) -> str:
     kind = _str(ctx, table, "type", path)
     if kind not in JOINT_TYPES:
-        raise ctx.error(f"{path}.type", f"unknown joint type {kind!r}{_suggest(kind, JOINT_TYPES)}"
+        raise ctx.error(f"{path}.type", f"unknown joint type {_short(kind)}{_suggest(kind, JOINT_TYPES)}"
                                         f"; expected one of: {', '.join(JOINT_TYPES)}")
     return kind
 
@@ -287,7 +353,7 @@ def _list_of_tables(ctx: _Ctx, data: dict[str, Any], key: str) -> list[Any]:
     v = data.get(key, [])
     if not isinstance(v, list):
         raise ctx.error(key, f"expected a list of tables ([[{key}]] in TOML); got "
-                             f"{type(v).__name__}")
+                             f"{_describe(v)}")
     return v
 
 
@@ -297,9 +363,13 @@ def _build(data: Any, ctx: _Ctx) -> Mechanism:
         raise ctx.error("format_version", f"missing; expected format_version = "
                                           f"{FORMAT_VERSION} at the top of the file")
     fv = data["format_version"]
-    if fv != FORMAT_VERSION or isinstance(fv, bool):
-        raise ctx.error("format_version", f"unsupported version {fv!r}; this library "
-                                          f"reads format_version = {FORMAT_VERSION}")
+    if isinstance(fv, bool) or not isinstance(fv, int):
+        raise ctx.error("format_version", f"expected the integer {FORMAT_VERSION} "
+                                          f"(format_version = {FORMAT_VERSION}); got "
+                                          f"{_describe(fv)}")
+    if fv != FORMAT_VERSION:
+        raise ctx.error("format_version", f"unsupported version {_describe(fv)[12:]}; this "
+                                          f"library reads format_version = {FORMAT_VERSION}")
     name = _str(ctx, data, "name", "", default="mechanism")
     description = data.get("description", "")
     if not isinstance(description, str):
@@ -315,48 +385,55 @@ def _build(data: Any, ctx: _Ctx) -> Mechanism:
             raise ctx.error("bodies", f"expected a list of body names (non-empty strings); "
                                       f"entry {k} is {_describe(b)}", at=f"bodies[{k}]")
         if b in seen:
-            raise ctx.error(f"bodies[{k}]", f"duplicate body name {b!r} (also "
+            raise ctx.error(f"bodies[{k}]", f"duplicate body name {_short(b)} (also "
                                             f"bodies[{seen[b]}]); each body is listed once")
         if b == ground:
-            raise ctx.error(f"bodies[{k}]", f"{b!r} is the ground body (ground = {ground!r}"
+            raise ctx.error(f"bodies[{k}]", f"{_short(b)} is the ground body (ground = "
+                                            f"{_short(ground)}"
                                             f"{', the default' if 'ground' not in data else ''}"
                                             ") and must not be listed among the bodies")
         if b == "ground":
             raise ctx.error(f"bodies[{k}]", f"'ground' is reserved for the fixed body (here "
-                                            f"ground = {ground!r}); give this body another "
+                                            f"ground = {_short(ground)}); give this body "
+                                            "another "
                                             "name")
         seen[b] = k
-    known = [ground, *bodies]
+    known = dict.fromkeys([ground, *bodies], 0)
     planar = data.get("planar", False)
     if not isinstance(planar, bool):
         raise ctx.error("planar", f"expected true or false; got {_describe(planar)}")
     joints_raw = _list_of_tables(ctx, data, "joints")
     names: list[str] = []
+    index: dict[str, int] = {}
     for i, jt in enumerate(joints_raw):
         _check_keys(ctx, jt, f"joints[{i}]", _JOINT)
         jname = _str(ctx, jt, "name", f"joints[{i}]")
-        if jname in names:
-            raise ctx.error(f"joints[{i}].name", f"duplicate name {jname!r} (also "
-                                                 f"joints[{names.index(jname)}].name); "
+        if jname in index:
+            raise ctx.error(f"joints[{i}].name", f"duplicate name {_short(jname)} (also "
+                                                 f"joints[{index[jname]}].name); "
                                                  "joints, loops and contacts need distinct "
                                                  "names")
+        index[jname] = i
         names.append(jname)
     active_names: set[str] = set()
     if "active" in data:
         act = data["active"]
         if not isinstance(act, list):
             raise ctx.error("active", f"expected a list of joint names; got {_describe(act)}")
+        listed: dict[str, int] = {}
         for k, a in enumerate(act):
             if not isinstance(a, str):
                 raise ctx.error(f"active[{k}]", f"expected a joint name (a string); got "
                                                 f"{_describe(a)}")
-            if a not in names:
-                raise ctx.error(f"active[{k}]", f"unknown joint {a!r}{_suggest(a, names)}; "
-                                                f"expected one of: {', '.join(names)}")
-            if a in act[:k]:
-                raise ctx.error(f"active[{k}]", f"joint {a!r} is listed twice (also "
-                                                f"active[{act.index(a)}]); list each active "
+            if a not in index:
+                raise ctx.error(f"active[{k}]", f"unknown joint {_short(a)}"
+                                                f"{_suggest(a, names)}; expected one of: "
+                                                f"{_choices(names)}")
+            if a in listed:
+                raise ctx.error(f"active[{k}]", f"joint {_short(a)} is listed twice (also "
+                                                f"active[{listed[a]}]); list each active "
                                                 "joint once")
+            listed[a] = k
         active_names = set(act)
     owners: list[tuple[str, str, str]] = []
     joints = []
@@ -411,11 +488,11 @@ def _build(data: Any, ctx: _Ctx) -> Mechanism:
     comps = tt.get("components", list(TASK_COMPONENTS))
     if not isinstance(comps, list) or not all(isinstance(c, str) for c in comps):
         raise ctx.error("task.components", f"expected a list of component names; got "
-                                           f"{comps!r}")
+                                           f"{_short(comps)}")
     for k, c in enumerate(comps):
         if c not in TASK_COMPONENTS:
             raise ctx.error(f"task.components[{k}]",
-                            f"unknown component {c!r}{_suggest(c, TASK_COMPONENTS)}; "
+                            f"unknown component {_short(c)}{_suggest(c, TASK_COMPONENTS)}; "
                             f"expected one of: {', '.join(TASK_COMPONENTS)}")
     point = _vec(ctx, tt["point"], "task.point") if "point" in tt else np.zeros(3)
     body = _body_ref(ctx, tt, "body", "task", known)
@@ -435,16 +512,17 @@ _CONTACT_TYPES = tuple(t.value for t in ContactType)
 
 
 def _number(ctx: _Ctx, v: Any, path: str) -> float:
-    return _float(ctx, v, path, "expected a finite number")
+    return _float(ctx, v, path, "expected a finite number", limit=MAX_LENGTH,
+                  unit="a friction coefficient")
 
 
-def _contact(ctx: _Ctx, ct: Any, index: int, known: list[str]) -> Contact:
+def _contact(ctx: _Ctx, ct: Any, index: int, known: dict[str, int]) -> Contact:
     path = f"contacts[{index}]"
     ct = _check_keys(ctx, ct, path, _CONTACT)
     name = _str(ctx, ct, "name", path)
     kind = _str(ctx, ct, "type", path)
     if kind not in _CONTACT_TYPES:
-        raise ctx.error(f"{path}.type", f"unknown contact type {kind!r}"
+        raise ctx.error(f"{path}.type", f"unknown contact type {_short(kind)}"
                                         f"{_suggest(kind, _CONTACT_TYPES)}; expected one of: "
                                         f"{', '.join(_CONTACT_TYPES)}")
     parent = _body_ref(ctx, ct, "parent", path, known)
@@ -461,12 +539,12 @@ def _contact(ctx: _Ctx, ct: Any, index: int, known: list[str]) -> Contact:
         cols = ct["motion_basis"]
         if not isinstance(cols, list) or not cols:
             raise ctx.error(f"{path}.motion_basis", "expected a non-empty list of columns "
-                                                    f"(each 6 or 3 numbers); got {cols!r}")
+                                                    f"(each 6 or 3 numbers); got {_short(cols)}")
         size = len(cols[0]) if isinstance(cols[0], list) else 0
         if size not in (3, 6):
             raise ctx.error(f"{path}.motion_basis[0]",
                             f"expected a column of 6 (spatial) or 3 (planar) numbers; got "
-                            f"{cols[0]!r}")
+                            f"{_short(cols[0])}")
         kw["motion_basis"] = np.stack([_vec(ctx, c, f"{path}.motion_basis[{k}]", size)
                                        for k, c in enumerate(cols)], axis=1)
     if "point" not in ct:
@@ -567,12 +645,30 @@ class _DuplicateKey(Exception):
         self.key, self.line, self.first = key, line, first
 
 
+class _TooDeep(Exception):
+    def __init__(self, line: int) -> None:
+        super().__init__(line)
+        self.line = line
+
+
 def _unique_key_loader(yaml: Any) -> Any:
     """A :class:`yaml.SafeLoader` that rejects a key given twice in one mapping (the
-    plain loader silently keeps the last value). Keys merged in with ``<<`` may be
-    overridden, as YAML intends."""
+    plain loader silently keeps the last value) and nesting deeper than
+    :data:`MAX_DEPTH` (the composer recurses once per level). Keys merged in with
+    ``<<`` may be overridden, as YAML intends."""
 
     class UniqueKeyLoader(yaml.SafeLoader):  # type: ignore[misc, unused-ignore]
+        _depth = 0
+
+        def compose_node(self, parent: Any, index: Any) -> Any:
+            self._depth += 1
+            try:
+                if self._depth > MAX_DEPTH:
+                    raise _TooDeep(self.peek_event().start_mark.line + 1)
+                return super().compose_node(parent, index)
+            finally:
+                self._depth -= 1
+
         def construct_mapping(self, node: Any, deep: bool = False) -> Any:
             first: dict[Any, int] = {}
             for key_node, _ in getattr(node, "value", ()):
@@ -585,22 +681,113 @@ def _unique_key_loader(yaml: Any) -> Any:
                     continue  # the base loader reports unhashable keys
                 line = key_node.start_mark.line + 1
                 if key in first:
-                    raise _DuplicateKey(key, line, first[key])
+                    raise _DuplicateKey(_short(key), line, first[key])
                 first[key] = line
             return super().construct_mapping(node, deep=deep)
 
     return UniqueKeyLoader
 
 
-def loads_model(text: str, *, format: str = "toml", source: str = "<string>") -> Mechanism:
+def _yaml_expanded_size(root: Any, source: str) -> None:
+    """Refuse a YAML document whose aliases expand to more than :data:`MAX_YAML_NODES`
+    nodes, or that refers to itself. Counted on the node graph (each anchored node
+    once, memoised), so an alias bomb is measured without being expanded."""
+    size: dict[int, int] = {}
+    active: set[int] = set()
+    stack: list[tuple[Any, bool]] = [(root, False)]
+
+    def children(node: Any) -> list[Any]:
+        value = getattr(node, "value", None)
+        if not isinstance(value, list):
+            return []
+        out: list[Any] = []
+        for item in value:
+            out.extend(item if isinstance(item, tuple) else (item,))
+        return out
+
+    while stack:
+        node, done = stack.pop()
+        key = id(node)
+        if done:
+            active.discard(key)
+            total = 1 + sum(size[id(c)] for c in children(node))
+            if total > MAX_YAML_NODES:
+                raise ModelError(_cap(
+                    f"{source}:{node.start_mark.line + 1}: the YAML document expands (through "
+                    f"its aliases) to more than {MAX_YAML_NODES:,} values; refused (an alias "
+                    "bomb?); docs/models.md, \"Limits\""))
+            size[key] = total
+            continue
+        if key in size:
+            continue
+        if key in active:
+            raise ModelError(f"{source}:{node.start_mark.line + 1}: a YAML alias refers to a "
+                             "node that contains it (a recursive structure); a model file is "
+                             "a tree")
+        active.add(key)
+        stack.append((node, True))
+        stack.extend((c, False) for c in children(node) if id(c) not in size)
+
+
+_TOML_SKIP = re.compile(r'"""[\s\S]*?"""(?!")|\'\'\'[\s\S]*?\'\'\'(?!\')|"(?:[^"\\\n]|\\.)*"'
+                        r"|'[^'\n]*'|#[^\n]*")
+
+
+def _toml_depth_check(text: str, source: str) -> None:
+    """Refuse brackets nested deeper than :data:`MAX_DEPTH` (outside strings and
+    comments) before :mod:`tomllib`, which recurses once per level, sees them."""
+    code = _TOML_SKIP.sub(lambda m: "\n" * m.group(0).count("\n"), text)
+    raw = np.frombuffer(code.encode("utf-8", "replace"), dtype=np.uint8)
+    if not raw.size:
+        return
+    step = (np.isin(raw, (ord("["), ord("{"))).astype(np.int32)
+            - np.isin(raw, (ord("]"), ord("}"))).astype(np.int32))
+    depth = np.cumsum(step)
+    deep = np.flatnonzero(depth > MAX_DEPTH)
+    if deep.size:
+        line = int(np.count_nonzero(raw[:deep[0]] == ord("\n"))) + 1
+        raise ModelError(f"{source}:{line}: lists and tables nested deeper than {MAX_DEPTH} "
+                         "levels; a model file needs about 5 (docs/models.md, \"Limits\")")
+
+
+def _byte_cap(max_bytes: int | None) -> int:
+    """The size cap: ``max_bytes``, else ``$MANIPULABILITY_MAX_MODEL_BYTES``, else
+    :data:`MAX_FILE_BYTES`."""
+    if max_bytes is None:
+        env = os.environ.get(_ENV_MAX_BYTES, "").strip()
+        if not env:
+            return MAX_FILE_BYTES
+        try:
+            max_bytes = int(env)
+        except ValueError:
+            raise ModelError(f"{_ENV_MAX_BYTES} must be a positive whole number of bytes; got "
+                             f"{_short(env)}") from None
+    if isinstance(max_bytes, bool) or not isinstance(max_bytes, int) or max_bytes < 1:
+        raise ModelError(f"max_bytes must be a positive whole number of bytes; got "
+                         f"{_short(max_bytes)}")
+    return max_bytes
+
+
+def _too_large(source: str, size: int, cap: int) -> ModelError:
+    return ModelError(f"{source}: the model file is {size:,} bytes, more than the limit of "
+                      f"{cap:,} bytes; raise it with {_ENV_MAX_BYTES} or max_bytes= "
+                      "(docs/models.md, \"Limits\")")
+
+
+def loads_model(text: str, *, format: str = "toml", source: str = "<string>",
+                max_bytes: int | None = None) -> Mechanism:
     """Parse a model description.
 
     Parameters
     ----------
     text : str
+        A leading UTF-8 byte-order mark is ignored.
     format : {"toml", "yaml"}
     source : str
         Name used in error messages.
+    max_bytes : int, optional
+        Largest accepted text, in UTF-8 bytes (default
+        ``$MANIPULABILITY_MAX_MODEL_BYTES``, else :data:`MAX_FILE_BYTES`).
 
     Returns
     -------
@@ -610,12 +797,23 @@ def loads_model(text: str, *, format: str = "toml", source: str = "<string>") ->
     ------
     ModelError
         Syntax errors (with the parser's line), unknown or (YAML) repeated keys, wrong
-        types or lengths, numbers that are not finite floats, unknown bodies, joints or
-        joint types, zero-length axes, missing ``format_version``, and the structural
-        errors of :class:`~manipulability.multibody.Mechanism` (duplicate names, bodies
-        without a parent joint, loops between one body); the message names the key
-        path and line.
+        types or lengths, numbers that are not finite floats or exceed their limit
+        (:data:`MAX_LENGTH`, :data:`MAX_ANGLE`), unknown bodies, joints or joint
+        types, zero-length axes, missing or non-integer ``format_version``, the
+        structural errors of :class:`~manipulability.multibody.Mechanism` (duplicate
+        names, bodies without a parent joint, loops between one body), and hostile
+        input: text above the size cap, nesting deeper than :data:`MAX_DEPTH`, YAML
+        aliases expanding beyond :data:`MAX_YAML_NODES`; the message names the key
+        path and line and is at most :data:`MAX_MESSAGE` characters.
     """
+    if not isinstance(text, str):
+        raise ModelError(f"{source}: a model description is text (str); got "
+                         f"{type(text).__name__}")
+    cap = _byte_cap(max_bytes)
+    if len(text) > cap or (4 * len(text) > cap and len(text.encode("utf-8", "replace")) > cap):
+        raise _too_large(source, len(text.encode("utf-8", "replace")), cap)
+    if text.startswith("\ufeff"):
+        text = text[1:]      # a UTF-8 byte-order mark, as some editors write
     if format == "toml":
         try:
             import tomllib
@@ -625,10 +823,13 @@ def loads_model(text: str, *, format: str = "toml", source: str = "<string>") ->
             except ModuleNotFoundError:
                 raise ModelError("reading TOML model files on Python 3.10 needs tomli: "
                                  "pip install 'manipulability[toml]'") from None
+        _toml_depth_check(text, source)
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
-            raise ModelError(f"{source}: invalid TOML: {exc}") from None
+            raise ModelError(_cap(f"{source}: invalid TOML: {exc}")) from None
+        except RecursionError:  # pragma: no cover - the depth check refuses it first
+            raise ModelError(f"{source}: lists and tables nested too deeply") from None
         return _build(data, _Ctx(source, _toml_lines(text)))
     if format == "yaml":
         try:
@@ -639,44 +840,112 @@ def loads_model(text: str, *, format: str = "toml", source: str = "<string>") ->
         loader = _unique_key_loader(yaml)(text)
         try:
             node = loader.get_single_node()
+            if node is not None:
+                _yaml_expanded_size(node, source)
             data = None if node is None else loader.construct_document(node)
         except _DuplicateKey as exc:
-            raise ModelError(f"{source}:{exc.line}: duplicate key {exc.key!r} (first given "
-                             f"at line {exc.first}); a mapping takes each key once") from None
+            raise ModelError(_cap(f"{source}:{exc.line}: duplicate key {exc.key} (first given "
+                                  f"at line {exc.first}); a mapping takes each key once")) \
+                from None
+        except _TooDeep as exc:
+            raise ModelError(f"{source}:{exc.line}: lists and mappings nested deeper than "
+                             f"{MAX_DEPTH} levels; a model file needs about 5 "
+                             "(docs/models.md, \"Limits\")") from None
+        except RecursionError:  # pragma: no cover - the depth cap refuses it first
+            raise ModelError(f"{source}: lists and mappings nested too deeply") from None
         except yaml.YAMLError as exc:
-            raise ModelError(f"{source}: invalid YAML: {exc}") from None
+            raise ModelError(_cap(f"{source}: invalid YAML: {exc}")) from None
         finally:
             loader.dispose()
         return _build(data, _Ctx(source, _yaml_lines(node), "yaml"))
-    raise ModelError(f"unknown model-file format {format!r}; expected one of: toml, yaml")
+    raise ModelError(f"unknown model-file format {_short(format)}; expected one of: toml, yaml")
 
 
-def load_model(path: str | os.PathLike[str]) -> Mechanism:
+_FILE_KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
+               (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+               (stat.S_ISSOCK, "a socket"))
+
+
+def _not_regular(source: str, mode: int) -> ModelError:
+    kind = next((what for test, what in _FILE_KINDS if test(mode)), "not a regular file")
+    return ModelError(f"{source}: is {kind}, not a regular file; a model file is a regular "
+                      "file (.toml, .yaml or .yml)")
+
+
+def _read_bounded(p: Path, cap: int) -> bytes:
+    """The bytes of a regular file, at most ``cap`` (refused above): never blocks on a
+    FIFO, never reads an endless device."""
+    source = str(p)
+    try:
+        st = os.stat(p)
+    except OSError as exc:
+        raise ModelError(f"{source}: cannot read the model file: {exc.strerror or exc}") \
+            from None
+    if not stat.S_ISREG(st.st_mode):
+        raise _not_regular(source, st.st_mode)
+    if st.st_size > cap:
+        raise _too_large(source, st.st_size, cap)
+    try:
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+    except OSError as exc:
+        raise ModelError(f"{source}: cannot read the model file: {exc.strerror or exc}") \
+            from None
+    try:
+        st = os.fstat(fd)          # the file opened may not be the one stat()ed
+        if not stat.S_ISREG(st.st_mode):
+            raise _not_regular(source, st.st_mode)
+        chunks: list[bytes] = []
+        total = 0
+        while True:
+            block = os.read(fd, min(1 << 20, cap + 1 - total))
+            if not block:
+                break
+            chunks.append(block)
+            total += len(block)
+            if total > cap:
+                raise _too_large(source, total, cap)
+        return b"".join(chunks)
+    except OSError as exc:
+        raise ModelError(f"{source}: cannot read the model file: {exc.strerror or exc}") \
+            from None
+    finally:
+        os.close(fd)
+
+
+def load_model(path: str | os.PathLike[str], *, max_bytes: int | None = None) -> Mechanism:
     """Read a model file; the format follows the suffix (``.toml``, ``.yaml``/``.yml``).
+
+    Parameters
+    ----------
+    path : path
+        A regular file (not a directory, FIFO or device), UTF-8 text (a byte-order
+        mark is accepted).
+    max_bytes : int, optional
+        Size cap (default ``$MANIPULABILITY_MAX_MODEL_BYTES``, else
+        :data:`MAX_FILE_BYTES`).
 
     Raises
     ------
     ModelError
-        See :func:`loads_model`; also for an unknown suffix, a file that cannot be read
-        or one that is not UTF-8 text.
+        See :func:`loads_model`; also for an unknown suffix, a file that cannot be read,
+        is not a regular file, is larger than the cap, or is not UTF-8 text.
     """
     p = Path(path)
     fmt = {".toml": "toml", ".yaml": "yaml", ".yml": "yaml"}.get(p.suffix.lower())
     if fmt is None:
-        raise ModelError(f"{p}: unknown model-file suffix {p.suffix!r}; expected .toml, "
+        raise ModelError(f"{p}: unknown model-file suffix {_short(p.suffix)}; expected .toml, "
                          ".yaml or .yml")
+    cap = _byte_cap(max_bytes)
+    raw = _read_bounded(p, cap)
     try:
-        raw = p.read_bytes()
-    except OSError as exc:
-        raise ModelError(f"{p}: cannot read the model file: {exc}") from None
-    try:
-        text = raw.decode("utf-8")
+        text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        line = raw[:exc.start].count(b"\n") + 1
+        start = exc.start + (3 if raw.startswith(b"\xef\xbb\xbf") else 0)
+        line = raw[:start].count(b"\n") + 1
         raise ModelError(f"{p}:{line}: the model file is not UTF-8 text (byte "
-                         f"0x{raw[exc.start]:02x} at offset {exc.start} cannot be decoded); "
+                         f"0x{raw[start]:02x} at offset {start} cannot be decoded); "
                          "save it as UTF-8") from None
-    return loads_model(text, format=fmt, source=str(p))
+    return loads_model(text, format=fmt, source=str(p), max_bytes=cap)
 
 
 def _toml_str(text: str) -> str:
