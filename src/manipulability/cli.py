@@ -22,6 +22,7 @@ from typing import NoReturn
 import numpy as np
 
 from . import models
+from ._files import atomic_write, printable, safe_file_stem
 from .errors import ManipulabilityError, UsageError
 from .report import analysis_document, format_analysis
 from .system import System
@@ -136,7 +137,10 @@ def _plot(args: argparse.Namespace) -> int:
     fmt = args.format
     if args.output is None:
         fmt = fmt or "png"
-        out = Path(f"{problem.name}.{fmt}")
+        # named after what the user typed (a built-in name, or the model file's stem),
+        # made one path component: never a name from inside the file
+        typed = Path(args.model).stem if _is_model_file(args.model) else args.model
+        out = Path(f"{safe_file_stem(typed)}.{fmt}")
     else:
         out = Path(args.output)
         suffix = out.suffix.lower().lstrip(".")
@@ -150,31 +154,36 @@ def _plot(args: argparse.Namespace) -> int:
     if not 10 <= args.dpi <= 1200:
         raise UsageError(f"manip plot: error: --dpi must be in 10..1200; got {args.dpi}")
     fig = model_figure(problem, drawing=drawing)
+
+    def write(tmp: Path) -> None:
+        fig.savefig(tmp, format=fmt, dpi=args.dpi)
+
     try:
-        fig.savefig(out, format=fmt, dpi=args.dpi)
+        atomic_write(out, write)      # a failed write leaves no partial file behind
     except OSError as exc:
-        raise UsageError(f"manip plot: error: cannot write {str(out)!r}: {exc.strerror}") from exc
-    print(out)
+        raise UsageError(f"manip plot: error: cannot write {str(out)!r}: "
+                         f"{exc.strerror or exc}") from None
+    _print(str(out))
     return 0
 
 
 def _validate(args: argparse.Namespace) -> int:
     if args.model in models.names():
         models.get(args.model).analyze()
-        print(f"{args.model}: ok (built-in model)")
+        _print(f"{args.model}: ok (built-in model)")
         return 0
     from .modelfile import load_model
 
     mech = load_model(args.model)
     name = getattr(mech, "name", "") or args.model
-    print(f"{args.model}: ok ({name}: {int(mech.n)} joint rates)")
+    _print(f"{args.model}: ok ({name}: {int(mech.n)} joint rates)")
     return 0
 
 
 def _paper(args: argparse.Namespace) -> int:
     from .paper import reproduce
 
-    reproduce(args.outdir, fmt=args.format, dpi=args.dpi, progress=lambda p: print(p, flush=True))
+    reproduce(args.outdir, fmt=args.format, dpi=args.dpi, progress=lambda p: _print(str(p)))
     return 0
 
 
@@ -194,35 +203,51 @@ def _system_from_file(path: str, config: list[float] | None) -> System:
                          f"{path}; got {q0.size} (see --help)")
     assembly = mech.assemble(q0)
     system = mech.jacobians(assembly.q)
-    return replace(system, name=getattr(mech, "name", "") or path,
-                   description=getattr(mech, "description", "") or path,
+    own = getattr(mech, "name", "")
+    text = getattr(mech, "description", "")
+    # the model is named as the user typed it; the file's own name goes in the description
+    return replace(system, name=path,
+                   description=(f"{own}: {text}" if own and text else own or text or path),
                    notes=(f"assembled at q = {np.round(assembly.q, 6).tolist()} "
                           f"(closure residual {assembly.residual:.2e})",))
 
 
 def _analyze(args: argparse.Namespace) -> int:
+    typed = args.model or models.DEFAULT
     if _is_model_file(args.model):
         problem = _system_from_file(args.model, args.config)
     elif args.config is not None:
         raise UsageError("manip analyze: --config applies to model files; a built-in model "
                          "fixes its own configuration (see --help)")
     else:
-        problem = models.get(args.model or models.DEFAULT)
+        problem = models.get(typed)
     res = problem.analyze(rtol=args.rtol)
     statics = res.statics(np.asarray(args.load)) if args.load is not None else None
     if args.format == "json":
-        doc = analysis_document(res, model=problem.name, description=problem.description,
+        doc = analysis_document(res, model=typed, description=problem.description,
                                 notes=problem.notes, statics=statics,
                                 reference=dict(problem.reference))
-        print(json.dumps(doc, indent=2))
+        # json escapes every control character but DEL; within a string \u007f is DEL
+        _print(json.dumps(doc, indent=2).replace("\x7f", "\\u007f"))
     else:
-        print(format_analysis(res, title=f"{problem.name}: {problem.description}",
-                              notes=problem.notes, statics=statics))
+        _print(format_analysis(res, title=f"{typed}: {problem.description}",
+                               notes=problem.notes, statics=statics))
     return 0
 
 
+#: Longest error line ``manip`` prints (the rest is cut and marked).
+_MAX_ERROR = 2000
+
+
 def _one_line(text: str) -> str:
-    return " ".join(text.split())
+    """One printable line of at most :data:`_MAX_ERROR` characters."""
+    line = printable(" ".join(text.split()))
+    return line if len(line) <= _MAX_ERROR else line[:_MAX_ERROR] + "… (message cut)"
+
+
+def _print(text: str) -> None:
+    """Print to stdout with control characters escaped (names come from model files)."""
+    print(printable(text), flush=True)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -235,7 +260,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 2
         if args.command == "models":
             for name, summary in models.names().items():
-                print(f"{name:24s} {summary}")
+                _print(f"{name:24s} {summary}")
             return 0
         # floating-point warnings (overflow in a user's absurd input, say) would break the
         # one-line error contract; every such case ends in a checked, reported error
@@ -248,7 +273,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 return _validate(args)
             return _analyze(args)
     except UsageError as exc:
-        print(str(exc), file=sys.stderr)
+        print(_one_line(str(exc)), file=sys.stderr)
         return 2
     except ManipulabilityError as exc:
         print(f"manip: error: {_one_line(str(exc))}", file=sys.stderr)

@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from ._files import atomic_write
 from .errors import InputError
 
 __all__ = ["FIGURES", "PAPER_CASE3_AXIS", "PAPER_CASE3_CONDITION", "PaperRow", "PaperRun",
@@ -352,14 +353,13 @@ _MAKERS: dict[str, Callable[[], Any]] = {
 
 
 # ------------------------------------------------------------------------- output
-def _atomic_write(path: Path, write: Callable[[Path], None]) -> None:
-    tmp = path.with_name(f".{path.stem}.partial{path.suffix}")
+def _write(path: Path, write: Callable[[Path], None]) -> None:
+    """:func:`~manipulability._files.atomic_write`, every failure an :class:`InputError`
+    (one line: which file and why)."""
     try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+        atomic_write(path, write)
+    except OSError as exc:
+        raise InputError(f"cannot write {str(path)!r}: {exc.strerror or exc}") from None
 
 
 def _text_writer(text: str) -> Callable[[Path], None]:
@@ -457,7 +457,8 @@ def reproduce(outdir: str | os.PathLike[str], *, fmt: str = "png", dpi: int = 11
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise InputError(f"cannot create output folder {str(out)!r}: {exc.strerror}") from exc
+        raise InputError(f"cannot create output folder {str(out)!r}: "
+                         f"{exc.strerror or exc}") from None
     if not out.is_dir():  # pragma: no cover - mkdir(exist_ok) raises first
         raise InputError(f"{str(out)!r} is not a folder")
     rows = comparison_rows()
@@ -465,17 +466,14 @@ def reproduce(outdir: str | os.PathLike[str], *, fmt: str = "png", dpi: int = 11
     for name, text in (("table.md", _markdown(rows)), ("table.csv", _csv(rows)),
                        ("table.json", _json(rows))):
         path = out / name
-        try:
-            _atomic_write(path, _text_writer(text))
-        except OSError as exc:
-            raise InputError(f"cannot write {str(path)!r}: {exc.strerror}") from exc
+        _write(path, _text_writer(text))
         tables.append(path)
         if progress:
             progress(path)
     written = []
     for name, fig in _iter_figures(tuple(figures)):
         path = out / f"{name}.{fmt}"
-        _atomic_write(path, _figure_writer(fig, dpi=dpi, fmt=fmt))
+        _write(path, _figure_writer(fig, dpi=dpi, fmt=fmt))
         written.append(path)
         if progress:
             progress(path)
