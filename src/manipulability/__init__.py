@@ -29,6 +29,7 @@ from .errors import (
     ManipulabilityError,
     ModelError,
     SingularConfigurationError,
+    StoreError,
     UsageError,
 )
 from .linalg import DEFAULT_RTOL, RankDecision
@@ -50,6 +51,7 @@ __all__ = [
     "SingularConfigurationError",
     "SingularityKind",
     "Statics",
+    "StoreError",
     "UsageError",
     "__version__",
     "analyze",

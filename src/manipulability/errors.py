@@ -15,7 +15,10 @@ Every error the library raises on purpose derives from :class:`ManipulabilityErr
 * :class:`ConvergenceError` — an iterative solver did not converge;
 
   * :class:`AssemblyError` — the loop closures of a mechanism have no solution
-    the solver could find (assembly, forward kinematics).
+    the solver could find (assembly, forward kinematics);
+
+* :class:`StoreError` — a sweep store cannot be read or written (a full disk, no
+  permission); the finished chunks are kept and a later run resumes.
 
 A singular configuration is a *result* of :func:`manipulability.analyze`, never an
 error; :class:`SingularConfigurationError` is raised only by operations that have
@@ -38,6 +41,7 @@ __all__ = [
     "ManipulabilityError",
     "ModelError",
     "SingularConfigurationError",
+    "StoreError",
     "UsageError",
     "format_key_path",
 ]
@@ -148,3 +152,9 @@ class ConvergenceError(ManipulabilityError):
 class AssemblyError(ConvergenceError):
     """A mechanism cannot be assembled (its loop closures have no solution there, or
     none the solver found from its initial guess)."""
+
+
+class StoreError(ManipulabilityError):
+    """A sweep store cannot be read or written: a full disk, no permission, a folder
+    that vanished. The message names the file and the reason; finished chunks are
+    kept, so running the sweep again resumes where it stopped."""

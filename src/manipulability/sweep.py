@@ -30,18 +30,23 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import os
+import zipfile
+import zlib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.lib import format as npformat
 from numpy.typing import ArrayLike, NDArray
 
+from ._files import atomic_write
 from ._validation import check_choice, check_finite_array, check_positive, readonly_float
 from .analysis import Analysis, analyze
-from .errors import InputError, ManipulabilityError
+from .errors import InputError, ManipulabilityError, StoreError
 from .system import System
 
 FloatArray = NDArray[np.float64]
@@ -90,6 +95,12 @@ class SweepResult:
         Error message of each failed point (by point index).
     computed_chunks, loaded_chunks : int
         How many chunks this call computed and how many it loaded from the store.
+    repairs : tuple of str
+        What the store needed (also logged as warnings of the
+        ``manipulability.sweep`` logger): chunk files that were damaged, truncated,
+        another sweep's, copies of another chunk or of the wrong size, each
+        recomputed; a manifest that was missing or damaged and was rebuilt. Empty
+        for a sound store.
     """
 
     points: FloatArray
@@ -98,6 +109,7 @@ class SweepResult:
     errors: dict[int, str]
     computed_chunks: int
     loaded_chunks: int
+    repairs: tuple[str, ...] = ()
 
     def __getitem__(self, index: str) -> FloatArray:
         return self.values[index]
@@ -210,19 +222,207 @@ def _unassembled(built: Any, count: int) -> tuple[NDArray[np.bool_], dict[int, s
                          f"residual {res[i]:.3g} > tol {tol:.3g})" for i in np.flatnonzero(bad)}
 
 
-def _save(path: Path, part: dict[str, Any]) -> None:
-    tmp = path.with_name(path.name + ".tmp.npz")
-    np.savez(tmp, failed=part["failed"], errors=json.dumps({str(k): v for k, v in
-                                                             part["errors"].items()}),
-             **{f"value_{k}": v for k, v in part["values"].items()})
-    os.replace(tmp, path)
+# ---------------------------------------------------------------------- the store
+#: Version of the chunk files and manifest written by :func:`evaluate` (1: chunks
+#: without their own fingerprint, which are recomputed when found).
+STORE_FORMAT = 2
+#: Members of a chunk file besides the ``value_<index>`` arrays.
+_CHUNK_MEMBERS = ("meta", "failed", "errors")
+#: Largest chunk file read (bytes) beyond what its points need: the errors' text.
+_CHUNK_SLACK = 64 * 2**20
+
+_log = logging.getLogger("manipulability.sweep")
 
 
-def _load(path: Path, indices: tuple[str, ...]) -> dict[str, Any]:
-    with np.load(path) as data:
-        return {"values": {k: np.array(data[f"value_{k}"]) for k in indices},
-                "failed": np.array(data["failed"]),
-                "errors": {int(k): v for k, v in json.loads(str(data["errors"])).items()}}
+class _DamagedChunk(Exception):
+    """A chunk file that cannot be used (the reason is the message)."""
+
+
+def _chunk_name(index: int) -> str:
+    return f"chunk-{index:06d}.npz"
+
+
+def _content_checksum(failed: NDArray[np.bool_], errors: str,
+                      values: dict[str, FloatArray]) -> str:
+    """SHA-256 of a chunk's content: every array's name, dtype, shape and bytes."""
+    h = hashlib.sha256()
+    items: list[tuple[str, NDArray[Any]]] = [("failed", np.asarray(failed, dtype=bool)),
+                                             ("errors", np.frombuffer(errors.encode(), np.uint8))]
+    items += [(f"value_{k}", np.asarray(values[k], dtype=np.float64)) for k in sorted(values)]
+    for name, arr in items:
+        h.update(repr((name, arr.dtype.str, arr.shape)).encode())
+        h.update(np.ascontiguousarray(arr).tobytes())
+    return h.hexdigest()
+
+
+def _save(path: Path, part: dict[str, Any], *, sweep: str, index: int, start: int,
+          stop: int) -> None:
+    """Write one chunk atomically, with its own fingerprint: the sweep's fingerprint,
+    its chunk index, its point range and a checksum of its content.
+
+    The temporary file's name is unique to the process and call, so concurrent
+    writers never collide; a failed write (a full disk) leaves no temporary file and
+    raises :class:`StoreError`."""
+    errors = json.dumps({str(k): v for k, v in part["errors"].items()})
+    values = {k: np.asarray(v, dtype=np.float64) for k, v in part["values"].items()}
+    failed = np.asarray(part["failed"], dtype=bool)
+    meta = {"format": STORE_FORMAT, "sweep": sweep, "chunk": index, "start": start,
+            "stop": stop, "indices": sorted(values),
+            "checksum": _content_checksum(failed, errors, values)}
+
+    arrays: dict[str, Any] = {"meta": json.dumps(meta), "failed": failed, "errors": errors,
+                              **{f"value_{k}": v for k, v in values.items()}}
+
+    def write(tmp: Path) -> None:
+        with open(tmp, "wb") as f:
+            np.savez(f, **arrays)
+
+    try:
+        atomic_write(path, write)
+    except OSError as exc:
+        raise StoreError(f"cannot write {path.name} in store {str(path.parent)!r}: "
+                         f"{exc.strerror or exc}; the finished chunks are kept, run the "
+                         "sweep again to resume") from None
+
+
+def _read_member(zf: zipfile.ZipFile, name: str, shape: tuple[int, ...],
+                 kinds: str) -> NDArray[Any]:
+    """One ``.npy`` member, its header checked before anything is allocated."""
+    try:
+        info = zf.getinfo(f"{name}.npy")
+    except KeyError:
+        raise _DamagedChunk(f"has no {name!r} entry") from None
+    with zf.open(info) as f:
+        version = npformat.read_magic(f)
+        if version == (1, 0):
+            got_shape, _, dtype = npformat.read_array_header_1_0(f)
+        elif version == (2, 0):
+            got_shape, _, dtype = npformat.read_array_header_2_0(f)
+        else:
+            raise _DamagedChunk(f"entry {name!r} has .npy format {version}")
+    if dtype.kind not in kinds or dtype.hasobject:
+        raise _DamagedChunk(f"entry {name!r} has dtype {dtype}")
+    if got_shape != shape:
+        raise _DamagedChunk(f"entry {name!r} has shape {got_shape}, expected {shape}")
+    with zf.open(info) as f:
+        return np.asarray(npformat.read_array(f, allow_pickle=False))
+
+
+def _load(path: Path, indices: tuple[str, ...], *, sweep: str, index: int, start: int,
+          stop: int) -> dict[str, Any]:
+    """A chunk of this sweep, or :class:`_DamagedChunk` saying why it cannot be used:
+    unreadable (truncated, bytes changed), another sweep's, another chunk's (a copy),
+    the wrong number of points, or a content checksum that does not match."""
+    count = stop - start
+    try:
+        size = path.stat().st_size
+        if size > _CHUNK_SLACK + 64 * count * (len(indices) + 2):
+            raise _DamagedChunk(f"is {size:,} bytes, far more than a chunk of {count} points")
+        with zipfile.ZipFile(path) as zf:
+            meta = json.loads(str(_read_member(zf, "meta", (), "U")[()]))
+            if not isinstance(meta, dict):
+                raise _DamagedChunk("has no fingerprint")
+            if meta.get("sweep") != sweep:
+                raise _DamagedChunk("belongs to another sweep (its fingerprint differs)")
+            if meta.get("chunk") != index:
+                raise _DamagedChunk(f"is the file of chunk {meta.get('chunk')!r} (a copy?)")
+            if (meta.get("start"), meta.get("stop")) != (start, stop):
+                raise _DamagedChunk(f"holds points {meta.get('start')!r}..{meta.get('stop')!r}, "
+                                    f"expected {start}..{stop}")
+            if not set(indices) <= set(meta.get("indices", ())):
+                raise _DamagedChunk("lacks some of the indices")
+            failed = _read_member(zf, "failed", (count,), "b")
+            errors = str(_read_member(zf, "errors", (), "U")[()])
+            values = {k: _read_member(zf, f"value_{k}", (count,), "f") for k in indices}
+            stored = {k: _read_member(zf, f"value_{k}", (count,), "f")
+                      for k in meta.get("indices", ()) if k not in values}
+    except _DamagedChunk:
+        raise
+    except (OSError, EOFError, ValueError, KeyError, TypeError, zipfile.BadZipFile,
+            zlib.error, UnicodeDecodeError, MemoryError) as exc:
+        raise _DamagedChunk(f"is damaged or truncated ({type(exc).__name__}: "
+                            f"{' '.join(str(exc).split())[:120]})") from None
+    if meta.get("checksum") != _content_checksum(failed, errors, {**values, **stored}):
+        raise _DamagedChunk("does not match its checksum (its bytes changed)")
+    try:
+        errs = {int(k): str(v) for k, v in json.loads(errors).items()}
+    except (ValueError, AttributeError, TypeError):  # pragma: no cover - checksummed
+        raise _DamagedChunk("has unreadable error messages") from None
+    return {"values": {k: np.array(v, dtype=np.float64) for k, v in values.items()},
+            "failed": np.array(failed, dtype=bool), "errors": errs}
+
+
+def _chunk_fingerprints(folder: Path) -> set[str]:
+    """The sweep fingerprints the chunk files in ``folder`` say they belong to."""
+    out: set[str] = set()
+    for path in sorted(folder.glob("chunk-*.npz")):
+        try:
+            with zipfile.ZipFile(path) as zf:
+                meta = json.loads(str(_read_member(zf, "meta", (), "U")[()]))
+            if isinstance(meta, dict) and isinstance(meta.get("sweep"), str):
+                out.add(meta["sweep"])
+        except Exception:  # a damaged chunk says nothing; it is recomputed later
+            continue
+    return out
+
+
+def _open_store(store: str | os.PathLike[str], meta: dict[str, Any]) -> tuple[Path, list[str]]:
+    """The store folder, its manifest checked (or written, or rebuilt); the notes say
+    what had to be repaired."""
+    folder = Path(store)
+    if folder.exists() and not folder.is_dir():
+        raise InputError(f"store {str(folder)!r} is a file, not a folder; give a folder "
+                         "(created if missing)")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise StoreError(f"cannot create store {str(folder)!r}: {exc.strerror or exc}") \
+            from None
+    manifest = folder / "manifest.json"
+    notes: list[str] = []
+    fp = meta["fingerprint"]
+    old: Any = None
+    problem = ""
+    try:
+        text = manifest.read_text(encoding="utf-8") if manifest.exists() else None
+    except (OSError, UnicodeDecodeError) as exc:
+        text, problem = "", f"cannot be read ({getattr(exc, 'strerror', None) or exc})"
+    if text is not None and not problem:
+        try:
+            old = json.loads(text)
+        except ValueError:
+            problem = "is empty" if not text.strip() else "is not valid JSON (truncated?)"
+        if not problem and not (isinstance(old, dict) and isinstance(old.get("fingerprint"),
+                                                                     str)):
+            problem = "is not a sweep manifest (no fingerprint)"
+    if isinstance(old, dict) and not problem:
+        if old["fingerprint"] != fp:
+            raise InputError(
+                f"store {str(folder)!r} holds a different sweep (other points, indices, "
+                "chunk size, settings or tag); use another folder or delete it")
+        if old == meta:
+            return folder, notes
+    elif text is not None:
+        others = _chunk_fingerprints(folder) - {fp}
+        if others:
+            raise InputError(f"store {str(folder)!r}: manifest.json {problem}, and the store's "
+                             "chunks belong to a different sweep; use another folder or "
+                             "delete it")
+        notes.append(f"manifest.json {problem}: rebuilt (every chunk is checked against its "
+                     "own fingerprint)")
+    elif any(folder.glob("chunk-*.npz")):
+        notes.append("manifest.json was missing: written anew (every chunk is checked "
+                     "against its own fingerprint)")
+
+    def write(tmp: Path) -> None:
+        tmp.write_text(json.dumps(meta, indent=2), encoding="utf-8")
+
+    try:
+        atomic_write(manifest, write)
+    except OSError as exc:
+        raise StoreError(f"cannot write manifest.json in store {str(folder)!r}: "
+                         f"{exc.strerror or exc}") from None
+    return folder, notes
 
 
 def evaluate(
@@ -282,38 +482,36 @@ def evaluate(
     n = len(pts)
     starts = list(range(0, n, chunk))
     folder: Path | None = None
+    fp = ""
+    repairs: list[str] = []
     if store is not None:
-        folder = Path(store)
-        folder.mkdir(parents=True, exist_ok=True)
         fp = _fingerprint(pts, names, chunk, kwargs, tag)
-        manifest = folder / "manifest.json"
         meta = {"fingerprint": fp, "n_points": n, "chunk": chunk, "indices": list(names),
-                "tag": tag, "format": 1}
-        if manifest.exists():
-            old = json.loads(manifest.read_text())
-            if old.get("fingerprint") != fp:
-                raise InputError(
-                    f"store {str(folder)!r} holds a different sweep (other points, indices, "
-                    "chunk size, settings or tag); use another folder or delete it")
-        else:
-            tmp = manifest.with_name("manifest.json.tmp")
-            tmp.write_text(json.dumps(meta, indent=2))
-            os.replace(tmp, manifest)
+                "tag": tag, "format": STORE_FORMAT}
+        folder, repairs = _open_store(store, meta)
 
     parts: dict[int, dict[str, Any]] = {}
     todo: list[int] = []
     for s in starts:
-        path = None if folder is None else folder / f"chunk-{s // chunk:06d}.npz"
+        path = None if folder is None else folder / _chunk_name(s // chunk)
         if path is not None and path.exists():
-            parts[s] = _load(path, names)
+            try:
+                parts[s] = _load(path, names, sweep=fp, index=s // chunk, start=s,
+                                 stop=min(s + chunk, n))
+            except _DamagedChunk as exc:
+                repairs.append(f"{path.name} {exc}: recomputed")
+                todo.append(s)
         else:
             todo.append(s)
     loaded = len(parts)
+    for note in repairs:
+        _log.warning("sweep store %s: %s", folder, note)
 
     def job(s: int) -> dict[str, Any]:
         part = _analyse_chunk(builder, pts[s:s + chunk], names, kwargs)
         if folder is not None:
-            _save(folder / f"chunk-{s // chunk:06d}.npz", part)
+            _save(folder / _chunk_name(s // chunk), part, sweep=fp, index=s // chunk,
+                  start=s, stop=min(s + chunk, n))
         return part
 
     if scheduler == "sync":
@@ -337,7 +535,7 @@ def evaluate(
     failed = np.concatenate([parts[s]["failed"] for s in starts]) if starts \
         else np.zeros(0, dtype=bool)
     errors = {s + i: msg for s in starts for i, msg in parts[s]["errors"].items()}
-    return SweepResult(pts, values, failed, errors, len(todo), loaded)
+    return SweepResult(pts, values, failed, errors, len(todo), loaded, tuple(repairs))
 
 
 @dataclass(frozen=True, eq=False)
