@@ -60,7 +60,11 @@ def readonly(a: ArrayLike, dtype: DTypeLike | None = None) -> NDArray[Any]:
 
 
 def readonly_float(a: ArrayLike) -> FloatArray:
-    """:func:`readonly` converting to float: ``readonly(a, dtype=float)``."""
+    """:func:`readonly` converting to float: ``readonly(a, dtype=float)`` (a complex
+    array is refused, never stripped of its imaginary part)."""
+    if np.iscomplexobj(a):
+        raise InputError(f"expected real numbers; got a complex array (dtype "
+                         f"{np.asarray(a).dtype})")
     return readonly(a, dtype=np.float64)
 
 
@@ -372,7 +376,7 @@ def check_spd(w: ArrayLike | None, size: int, name: str) -> FloatArray | None:
 def check_positive(value: Any, name: str, *, integer: bool = False) -> float:
     """A finite positive number (a whole number when ``integer``)."""
     kind = "a positive integer" if integer else "a positive number"
-    if isinstance(value, (str, bytes)) or value is None:
+    if isinstance(value, (str, bytes, bool, np.bool_)) or value is None:
         raise InputError(f"{name} must be {kind}; got {value!r}")
     try:
         v = float(value)
@@ -424,7 +428,7 @@ def check_labels(labels: Sequence[str] | None, size: int, name: str) -> tuple[st
 
 def check_nonnegative(value: Any, name: str) -> float:
     """A finite number ``>= 0`` (a friction coefficient, a bound)."""
-    if isinstance(value, (str, bytes)) or value is None:
+    if isinstance(value, (str, bytes, bool, np.bool_)) or value is None:
         raise InputError(f"{name} must be a number; got {value!r}")
     try:
         v = float(value)

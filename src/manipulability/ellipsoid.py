@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import check_rtol, readonly_float
+from ._validation import check_finite_array, check_matrix_stack, check_rtol, readonly_float
 from .errors import InputError
 from .linalg import DEFAULT_RTOL, RankDecision, column_mask, decide_rank, spectral_norm, svd
 
@@ -166,7 +166,7 @@ class Ellipsoid:
     # --------------------------------------------------------------- geometry
     def coordinates(self, x: ArrayLike) -> FloatArray:
         """Coordinates of ``x`` (*batch, m) along the principal axes: ``Aᵀ W x``."""
-        v = np.asarray(x, dtype=float)
+        v = check_finite_array(x, "x")
         wv = v if self.metric is None else v @ self.metric.T
         return np.einsum("...ji,...j->...i", self.axes, wv)
 
@@ -194,7 +194,7 @@ class Ellipsoid:
         """Extent of the ellipsoid along ``direction`` (measured in the metric):
         ``t`` such that ``t u`` is on the surface, ``u`` the normalised direction
         (``rtol``: see :meth:`gauge`)."""
-        d = np.asarray(direction, dtype=float)
+        d = check_finite_array(direction, "direction")
         n = np.sqrt(np.einsum("...i,...i->...", d, d if self.metric is None else d @ self.metric.T))
         u = d / n[..., None]
         g = self.gauge(u, rtol=rtol)
@@ -313,10 +313,11 @@ class Ellipsoid:
             (set to 0); infinite generators below ``rtol`` times their largest are
             ignored.
         """
-        g = np.asarray(finite, dtype=float)
+        g = check_matrix_stack(finite, "finite")
         m = g.shape[-2]
-        h = np.zeros((*g.shape[:-1], 0)) if infinite is None else np.asarray(infinite, dtype=float)
-        met = None if metric is None else np.asarray(metric, dtype=float)
+        h = (np.zeros((*g.shape[:-1], 0)) if infinite is None
+             else check_matrix_stack(infinite, "infinite"))
+        met = None if metric is None else check_finite_array(metric, "metric")
         if met is not None:
             r = _chol_upper(met)
             g = r @ g

@@ -29,6 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ._validation import readonly
+from .errors import InputError
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
@@ -184,6 +185,9 @@ def decide_rank(
         ``σ_i > rtol · scale`` counts; the decision records the threshold and
         its :attr:`~RankDecision.margin`.
     """
+    if isinstance(rtol, (bool, np.bool_)) or not isinstance(rtol, (int, float, np.integer,
+                                                                   np.floating)):
+        raise InputError(f"rtol must be a number; got {type(rtol).__name__}")
     s = np.asarray(s, dtype=float)
     if scale is None:
         scale = s[..., 0] if s.shape[-1] else np.zeros(s.shape[:-1])

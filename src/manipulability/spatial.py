@@ -154,7 +154,7 @@ def rotation_about(axis: ArrayLike, angle: ArrayLike) -> FloatArray:
     if np.any(norm == 0.0):
         raise InputError("axis must not have zero length; got the zero vector")
     k = skew(ax / norm)
-    th = np.asarray(angle, dtype=float)[..., None, None]
+    th = check_finite_array(angle, "angle")[..., None, None]
     return np.eye(3) + np.sin(th) * k + (1.0 - np.cos(th)) * (k @ k)
 
 

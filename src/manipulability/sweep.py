@@ -29,12 +29,13 @@ index over a workspace.
 from __future__ import annotations
 
 import hashlib
+import inspect
 import json
 import logging
 import os
 import zipfile
 import zlib
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -112,7 +113,7 @@ class SweepResult:
     repairs: tuple[str, ...] = ()
 
     def __getitem__(self, index: str) -> FloatArray:
-        return self.values[index]
+        return self.values[self._name(index)]
 
     def best(self, index: str, *, mode: str = "max") -> tuple[int, float]:
         """Point index and value of the best non-failed point for ``index``."""
@@ -130,12 +131,65 @@ class SweepResult:
 
 
 def _check_indices(indices: Sequence[str]) -> tuple[str, ...]:
+    if isinstance(indices, str) or not isinstance(indices, Iterable):
+        raise InputError(f"indices must be a sequence of index names (e.g. ('measure',)); got "
+                         f"{indices!r:.60}")
     out = tuple(indices)
     if not out:
         raise InputError("indices must name at least one index; got none")
     for name in out:
         check_choice(name, tuple(INDICES), "index")
     return out
+
+
+def _check_chunk(chunk: Any) -> int:
+    """Points per chunk: a positive whole number (not a bool, a string or a float)."""
+    if isinstance(chunk, (bool, np.bool_)) or not isinstance(chunk, (int, np.integer)) \
+            or int(chunk) < 1:
+        raise InputError(f"chunk must be a positive integer; got {chunk!r:.60}")
+    return int(chunk)
+
+
+def _check_analyze_kwargs(analyze_kwargs: Any) -> dict[str, Any]:
+    """``analyze_kwargs`` as a dict of :func:`manipulability.analyze`'s keyword arguments."""
+    if analyze_kwargs is None:
+        return {}
+    if not isinstance(analyze_kwargs, Mapping):
+        raise InputError(f"analyze_kwargs must be a dict of keyword arguments of analyze(); "
+                         f"got {type(analyze_kwargs).__name__}")
+    allowed = [k for k, p in inspect.signature(analyze).parameters.items()
+               if p.kind is inspect.Parameter.KEYWORD_ONLY]
+    for key in analyze_kwargs:
+        check_choice(key, allowed, "analyze() keyword")
+    return dict(analyze_kwargs)
+
+
+def _check_store(store: Any, tag: Any) -> None:
+    if not isinstance(store, (str, os.PathLike)):
+        raise InputError(f"store must be a folder path; got {type(store).__name__}")
+    if not isinstance(tag, str):
+        raise InputError(f"tag must be a string; got {type(tag).__name__}")
+
+
+def _unpack_built(built: Any) -> tuple[FloatArray, FloatArray, Any]:
+    """``(J_C, J_T, active)`` from what a builder returned, as real float arrays."""
+    if hasattr(built, "J_C"):
+        jc, jt, active = built.J_C, built.J_T, built.active
+    elif isinstance(built, (tuple, list)) and len(built) == 3:
+        jc, jt, active = built
+    else:
+        raise _BuilderContractError(f"the builder must return (J_C, J_T, active) or a System; "
+                                    f"got {type(built).__name__}")
+    out = []
+    for name, x in (("J_C", jc), ("J_T", jt)):
+        try:
+            out.append(check_finite_array(x, name))
+        except InputError as exc:
+            if "finite" in str(exc):
+                out.append(np.asarray(x, dtype=float))    # non-finite: a failed point
+            else:
+                raise _BuilderContractError(f"the builder returned {exc}") from None
+    return out[0], out[1], active
 
 
 def _fingerprint(points: FloatArray, indices: tuple[str, ...], chunk: int,
@@ -169,9 +223,7 @@ def _analyse_chunk(builder: Builder, pts: FloatArray, indices: tuple[str, ...],
             raise
         except (ManipulabilityError, ValueError, np.linalg.LinAlgError) as exc:
             raise _PointFailure(f"{type(exc).__name__}: {exc}") from exc
-        jc, jt, active = (built.J_C, built.J_T, built.active) if hasattr(built, "J_C") \
-            else built
-        jc, jt = np.asarray(jc, dtype=float), np.asarray(jt, dtype=float)
+        jc, jt, active = _unpack_built(built)
         if jc.ndim != 3 or jc.shape[0] != len(p) or jt.ndim != 3 or jt.shape[0] != len(p):
             raise _BuilderContractError(
                 f"the builder must return J_C (c, k, n) and J_T (c, m, n) for a chunk of c = "
@@ -474,17 +526,16 @@ def evaluate(
     if pts.ndim != 2:
         raise InputError(f"points must have shape (N, d); got shape {pts.shape}")
     names = _check_indices(indices)
-    if int(chunk) < 1:
-        raise InputError(f"chunk must be a positive integer; got {chunk}")
-    chunk = int(chunk)
+    chunk = _check_chunk(chunk)
     check_choice(scheduler, ("sync", "dask"), "scheduler")
-    kwargs = dict(analyze_kwargs or {})
+    kwargs = _check_analyze_kwargs(analyze_kwargs)
     n = len(pts)
     starts = list(range(0, n, chunk))
     folder: Path | None = None
     fp = ""
     repairs: list[str] = []
     if store is not None:
+        _check_store(store, tag)
         fp = _fingerprint(pts, names, chunk, kwargs, tag)
         meta = {"fingerprint": fp, "n_points": n, "chunk": chunk, "indices": list(names),
                 "tag": tag, "format": STORE_FORMAT}
@@ -722,6 +773,10 @@ def synthesize(
                          "maximises the worst value of isotropy, min_length, max_length or measure")
     _check_indices([index])
     check_choice(worst, ("min",), "worst")
+    maxiter = int(check_positive(maxiter, "maxiter", integer=True))
+    popsize = int(check_positive(popsize, "popsize", integer=True))
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
+        raise InputError(f"seed must be an integer; got {seed!r:.60}")
     b: list[tuple[float, float]] = []
     for i, pair in enumerate(bounds):
         try:

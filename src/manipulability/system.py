@@ -251,8 +251,9 @@ class System:
 
     def with_task(self, J_T: ArrayLike, task_labels: Sequence[str] | None = None) -> System:
         """The same constraints and actuation with another task Jacobian."""
-        return replace(self, J_T=np.asarray(J_T, dtype=float),
-                       task_labels=tuple(task_labels or ()))
+        labels = check_labels(task_labels, check_matrix_stack(J_T, "J_T").shape[-2],
+                              "task_labels")
+        return replace(self, J_T=check_matrix_stack(J_T, "J_T"), task_labels=labels or ())
 
     def __repr__(self) -> str:
         name = f"{self.name!r}, " if self.name else ""
