@@ -91,7 +91,9 @@ class _Ctx:
         """
         key_path = _parse_key_path(path) if isinstance(path, str) else tuple(path)
         text = format_key_path(key_path)
-        line = self.lines(at or text) if (at or text) else None
+        line = self.lines(at or text) if (at or text) and len(at or text) < 1000 else None
+        text = format_key_path([_short(p)[1:-1] if isinstance(p, str) and len(p) > 60 else p
+                                for p in key_path])
         where = f"{self.source}:{line}" if line else self.source
         return ModelError(_cap(f"{where}: {text}: {what}" if text else f"{where}: {what}"),
                           key_path=key_path)

@@ -1,0 +1,1 @@
+"""The hostile-input corpus: data for tests/test_hostile.py."""
