@@ -105,3 +105,18 @@ def test_large_but_representable_inputs_give_the_scaled_answer():
     res = mp.analyze(jc, jt * 1e290, [0, 1, 2])
     np.testing.assert_allclose(res.velocity_ellipsoid.lengths / 1e290,
                                ref.velocity_ellipsoid.lengths, rtol=1e-9)
+
+
+def test_check_array_size_refuses_a_broadcast_too_large_to_allocate():
+    with pytest.raises(mp.InputError, match=r"too large: shape \(1000000, 1000000, 2, 2\)"):
+        v.check_array_size((10**6, 10**6, 2, 2), "J_T broadcast with J_C")
+    v.check_array_size((10, 2, 2), "J_T")
+
+
+@pytest.mark.xfail(strict=True, reason="analysis._broadcast_inputs does not yet call "
+                                       "check_array_size on the broadcast batch")
+def test_two_batches_that_broadcast_too_large_give_the_library_error():
+    jc = np.broadcast_to(np.zeros((1, 1, 0, 2)), (10**6, 1, 0, 2))
+    jt = np.broadcast_to(np.eye(2), (1, 10**6, 2, 2))
+    with pytest.raises(mp.InputError, match="too large"):
+        mp.analyze(jc, jt, [0, 1])

@@ -118,6 +118,13 @@ def _check_size(shape: tuple[int, ...], name: str) -> None:
             "(manipulability.sweep.evaluate does)")
 
 
+def check_array_size(shape: tuple[int, ...], name: str) -> None:
+    """Refuse an array of ``shape`` with more than :data:`MAX_ARRAY_ENTRIES` entries
+    (e.g. the broadcast of two batches that are each small enough), saying how large
+    it is, before anything of that size is allocated."""
+    _check_size(tuple(int(s) for s in shape), name)
+
+
 def _object_to_float(arr: NDArray[Any], x: Any, name: str) -> FloatArray:
     """An object array from nested lists: convert when every entry is a real number."""
     if isinstance(x, np.ndarray):

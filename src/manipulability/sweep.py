@@ -7,11 +7,16 @@ chunk is analysed in one batched call of :func:`manipulability.analyze` (never
 a per-point Python loop over the analysis).
 
 * **Resumable.** With ``store=DIR`` every finished chunk is written to
-  ``DIR/chunk-NNNNNN.npz`` (atomically: written under a temporary name, then
-  renamed) next to ``DIR/manifest.json``, which fingerprints the points and the
-  settings. Running the same sweep again loads the finished chunks and computes
-  only the missing ones, so an interrupted sweep loses no finished work; a store
-  made by a *different* sweep is refused rather than mixed in.
+  ``DIR/chunk-NNNNNN.npz`` (atomically: written under a temporary name unique to
+  the process, then renamed) next to ``DIR/manifest.json``, which fingerprints the
+  points and the settings. Running the same sweep again loads the finished chunks
+  and computes only the missing ones, so an interrupted sweep loses no finished
+  work; a store made by a *different* sweep is refused rather than mixed in.
+* **Not fooled.** Each chunk carries its own fingerprint (the sweep's, its index,
+  its point range) and a checksum of its content; a damaged, foreign, copied or
+  mis-sized chunk is reported in ``SweepResult.repairs`` and recomputed, a damaged
+  manifest is rebuilt, and a failed write (a full disk) is one
+  :class:`~manipulability.errors.StoreError` (docs/sweeps.md, "Store integrity").
 * **Failures are results.** If a builder raises for a chunk (a pose that makes a
   leg length zero, a configuration that cannot be assembled), the chunk is
   retried point by point; the failing points get ``nan`` indices, ``failed =
