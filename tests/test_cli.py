@@ -261,5 +261,5 @@ def test_absurd_configuration_is_one_line_without_warnings(capsys):
     code, _, err = run(capsys, "analyze", str(FIVE_BAR), "--config", "1e308,0,1e308,0")
     assert code == 2
     assert err.strip().splitlines() == [
-        "manip: error: mechanism 'five-bar' cannot be assembled from these coordinates: the "
-        "closure residual is not finite there (coordinates far too large?)"]
+        "manip: error: q has an entry too large to compute with: 1e+308 at index [0] (q1); "
+        "entries must be at most 1e+300 in magnitude (express the input in other units)"]

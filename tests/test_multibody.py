@@ -549,8 +549,8 @@ def test_check_q_names_the_bad_entry():
                                               r"integer of 401 digits \(10000000…\) at "
                                               r"index \[2\] \(q3\)$"):
         mech.check_q([0, 0, 10**400, 0])
-    with pytest.raises(InputError, match=r"q must be an array of real numbers; found 'x' at "
-                                         r"index \[1\] \(q2\)$"):
+    with pytest.raises(InputError, match=r"q must be an array of real numbers; found 'x' "
+                                         r"\(str, dtype <U1\) at index \[1\] \(q2\)$"):
         mech.check_q([0, "x", 0, 0])
     with pytest.raises(InputError, match=r"q must have shape \(\*batch, 4\) \(one per "
                                          r"coordinate: q1, q2, q3, q4\); got shape \(3,\)$"):

@@ -69,6 +69,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import (
+    MAX_ABS_ENTRY,
     PARALLEL_ATOL,
     PLANAR_NORMAL_ATOL,
     ROTATION_ATOL,
@@ -145,11 +146,13 @@ def _first_repeat(items: Sequence[Any]) -> tuple[int, int] | None:
     return None
 
 
-def _model_vector(x: ArrayLike, where: str, key: str, size: int = 3) -> FloatArray:
+def _model_vector(x: ArrayLike, where: str, key: str, size: int = 3, *,
+                  direction: bool = False) -> FloatArray:
     """``x`` as ``size`` finite numbers, for the field ``key`` of the object described
-    as ``where`` (``joint 'j'``); a :class:`ModelError` with ``key_path=(key,)``."""
+    as ``where`` (``joint 'j'``); a :class:`ModelError` with ``key_path=(key,)``. A
+    ``direction`` is only normalised, so any finite magnitude is accepted."""
     try:
-        v = check_finite_array(x, key)
+        v = check_finite_array(x, key, max_abs=np.inf if direction else MAX_ABS_ENTRY)
     except InputError as exc:
         raise ModelError(f"{where}.{key}: {exc}", key_path=(key,)) from None
     if v.shape != (size,):
@@ -160,7 +163,7 @@ def _model_vector(x: ArrayLike, where: str, key: str, size: int = 3) -> FloatArr
 
 def _check_axis(axis: ArrayLike, where: str, key: str) -> FloatArray:
     """A unit axis from a non-zero finite 3-vector (field ``key`` of ``where``)."""
-    a = _model_vector(axis, where, key)
+    a = _model_vector(axis, where, key, direction=True)
     unit, nrm = _unit(a)
     if nrm < ZERO_AXIS_ATOL:
         raise ModelError(f"{where}.{key}: an axis must have non-zero length; got {a.tolist()}",
@@ -202,7 +205,7 @@ def plane_basis(normal: ArrayLike) -> FloatArray:
     InputError
         ``normal`` is not 3 finite numbers, or is zero.
     """
-    raw = check_vector(normal, "plane_basis: normal", size=3)
+    raw = check_vector(normal, "plane_basis: normal", size=3, max_abs=np.inf)
     if raw.shape != (3,):
         raise InputError(f"plane_basis: normal must have shape (3,); got shape {raw.shape}")
     n, nrm = _unit(raw)
