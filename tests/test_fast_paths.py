@@ -210,19 +210,19 @@ def test_rescaling_a_constraint_row_changes_no_decision_and_no_length(factor):
                                rtol=1e-9)
 
 
-def test_the_dense_engine_is_scale_dependent_only_at_extreme_row_scalings():
-    """The dense engine's ``J_Cp`` decision is relative to ``σ_max(J_C)``: a row scaled
-    by 1e12 pushes a regular configuration under the threshold. A fast path must not
-    hide this: it falls back and reports the dense engine's decision."""
+def test_a_row_scaled_by_1e12_is_still_the_same_constraint():
+    """The decisions are taken on the equilibrated rows: a row scaled by 1e12 leaves a
+    regular configuration regular, on the dense engine and on the fast path alike."""
     rng = np.random.default_rng(0)
     jc = rng.normal(size=(3, 6))
     jt = rng.normal(size=(2, 6))
-    for factor, regular in ((1e6, True), (1e12, False)):
+    for factor in (1e6, 1e12, 1e-12):
         d = np.ones(3)
         d[0] = factor
         one = mp.analyze(d[:, None] * jc, jt, [0, 1, 2])
-        assert (int(one.decisions["J_Cp"].rank) == 3) == regular
+        assert int(one.decisions["J_Cp"].rank) == 3
         batch = mp.analyze(np.stack([d[:, None] * jc] * 2), np.stack([jt] * 2), [0, 1, 2])
+        assert batch._engine.regular.all()
         agree(batch, 1, one)
 
 
@@ -285,9 +285,10 @@ def test_compiled_structured_solve_agrees_with_the_numpy_path():
     jc = np.array(system.J_C)
     jc[3, :, 10] = 0.0                               # one singular pose among them
     active, passive = np.flatnonzero(system.active), np.flatnonzero(~system.active)
-    jca = jc[..., active]
-    ref = _an._structured_solve(jc, jca, passive, system.chains)
-    out = _compiled.structured_solve(jc, jca, passive, system.chains)
+    inv_d = 1.0 / _an.row_norms(jc)
+    jca = jc[..., active] * inv_d[..., None]
+    ref = _an._structured_solve(jc, inv_d, jca, passive, system.chains)
+    out = _compiled.structured_solve(jc, inv_d, jca, passive, system.chains)
     ok = np.isfinite(ref[1]) & np.isfinite(out[1])
     assert ok.sum() >= 7
     for a, b in zip(ref, out, strict=True):

@@ -382,9 +382,16 @@ class Analysis:
     def _scaling(self) -> _Scaling:
         lower, lower_inv_t, upper = self._weights
         perm = np.concatenate([self._active, self._passive])
+        d = row_norms(self._J_C)
         jc, jt = _scaled_permuted(self._J_C, self._J_T, perm, len(self._active), lower_inv_t,
-                                  upper)
-        return _Scaling(L=lower, L_inv_t=lower_inv_t, R=upper, perm=perm, jc=jc, jt=jt)
+                                  upper, d)
+        return _Scaling(L=lower, L_inv_t=lower_inv_t, R=upper, perm=perm, row_scale=d, jc=jc,
+                        jt=jt)
+
+    def _forces_to_original(self, f: FloatArray) -> FloatArray:
+        """Constraint forces of the equilibrated rows (*batch, k) → the rows as given:
+        ``J̃_C = D⁻¹ J_C`` carries ``f̃ = D f``, so ``f = D⁻¹ f̃``."""
+        return f / self._scaling.row_scale
 
     def _joint_rates_to_original(self, x: FloatArray) -> FloatArray:
         """Scaled, permuted joint-rate columns (n, r) → original joint rates (n, r)."""
@@ -615,7 +622,8 @@ class Analysis:
         self._require_single("infeasible_active_rates")
         zeta = int(self._force.d_z.rank)
         y = self._bases.up[:, int(self._jcp.d_p.rank):]
-        u, _, _ = svd(np.asarray(self._J_C[:, self._active]).T @ y)
+        jca = np.asarray(self._J_C[:, self._active]) / self._scaling.row_scale[:, None]
+        u, _, _ = svd(jca.T @ y)
         return _ro(np.ascontiguousarray(u[:, :zeta]))
 
     @cached_property
@@ -626,12 +634,23 @@ class Analysis:
         by the torques); see :class:`InternalForces`."""
         self._require_single("internal_forces")
         rho = int(self._jcp.d_p.rank)
-        y = self._bases.up[:, rho:]
+        y = self._bases.up[:, rho:]                 # N(J̃_Cpᵀ), equilibrated rows
         zeta = int(self._force.d_z.rank)
         uz, _, _ = svd(y.T @ self._scaling.jc[:, : len(self._active)])
-        act = y @ uz[:, :zeta]
-        ind = y @ uz[:, zeta:]
-        return InternalForces(all=_ro(y), actuated=_ro(act), indeterminate=_ro(ind))
+        h = y.shape[1]
+        if h == 0 or not np.any(self._scaling.row_scale != 1.0):
+            act, ind = y @ uz[:, :zeta], y @ uz[:, zeta:]
+            return InternalForces(all=_ro(y), actuated=_ro(act), indeterminate=_ro(ind))
+        # back to the rows as given (f = D⁻¹ f̃): N(J_Cpᵀ) and N(J_Cᵀ) map by D⁻¹; the
+        # actuated forces are the orthogonal complement of the indeterminate ones in it
+        d = self._scaling.row_scale[:, None]
+        q_all, _ = np.linalg.qr(y / d)
+        q_ind, _ = np.linalg.qr((y @ uz[:, zeta:]) / d)
+        uc, _, _ = svd(q_all.T @ q_ind)
+        ind = q_all @ uc[:, : h - zeta]
+        act = q_all @ uc[:, h - zeta:]
+        return InternalForces(all=_ro(np.ascontiguousarray(q_all)), actuated=_ro(act),
+                              indeterminate=_ro(ind))
 
     @cached_property
     def singularities(self) -> tuple[Finding, ...]:
@@ -746,8 +765,8 @@ class Analysis:
         residual = np.sqrt(np.sum((lhs_a - tau_s) ** 2, axis=-1) + np.sum(lhs_p**2, axis=-1))
         tau = (s.L @ tau_s[..., None])[..., 0]
         unres = (_t(s.R) @ unres_s[..., None])[..., 0]
-        return Statics(_ro(f), _ro(tau), _ro(f_c), _ro(unres), _ro(residual),
-                       _ro(np.asarray(self.n_hyperstatic)))
+        return Statics(_ro(f), _ro(tau), _ro(self._forces_to_original(f_c)), _ro(unres),
+                       _ro(residual), _ro(np.asarray(self.n_hyperstatic)))
 
     def forces_from_torques(self, tau: ArrayLike) -> ForceSolution:
         """Task wrench and constraint forces produced by actuator torques ``tau``.
@@ -774,7 +793,8 @@ class Analysis:
         residual = np.linalg.norm((q @ x[..., None])[..., 0] - rhs, axis=-1)
         f_s, f_c = x[..., :m], x[..., m:]
         f_t = (_t(s.R) @ f_s[..., None])[..., 0]
-        return ForceSolution(_ro(t_in), _ro(f_t), _ro(f_c), _ro(residual),
+        return ForceSolution(_ro(t_in), _ro(f_t), _ro(self._forces_to_original(f_c)),
+                             _ro(residual),
                              _ro(np.asarray(q.shape[-1] - dec.rank)), dec)
 
     # -------------------------------------------------- internal / virtual
@@ -881,14 +901,16 @@ class _Scaling(_Record):
 
     ``L`` (n_a, n_a) and ``R`` (m, m): ``W_a = L Lᵀ`` (scaled active rates
     ``β = Lᵀ θ̇_a``), ``W_T = Rᵀ R`` (scaled task ``y = R v``); ``L_inv_t = L⁻ᵀ``;
-    ``perm`` (n,): the actives, then the passives. ``jc`` (*batch, k, n) and ``jt``
-    (*batch, m, n): ``J_C[..., perm]`` and ``R J_T[..., perm]``, their active
-    columns multiplied by ``L⁻ᵀ``."""
+    ``perm`` (n,): the actives, then the passives. ``row_scale`` (*batch, k): the
+    Euclidean norms ``D`` of the rows of ``J_C`` (1 for zero rows). ``jc`` (*batch, k, n)
+    and ``jt`` (*batch, m, n): ``(D⁻¹ J_C)[..., perm]`` (rows equilibrated) and
+    ``R J_T[..., perm]``, their active columns multiplied by ``L⁻ᵀ``."""
 
     L: FloatArray = field(metadata=_SHARED)
     L_inv_t: FloatArray = field(metadata=_SHARED)
     R: FloatArray = field(metadata=_SHARED)
     perm: NDArray[np.intp] = field(metadata=_SHARED)
+    row_scale: FloatArray = field(metadata=_BATCHED)
     jc: FloatArray = field(metadata=_BATCHED)
     jt: FloatArray = field(metadata=_BATCHED)
 
@@ -1065,10 +1087,39 @@ GRAM_MAX_COND = 300.0
 GRAM_MAX_M = 6
 
 
+def row_norms(j_c: FloatArray) -> FloatArray:
+    """The Euclidean norms ``D`` of the rows of a stack ``(*batch, k, n)`` → ``(*batch, k)``,
+    1 for zero rows, without overflow or underflow (rows of huge or tiny entries are
+    rescaled by their largest entry first). The engines decide on ``D⁻¹ J_C``: every rank
+    decision is then invariant to scaling individual constraint rows
+    (``docs/theory.md``, "Rank decisions that do not depend on units")."""
+    n = j_c.shape[-1]
+    with np.errstate(over="ignore", under="ignore"):
+        if n <= 64:     # column by column: the same bits whatever the batch and layout
+            acc = np.zeros(j_c.shape[:-1])
+            for j in range(n):
+                col = j_c[..., j]
+                acc += col * col
+        else:
+            flat = np.ascontiguousarray(j_c)
+            acc = np.sum(flat * flat, axis=-1)
+        d = np.sqrt(acc)
+    tiny = np.sqrt(np.finfo(float).tiny) * 1e10
+    bad = ~(d > tiny) | ~np.isfinite(d)
+    if bad.any():
+        rows = j_c[bad]
+        amax = np.max(np.abs(rows), axis=-1) if rows.shape[-1] else np.zeros(rows.shape[0])
+        safe = np.where(amax > 0, amax, 1.0)
+        d[bad] = np.where(amax > 0, amax * np.linalg.norm(rows / safe[:, None], axis=-1), 1.0)
+    return d
+
+
 def _scaled_permuted(j_c: FloatArray, j_t: FloatArray, perm: NDArray[np.intp], n_a: int,
-                     lower_inv_t: FloatArray, upper: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """``J_C[..., perm]`` and ``R J_T[..., perm]``, active columns times ``L⁻ᵀ``."""
-    jc = np.array(j_c[..., perm])
+                     lower_inv_t: FloatArray, upper: FloatArray,
+                     d: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """``(D⁻¹ J_C)[..., perm]`` and ``R J_T[..., perm]``, active columns times ``L⁻ᵀ``
+    (``d``: the row norms :func:`row_norms`)."""
+    jc = j_c[..., perm] / d[..., None]
     jt = np.array(j_t[..., perm])
     jc[..., :n_a] = jc[..., :n_a] @ lower_inv_t
     jt[..., :n_a] = jt[..., :n_a] @ lower_inv_t
@@ -1106,8 +1157,23 @@ def _batched_engine(j_c: FloatArray, j_t: FloatArray, active: NDArray[np.intp],
     jt2 = j_t.reshape(count, m, n)
     parts: list[tuple[NDArray[np.intp], _Engine]] = []
     fast = np.zeros(count, dtype=bool)
-    if k == n_p and count:
-        jca = jc2[..., active] @ lower_inv_t
+    compiled = (structure is not None and _compiled.enabled() and 0 < m <= GRAM_MAX_M
+                and k == n_p and count > 0)
+    if compiled:
+        jbar, inv_fro, jc_fro, jt_scale, w, v = _compiled.regular_structured(
+            jc2, jt2, active, passive, structure, lower_inv_t, upper,
+            weighted_a=bool(np.any(lower_inv_t != np.eye(n_a))),
+            weighted_t=bool(np.any(upper != np.eye(m))))
+        fast, d_c, d_p = _proved_regular(jbar, inv_fro, jc_fro, k, rtol)
+        idx = np.flatnonzero(fast)
+        if idx.size:
+            sub = _take_decision
+            parts.append((idx, _regular_records(jbar[idx], sub(d_c, idx), sub(d_p, idx),
+                                                jt_scale[idx], rtol, k, n_p,
+                                                (w[idx], v[idx]))))
+    elif k == n_p and count:
+        inv_d = 1.0 / row_norms(jc2)
+        jca = (jc2[..., active] * inv_d[..., None]) @ lower_inv_t
         jta = upper @ (jt2[..., active] @ lower_inv_t)
         jtp = upper @ jt2[..., passive]
         jt_scale = _spectral_pair(jta, jtp)
@@ -1118,18 +1184,14 @@ def _batched_engine(j_c: FloatArray, j_t: FloatArray, active: NDArray[np.intp],
             d_p = decide_rank(_D_NAMES["d_p"], np.zeros((count, 0)), rtol, scale=d_c.scale)
         else:
             if structure is not None and _compiled.enabled():
-                x, inv_fro, jc_fro = _compiled.structured_solve(jc2, jca, passive, structure)
+                x, inv_fro, jc_fro = _compiled.structured_solve(jc2, inv_d, jca, passive,
+                                                                structure)
             elif structure is not None:
-                x, inv_fro, jc_fro = _structured_solve(jc2, jca, passive, structure)
+                x, inv_fro, jc_fro = _structured_solve(jc2, inv_d, jca, passive, structure)
             else:
-                x, inv_fro, jc_fro = _dense_solve(jc2[..., passive], jca)
+                x, inv_fro, jc_fro = _dense_solve(jc2[..., passive] * inv_d[..., None], jca)
             jbar = jta + jtp @ x
-            with np.errstate(divide="ignore", invalid="ignore"):
-                lower = 1.0 / inv_fro
-                fast = (np.isfinite(inv_fro) & np.all(np.isfinite(jbar), axis=(-2, -1))
-                        & (lower > FAST_PATH_MARGIN * rtol * jc_fro) & (lower > 0))
-            d_c = _certified_full_rank(_D_NAMES["d_c"], k, lower, jc_fro, rtol)
-            d_p = _certified_full_rank(_D_NAMES["d_p"], k, lower, jc_fro, rtol)
+            fast, d_c, d_p = _proved_regular(jbar, inv_fro, jc_fro, k, rtol)
         idx = np.flatnonzero(fast)
         if idx.size:
             sub = _take_decision
@@ -1138,9 +1200,25 @@ def _batched_engine(j_c: FloatArray, j_t: FloatArray, active: NDArray[np.intp],
     irr = np.flatnonzero(~fast)
     if irr.size or count == 0:
         perm = np.concatenate([active, passive])
-        jc_s, jt_s = _scaled_permuted(jc2[irr], jt2[irr], perm, n_a, lower_inv_t, upper)
+        jci = jc2[irr]
+        jc_s, jt_s = _scaled_permuted(jci, jt2[irr], perm, n_a, lower_inv_t, upper,
+                                      row_norms(jci))
         parts.append((irr, _general_engine(jc_s, jt_s, n_a, rtol)))
     return _merge(parts, count, batch)
+
+
+def _proved_regular(jbar: FloatArray, inv_fro: FloatArray, jc_fro: FloatArray, k: int,
+                    rtol: float) -> tuple[NDArray[np.bool_], RankDecision, RankDecision]:
+    """Which configurations a fast path proved regular, and the proved decisions:
+    ``σ_min(J_Cp) ≥ 1/‖J_Cp⁻¹‖_F`` against ``σ_max(J_C) ≤ ‖J_C‖_F``, clear of the
+    threshold by :data:`FAST_PATH_MARGIN`."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lower = 1.0 / inv_fro
+        fast = (np.isfinite(inv_fro) & np.all(np.isfinite(jbar), axis=(-2, -1))
+                & (lower > FAST_PATH_MARGIN * rtol * jc_fro) & (lower > 0))
+    d_c = _certified_full_rank(_D_NAMES["d_c"], k, lower, jc_fro, rtol)
+    d_p = _certified_full_rank(_D_NAMES["d_p"], k, lower, jc_fro, rtol)
+    return fast, d_c, d_p
 
 
 def _take_decision(d: RankDecision, idx: NDArray[np.intp]) -> RankDecision:
@@ -1219,9 +1297,11 @@ def _back_substitute(r: FloatArray, b: FloatArray) -> FloatArray:
     return x
 
 
-def _structured_solve(jc: FloatArray, jca: FloatArray, passive: NDArray[np.intp],
+def _structured_solve(jc: FloatArray, inv_d: FloatArray, jca: FloatArray,
+                      passive: NDArray[np.intp],
                       chains: ChainStructure) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """``X = −J_Cp⁻¹ J_Ca``, ``‖J_Cp⁻¹‖_F`` and ``‖J_C‖_F`` chain by chain.
+    """``X = −J_Cp⁻¹ J_Ca``, ``‖J_Cp⁻¹‖_F`` and ``‖J_C‖_F`` chain by chain, for the
+    equilibrated rows (``jc`` as given, its rows times ``inv_d``; ``jca`` equilibrated).
 
     For each chain ``g`` the rows ``[P_g | S_g | A_g]`` (private passive, shared
     passive, scaled active columns) are reduced by one Householder QR,
@@ -1246,6 +1326,7 @@ def _structured_solve(jc: FloatArray, jca: FloatArray, passive: NDArray[np.intp]
         p = cols.shape[1]
         cidx = np.concatenate([passive[cols], np.broadcast_to(sh, (g, n_s))], axis=1)
         blocks = np.take(flat, rows[:, :, None] * n + cidx[:, None, :], axis=1)  # (c,G,r,p+s)
+        blocks *= inv_d[:, rows, None]
         fro2 = fro2 + _sq(blocks, (1, 2, 3))
         aug = np.concatenate([blocks, jca[:, rows]], axis=-1)
         h, _ = np.linalg.qr(aug, mode="raw")                   # R in the upper triangle of hᵀ
@@ -1253,7 +1334,7 @@ def _structured_solve(jc: FloatArray, jca: FloatArray, passive: NDArray[np.intp]
         reduced.append(rr[..., p:, p:].reshape(count, g * (r - p), n_s + n_a))
         tops.append((rr[..., :p, :p], rr[..., :p, p:], cols))
     free = chains.free_rows
-    cf = np.take(flat, free[:, None] * n + sh[None, :], axis=1)
+    cf = np.take(flat, free[:, None] * n + sh[None, :], axis=1) * inv_d[:, free, None]
     fro2 = fro2 + _sq(cf, (1, 2))
     reduced.append(np.concatenate([cf, jca[:, free]], axis=-1))
     red = np.concatenate(reduced, axis=1)                                # (c, s, s + n_a)
@@ -1274,13 +1355,14 @@ def _structured_solve(jc: FloatArray, jca: FloatArray, passive: NDArray[np.intp]
 
 
 def _regular_records(jbar_s: FloatArray, d_c: RankDecision, d_p: RankDecision,
-                     jt_scale: FloatArray, rtol: float, k: int, n_p: int) -> _Engine:
+                     jt_scale: FloatArray, rtol: float, k: int, n_p: int,
+                     eig: tuple[FloatArray, FloatArray] | None = None) -> _Engine:
     """The records of regular configurations, given ``J̄_T`` and the proved decisions."""
     count, m, n_a = jbar_s.shape
     c = _JcpFactors(d_c=d_c, d_p=d_p, jbar_s=jbar_s,
                     y_m=np.broadcast_to(np.zeros((k, k)), (count, k, k)))
     d_u = decide_rank(_D_NAMES["d_u"], np.zeros((count, min(m, n_p))), rtol, scale=jt_scale)
-    mo = _regular_motion(jbar_s, d_u, rtol, jt_scale)
+    mo = _regular_motion(jbar_s, d_u, rtol, jt_scale, eig)
     p_z = min(k, n_a)
     d_z = decide_rank(_D_NAMES["d_z"], np.zeros((count, p_z)), rtol, scale=d_c.scale)
     fo = _ForceSide(uz=np.broadcast_to(np.eye(k), (count, k, k)),
@@ -1289,19 +1371,24 @@ def _regular_records(jbar_s: FloatArray, d_c: RankDecision, d_p: RankDecision,
     return _Engine(jcp=c, motion=mo, force=fo, regular=np.ones(count, dtype=bool))
 
 
-def _regular_motion(g: FloatArray, d_u: RankDecision, rtol: float,
-                    jt_scale: FloatArray) -> _MotionSide:
+def _regular_motion(g: FloatArray, d_u: RankDecision, rtol: float, jt_scale: FloatArray,
+                    eig: tuple[FloatArray, FloatArray] | None = None) -> _MotionSide:
     """The motion side of regular configurations (no unstable directions): the
     ellipsoid of ``J̄_T``, from the Gram matrix where that is accurate (see
     :data:`GRAM_MAX_COND`) and clear of the unmanipulable threshold by
-    :data:`FAST_PATH_MARGIN`, from :func:`_bounded_part` (SVD) elsewhere."""
+    :data:`FAST_PATH_MARGIN`, from :func:`_bounded_part` (SVD) elsewhere. ``eig``: the
+    Gram matrix's eigenvalues (descending) and eigenvectors if already computed."""
     count, m, n_a = g.shape
     zeros_mm = np.broadcast_to(np.zeros((m, m)), (count, m, m))
     dim_k = np.broadcast_to(np.zeros((), dtype=np.intp), (count,))
     if not (0 < m <= min(n_a, GRAM_MAX_M)) or count == 0:
         return _bounded_part(g, zeros_mm, d_u, rtol, jt_scale, dim_k)
-    w, v = np.linalg.eigh(g @ _t(g))
-    s = np.sqrt(np.maximum(w[..., ::-1], 0.0))
+    if eig is None:
+        w, v = np.linalg.eigh(g @ _t(g))
+        w, v = w[..., ::-1], v[..., ::-1]
+    else:
+        w, v = eig
+    s = np.sqrt(np.maximum(w, 0.0))
     floor = 100.0 * max(m, n_a) * np.finfo(float).eps
     scale = np.maximum(jt_scale, s[..., 0] * floor / rtol) if rtol > 0 else jt_scale
     ok = ((s[..., -1] * GRAM_MAX_COND > s[..., 0]) & (s[..., -1] > FAST_PATH_MARGIN * rtol * scale)
@@ -1312,7 +1399,7 @@ def _regular_motion(g: FloatArray, d_u: RankDecision, rtol: float,
         d_m = decide_rank(_D_NAMES["d_m"], s[good], rtol, scale=scale[good])
         parts.append((good, _MotionSide(
             d_u=_take_decision(d_u, good), d_m=d_m, u_inf=zeros_mm[good], gp=g[good],
-            axes_s=np.ascontiguousarray(v[good][..., ::-1]), lengths=s[good],
+            axes_s=np.ascontiguousarray(v[good]), lengths=s[good],
             dim_k=dim_k[good])))
     bad = np.flatnonzero(~ok)
     if bad.size:
