@@ -293,3 +293,98 @@ def test_compiled_structured_solve_agrees_with_the_numpy_path():
     assert ok.sum() >= 7
     for a, b in zip(ref, out, strict=True):
         np.testing.assert_allclose(b[ok], a[ok], rtol=1e-10, atol=1e-12 * np.abs(a[ok]).max())
+
+
+def _compiled_on(monkeypatch):
+    pytest.importorskip("numba")
+    monkeypatch.setenv("MANIPULABILITY_NUMBA", "1")
+
+
+@pytest.mark.parametrize("weighted", [False, True])
+def test_fused_compiled_regular_path_agrees_with_the_dense_engine(monkeypatch, weighted):
+    """The fused kernel (elimination, bounds, J̄_T, Gram eigen-decomposition) against the
+    dense engine pose by pose, with singular and near-singular poses among regular ones
+    and constraint rows in wildly different units."""
+    _compiled_on(monkeypatch)
+    from manipulability.mechanisms.stewart import GoughStewart
+    from manipulability.spatial import rotation_about
+
+    rng = np.random.default_rng(8)
+    plat = GoughStewart.paper_iv_c()
+    n = 12
+    pos = GoughStewart.paper_iv_c_home_position(1.0) + rng.uniform(-0.1, 0.1, size=(n, 3))
+    rot = rotation_about(rng.normal(size=(n, 3)), rng.uniform(-0.2, 0.2, size=n))
+    system = plat.constrained_jacobians(pos, rot)
+    jc, jt = np.array(system.J_C), np.array(system.J_T)
+    active = np.flatnonzero(system.active)
+    jc[3, :, 10] = 0.0                              # singular
+    jc[4, :, 10] *= 1e-9                            # near the threshold
+    jc[5] *= 10.0 ** rng.uniform(-6, 6, size=(jc.shape[1], 1))   # rows in other units
+    kw = {"active_weight": rng.uniform(0.5, 2, 6), "task_weight": rng.uniform(0.5, 2, 3)} \
+        if weighted else {}
+    res = mp.analyze(jc, jt, active, structure=system.chains, **kw)
+    assert res._engine.regular.sum() >= n - 2
+    assert not res._engine.regular[3]
+    for i in range(n):
+        agree(res, i, mp.analyze(jc[i], jt[i], active, **kw))
+
+
+def test_fused_compiled_kernel_matches_the_numpy_path(monkeypatch):
+    """Kernel outputs against the numpy elimination: J̄_T, the two norms of the proof,
+    σ_max(J_T) and the Gram eigenvalues."""
+    pytest.importorskip("numba")
+    from manipulability import _compiled
+    from manipulability.mechanisms.stewart import GoughStewart
+    from manipulability.spatial import rotation_about
+
+    rng = np.random.default_rng(9)
+    plat = GoughStewart.paper_iv_c()
+    pos = GoughStewart.paper_iv_c_home_position(1.0) + rng.uniform(-0.1, 0.1, size=(6, 3))
+    rot = rotation_about(rng.normal(size=(6, 3)), rng.uniform(-0.2, 0.2, size=6))
+    system = plat.constrained_jacobians(pos, rot)
+    jc, jt = np.asarray(system.J_C), np.asarray(system.J_T)
+    active, passive = np.flatnonzero(system.active), np.flatnonzero(~system.active)
+    jbar, inv_fro, jc_fro, jt_scale, w, v = _compiled.regular_structured(
+        jc, jt, active, passive, system.chains, np.eye(6), np.eye(3), weighted_a=False,
+        weighted_t=False)
+    inv_d = 1.0 / _an.row_norms(jc)
+    jca = jc[..., active] * inv_d[..., None]
+    x, inv_ref, fro_ref = _an._structured_solve(jc, inv_d, jca, passive, system.chains)
+    jbar_ref = jt[..., active] + jt[..., passive] @ x
+    np.testing.assert_allclose(jbar, jbar_ref, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(inv_fro, inv_ref, rtol=1e-10)
+    np.testing.assert_allclose(jc_fro, fro_ref, rtol=1e-12)
+    np.testing.assert_allclose(jt_scale, np.linalg.norm(jt, ord=2, axis=(-2, -1)), rtol=1e-12)
+    gram = jbar_ref @ np.swapaxes(jbar_ref, -1, -2)
+    np.testing.assert_allclose(w, np.linalg.eigvalsh(gram)[:, ::-1], rtol=1e-10)
+    np.testing.assert_allclose(v @ (w[..., None] * np.swapaxes(v, -1, -2)), gram, rtol=1e-10,
+                               atol=1e-12 * np.abs(gram).max())
+
+
+@SETTINGS
+@given(chain_mechanisms())
+def test_random_chain_mechanisms_on_the_fused_compiled_path(mech):
+    """Every class of the chain strategy (regular, singular chain or Schur complement,
+    near-singular, badly scaled rows) through the fused kernel, against the dense engine."""
+    pytest.importorskip("numba")
+    import os
+
+    jc, jt, active, rng = mech
+    jcb = np.stack([jc, jc * (1 + 1e-2 * rng.normal(size=jc.shape))])
+    jtb = np.stack([jt, jt])
+    passive = np.setdiff1d(np.arange(jc.shape[1]), active)
+    chains = detect_chains(pattern_of(jcb)[:, passive], min_rows=0)
+    if chains is None:
+        return
+    old = os.environ.get("MANIPULABILITY_NUMBA")
+    os.environ["MANIPULABILITY_NUMBA"] = "1"
+    try:
+        for kw in ({}, {"active_weight": rng.uniform(0.5, 2, len(active))}):
+            res = mp.analyze(jcb, jtb, active, structure=chains, **kw)
+            for i in range(2):
+                agree(res, i, mp.analyze(jcb[i], jtb[i], active, **kw))
+    finally:
+        if old is None:
+            del os.environ["MANIPULABILITY_NUMBA"]
+        else:
+            os.environ["MANIPULABILITY_NUMBA"] = old

@@ -10,6 +10,8 @@ units and do change the answer; column scaling is not an invariance.
 
 from __future__ import annotations
 
+import zlib
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -54,32 +56,38 @@ def check_statics(a: mp.Analysis, b: mp.Analysis, e: np.ndarray, f_t: np.ndarray
     np.testing.assert_allclose(sb.unresisted, sa.unresisted, atol=1e-9 * (1 + np.abs(f_t).max()))
 
 
+@pytest.mark.parametrize("seed", [0, 1])
 @pytest.mark.parametrize("name", models.names())
-def test_every_built_in_model_is_invariant_to_row_scaling(name):
+def test_every_built_in_model_is_invariant_to_row_scaling(name, seed):
     system = models.get(name)
     jc, jt, active = np.asarray(system.J_C), np.asarray(system.J_T), system.active
     base = mp.analyze(jc, jt, active)
-    rng = np.random.default_rng(abs(hash(name)) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(name.encode()) + seed)
     for _ in range(3):
         e = row_factors(jc.shape[0], rng)
         scaled = mp.analyze(e[:, None] * jc, jt, active)
         same_analysis(base, scaled)
         assert base.kinds == scaled.kinds
         check_statics(base, scaled, e, rng.normal(size=jt.shape[0]))
-        # the witnesses in constraint-force space map by E⁻¹: compared in the rows'
-        # equilibrated units (D f). An orthonormal basis in the rows' own units carries
-        # the factors' dynamic range (up to 1e12 here), which costs digits in the rows
-        # it makes small: hence 1e-5, not round-off
+        # the witnesses in constraint-force space: the same dimensions, orthonormal in
+        # the scaled rows' units, and null vectors of the scaled matrices (checked on the
+        # equilibrated rows, D f, where the residual is meaningful whatever the units)
         fa, fb = base.internal_forces, scaled.internal_forces
-        da, db = _an.row_norms(jc)[:, None], _an.row_norms(e[:, None] * jc)[:, None]
-        for key in ("all", "indeterminate"):
+        jcs = e[:, None] * jc
+        jn = jcs / _an.row_norms(jcs)[:, None]
+        db = _an.row_norms(jcs)[:, None]
+        passive = np.setdiff1d(np.arange(jc.shape[1]), np.flatnonzero(active)
+                               if np.asarray(active).dtype == bool else active)
+        for key, cols in (("all", passive), ("indeterminate", np.arange(jc.shape[1])),
+                          ("actuated", None)):
             x, y = getattr(fa, key), getattr(fb, key)
             assert x.shape == y.shape, key
             if x.shape[1]:
-                xa, _ = np.linalg.qr(da * x)
-                yb, _ = np.linalg.qr(db * y)
-                np.testing.assert_allclose(yb @ (yb.T @ xa), xa, atol=1e-5, err_msg=key)
                 np.testing.assert_allclose(y.T @ y, np.eye(y.shape[1]), atol=1e-12)
+                if cols is not None:
+                    z = db * y
+                    res = np.linalg.norm(jn[:, cols].T @ z, axis=0) / np.linalg.norm(z, axis=0)
+                    assert res.max() < 1e-8, (key, res.max())
         if fb.all.shape[1]:
             np.testing.assert_allclose(fb.actuated.T @ fb.indeterminate, 0.0, atol=1e-12)
 

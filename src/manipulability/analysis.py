@@ -244,6 +244,18 @@ class InternalForces:
             a.setflags(write=False)
 
 
+def _rowwise_orth(a: FloatArray) -> FloatArray:
+    """Orthonormal basis of the range of a full-column-rank ``a`` (k, h) by Householder
+    QR of its rows sorted by decreasing size, which is row-wise backward stable (Cox &
+    Higham): each row keeps its own relative accuracy however different the rows'
+    magnitudes (constraint rows in very different units)."""
+    order = np.argsort(-np.max(np.abs(a), axis=1, initial=0.0), kind="stable")
+    q, _ = np.linalg.qr(a[order])
+    out = np.empty_like(q)
+    out[order] = q
+    return out
+
+
 def _broadcast_inputs(j_c: FloatArray, j_t: FloatArray) -> tuple[FloatArray, FloatArray]:
     if j_c.shape[-1] != j_t.shape[-1]:
         raise InputError(
@@ -644,8 +656,8 @@ class Analysis:
         # back to the rows as given (f = D⁻¹ f̃): N(J_Cpᵀ) and N(J_Cᵀ) map by D⁻¹; the
         # actuated forces are the orthogonal complement of the indeterminate ones in it
         d = self._scaling.row_scale[:, None]
-        q_all, _ = np.linalg.qr(y / d)
-        q_ind, _ = np.linalg.qr((y @ uz[:, zeta:]) / d)
+        q_all = _rowwise_orth(y / d)
+        q_ind = _rowwise_orth((y @ uz[:, zeta:]) / d)
         uc, _, _ = svd(q_all.T @ q_ind)
         ind = q_all @ uc[:, : h - zeta]
         act = q_all @ uc[:, h - zeta:]
@@ -1093,17 +1105,16 @@ def row_norms(j_c: FloatArray) -> FloatArray:
     rescaled by their largest entry first). The engines decide on ``D⁻¹ J_C``: every rank
     decision is then invariant to scaling individual constraint rows
     (``docs/theory.md``, "Rank decisions that do not depend on units")."""
+    # one contiguous reduction per row: the same bits whatever the batch and layout
     n = j_c.shape[-1]
+    rows = j_c.reshape(-1, n)
+    acc = np.empty(rows.shape[0])
+    step = 1 << 15
     with np.errstate(over="ignore", under="ignore"):
-        if n <= 64:     # column by column: the same bits whatever the batch and layout
-            acc = np.zeros(j_c.shape[:-1])
-            for j in range(n):
-                col = j_c[..., j]
-                acc += col * col
-        else:
-            flat = np.ascontiguousarray(j_c)
-            acc = np.sum(flat * flat, axis=-1)
-        d = np.sqrt(acc)
+        for s in range(0, rows.shape[0], step):
+            part = np.ascontiguousarray(rows[s:s + step])
+            np.sum(part * part, axis=-1, out=acc[s:s + step])
+        d = np.sqrt(acc).reshape(j_c.shape[:-1])
     tiny = np.sqrt(np.finfo(float).tiny) * 1e10
     bad = ~(d > tiny) | ~np.isfinite(d)
     if bad.any():
@@ -1168,9 +1179,9 @@ def _batched_engine(j_c: FloatArray, j_t: FloatArray, active: NDArray[np.intp],
         idx = np.flatnonzero(fast)
         if idx.size:
             sub = _take_decision
-            parts.append((idx, _regular_records(jbar[idx], sub(d_c, idx), sub(d_p, idx),
-                                                jt_scale[idx], rtol, k, n_p,
-                                                (w[idx], v[idx]))))
+            parts.append((idx, _regular_records(_take(jbar, idx), sub(d_c, idx),
+                                                sub(d_p, idx), _take(jt_scale, idx), rtol, k,
+                                                n_p, (_take(w, idx), _take(v, idx)))))
     elif k == n_p and count:
         inv_d = 1.0 / row_norms(jc2)
         jca = (jc2[..., active] * inv_d[..., None]) @ lower_inv_t
@@ -1195,8 +1206,9 @@ def _batched_engine(j_c: FloatArray, j_t: FloatArray, active: NDArray[np.intp],
         idx = np.flatnonzero(fast)
         if idx.size:
             sub = _take_decision
-            parts.append((idx, _regular_records(jbar[idx], sub(d_c, idx), sub(d_p, idx),
-                                                jt_scale[idx], rtol, k, n_p)))
+            parts.append((idx, _regular_records(_take(jbar, idx), sub(d_c, idx),
+                                                sub(d_p, idx), _take(jt_scale, idx), rtol, k,
+                                                n_p)))
     irr = np.flatnonzero(~fast)
     if irr.size or count == 0:
         perm = np.concatenate([active, passive])
@@ -1221,7 +1233,14 @@ def _proved_regular(jbar: FloatArray, inv_fro: FloatArray, jc_fro: FloatArray, k
     return fast, d_c, d_p
 
 
+def _take(a: Any, idx: NDArray[np.intp]) -> Any:
+    """``a[idx]``, without a copy where ``idx`` is every configuration in order."""
+    return a if idx.shape[0] == a.shape[0] else a[idx]
+
+
 def _take_decision(d: RankDecision, idx: NDArray[np.intp]) -> RankDecision:
+    if idx.shape[0] == d.rank.shape[0]:      # all of them, in order: no copies
+        return d
     return RankDecision(d.name, d.singular_values[idx], d.scale[idx], d.rtol, d.tol[idx],
                         d.rank[idx])
 
@@ -1288,12 +1307,13 @@ def _back_substitute(r: FloatArray, b: FloatArray) -> FloatArray:
     row by row over the whole stack (backward stable, no LAPACK call per matrix)."""
     p = r.shape[-1]
     x = np.empty(np.broadcast_shapes(r.shape[:-2], b.shape[:-2]) + b.shape[-2:])
-    for i in range(p - 1, -1, -1):
-        acc = b[..., i, :]
-        if i < p - 1:
-            acc = acc - (r[..., i:i + 1, i + 1:] @ x[..., i + 1:, :])[..., 0, :]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            x[..., i, :] = acc / r[..., i, i, None]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        inv_diag = 1.0 / np.diagonal(r, axis1=-2, axis2=-1)
+        for i in range(p - 1, -1, -1):
+            acc = np.array(b[..., i, :])
+            for j in range(i + 1, p):     # elementwise over the stack: no tiny matmuls
+                acc -= r[..., i, j, None] * x[..., j, :]
+            x[..., i, :] = acc * inv_diag[..., i, None]
     return x
 
 
@@ -1396,11 +1416,11 @@ def _regular_motion(g: FloatArray, d_u: RankDecision, rtol: float, jt_scale: Flo
     parts: list[tuple[NDArray[np.intp], _MotionSide]] = []
     good = np.flatnonzero(ok)
     if good.size:
-        d_m = decide_rank(_D_NAMES["d_m"], s[good], rtol, scale=scale[good])
+        d_m = decide_rank(_D_NAMES["d_m"], _take(s, good), rtol, scale=_take(scale, good))
         parts.append((good, _MotionSide(
-            d_u=_take_decision(d_u, good), d_m=d_m, u_inf=zeros_mm[good], gp=g[good],
-            axes_s=np.ascontiguousarray(v[good]), lengths=s[good],
-            dim_k=dim_k[good])))
+            d_u=_take_decision(d_u, good), d_m=d_m, u_inf=_take(zeros_mm, good),
+            gp=_take(g, good), axes_s=np.ascontiguousarray(_take(v, good)),
+            lengths=_take(s, good), dim_k=_take(dim_k, good))))
     bad = np.flatnonzero(~ok)
     if bad.size:
         parts.append((bad, _bounded_part(g[bad], zeros_mm[bad], _take_decision(d_u, bad), rtol,
