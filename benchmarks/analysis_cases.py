@@ -181,7 +181,8 @@ def _compiled_row(jc: np.ndarray, jt: np.ndarray, active: np.ndarray, n: int,
         else:
             os.environ["MANIPULABILITY_NUMBA"] = old
     return Row("GS-42 compiled path (numba), µs/pose", f"{us:.1f}", "≤ 1", us <= 1,
-               "structured elimination compiled; ellipsoid and records in numpy")
+               "one fused kernel per configuration (equilibration, elimination, bounds, "
+               "J̄_T, Gram eigen-decomposition); records in numpy")
 
 
 def panda_cases(n: int, repeat: int, rng: np.random.Generator, quick: bool) -> list[Row]:
