@@ -113,8 +113,6 @@ def test_check_array_size_refuses_a_broadcast_too_large_to_allocate():
     v.check_array_size((10, 2, 2), "J_T")
 
 
-@pytest.mark.xfail(strict=True, reason="analysis._broadcast_inputs does not yet call "
-                                       "check_array_size on the broadcast batch")
 def test_two_batches_that_broadcast_too_large_give_the_library_error():
     jc = np.broadcast_to(np.zeros((1, 1, 0, 2)), (10**6, 1, 0, 2))
     jt = np.broadcast_to(np.eye(2), (1, 10**6, 2, 2))

@@ -46,6 +46,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import _compiled
 from ._validation import (
     check_active,
+    check_array_size,
     check_labels,
     check_matrix_stack,
     check_rtol,
@@ -268,6 +269,8 @@ def _broadcast_inputs(j_c: FloatArray, j_t: FloatArray) -> tuple[FloatArray, Flo
         raise InputError(
             f"J_C and J_T batch shapes {j_c.shape[:-2]} and {j_t.shape[:-2]} do not broadcast"
         ) from exc
+    check_array_size((*batch, *j_c.shape[-2:]), "J_C broadcast with J_T")
+    check_array_size((*batch, *j_t.shape[-2:]), "J_T broadcast with J_C")
     return (np.broadcast_to(j_c, (*batch, *j_c.shape[-2:])),
             np.broadcast_to(j_t, (*batch, *j_t.shape[-2:])))
 
