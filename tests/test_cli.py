@@ -35,13 +35,13 @@ def test_analyze_json_matches_library(capsys):
     code, out, _ = run(capsys, "analyze", "planar-2r", "--format", "json", "--load", "1,0")
     assert code == 0
     doc = json.loads(out)
-    assert doc["schema"] == "manipulability.analysis" and doc["schema_version"] == 1
+    assert doc["schema"] == "manipulability.analysis" and doc["schema_version"] == 2
     # reference: l1 l2 |sin q2| with l1 = 1, l2 = 0.7, q2 = 0.9
     assert doc["velocity_ellipsoid"]["measure"] == pytest.approx(0.7 * np.sin(0.9), rel=1e-12)
     assert doc["reference"]["measure"]["value"] == pytest.approx(0.7 * np.sin(0.9))
     jt = np.asarray(models.get("planar-2r").J_T)
     assert doc["statics"]["tau"] == pytest.approx(list(jt.T @ [1.0, 0.0]), abs=1e-12)
-    assert doc["singularities"] == []
+    assert doc["singularities"] == [] and doc["structure"] == []
 
 
 def test_json_encodes_infinite_and_zero_axes(capsys):
@@ -50,8 +50,9 @@ def test_json_encodes_infinite_and_zero_axes(capsys):
     doc = json.loads(out)
     assert doc["velocity_ellipsoid"]["lengths"][1] == 0.0
     assert doc["force_ellipsoid"]["lengths"][0] == "inf"
-    kinds = {f["kind"] for f in doc["singularities"]}
-    assert kinds == {"unmanipulable", "over_actuated", "hyperstatic"}
+    assert {f["kind"] for f in doc["singularities"]} == {"unmanipulable"}
+    # a welded two-finger grasp is over-actuated and hyperstatic by construction
+    assert {f["kind"] for f in doc["structure"]} == {"over_actuated", "hyperstatic"}
 
 
 def test_models_lists_every_builtin(capsys):
@@ -66,7 +67,8 @@ def test_models_lists_every_builtin(capsys):
     [
         (["analyze", "nope"], "manip: error: unknown model 'nope'; expected one of:"),
         (["analyze", "--load", "1,x"], "expected numbers separated by commas"),
-        (["analyze", "--load", "1,2"], "manip: error: f_T must have shape (*batch, 3); got shape (2,)"),
+        (["analyze", "--load", "1,2"], "manip analyze: --load needs 3 task wrench component(s) "
+                                       "(fx, fy, fz) for gough-stewart-paper-case1; got 2"),
         (["analyze", "--rtol", "-1"], "manip: error: rtol must be a finite number in [0, 1); got -1.0"),
         (["frobnicate"], "invalid choice: 'frobnicate'"),
         (["analyze", "--colour"], "unrecognized arguments: --colour"),
@@ -204,7 +206,7 @@ def test_analyze_a_model_file_at_a_configuration(capsys):
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["analyze", str(FIVE_BAR), "--config", "0.1,3"], "--config needs 4 joint coordinates"),
+        (["analyze", str(FIVE_BAR), "--config", "0.1,3,1"], "--config needs 4 joint coordinates"),
         (["analyze", str(FIVE_BAR), "--config", "3,0,0,0"], "cannot be assembled"),
         (["analyze", "planar-2r", "--config", "1"], "--config applies to model files"),
         (["analyze", "missing-model.toml"], "cannot read the model file"),
@@ -220,15 +222,15 @@ def test_json_schema_table_in_docs_matches_the_document(capsys):
     import re
 
     text = (Path(__file__).resolve().parents[1] / "docs" / "cli.md").read_text()
-    section = text.split("### JSON schema, version 1", 1)[1].split("\n## ", 1)[0]
+    section = text.split("### JSON schema, version 2", 1)[1].split("\n## ", 1)[0]
     documented = re.findall(r"^\| `(\w+)` \|", section, re.M)
     code, out, _ = run(capsys, "analyze", "--format", "json", "--load", "0,0,1")
     doc = json.loads(out)
     doc.setdefault("reference", {})
     assert code == 0
     assert set(documented) == set(doc), "docs/cli.md JSON table and the document disagree"
-    ellipsoid_keys = {"kind", "labels", "lengths", "axes", "measure", "volume", "condition_number",
-                      "isotropy"}
+    ellipsoid_keys = {"kind", "space", "labels", "lengths", "axes", "measure", "volume",
+                      "condition_number", "isotropy"}
     assert set(doc["velocity_ellipsoid"]) == ellipsoid_keys
 
 

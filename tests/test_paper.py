@@ -21,8 +21,8 @@ DPI = 60
 EXPECTED_SIZE = {
     "fig5_two_finger_grasp": (11.0, 5.6), "fig6_3rpr_stable": (11.0, 11.0),
     "fig7_3rpr_unstable": (7.0, 7.4), "fig8_3rpr_near_unstable": (12.0, 6.0),
-    "fig9_stewart_case1": (16.0, 6.0), "fig10_stewart_case2": (16.0, 6.0),
-    "fig11_stewart_case3": (16.0, 6.0),
+    "fig9_stewart_case1": (13.0, 11.0), "fig10_stewart_case2": (13.0, 11.0),
+    "fig11_stewart_case3": (13.0, 11.0),
 }
 
 

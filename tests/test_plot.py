@@ -53,7 +53,7 @@ def test_scale_multiplies_the_drawn_lengths():
 def test_3rpr_fig7_shows_the_unstable_direction():
     ax = plot.plot_3rpr(pp.fig7_configuration())
     assert "unstable" in ax.get_title()
-    assert ax.get_aspect() == 1.0 and ax.get_xlabel() == "x" and ax.get_ylabel() == "y"
+    assert ax.get_aspect() == 1.0 and ax.get_xlabel() == "x (world)" and ax.get_ylabel() == "y (world)"
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert any("velocity ellipse" in t and "∞ axis" in t for t in labels)
     assert any("force ellipse" in t and "zero axis" in t for t in labels)
@@ -72,7 +72,7 @@ def test_ellipsoid_3d_and_stewart_return_3d_axes():
     case = paper_stewart_cases()[0]
     e = case.analyze().velocity_ellipsoid
     ax = plot.plot_ellipsoid_3d(e)
-    assert ax.name == "3d" and ax.get_zlabel() == "vz"
+    assert ax.name == "3d" and ax.get_zlabel() == "vz (task twist)"
     # the three principal-plane ellipses, each on the ellipsoid (gauge 1)
     rings = [line for line in ax.get_lines() if len(line.get_data_3d()[0]) > 50]
     assert len(rings) == 3

@@ -152,6 +152,20 @@ class Finding:
             "decision": self.decision.to_dict(),
         }
 
+    def report(self) -> str:
+        """The finding in words with its directions and decision."""
+        from .report import format_finding
+
+        return format_finding(self)
+
+    def __str__(self) -> str:
+        return self.report()
+
+    def _repr_html_(self) -> str:
+        from .report import finding_html
+
+        return finding_html(self)
+
 
 @dataclass(frozen=True, eq=False)
 class Statics:
@@ -836,6 +850,27 @@ class Analysis:
         b = f", batch={self.batch_shape}" if self.batch_shape else ""
         return (f"Analysis(k={sh['k']}, m={sh['m']}, n={sh['n']}, n_a={sh['n_a']}, "
                 f"n_p={sh['n_p']}{b})")
+
+    def report(self, *, title: str = "", notes: tuple[str, ...] = (),
+               load: ArrayLike | None = None) -> str:
+        """The readable report (what ``print(result)`` shows): both ellipsoids, the
+        structure and the singularities with their directions, the rank decisions and,
+        with ``load`` (a task wrench ``f_T``), the statics.
+
+        See :func:`manipulability.report.format_analysis`.
+        """
+        from .report import format_analysis
+
+        statics = None if load is None else self.statics(load)
+        return format_analysis(self, title=title, notes=notes, statics=statics)
+
+    def __str__(self) -> str:
+        return self.report()
+
+    def _repr_html_(self) -> str:
+        from .report import analysis_html
+
+        return analysis_html(self)
 
 
 

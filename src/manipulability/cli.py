@@ -61,6 +61,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="manip", description="Kinematic manipulability of constrained mechanisms.",
                 epilog="examples:\n  manip analyze\n  manip analyze --format json\n  manip plot 3rpr-fig7\n"
                        "  manip paper out/\n  manip models")
+    p.add_argument("--version", action="store_true", help="print the version and exit")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
     a = sub.add_parser(
         "analyze", help="analyse a mechanism (default: the built-in default model)",
@@ -76,13 +77,20 @@ def _build_parser() -> argparse.ArgumentParser:
                    help=f"built-in model name (see 'manip models'; default {models.DEFAULT}) "
                         "or a model file (.toml, .yaml, .yml)")
     a.add_argument("--config", type=_floats, default=None, metavar="Q",
-                   help="model files only: joint coordinates, comma separated; the active ones "
-                        "are kept and the passive ones are the initial guess of the assembly "
-                        "(default: all zero)")
+                   help="model files only: joint coordinates, comma separated — one per joint "
+                        "rate (the active ones are kept, the passive ones are the initial "
+                        "guess of the assembly) or one per active joint (the passive ones are "
+                        "solved); default: the file's [configuration], else the first of "
+                        "fixed seeds that assembles to a regular pose")
     a.add_argument("--format", choices=("text", "json"), default="text")
     a.add_argument("--load", type=_floats, default=None, metavar="F",
                    help="task wrench f_T, comma separated, for the statics section")
     a.add_argument("--rtol", type=float, default=None, help="relative rank tolerance (default 1e-9)")
+    a.add_argument("--fail-on", default=None, metavar="KINDS",
+                   help="exit with status 1 when a finding of one of these kinds is present "
+                        f"(comma separated: {', '.join(_FAIL_ON)}; 'singularity' is any "
+                        "finding of the configuration, 'any' any finding at all); the "
+                        "report is printed either way")
     _add_robot_arguments(a)
     pl = sub.add_parser(
         "plot", help="draw a built-in model with its ellipses (PNG, SVG or PDF)",
@@ -144,7 +152,58 @@ def _build_parser() -> argparse.ArgumentParser:
     ad.add_argument("--format", choices=("text", "json"), default="text")
     sub.add_parser("models", help="list the built-in models", description="List the built-in models.",
                    epilog="example: manip models")
+    c = sub.add_parser(
+        "completion", help="print a shell completion script (bash, zsh or tcsh)",
+        description="Prints the completion script of manip for a shell (needs the shtab "
+                    "package: pip install 'manipulability[completion]').",
+        epilog="examples:\n  manip completion bash > ~/.local/share/bash-completion/completions/manip\n"
+               "  manip completion zsh > ~/.zfunc/_manip")
+    c.add_argument("shell", choices=("bash", "zsh", "tcsh"))
     return p
+
+
+def _fail_on_kinds() -> tuple[str, ...]:
+    from .analysis import SingularityKind
+
+    return (*(k.value for k in SingularityKind), "singularity", "any")
+
+
+_FAIL_ON = _fail_on_kinds()
+
+
+def _parse_fail_on(text: str | None) -> frozenset[str]:
+    if text is None:
+        return frozenset()
+    kinds = {k.strip().replace("-", "_") for k in text.split(",") if k.strip()}
+    unknown = sorted(kinds - set(_FAIL_ON))
+    if unknown or not kinds:
+        raise UsageError(f"manip analyze: --fail-on: unknown kind {', '.join(unknown) or '(none)'}; "
+                         f"expected a comma-separated list of: {', '.join(_FAIL_ON)}")
+    return frozenset(kinds)
+
+
+def _failed_kinds(res: Any, kinds: frozenset[str]) -> list[str]:
+    """The listed kinds present in the analysis (``--fail-on``)."""
+    from .report import split_findings
+
+    structure, singular = split_findings(res)
+    present = {f.kind.value for f in (*structure, *singular)}
+    hits = sorted(present & kinds)
+    if "singularity" in kinds and singular:
+        hits.append("singularity")
+    if "any" in kinds and present:
+        hits.append("any")
+    return hits
+
+
+def _completion(args: argparse.Namespace) -> int:
+    try:
+        import shtab
+    except ModuleNotFoundError:
+        raise UsageError("manip completion: needs the shtab package: pip install "
+                         "'manipulability[completion]'") from None
+    print(shtab.complete(_build_parser(), shell=args.shell))
+    return 0
 
 
 _FIGURE_FORMATS = ("png", "svg", "pdf")
@@ -155,7 +214,7 @@ def _plot(args: argparse.Namespace) -> int:
 
     drawing = None
     if _is_model_file(args.model):
-        problem = _system_from_file(args.model, args.config)
+        problem = _system_from_file(args.model, args.config, "plot")
         drawing = mechanism_drawing(problem.mechanism, np.asarray(problem.q))
     elif args.config is not None:
         raise UsageError("manip plot: --config applies to model files; a built-in model "
@@ -211,21 +270,40 @@ def _is_model_file(name: str | None) -> bool:
     return name is not None and (name.endswith((".toml", ".yaml", ".yml")) or "/" in name)
 
 
-def _system_from_file(path: str, config: list[float] | None) -> System:
+def _system_from_file(path: str, config: list[float] | None, command: str = "analyze"
+                      ) -> System:
     """A model file as a System at its assembled configuration (``.mechanism`` and
-    ``.q`` carry the mechanism and the assembled coordinates)."""
-    from .modelfile import load_model
+    ``.q`` carry the mechanism and the assembled coordinates).
 
-    mech = load_model(path)
-    q0 = np.zeros(int(mech.n)) if config is None else np.asarray(config, dtype=float)
-    if q0.shape != (int(mech.n),):
-        raise UsageError(f"manip analyze: --config needs {int(mech.n)} joint coordinates for "
-                         f"{path}; got {q0.size} (see --help)")
+    ``config``: one coordinate per joint rate, or one per active joint (the passive
+    ones solved); none: the file's configuration, else the default search of
+    :mod:`manipulability.configurations`."""
+    from .configurations import configuration_from_active
+    from .modelfile import read_model
+
+    mf = read_model(path)
+    mech = mf.mechanism
+    n, act = int(mech.n), np.asarray(mech.active_mask)
+    if config is None:
+        q0 = mf.default_configuration()
+        how = "the file's configuration" if mf.configuration is not None and mf.assembled \
+            else "the default configuration (docs/models.md)"
+    elif len(config) == n:
+        q0, how = np.asarray(config, dtype=float), "--config"
+    elif len(config) == int(act.sum()):
+        q0 = configuration_from_active(mech, config, mf.configuration, assembled=mf.assembled)
+        how = "--config (active joints; passive ones solved)"
+    else:
+        labels = mech.joint_labels
+        active = [lab for lab, a in zip(labels, act, strict=True) if a]
+        raise UsageError(f"manip {command}: --config needs {n} joint coordinates "
+                         f"({', '.join(labels)}) or {len(active)} active ones "
+                         f"({', '.join(active)}) for {path}; got {len(config)} (see --help)")
     assembly = mech.assemble(q0)
     system = mech.jacobians(assembly.q)
     return replace(system, name=getattr(mech, "name", "") or path,
                    description=getattr(mech, "description", "") or path,
-                   notes=(f"assembled at q = {np.round(assembly.q, 6).tolist()} "
+                   notes=(f"assembled at q = {np.round(assembly.q, 6).tolist()} from {how} "
                           f"(closure residual {assembly.residual:.2e})",))
 
 
@@ -244,17 +322,35 @@ def _analyze(args: argparse.Namespace) -> int:
         problem = models.get(args.model or models.DEFAULT)
     if not _is_robot_file(args.model):
         imported = None
+    fail_on = _parse_fail_on(args.fail_on)
     res = problem.analyze(rtol=args.rtol, **_limit_options(args, imported, problem))
-    statics = res.statics(np.asarray(args.load)) if args.load is not None else None
+    statics = res.statics(_load(args.load, problem)) if args.load is not None else None
     if args.format == "json":
         doc = analysis_document(res, model=problem.name, description=problem.description,
                                 notes=problem.notes, statics=statics,
-                                reference=dict(problem.reference))
-        print(json.dumps(doc, indent=2))
+                                reference=dict(problem.reference), system=problem)
+        print(json.dumps(doc, indent=2, ensure_ascii=False, allow_nan=False))
     else:
         print(format_analysis(res, title=f"{problem.name}: {problem.description}",
-                              notes=problem.notes, statics=statics))
+                              notes=problem.notes, statics=statics, system=problem))
+    hits = _failed_kinds(res, fail_on)
+    if hits:
+        print(f"manip analyze: --fail-on: found {', '.join(hits)}", file=sys.stderr)
+        return 1
     return 0
+
+
+def _load(values: list[float], problem: System) -> np.ndarray:
+    """``--load`` checked against the task: one wrench component per task component."""
+    from .report import wrench_labels
+
+    m = problem.m
+    if len(values) != m:
+        labels = wrench_labels(problem.task_labels) or ()
+        raise UsageError(f"manip analyze: --load needs {m} task wrench component(s) "
+                         f"({', '.join(labels)}) for {problem.name or 'this model'}; got "
+                         f"{len(values)} (see --help)")
+    return np.asarray(values, dtype=float)
 
 
 # ------------------------------------------------------- URDF / MJCF robot files
@@ -374,7 +470,7 @@ def _advise(args: argparse.Namespace) -> int:
     from .advisor import advise
 
     if _is_model_file(args.model):
-        problem = _system_from_file(args.model, args.config)
+        problem = _system_from_file(args.model, args.config, "advise")
     elif args.config is not None:
         raise UsageError("manip advise: --config applies to model files; a built-in model "
                          "fixes its own configuration (see --help)")
@@ -405,13 +501,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = _build_parser()
     try:
         args = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
+        if args.version:
+            from . import __version__
+
+            print(f"manip {__version__}")
+            return 0
         if args.command is None:
             parser.print_help()
             return 2
         if args.command == "models":
-            for name, summary in models.names().items():
-                print(f"{name:24s} {summary}")
+            listing = models.names()
+            width = max(map(len, listing), default=0)
+            for name, summary in listing.items():
+                print(f"{name:{width}s}  {summary}")
             return 0
+        if args.command == "completion":
+            return _completion(args)
         # floating-point warnings (overflow in a user's absurd input, say) would break the
         # one-line error contract; every such case ends in a checked, reported error
         with np.errstate(all="ignore"):

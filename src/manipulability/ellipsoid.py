@@ -102,6 +102,21 @@ class Ellipsoid:
             tuple(d[idx] if d.batch_shape else d for d in self.decisions),
         )
 
+    def report(self) -> str:
+        """The lengths with their directions, measure, condition number and isotropy
+        (force ellipsoids labelled as wrenches: ``fx``, ``τx``, …)."""
+        from .report import format_ellipsoid
+
+        return format_ellipsoid(self)
+
+    def __str__(self) -> str:
+        return self.report()
+
+    def _repr_html_(self) -> str:
+        from .report import ellipsoid_html
+
+        return ellipsoid_html(self)
+
     def with_kind(self, kind: str) -> Ellipsoid:
         """The same ellipsoid under another name."""
         return Ellipsoid(self.axes, self.lengths, self.metric, kind, self.labels, self.decisions)
@@ -129,7 +144,10 @@ class Ellipsoid:
     def measure(self) -> FloatArray:
         """Yoshikawa's measure: the product of the semi-axis lengths
         (``sqrt(det(J Jᵀ))`` for a serial arm). ``0`` if an axis is degenerate,
-        ``inf`` if one is infinite, ``nan`` if both (undefined)."""
+        ``inf`` if one is infinite, ``nan`` if both or if the ellipsoid is empty
+        (no components: undefined)."""
+        if not self.dim:
+            return np.full(self.batch_shape, np.nan)
         zero = np.any(self.lengths == 0.0, axis=-1)
         inf = np.any(np.isinf(self.lengths), axis=-1)
         finite = np.where(np.isfinite(self.lengths), self.lengths, 1.0)

@@ -35,13 +35,14 @@ from .multibody import (
 )
 from .spatial import make_transform, rotation_about
 
-__all__ = ["FORMAT_VERSION", "dumps_model", "load_model", "loads_model"]
+__all__ = ["FORMAT_VERSION", "ModelFile", "dumps_model", "load_model", "loads_model",
+           "loads_model_file", "read_model"]
 
 #: The model-file format version this library reads and writes.
 FORMAT_VERSION = 1
 
 _TOP = ("format_version", "name", "description", "ground", "planar", "bodies", "joints",
-        "loops", "contacts", "task", "active")
+        "loops", "contacts", "task", "active", "configuration")
 _JOINT = ("name", "type", "parent", "child", "origin", "child_origin", "axis", "axis2",
           "active")
 _LOOP = ("name", "type", "parent", "child", "origin", "child_origin", "axis", "axis2")
@@ -758,9 +759,20 @@ def _pose_toml(t: np.ndarray) -> str | None:
     return "{ " + ", ".join(parts) + " }"
 
 
-def dumps_model(mech: Mechanism) -> str:
+def dumps_model(mech: Mechanism, *, configuration: Any = None,
+                assembled: bool | None = None) -> str:
     """The TOML model file of ``mech`` (poses written as ``xyz`` + ``rpy``; exact up to
-    the round trip of the roll–pitch–yaw angles, away from pitch ±90°)."""
+    the round trip of the roll–pitch–yaw angles, away from pitch ±90°).
+
+    Parameters
+    ----------
+    mech : Mechanism
+    configuration : array_like, shape (n,), optional
+        Written as the file's ``[configuration]``: the coordinates it is analysed at.
+    assembled : bool, optional
+        Whether ``configuration`` closes every loop (default: decided from its
+        closure residual, below ``1e-9``).
+    """
     out = [f"format_version = {FORMAT_VERSION}", f"name = {_toml_str(mech.name)}"]
     if mech.description:
         out.append(f"description = {_toml_str(mech.description)}")
@@ -805,4 +817,115 @@ def dumps_model(mech: Mechanism) -> str:
     out += ["", "[task]", f'body = "{t.body}"',
             "point = [" + ", ".join(_fmt(x) for x in t.point) + "]",
             "components = [" + ", ".join(f'"{c}"' for c in t.components) + "]"]
+    if configuration is not None:
+        out += _configuration_toml(mech, configuration, assembled)
     return "\n".join(out) + "\n"
+
+
+# ------------------------------------------------------------ configurations
+def _configuration_toml(mech: Mechanism, configuration: Any, assembled: bool | None
+                        ) -> list[str]:
+    q = mech.check_q(configuration, "configuration")
+    if q.ndim != 1:
+        raise ModelError(f"configuration must be one configuration of shape ({mech.n},); "
+                         f"got shape {q.shape}")
+    if assembled is None:
+        assembled = max(mech.residual(q).values(), default=0.0) < 1e-9
+    return ["", "[configuration]",
+            "# one coordinate per joint rate, in the order: " + ", ".join(mech.joint_labels),
+            "q = [" + ", ".join(_fmt(x) for x in q) + "]",
+            f"assembled = {'true' if assembled else 'false'}"]
+
+
+class ModelFile:
+    """A model file read whole: the mechanism and the configuration it carries.
+
+    Attributes
+    ----------
+    mechanism : Mechanism
+    configuration : ndarray, shape (n,), or None
+        The file's ``[configuration] q`` (None when the file has none).
+    assembled : bool
+        Whether the file says the configuration closes every loop (else it is an
+        initial guess of the assembly).
+    source : str
+    """
+
+    __slots__ = ("assembled", "configuration", "mechanism", "source")
+
+    def __init__(self, mechanism: Mechanism, configuration: np.ndarray | None,
+                 assembled: bool, source: str) -> None:
+        self.mechanism = mechanism
+        self.configuration = configuration
+        self.assembled = assembled
+        self.source = source
+
+    def default_configuration(self) -> np.ndarray:
+        """The configuration to analyse at when none is given: the file's when it
+        assembles, else a deterministic search
+        (:func:`manipulability.configurations.default_configuration`)."""
+        from .configurations import default_configuration
+
+        return default_configuration(self.mechanism, self.configuration,
+                                     assembled=self.assembled)
+
+    def __repr__(self) -> str:
+        conf = "none" if self.configuration is None else (
+            "assembled" if self.assembled else "guess")
+        return f"ModelFile({self.mechanism.name!r}, configuration={conf}, source={self.source!r})"
+
+
+def _read_configuration(data: Any, mech: Mechanism, ctx: _Ctx
+                        ) -> tuple[np.ndarray | None, bool]:
+    if not isinstance(data, dict) or "configuration" not in data:
+        return None, False
+    table = _check_keys(ctx, data["configuration"], "configuration", ("q", "assembled"))
+    if "q" not in table:
+        raise ctx.error("configuration", "missing q: one coordinate per joint rate")
+    raw = table["q"]
+    if not isinstance(raw, list):
+        raise ctx.error("configuration.q", f"expected a list of {mech.n} numbers; got "
+                                           f"{_describe(raw)}")
+    if len(raw) != mech.n:
+        raise ctx.error("configuration.q", f"expected {mech.n} numbers (one per joint rate: "
+                                           f"{', '.join(mech.joint_labels)}); got {len(raw)}")
+    q = np.array([_number(ctx, v, f"configuration.q[{i}]") for i, v in enumerate(raw)])
+    assembled = table.get("assembled", False)
+    if not isinstance(assembled, bool):
+        raise ctx.error("configuration.assembled", f"expected true or false; got "
+                                                   f"{_describe(assembled)}")
+    return q, assembled
+
+
+def _configuration_of(text: str, format: str, source: str, mech: Mechanism
+                      ) -> tuple[np.ndarray | None, bool]:
+    """The ``[configuration]`` of a text ``loads_model`` has already accepted."""
+    if format == "toml":
+        try:
+            import tomllib
+        except ModuleNotFoundError:  # pragma: no cover - Python 3.10
+            import tomli as tomllib  # type: ignore[no-redef, unused-ignore]
+        return _read_configuration(tomllib.loads(text), mech, _Ctx(source, _toml_lines(text)))
+    import yaml
+
+    node = yaml.compose(text, Loader=yaml.SafeLoader)
+    return _read_configuration(yaml.safe_load(text), mech,
+                               _Ctx(source, _yaml_lines(node), "yaml"))
+
+
+def loads_model_file(text: str, *, format: str = "toml", source: str = "<string>") -> ModelFile:
+    """Parse a model description with its ``[configuration]`` (errors as
+    :func:`loads_model`, and a malformed configuration names its key path)."""
+    mech = loads_model(text, format=format, source=source)
+    q, assembled = _configuration_of(text, format, source, mech)
+    return ModelFile(mech, q, assembled, source)
+
+
+def read_model(path: str | os.PathLike[str]) -> ModelFile:
+    """Read a model file with its configuration (:class:`ModelFile`); errors as
+    :func:`load_model`."""
+    p = Path(path)
+    mech = load_model(p)
+    fmt = "toml" if p.suffix.lower() == ".toml" else "yaml"
+    q, assembled = _configuration_of(p.read_text(encoding="utf-8"), fmt, str(p), mech)
+    return ModelFile(mech, q, assembled, str(p))

@@ -193,13 +193,20 @@ def model_file(name: str) -> Path | None:
 
 
 def generated_files() -> dict[Path, str]:
-    """The text of every shipped model file, generated from its constructor."""
+    """The text of every shipped model file, generated from its constructor and its
+    entry's configuration (``[configuration]``, assembled)."""
     from .modelfile import dumps_model
 
     out: dict[Path, str] = {}
-    for entry in entries().values():
+    # entries sharing a file: the one named after the file gives its configuration
+    ordered = sorted(entries().values(), key=lambda e: e.name != e.file)
+    for entry in ordered:
         if entry.mechanism is not None and entry.file is not None:
-            out[MODEL_DIR / f"{entry.file}.toml"] = dumps_model(entry.mechanism())
+            path = MODEL_DIR / f"{entry.file}.toml"
+            if path in out:
+                continue
+            conf = None if entry.configuration is None else entry.configuration()
+            out[path] = dumps_model(entry.mechanism(), configuration=conf)
     return out
 
 

@@ -249,6 +249,12 @@ def comparison_rows() -> tuple[PaperRow, ...]:
 
 
 # ------------------------------------------------------------------------ figures
+def _suptitle(fig: Any, title: str) -> None:
+    from .plot import _suptitle as wrap
+
+    wrap(fig, title)
+
+
 def _figure(figsize: tuple[float, float]) -> Any:
     from .plot import _matplotlib
 
@@ -269,7 +275,7 @@ def _fig5() -> Any:
         kinds = sorted(x.value.replace("_", "-") for x in g.analyze().kinds)
         plot_planar_grasp(g, ax=ax, velocity_scale=1.0, force_scale=0.1,
                           title=f"{name}\nfindings: {', '.join(kinds) or 'none'}")
-    fig.suptitle("Fig. 5 — two 2R fingers holding a bar: velocity (solid) and force (dashed) "
+    _suptitle(fig, "Fig. 5 — two 2R fingers holding a bar: velocity (solid) and force (dashed) "
                  "ellipses of the bar's midpoint")
     return fig
 
@@ -281,7 +287,7 @@ def _fig6() -> Any:
     fig = _figure((11.0, 11.0))
     for k, conf in enumerate(fig6_configurations()):
         plot_3rpr(conf, ax=fig.add_subplot(2, 2, k + 1), velocity_scale=0.5, force_scale=0.2)
-    fig.suptitle("Fig. 6 — planar 3-RPR, stable configurations (our geometries): velocity and "
+    _suptitle(fig, "Fig. 6 — planar 3-RPR, stable configurations (our geometries): velocity and "
                  "force ellipses of the platform centre")
     return fig
 
@@ -292,7 +298,7 @@ def _fig7() -> Any:
 
     fig = _figure((7.0, 7.4))
     plot_3rpr(fig7_configuration(), ax=fig.add_subplot(1, 1, 1))
-    fig.suptitle("Fig. 7 — unstable: the platform moves in x with every leg locked\n"
+    _suptitle(fig, "Fig. 7 — unstable: the platform moves in x with every leg locked\n"
                  "(velocity ellipse infinite in x, force ellipse degenerate in x)")
     return fig
 
@@ -316,7 +322,7 @@ def _fig8() -> Any:
     ax.grid(True, which="both", lw=0.4, alpha=0.5)
     ax.legend(fontsize=8)
     ax.set_title("approaching Fig. 7 the ellipse grows without bound in x", fontsize=10)
-    fig.suptitle("Fig. 8 — nearly unstable 3-RPR (δ = 0.1): the x motion is much larger than y")
+    _suptitle(fig, "Fig. 8 — nearly unstable 3-RPR (δ = 0.1): the x motion is much larger than y")
     return fig
 
 
@@ -327,18 +333,20 @@ def _stewart_fig(index: int) -> Callable[[], Any]:
 
         case = paper_stewart_cases()[index]
         e = case.analyze().velocity_ellipsoid
-        fig = _figure((16.0, 6.0))
-        plot_ellipsoid_3d(e, ax=fig.add_subplot(1, 3, 1, projection="3d"),
-                          title=f"ours {_triple(e.lengths)}, paper {_triple(_paper_lengths(case), 2)}")
-        plot_principal_ellipses(e, ax=fig.add_subplot(1, 3, 2),
+        fig = _figure((13.0, 11.0))
+        grid = fig.add_gridspec(2, 2, height_ratios=(1.7, 1.0))
+        plot_ellipsoid_3d(e, ax=fig.add_subplot(grid[0, 0], projection="3d"),
+                          title=f"velocity ellipsoid: ours {_triple(e.lengths)}, "
+                                f"paper {_triple(_paper_lengths(case), 2)}")
+        plot_stewart(case.mechanism, case.extras["position"], case.extras["rotation"], ellipsoid=e,
+                     ax=fig.add_subplot(grid[0, 1], projection="3d"),
+                     title="the platform (our geometry, height 1)")
+        plot_principal_ellipses(e, ax=fig.add_subplot(grid[1, :]),
                                 reference_lengths=_paper_lengths(case),
                                 reference_label="paper's printed lengths",
                                 title="principal-plane ellipses, true shape")
-        plot_stewart(case.mechanism, case.extras["position"], case.extras["rotation"], ellipsoid=e,
-                     ax=fig.add_subplot(1, 3, 3, projection="3d"),
-                     title="the platform (our geometry, height 1)")
-        fig.suptitle(f"Fig. {9 + index} — Gough–Stewart IV-C {case.name}: {case.description}; "
-                     "translation of the task point per unit leg-rate norm")
+        _suptitle(fig, f"Fig. {9 + index} — Gough–Stewart IV-C {case.name}: {case.description}; "
+                       "translation of the task point per unit leg-rate norm")
         return fig
 
     return make

@@ -35,6 +35,8 @@ plot_principal_ellipses
     The three principal-plane ellipses drawn flat, lengths annotated.
 plot_stewart
     A Gough–Stewart platform in 3-D with its ellipsoid at the task point.
+plot_mechanism_3d
+    Any spatial mechanism of the general builder in 3-D with its ellipsoid.
 model_figure
     The figure ``manip plot MODEL`` saves for a built-in model.
 """
@@ -62,6 +64,7 @@ __all__ = [
     "new_axes",
     "plot_3rpr",
     "plot_ellipsoid_3d",
+    "plot_mechanism_3d",
     "plot_planar_grasp",
     "plot_planar_mechanism",
     "plot_principal_ellipses",
@@ -112,6 +115,58 @@ def _axes(ax: Any, projection: str | None = None) -> Any:
         fig = plt.figure(figsize=(6.4, 5.2), layout="constrained")
         return fig.add_subplot(projection=projection)
     return new_axes(projection=projection)
+
+
+def _component_labels(e: Ellipsoid) -> tuple[str, ...]:
+    """Axis labels naming what a component axis is: a task twist component for
+    velocities (``vx (task twist)``), a task wrench component for forces
+    (``fx (task wrench)``)."""
+    from .report import wrench_labels
+
+    labels = tuple(e.labels) if e.labels else tuple(f"x{i + 1}" for i in range(e.dim))
+    if e.kind in ("force", "internal force"):
+        return tuple(f"{lab} (task wrench)" for lab in wrench_labels(labels) or labels)
+    if e.kind == "velocity":
+        return tuple(f"{lab} (task twist)" for lab in labels)
+    return tuple(f"{lab} ({e.kind})" for lab in labels)
+
+
+_WORLD_LABELS = ("x (world)", "y (world)", "z (world)")
+
+
+def _wrap(text: str, ax: Any, *, fontsize: float = 10.0) -> str:
+    """``text`` wrapped to the width of ``ax`` (long titles are never cut)."""
+    import textwrap
+
+    try:
+        width_in = ax.get_position().width * ax.figure.get_figwidth()
+    except Exception:  # pragma: no cover - unusual Axes
+        width_in = 6.0
+    chars = max(int(width_in * 72 / (0.55 * fontsize)), 20)
+    return "\n".join(textwrap.fill(line, chars, break_on_hyphens=False)
+                     for line in text.split("\n"))
+
+
+def _suptitle(fig: Any, title: str, *, fontsize: float = 11.0) -> None:
+    """A figure title wrapped to the figure's width."""
+    import textwrap
+
+    chars = max(int(fig.get_figwidth() * 0.92 * 72 / (0.55 * fontsize)), 20)
+    fig.suptitle("\n".join(textwrap.fill(line, chars, break_on_hyphens=False)
+                           for line in title.split("\n")), fontsize=fontsize)
+
+
+def _set_title(ax: Any, title: str, *, fontsize: float = 10.0) -> None:
+    ax.set_title(_wrap(title, ax, fontsize=fontsize), fontsize=fontsize)
+
+
+def _reduced_title(original: Ellipsoid, e: Ellipsoid) -> str:
+    """``velocity ellipsoid`` or, when reduced, which operation made it from which."""
+    if original.dim == e.dim:
+        return f"{e.kind} ellipsoid"
+    how = "section" if e.kind == "force" else "projection"
+    comps = ", ".join(e.labels or ())
+    return f"{how} of the {original.dim}-D {e.kind} ellipsoid onto {comps}"
 
 
 def _fmt_len(x: float) -> str:
@@ -267,7 +322,7 @@ def _finish_2d(ax: Any, title: str | None, xlabel: str = "x", ylabel: str = "y")
     ax.set_ylabel(ylabel)
     ax.grid(True, lw=0.4, alpha=0.5)
     if title:
-        ax.set_title(title, fontsize=10)
+        _set_title(ax, title)
     _legend_below(ax)
 
 
@@ -281,6 +336,20 @@ def _legend_below(ax: Any) -> None:
 
 def _kinds_title(kinds: Sequence[str]) -> str:
     return ", ".join(k.replace("_", "-") for k in kinds) if kinds else ""
+
+
+def _findings_title(res: Any) -> str:
+    """``singular: unstable; structure: hyperstatic`` (structure and singularities
+    apart, see :func:`manipulability.report.split_findings`)."""
+    from .report import split_findings
+
+    structure, singular = split_findings(res)
+    parts = []
+    if singular:
+        parts.append("singular: " + _kinds_title(sorted({f.kind.value for f in singular})))
+    if structure:
+        parts.append("structure: " + _kinds_title(sorted({f.kind.value for f in structure})))
+    return "; ".join(parts) or "no singularity"
 
 
 def plot_planar_mechanism(
@@ -367,7 +436,7 @@ def plot_planar_mechanism(
         label += f", drawn ×{sc:g}"
         draw_ellipse(e2, center=t, scale=sc, ax=ax, linestyle=style, label=label,
                      inf_length=r_inf, color=FORCE_COLOR if name == "force" else VELOCITY_COLOR)
-    _finish_2d(ax, title)
+    _finish_2d(ax, title, *_WORLD_LABELS[:2])
     return ax
 
 
@@ -403,9 +472,9 @@ def plot_3rpr(
     base = np.asarray(mech.base_points)
     tips = np.asarray(legs.tips)
     links = [np.stack([base[i], tips[i]]) for i in range(3)]
-    kinds = sorted(k.value for k in res.kinds)
     if title is None:
-        title = f"{config.name}: " + (_kinds_title(kinds) or "stable, non-singular")
+        title = f"{config.name}: " + (_findings_title(res).replace("no singularity",
+                                                                   "stable, non-singular"))
     return plot_planar_mechanism(
         links=links, task_point=np.asarray(jac.extras["task_point"]), velocity=res.velocity_ellipsoid,
         force=res.force_ellipsoid if force else None, joints=np.vstack([base, tips]),
@@ -467,9 +536,8 @@ def plot_planar_grasp(
     else:
         outline = np.asarray(object_outline, dtype=float).reshape(-1, 2)
     res = grasp.analyze()
-    kinds = sorted(k.value for k in res.kinds)
     if title is None:
-        title = "planar grasp: " + (_kinds_title(kinds) or "no singularity")
+        title = "planar grasp: " + _findings_title(res)
     ax = plot_planar_mechanism(
         links=links, task_point=grasp.task_point, velocity=res.velocity_ellipsoid,
         force=res.force_ellipsoid if force else None,
@@ -483,7 +551,18 @@ def plot_planar_grasp(
     return ax
 
 
-def _set_equal_3d(ax: Any, pts: FloatArray) -> None:
+def _drawn_3d(ax: Any) -> FloatArray:
+    """Corners of what a 3-D Axes already shows (empty when nothing is drawn)."""
+    if not (ax.lines or ax.collections):
+        return np.zeros((0, 3))
+    lims = [ax.get_xlim(), ax.get_ylim(), ax.get_zlim()]
+    return np.array([[x, y, z] for x in lims[0] for y in lims[1] for z in lims[2]])
+
+
+def _set_equal_3d(ax: Any, pts: FloatArray, before: FloatArray | None = None) -> None:
+    """Equal-aspect limits around ``pts`` and what was drawn ``before``."""
+    if before is not None and len(before):
+        pts = np.vstack([pts, before])
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     mid, half = (lo + hi) / 2, max(float(np.max(hi - lo)) / 2, 1e-9) * 1.05
     ax.set_xlim(mid[0] - half, mid[0] + half)
@@ -537,7 +616,7 @@ def _draw_ellipsoid_3d(ax: Any, e: Ellipsoid, c: FloatArray, scale: float, surfa
 def plot_ellipsoid_3d(
     ellipsoid: Ellipsoid,
     *,
-    center: ArrayLike = (0.0, 0.0, 0.0),
+    center: ArrayLike | None = None,
     scale: float = 1.0,
     components: Sequence[int] | Sequence[str] | None = None,
     surface: bool = True,
@@ -552,35 +631,54 @@ def plot_ellipsoid_3d(
     ellipsoid : Ellipsoid
         Three components, or more with ``components`` naming three (default
         ``("vx", "vy", "vz")`` when labelled so).
-    center : array_like, shape (3,)
+    center : array_like, shape (3,), optional
+        Where to draw it, in world coordinates (e.g. the task point on a drawing of
+        the mechanism): the axes are then labelled as world coordinates. Default:
+        the origin of the component axes (labelled ``vx (task twist)``, …).
     scale : float
+        Drawing scale: a semi-axis of length ``L`` is drawn ``scale · L`` long.
     surface : bool
         Draw the translucent surface (only when every axis is finite).
     ax : 3-D matplotlib Axes, optional
+        Draw over what it already shows: the limits grow to include both.
     title : str, optional
+        Default: the kind, the semi-axes, and "projection … onto vx, vy, vz" when the
+        ellipsoid has more than three components.
     axis_labels : sequence of 3 str, optional
-        Default: the ellipsoid's component labels.
+        Default: the component labels with what they are, or world coordinates when
+        ``center`` is given.
 
     Returns
     -------
     matplotlib Axes (3-D)
     """
     ax = _axes(ax, "3d")
+    before = _drawn_3d(ax)
     e = _reduce(ellipsoid, components, 3)
-    c = np.asarray(center, dtype=float).reshape(3)
+    c = np.zeros(3) if center is None else np.asarray(center, dtype=float).reshape(3)
     lengths = np.asarray(e.lengths)
     fin = lengths[np.isfinite(lengths)]
     r_inf = 2.0 * scale * float(fin.max()) if fin.size and fin.max() > 0 else 1.0
     pts = _draw_ellipsoid_3d(ax, e, c, scale, surface, r_inf, labels=True)
-    _set_equal_3d(ax, pts)
-    names = tuple(axis_labels) if axis_labels is not None else (e.labels or ("x", "y", "z"))
-    ax.set_xlabel(names[0])
-    ax.set_ylabel(names[1])
-    ax.set_zlabel(names[2])
+    _set_equal_3d(ax, pts, before)
+    if axis_labels is not None:
+        names = tuple(axis_labels)
+    else:
+        names = _WORLD_LABELS if center is not None else _component_labels(e)
+    _label_3d(ax, names)
     lens = ", ".join(_fmt_len(float(x)) for x in lengths)
-    ax.set_title(title or f"{e.kind} ellipsoid, semi-axes {{{lens}}}", fontsize=10)
+    scaled = f", drawn ×{scale:g}" if scale != 1.0 else ""
+    _set_title(ax, title or f"{_reduced_title(ellipsoid, e)}, semi-axes {{{lens}}}{scaled}")
     ax.legend(loc="upper left", fontsize=7)
     return ax
+
+
+def _label_3d(ax: Any, names: Sequence[str]) -> None:
+    """Axis labels of a 3-D Axes, padded off the tick labels."""
+    ax.set_xlabel(names[0], labelpad=2)
+    ax.set_ylabel(names[1], labelpad=2)
+    ax.set_zlabel(names[2], labelpad=2)
+    ax.set_box_aspect((1, 1, 1), zoom=0.86)
 
 
 def plot_principal_ellipses(
@@ -636,7 +734,9 @@ def plot_principal_ellipses(
     v = max((x for x in vert if np.isfinite(x)), default=big) or big
     ax.set_ylim(-1.35 * v, 1.35 * v)
     ax.set_xticks([k * step for k in range(3)], ["plane (1,2)", "plane (1,3)", "plane (2,3)"])
-    _finish_2d(ax, title or "principal-plane ellipses", xlabel="", ylabel="semi-axis length")
+    what = "task twist" if e.kind == "velocity" else ("task wrench" if e.kind == "force" else e.kind)
+    _finish_2d(ax, title or "principal-plane ellipses", xlabel=f"principal planes ({what})",
+               ylabel="semi-axis length")
     ax.set_aspect("equal", adjustable="box")
     return ax
 
@@ -699,10 +799,8 @@ def plot_stewart(
     ax.plot([], [], color="0.5", lw=6, alpha=0.4,
             label=f"velocity ellipsoid at the task point, drawn ×{s:g}")
     _set_equal_3d(ax, np.vstack([base, tips, pts]))
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
-    ax.set_zlabel("z")
-    ax.set_title(title or "Gough–Stewart platform", fontsize=10)
+    _label_3d(ax, _WORLD_LABELS)
+    _set_title(ax, title or "Gough–Stewart platform")
     ax.legend(loc="upper left", fontsize=7)
     return ax
 
@@ -745,7 +843,9 @@ def mechanism_drawing(mechanism: Any, q: ArrayLike) -> dict[str, Any]:
     through the world points where its joints and loop closures attach; joints
     as circles, contacts (``mechanism.contacts``) as dots, attachments to ``ground``
     as ground marks; floating and planar joints (free bodies) are not drawn; the task
-    point."""
+    point, which is also a corner of its body's outline (a coupler body is drawn as
+    the polygon through its joints and its coupler point, not as a line that leaves
+    the point floating)."""
     poses = mechanism.forward(q)
     attach: dict[str, list[FloatArray]] = {}
     joints: list[FloatArray] = []
@@ -763,11 +863,104 @@ def mechanism_drawing(mechanism: Any, q: ArrayLike) -> dict[str, Any]:
                 attach.setdefault(body, []).append(point)
     task = mechanism.task
     tp = (np.asarray(poses[task.body]) @ np.r_[np.asarray(task.point, dtype=float), 1.0])[:3]
+    own = attach.get(task.body, [])
+    if task.body != "ground" and own and all(float(np.linalg.norm(p - tp)) > 1e-9 for p in own):
+        own.append(tp)
+        a, b = own[0], own[1]
+        if len(own) == 3 and float(np.linalg.norm(np.cross(b - a, tp - a))) < 1e-12:
+            line = sorted(own, key=lambda p: float(np.dot(p - a, b - a)))  # collinear: a line
+            attach[task.body] = [line[0], line[-1]]
     links = [np.asarray(pts) for pts in attach.values() if len(pts) == 2]
     polys = [np.asarray(pts) for pts in attach.values() if len(pts) > 2]
     return {"links": links, "bodies": polys, "joints": np.asarray(joints).reshape(-1, 3),
             "contacts": np.asarray(contacts).reshape(-1, 3),
             "ground": np.asarray(ground).reshape(-1, 3), "task_point": tp}
+
+
+def _ring(pts: FloatArray) -> FloatArray:
+    """The points of a body ordered around their centroid in their best-fit plane
+    (closed)."""
+    c = pts.mean(axis=0)
+    _, _, vt = np.linalg.svd(pts - c)
+    u, v = (pts - c) @ vt[0], (pts - c) @ vt[1]
+    ring = pts[np.argsort(np.arctan2(v, u))]
+    return np.vstack([ring, ring[:1]])
+
+
+def plot_mechanism_3d(
+    drawing: dict[str, Any],
+    *,
+    ellipsoid: Ellipsoid | None = None,
+    scale: float | None = None,
+    ax: Any = None,
+    title: str | None = None,
+) -> Any:
+    """A spatial mechanism in 3-D (world coordinates) with an ellipsoid at its task
+    point: the Delta robot, the quadruped, two arms holding a box.
+
+    Parameters
+    ----------
+    drawing : dict
+        :func:`mechanism_drawing` of the mechanism.
+    ellipsoid : Ellipsoid, optional
+        Three components, or more with ``vx, vy, vz`` among them (projected).
+    scale : float, optional
+        Drawing scale (default: the largest finite semi-axis at 30 % of the
+        mechanism's size, rounded to 1, 2 or 5 × 10^k; the legend says so).
+    ax : 3-D matplotlib Axes, optional
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib Axes (3-D)
+    """
+    ax = _axes(ax, "3d")
+    before = _drawn_3d(ax)
+    links = [np.asarray(p, dtype=float).reshape(-1, 3) for p in drawing["links"]]
+    bodies = [np.asarray(b, dtype=float).reshape(-1, 3) for b in drawing["bodies"]]
+    tp = np.asarray(drawing["task_point"], dtype=float).reshape(3)
+    pts = np.vstack([*links, *bodies, tp[None, :],
+                     np.asarray(drawing["ground"], dtype=float).reshape(-1, 3)])
+    size = float(np.max(np.ptp(pts, axis=0))) or 1.0
+    for b in bodies:
+        ring = _ring(b)
+        ax.plot(*ring.T, color="0.35", lw=1.6)
+        from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+        ax.add_collection3d(Poly3DCollection([ring[:-1]], color=_BODY_COLOR, alpha=0.45,
+                                             edgecolor="none"))
+    for p in links:
+        ax.plot(*p.T, color=_LINK_COLOR, lw=2.0)
+    j = np.asarray(drawing["joints"], dtype=float).reshape(-1, 3)
+    if len(j):
+        ax.scatter(*j.T, s=22, facecolor="white", edgecolor=_LINK_COLOR, depthshade=False,
+                   label="joints")
+    g = np.asarray(drawing["ground"], dtype=float).reshape(-1, 3)
+    if len(g):
+        ax.scatter(*g.T, s=50, marker="^", color="0.5", edgecolor="0.2", depthshade=False,
+                   label="ground")
+    cts = np.asarray(drawing.get("contacts", np.zeros((0, 3))), dtype=float).reshape(-1, 3)
+    if len(cts):
+        ax.scatter(*cts.T, s=28, color="k", depthshade=False, label="contacts")
+    ax.scatter(*tp, s=60, marker="+", color="k", depthshade=False, label="task point")
+    drawn = [pts]
+    if ellipsoid is not None:
+        e = _reduce(ellipsoid, None, 3)
+        sc = float(scale) if scale is not None else _nice(_auto_scale(e, size, 0.3))
+        fin = np.asarray(e.lengths)[np.isfinite(e.lengths)]
+        r_inf = 0.5 * size if not fin.size else max(2.0 * sc * float(fin.max()), 0.3 * size)
+        drawn.append(_draw_ellipsoid_3d(ax, e, tp, sc, True, r_inf, labels=False))
+        lens = ", ".join(_fmt_len(float(x)) for x in e.lengths)
+        how = "" if ellipsoid.dim == 3 else (" (section)" if e.kind == "force" else " (projection)")
+        ax.plot([], [], color="0.5", lw=6, alpha=0.4,
+                label=f"{e.kind} ellipsoid{how} at the task point,\nsemi-axes {{{lens}}}, "
+                      f"drawn ×{sc:g}")
+    _set_equal_3d(ax, np.vstack(drawn), before)
+    _label_3d(ax, _WORLD_LABELS)
+    if title:
+        _set_title(ax, title)
+    ax.legend(loc="upper left", fontsize=7)
+    return ax
 
 
 def model_figure(problem: Any, *, analysis: Any = None,
@@ -809,8 +1002,7 @@ def model_figure(problem: Any, *, analysis: Any = None,
     if drawing is None and isinstance(getattr(problem, "mechanism", None), Mechanism):
         drawing = mechanism_drawing(problem.mechanism, problem.q)
     geo = _model_geometry(problem)
-    kinds = _kinds_title(sorted(k.value for k in res.kinds)) or "no singularity"
-    title = f"{problem.name}: {kinds}"
+    title = f"{problem.name}: {_findings_title(res)}"
     if geo is not None and geo[0] == "3rpr":
         fig = Figure(figsize=(7.0, 7.4), layout="constrained")
         plot_3rpr(geo[1], ax=fig.add_subplot(1, 1, 1), title=title)
@@ -822,7 +1014,7 @@ def model_figure(problem: Any, *, analysis: Any = None,
         plot_ellipsoid_3d(e, ax=fig.add_subplot(1, 2, 1, projection="3d"))
         plot_stewart(case.mechanism, case.extras["position"], case.extras["rotation"], ellipsoid=e,
                      ax=fig.add_subplot(1, 2, 2, projection="3d"), title="the platform")
-        fig.suptitle(title)
+        _suptitle(fig, title)
         return fig
     if drawing is not None and all(c in labels for c in ("vx", "vy")) and "vz" not in labels:
         fig = Figure(figsize=(7.0, 7.4), layout="constrained")
@@ -840,10 +1032,19 @@ def model_figure(problem: Any, *, analysis: Any = None,
                     label="contacts")
             _legend_below(ax)
         return fig
+    if all(c in labels for c in ("vx", "vy", "vz")) and drawing is not None:
+        fig = Figure(figsize=(12.0, 6.2), layout="constrained")
+        plot_ellipsoid_3d(res.velocity_ellipsoid, ax=fig.add_subplot(1, 2, 1, projection="3d"))
+        plot_mechanism_3d(drawing, ellipsoid=res.velocity_ellipsoid,
+                          ax=fig.add_subplot(1, 2, 2, projection="3d"),
+                          title="the mechanism (world coordinates)")
+        _suptitle(fig, title)
+        return fig
     if all(c in labels for c in ("vx", "vy", "vz")):
         fig = Figure(figsize=(6.4, 6.0), layout="constrained")
-        plot_ellipsoid_3d(res.velocity_ellipsoid, ax=fig.add_subplot(1, 1, 1, projection="3d"),
-                          title=f"{title}\nvelocity ellipsoid (translation)")
+        ax = fig.add_subplot(1, 1, 1, projection="3d")
+        plot_ellipsoid_3d(res.velocity_ellipsoid, ax=ax)
+        _suptitle(fig, title)
         return fig
     if len(labels) == 2 or all(c in labels for c in ("vx", "vy")):
         fig = Figure(figsize=(11.0, 5.6), layout="constrained")
@@ -853,11 +1054,10 @@ def model_figure(problem: Any, *, analysis: Any = None,
             ax = fig.add_subplot(1, 2, k + 1)
             lens = ", ".join(_fmt_len(float(x)) for x in e2.lengths)
             draw_ellipse(e2, ax=ax, label=f"{name} ellipse, semi-axes {lens}")
-            comp = labels if len(labels) == 2 else ("vx", "vy")
-            names = comp if name == "velocity" else tuple("f" + c[1:] if c.startswith("v") else
-                                                          f"f_{c}" for c in comp)
-            _finish_2d(ax, f"{name} ellipse (no drawing of this mechanism)", *names)
-        fig.suptitle(title)
+            names = _component_labels(e2)
+            _finish_2d(ax, f"{_reduced_title(e, e2).replace('ellipsoid', 'ellipse')} "
+                           "(no drawing of this mechanism)", *names)
+        _suptitle(fig, title)
         return fig
     raise InputError(f"cannot draw model {problem.name!r}: its task components {labels} are "
                      "neither planar (vx, vy) nor a spatial translation (vx, vy, vz)")

@@ -111,6 +111,20 @@ class SweepResult:
         i = int(np.nanargmax(v) if mode == "max" else np.nanargmin(v))
         return i, float(v[i])
 
+    def report(self) -> str:
+        """Points, failures and each index's range (what ``print(result)`` shows)."""
+        from .report import format_sweep
+
+        return format_sweep(self)
+
+    def __str__(self) -> str:
+        return self.report()
+
+    def _repr_html_(self) -> str:
+        from .report import sweep_html
+
+        return sweep_html(self)
+
     def _name(self, index: str) -> str:
         if index not in self.values:
             raise InputError(f"unknown index {index!r}; this sweep has: {', '.join(self.values)}")

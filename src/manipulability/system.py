@@ -295,3 +295,23 @@ class System:
         name = f"{self.name!r}, " if self.name else ""
         return (f"System({name}batch={self.batch_shape}, k={self.k}, m={self.m}, n={self.n}, "
                 f"n_a={int(self.active.sum())})")
+
+    def report(self, **analyze_kwargs: Any) -> str:
+        """The system's summary and the report of its analysis (one configuration):
+        what ``print(system)`` shows. Hyperstatic internal forces appear as the wrench
+        each contact transmits, in world axes (general-builder mechanisms)."""
+        from .report import format_analysis, format_system
+
+        if analyze_kwargs and not self.batch_shape:
+            title = f"{self.name}: {self.description}" if self.description else self.name
+            return format_analysis(self.analyze(**analyze_kwargs), title=title,
+                                   notes=tuple(self.notes), system=self)
+        return format_system(self)
+
+    def __str__(self) -> str:
+        return self.report()
+
+    def _repr_html_(self) -> str:
+        from .report import system_html
+
+        return system_html(self)
