@@ -121,3 +121,81 @@ def test_library_grasp_drawing_shows_contacts_not_the_free_object_joint():
     np.testing.assert_allclose(d["contacts"][:, 1], 1 + np.sqrt(0.5), atol=1e-9)
     # only the two finger bases touch the ground: the free bar's planar joint is not drawn
     np.testing.assert_allclose(np.sort(d["ground"][:, 0]), [-1.0, 1.0], atol=1e-12)
+
+
+# ------------------------------------------------- overlays, labels, titles, drawings
+def test_ellipsoid_3d_overlays_a_users_axes_at_a_position():
+    e = paper_stewart_cases()[0].analyze().velocity_ellipsoid
+    ax = plot.new_axes(projection="3d")
+    ax.plot([5.0, 6.0], [5.0, 6.0], [5.0, 6.0], color="k")      # the user's own drawing
+    out = plot.plot_ellipsoid_3d(e, ax=ax, center=(1.0, 2.0, 3.0), scale=0.5)
+    assert out is ax
+    r = 0.5 * float(e.lengths[-1])                     # the drawn ellipsoid reaches at least this far
+    for lim, c in ((ax.get_xlim(), 1.0), (ax.get_ylim(), 2.0), (ax.get_zlim(), 3.0)):
+        assert lim[0] <= c - r and lim[1] >= 6.0        # both drawings are in view
+    assert ax.get_xlabel() == "x (world)" and ax.get_zlabel() == "z (world)"
+    assert "drawn ×0.5" in ax.get_title()
+
+
+def test_projection_is_named_in_titles():
+    system = models.get("two-arm-box")
+    ax = plot.plot_ellipsoid_3d(system.analyze().velocity_ellipsoid)
+    assert "projection of the 6-D velocity ellipsoid onto vx, vy, vz" in ax.get_title().replace(
+        "\n", " ")
+    fig = plot.model_figure(system)
+    assert "projection" in fig.axes[1].get_legend().get_texts()[-1].get_text()
+
+
+def test_force_axes_are_labelled_as_wrenches():
+    res = models.get("planar-2r").analyze()
+    fig = plot.model_figure(models.get("planar-2r"), analysis=res)
+    assert fig.axes[0].get_xlabel() == "vx (task twist)"
+    assert fig.axes[1].get_xlabel() == "fx (task wrench)"
+
+
+def test_long_titles_are_wrapped_inside_the_figure(tmp_path):
+    fig = plot.model_figure(models.get("octahedral-truss-singular"))
+    fig.savefig(tmp_path / "t.png", dpi=60)
+    box = fig._suptitle.get_window_extent(fig.canvas.get_renderer())
+    assert box.x0 >= 0 and box.x1 <= fig.bbox.width
+    ax = plot.new_axes(figsize=(3.0, 3.0))
+    plot.plot_3rpr(pp.fig7_configuration(), ax=ax, title="a very long title " * 6)
+    assert "\n" in ax.get_title()
+    ax.figure.savefig(tmp_path / "n.png", dpi=60)
+    box = ax.title.get_window_extent(ax.figure.canvas.get_renderer())
+    assert box.x0 >= 0 and box.x1 <= ax.figure.bbox.width
+
+
+@pytest.mark.parametrize("name", ["delta", "quadruped", "two-arm-box", "three-finger-grasp"])
+def test_spatial_mechanisms_are_drawn_in_3d_with_their_ellipsoid(name):
+    fig = plot.model_figure(models.get(name))
+    assert len(fig.axes) == 2 and all(a.name == "3d" for a in fig.axes)
+    mech_ax = fig.axes[1]
+    assert mech_ax.get_xlabel() == "x (world)"
+    texts = [t.get_text() for t in mech_ax.get_legend().get_texts()]
+    assert any("at the task point" in t for t in texts) and "task point" in texts
+    rings = [line for line in mech_ax.get_lines() if len(line.get_data_3d()[0]) > 50]
+    assert rings, "the ellipsoid's principal-plane ellipses are drawn on the mechanism"
+
+
+def test_coupler_point_is_a_corner_of_its_body():
+    from manipulability.multibody import Joint, LoopClosure, Mechanism, Task
+    from manipulability.spatial import make_transform
+
+    def at(x, y=0.0):
+        return make_transform(np.eye(3), [x, y, 0.0])
+
+    z = [0.0, 0.0, 1.0]
+    four_bar = Mechanism(
+        ["crank", "coupler", "rocker"],
+        [Joint("a", "revolute", "ground", "crank", origin=at(0.0), axis=z, active=True),
+         Joint("b", "revolute", "crank", "coupler", origin=at(0.4), axis=z),
+         Joint("c", "revolute", "ground", "rocker", origin=at(1.0), axis=z)],
+        [LoopClosure("d", "revolute", "coupler", "rocker", origin=at(1.0), child_origin=at(0.8),
+                     axis=z)],
+        Task("coupler", [0.5, 0.4, 0.0], ("vx", "vy")), planar=True)
+    q = four_bar.assemble([1.2, -0.6, 1.8]).q
+    d = plot.mechanism_drawing(four_bar, q)
+    tp = d["task_point"]
+    coupler = [b for b in d["bodies"] if np.any(np.all(np.isclose(b, tp), axis=1))]
+    assert len(coupler) == 1 and len(coupler[0]) == 3   # joint, loop and coupler point
