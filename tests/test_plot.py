@@ -153,16 +153,16 @@ def test_force_axes_are_labelled_as_wrenches():
     assert fig.axes[1].get_xlabel() == "fx (task wrench)"
 
 
-def test_long_titles_are_wrapped_inside_the_figure(tmp_path):
+def test_long_titles_are_wrapped_inside_the_figure():
     fig = plot.model_figure(models.get("octahedral-truss-singular"))
-    fig.savefig(tmp_path / "t.png", dpi=60)
-    box = fig._suptitle.get_window_extent(fig.canvas.get_renderer())
+    fig.draw_without_rendering()
+    box = fig._suptitle.get_window_extent()
     assert box.x0 >= 0 and box.x1 <= fig.bbox.width
     ax = plot.new_axes(figsize=(3.0, 3.0))
     plot.plot_3rpr(pp.fig7_configuration(), ax=ax, title="a very long title " * 6)
     assert "\n" in ax.get_title()
-    ax.figure.savefig(tmp_path / "n.png", dpi=60)
-    box = ax.title.get_window_extent(ax.figure.canvas.get_renderer())
+    ax.figure.draw_without_rendering()
+    box = ax.title.get_window_extent()
     assert box.x0 >= 0 and box.x1 <= ax.figure.bbox.width
 
 
