@@ -265,16 +265,15 @@ def _figure(figsize: tuple[float, float]) -> Any:
 
 
 def _fig5() -> Any:
-    from .plot import plot_planar_grasp
+    from .plot import _findings_title, plot_planar_grasp
 
     piv, weld, _ = _two_finger_grasps()
     fig = _figure((11.0, 5.6))
     for k, (g, name) in enumerate(((piv, "with pivoting at the contacts"),
                                    (weld, "without pivoting (welded contacts)"))):
         ax = fig.add_subplot(1, 2, k + 1)
-        kinds = sorted(x.value.replace("_", "-") for x in g.analyze().kinds)
         plot_planar_grasp(g, ax=ax, velocity_scale=1.0, force_scale=0.1,
-                          title=f"{name}\nfindings: {', '.join(kinds) or 'none'}")
+                          title=f"{name}\n{_findings_title(g.analyze())}")
     _suptitle(fig, "Fig. 5 — two 2R fingers holding a bar: velocity (solid) and force (dashed) "
                  "ellipses of the bar's midpoint")
     return fig

@@ -594,6 +594,8 @@ class Grasp:
             Full wrench ``[τ; f]`` (planar ``[τ, f_x, f_y]``) the fingers exert on the
             object at the task point, world axes. Default zero (internal forces only).
 
+        Notes
+        -----
         See :func:`manipulability.grasping.grasp_statics`; ``wrenches`` are in world
         axes (``B λ``).
         """
