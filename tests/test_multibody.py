@@ -686,3 +686,26 @@ def test_a_planar_mechanism_leaving_the_plane_names_the_joint():
     with pytest.raises(ModelError, match="from joint 'k'") as info:
         mech.jacobians(mech.zero())
     assert info.value.key_path == ("joints", 1)
+
+
+def test_a_long_chain_validates_in_linear_time():
+    """A 20,000-joint chain: the tree order is found generation by generation (the
+    quadratic search it replaces took tens of seconds); identity poses skip the full
+    transform check. No timing asserted: the order and the structure are."""
+    n = 20_000
+    joints = [Joint(f"j{i}", "revolute", "ground" if i == 0 else f"b{i - 1}", f"b{i}",
+                    np.eye(4), (0, 0, 1), active=True) for i in range(n)]
+    mech = Mechanism([f"b{i}" for i in range(n)], joints[::-1], (), Task(f"b{n - 1}"))
+    assert mech._order == tuple(range(n - 1, -1, -1))      # the given list is reversed
+    assert mech.joints[0].origin is mech.joints[1].origin   # one shared identity
+
+
+def test_solver_settings_are_checked():
+    mech = lib.five_bar()
+    for kwargs, message in (({"tol": "1e-9"}, "tol must be a positive number"),
+                            ({"max_iter": 0}, "max_iter must be a positive integer"),
+                            ({"tol": -1.0}, "tol must be a positive number")):
+        with pytest.raises(InputError, match=message):
+            mech.assemble(mech.zero(), **kwargs)
+        with pytest.raises(InputError, match=message):
+            mech.assemble_task(mech.zero(), position=(0.2, 1.3, 0.0), **kwargs)

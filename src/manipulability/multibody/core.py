@@ -75,6 +75,7 @@ from .._validation import (
     ROTATION_ATOL,
     ZERO_AXIS_ATOL,
     check_finite_array,
+    check_positive,
     check_vector,
     readonly,
     readonly_float,
@@ -171,9 +172,22 @@ def _check_axis(axis: ArrayLike, where: str, key: str) -> FloatArray:
     return readonly_float(unit)
 
 
+#: The identity pose, shared (read-only) by every frame that is not displaced.
+_IDENTITY = readonly_float(np.eye(4))
+
+
+def _solver_settings(tol: Any, max_iter: Any) -> tuple[float, int]:
+    """The assembly solver's ``tol`` (a positive number) and ``max_iter`` (a positive
+    integer), refused with a message naming them otherwise."""
+    return check_positive(tol, "tol"), int(check_positive(max_iter, "max_iter", integer=True))
+
+
 def _check_pose(pose: ArrayLike | None, where: str, key: str) -> FloatArray:
     if pose is None:
-        return readonly_float(np.eye(4))
+        return _IDENTITY
+    if (type(pose) is np.ndarray and pose.shape == (4, 4) and pose.dtype.kind == "f"
+            and np.array_equal(pose, _IDENTITY)):
+        return _IDENTITY          # the common case, without the full transform check
     try:
         t = check_transform(pose, key)
     except InputError as exc:
@@ -724,21 +738,24 @@ class Mechanism:
             raise ModelError(f"bodies[{i}]: body {missing[0]!r} is not the child of any joint; "
                              "every body needs a parent joint (bodies without one: "
                              f"{', '.join(missing)})", key_path=("bodies", i))
+        # generation by generation from the ground (each in joint order): linear time
+        children: dict[str, list[int]] = {}
+        for i, j in enumerate(self.joints):
+            children.setdefault(j.parent, []).append(i)
         order: list[int] = []
-        placed = {self.ground}
-        remaining = list(range(len(self.joints)))
-        while remaining:
-            nxt = [i for i in remaining if self.joints[i].parent in placed]
-            if not nxt:
-                cyc = sorted(self.joints[i].name for i in remaining)
-                first = self.joints[remaining[0]]
-                raise ModelError(f"joint {first.name!r}.parent: body {first.parent!r} is not "
-                                 f"connected to {self.ground!r}: joints {cyc} form a cycle "
-                                 "of parent links", key_path=("joints", remaining[0], "parent"))
-            for i in nxt:
-                order.append(i)
-                placed.add(self.joints[i].child)
-            remaining = [i for i in remaining if i not in nxt]
+        generation = list(children.get(self.ground, ()))
+        while generation:
+            order.extend(generation)
+            generation = sorted(k for i in generation
+                                for k in children.get(self.joints[i].child, ()))
+        if len(order) < len(self.joints):
+            done = set(order)
+            remaining = [i for i in range(len(self.joints)) if i not in done]
+            cyc = sorted(self.joints[i].name for i in remaining)
+            first = self.joints[remaining[0]]
+            raise ModelError(f"joint {first.name!r}.parent: body {first.parent!r} is not "
+                             f"connected to {self.ground!r}: joints {cyc} form a cycle "
+                             "of parent links", key_path=("joints", remaining[0], "parent"))
         for i, lp in enumerate(self.loops):
             if not isinstance(lp, LoopClosure):
                 raise ModelError(f"loops[{i}]: expected a LoopClosure; got "
@@ -1113,6 +1130,7 @@ class Mechanism:
             active values are outside the workspace, or the initial guess is too
             far); the message gives the remaining residual of each loop.
         """
+        tol, max_iter = _solver_settings(tol, max_iter)
         act = self.active_mask
         guess = self.check_q(q)
         batch: tuple[int, ...] = guess.shape[:-1]
@@ -1281,6 +1299,7 @@ class Mechanism:
             With ``strict``: the closures and the target cannot be met together
             (outside the workspace, or the initial guess too far).
         """
+        tol, max_iter = _solver_settings(tol, max_iter)
         comps = tuple(self.task.components)
         lin = [("vx", "vy", "vz").index(c) for c in comps if c.startswith("v")]
         ang = [("wx", "wy", "wz").index(c) for c in comps if c.startswith("w")]
