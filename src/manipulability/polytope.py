@@ -47,6 +47,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy import sparse
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
@@ -77,14 +78,15 @@ _MAX_SECTION_DIM = 4
 
 
 class UnboundedPolytopeError(ManipulabilityError):
-    """The polytope is unbounded along a one-sided direction (a half-line, not a line),
-    which :class:`Polytope` does not represent."""
+    """Kept for compatibility: one-sided unbounded polytopes are now represented
+    (:attr:`Polytope.rays`) and no longer raise."""
 
 
 # ----------------------------------------------------------------------- the record
 @dataclass(frozen=True, eq=False)
 class Polytope:
-    """A convex polytope ``bounded part ⊕ span(lineality)`` in task coordinates.
+    """A convex polyhedron ``conv(vertices) + cone(rays) + span(lineality)`` in task
+    coordinates (a polytope when both are empty).
 
     Build it with :meth:`from_vertices` or the capacity functions; the constructor
     does not check.
@@ -104,18 +106,19 @@ class Polytope:
         (both senses): the unstable directions of a velocity polytope, the
         unmanipulable directions of a force polytope.
     dim : int
-        Dimension of the affine hull of the polytope (bounded part and lineality).
+        Dimension of the affine hull of the polytope (vertices, rays and lineality).
     hull_basis : ndarray, shape (m, d)
-        Orthonormal basis of the directions of the bounded part's affine hull
-        (``d = dim - l``).
+        Orthonormal basis of the directions of the affine hull of the vertices and
+        rays (``d = dim - l``).
     center : ndarray, shape (m,)
         Centroid of the vertices (a point of the affine hull).
     hull_volume : float
         ``d``-dimensional volume of the bounded part within its affine hull (the
-        length of a segment, the area of a flat polygon).
+        length of a segment, the area of a flat polygon); ``inf`` with rays.
     faces : tuple of tuple of int
         For ``d`` = 2 or 3: the facets as vertex-index polygons in cyclic order (one
-        polygon when ``d = 2``; the segment's two ends when ``d = 1``).
+        polygon when ``d = 2``; the segment's two ends when ``d = 1``); empty with
+        rays (draw :meth:`truncated`).
     kind : str
         ``"velocity"``, ``"force"``, ``"wrench"``, …
     labels : tuple of str
@@ -124,6 +127,10 @@ class Polytope:
         Relative tolerance of the rank and flatness decisions.
     notes : tuple of str
         What the reader should know (over-actuation, unbounded directions, …).
+    rays : ndarray, shape (m, s)
+        Unit extreme rays of the recession cone beyond the lineality (one-sided
+        unbounded directions, e.g. unilateral contacts at an unmanipulable pose),
+        orthogonal to :attr:`lineality`. Every row of ``A`` has ``A rays ≤ 0``.
     """
 
     vertices: FloatArray
@@ -139,6 +146,11 @@ class Polytope:
     labels: tuple[str, ...] = ()
     rtol: float = DEFAULT_RTOL
     notes: tuple[str, ...] = field(default=())
+    rays: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
+
+    def __post_init__(self) -> None:
+        if self.rays.shape[0] != self.vertices.shape[1]:
+            object.__setattr__(self, "rays", readonly(np.zeros((self.vertices.shape[1], 0))))
 
     # ------------------------------------------------------------- properties
     @property
@@ -148,8 +160,8 @@ class Polytope:
 
     @property
     def bounded(self) -> bool:
-        """Whether the polytope is bounded (no lineality)."""
-        return self.lineality.shape[1] == 0
+        """Whether the polytope is bounded (no lineality, no rays)."""
+        return self.lineality.shape[1] == 0 and self.rays.shape[1] == 0
 
     @property
     def is_flat(self) -> bool:
@@ -173,7 +185,8 @@ class Polytope:
     def inscribed_radius(self) -> float:
         """Radius of the largest ball centred at the origin inside the polytope: the
         isotropic capability. 0 when flat or when the origin is not inside;
-        ``inf`` when the polytope is the whole space."""
+        ``inf`` only when the polytope is the whole space: with rays (a recession cone
+        that is not a subspace) there is a facet, so the radius is finite (or 0)."""
         if self.A.shape[0] == 0:
             return float("inf")
         r = float(np.min(self.b))
@@ -187,11 +200,13 @@ class Polytope:
         return np.all(p @ self.A.T <= self.b + t, axis=-1)
 
     def support(self, direction: ArrayLike) -> float:
-        """``max u·x`` over the polytope: ``inf`` if ``u`` has a component along an
-        unbounded direction."""
+        """``max u·x`` over the polytope: ``inf`` if ``u`` has a component along the
+        lineality or a positive component along a ray."""
         u = self._direction(direction)
         if self.lineality.shape[1] and np.linalg.norm(self.lineality.T @ u) > \
                 self.rtol * np.linalg.norm(u):
+            return float("inf")
+        if self.rays.shape[1] and np.max(self.rays.T @ u) > self.rtol * np.linalg.norm(u):
             return float("inf")
         return float(np.max(self.vertices @ u))
 
@@ -229,19 +244,33 @@ class Polytope:
             "inscribed_radius": _num(self.inscribed_radius),
             "vertices": self.vertices.tolist(),
             "lineality": self.lineality.T.tolist(),
+            "rays": self.rays.T.tolist(),
             "A": self.A.tolist(),
             "b": self.b.tolist(),
             "notes": list(self.notes),
         }
 
     def __repr__(self) -> str:
-        extra = "" if self.bounded else f", unbounded along {self.lineality.shape[1]}"
+        extra = "" if not self.lineality.shape[1] else \
+            f", unbounded along {self.lineality.shape[1]}"
+        extra += f", {self.rays.shape[1]} rays" if self.rays.shape[1] else ""
         return (f"Polytope({self.kind or 'polytope'}, m={self.m}, dim={self.dim}, "
                 f"{self.vertices.shape[0]} vertices, {self.A.shape[0]} half-spaces{extra})")
+
+    def truncated(self, length: float) -> Polytope:
+        """The bounded part with every ray cut at ``length`` from each vertex:
+        ``conv(vertices ∪ (vertices + length · rays))`` plus the lineality (for drawing)."""
+        if not self.rays.shape[1]:
+            return self
+        v = np.asarray(self.vertices)
+        pts = np.vstack([v] + [v + float(length) * r for r in self.rays.T])
+        return Polytope.from_vertices(pts, lineality=self.lineality, rtol=self.rtol,
+                                      kind=self.kind, labels=self.labels, notes=self.notes)
 
     # ---------------------------------------------------------- construction
     @classmethod
     def from_vertices(cls, points: ArrayLike, *, lineality: ArrayLike | None = None,
+                      rays: ArrayLike | None = None,
                       rtol: float | None = None, kind: str = "",
                       labels: Sequence[str] = (), notes: Sequence[str] = ()) -> Polytope:
         """The convex hull of ``points`` plus the span of ``lineality``.
@@ -256,6 +285,9 @@ class Polytope:
         points : array_like, shape (p, m)
         lineality : array_like, shape (m, l), optional
             Directions of unboundedness (any basis).
+        rays : array_like, shape (m, s), optional
+            One-sided directions of unboundedness (generators of the recession cone
+            beyond the lineality, pointed once the lineality is removed).
         rtol : float, optional
         kind : str, optional
         labels : sequence of str, optional
@@ -276,9 +308,16 @@ class Polytope:
         if lin.ndim != 2 or lin.shape[0] != m:
             raise InputError(f"lineality must have shape ({m}, l); got {lin.shape}")
         lin = orth(lin, rtol=tol) if lin.shape[1] else lin
+        ray = np.zeros((m, 0)) if rays is None else np.asarray(rays, dtype=float)
+        if ray.ndim != 2 or ray.shape[0] != m or not np.all(np.isfinite(ray)):
+            raise InputError(f"rays must be a finite array of shape ({m}, s); got {ray.shape}")
         if lin.shape[1]:
             pts = pts - (pts @ lin) @ lin.T
-        return _build(pts, lin, tol, kind, tuple(labels), tuple(notes))
+            ray = ray - lin @ (lin.T @ ray)
+        norms = np.linalg.norm(ray, axis=0)
+        ray = ray[:, norms > tol * max(float(np.max(norms, initial=0.0)), 1e-300)]
+        ray = ray / np.linalg.norm(ray, axis=0) if ray.shape[1] else ray
+        return _build(pts, lin, tol, kind, tuple(labels), tuple(notes), ray)
 
 
 def _num(x: float) -> float | str:
@@ -294,17 +333,30 @@ def _dedupe(points: FloatArray, tol: float) -> FloatArray:
 
 
 def _build(pts: FloatArray, lin: FloatArray, rtol: float, kind: str,
-           labels: tuple[str, ...], notes: tuple[str, ...]) -> Polytope:
+           labels: tuple[str, ...], notes: tuple[str, ...],
+           rays: FloatArray | None = None) -> Polytope:
     m = pts.shape[1]
+    ray = np.zeros((m, 0)) if rays is None else rays
     scale = float(max(np.max(np.abs(pts), initial=0.0), 1e-300))
-    center = pts.mean(axis=0)
-    centred = pts - center
+    if ray.shape[1]:
+        # the points moved along the rays span the affine hull; hull facets that a ray
+        # leaves through are cuts of the truncation, not facets of the set
+        reach = 2.0 * scale if scale > 1e-300 else 2.0
+        cloud = np.vstack([pts] + [pts + reach * r for r in ray.T])
+    else:
+        cloud = pts
+    center = cloud.mean(axis=0)
+    centred = cloud - center
     _, s, vh = np.linalg.svd(centred, full_matrices=True)
     d = int(np.sum(s > rtol * 10 * max(scale, s[0] if s.size else 0.0))) if s.size else 0
     basis = vh[:d].T  # (m, d)
     y = centred @ basis
     faces: tuple[tuple[int, ...], ...] = ()
-    if d == 0:
+    if ray.shape[1]:
+        verts, a_d, b_d = _unbounded_facets(y, pts.shape[0], ray.T @ basis, rtol)
+        verts = pts[verts]
+        vol = float("inf")
+    elif d == 0:
         verts = center[None, :]
         a_d, b_d = np.zeros((0, 0)), np.zeros(0)
         vol = 0.0
@@ -360,8 +412,32 @@ def _build(pts: FloatArray, lin: FloatArray, rtol: float, kind: str,
     norms = np.linalg.norm(a, axis=1)
     a, b = a / norms[:, None], b / norms
     return Polytope(readonly(np.ascontiguousarray(verts)), readonly(a), readonly(b),
-                    readonly(lin), d + lin.shape[1], readonly(basis), readonly(center), vol,
-                    faces, kind, labels, rtol, notes)
+                    readonly(lin), d + lin.shape[1], readonly(basis),
+                    readonly(verts.mean(axis=0)), vol, faces, kind, labels, rtol, notes,
+                    readonly(ray))
+
+
+def _unbounded_facets(y: FloatArray, p: int, r: FloatArray, rtol: float
+                      ) -> tuple[NDArray[np.intp], FloatArray, FloatArray]:
+    """Vertices (indices among the first ``p`` points) and facets ``a·y ≤ b`` of
+    ``conv(y[:p]) + cone(r)`` from the hull of ``y`` (the points and the points moved
+    along the rays ``r``, shape (s, d)): the facets with ``a·r ≤ 0`` for every ray."""
+    d = y.shape[1]
+    size = float(max(np.max(np.abs(y)), 1e-300))
+    if d == 1:
+        sg = 1.0 if float(np.sum(r)) > 0 else -1.0  # the ray's sense
+        i = int(np.argmin(sg * y[:p, 0]))
+        return np.array([i]), np.array([[-sg]]), np.array([-sg * y[i, 0]])
+    hull = ConvexHull(y)
+    eq = _unique_rows(hull.equations, rtol)
+    keep = np.max(eq[:, :-1] @ r.T, axis=1) <= 1e-9
+    a_d, b_d = eq[keep, :-1], -eq[keep, -1]
+    cand = np.asarray(hull.vertices)
+    cand = cand[cand < p]
+    act = np.abs(y[cand] @ a_d.T - b_d) <= 1e3 * rtol * size
+    verts = [int(i) for i, row in zip(cand, act, strict=True)
+             if np.linalg.matrix_rank(a_d[row]) == d]
+    return np.array(sorted(verts), dtype=np.intp), a_d, b_d
 
 
 # ------------------------------------------------------------ polyhedron images
@@ -421,7 +497,7 @@ def _limits(limits: Any, lower: Any, upper: Any, n: int, what: str
 def polyhedron_image(P: ArrayLike, M: ArrayLike, *, lower: ArrayLike, upper: ArrayLike,
                      C: ArrayLike | None = None, lineality: ArrayLike | None = None,
                      flat: ArrayLike | None = None, rtol: float | None = None,
-                     kind: str = "", labels: Sequence[str] = (),
+                     tol: float | None = None, kind: str = "", labels: Sequence[str] = (),
                      notes: Sequence[str] = ()) -> Polytope:
     """The image ``{P w : lower ≤ M w ≤ upper, C w ≥ 0}`` as a :class:`Polytope`.
 
@@ -433,18 +509,22 @@ def polyhedron_image(P: ArrayLike, M: ArrayLike, *, lower: ArrayLike, upper: Arr
     C : array_like, shape (c, q), optional
         Extra homogeneous inequalities (cones); solved by linear programs.
     lineality : array_like, shape (m, l), optional
-        Directions known to be unbounded in both senses (default: ``P N(M)``,
-        decided with ``rtol``).
+        Directions along which the image may be unbounded (default: ``P N(M)``,
+        decided with ``rtol``). Without ``C`` they are unbounded in both senses; with
+        ``C`` the recession cone ``P (N(M) ∩ {C d ≥ 0})`` is computed and split into
+        its lineality and its rays (:attr:`Polytope.rays`).
     flat : array_like, shape (m, r), optional
         Directions the image is known to be orthogonal to (e.g. unresisted task
         wrenches); the points are projected off them.
     rtol : float, optional
-
-    Raises
-    ------
-    UnboundedPolytopeError
-        With ``C``: the image is unbounded along a half-line only.
+    tol : float, optional
+        Accuracy of the linear-program scheme (with ``C``), relative to the size of
+        the polytope (largest vertex coordinate): support points are added until no
+        facet of the hull is more than ``tol · size`` inside the true set, so the true
+        set lies in ``{x : A x ≤ b + tol · size}`` (default 1e-7). Every returned
+        vertex is an exact boundary point; a larger ``tol`` returns fewer of them.
     """
+    tol_lp = tol
     tol = check_rtol(rtol, DEFAULT_RTOL)
     p_ = np.asarray(P, dtype=float)
     m_ = np.asarray(M, dtype=float)
@@ -478,95 +558,195 @@ def polyhedron_image(P: ArrayLike, M: ArrayLike, *, lower: ArrayLike, upper: Arr
             # w = M⁺ (U z) = V Σ⁻¹ z
             w = (z / s[:r]) @ vh[:r] if r else np.zeros((1, q))
             pts = project(w @ p_.T)
+    rays = np.zeros((m, 0))
     if pts is None:
-        pts = _lp_image(p_, m_, lo, hi, cc, lin, off, tol)
+        acc = DEFAULT_TOL if tol_lp is None else float(tol_lp)
+        if not (np.isfinite(acc) and 0 < acc < 1):
+            raise InputError(f"tol must be a number in (0, 1); got {tol_lp}")
+        if cc.shape[0] and lin.shape[1]:
+            lin, rays = _recession(p_, m_, cc, lin, tol)
+            off = lin if flat is None else np.hstack(
+                [lin, np.asarray(flat, dtype=float).reshape(m, -1)])
+            off = orth(off, rtol=tol) if off.shape[1] else off
+            if off.shape[1]:
+                rays = rays - off @ (off.T @ rays)
+        pts, _ = _lp_image(p_, m_, lo, hi, cc, rays, off, tol, acc)
     return Polytope.from_vertices(_dedupe(pts, tol * max(1.0, float(np.max(np.abs(pts))))),
-                                  lineality=lin, rtol=tol, kind=kind, labels=labels,
-                                  notes=notes)
+                                  lineality=lin, rays=rays, rtol=tol, kind=kind,
+                                  labels=labels, notes=notes)
+
+
+#: Support directions solved together as one block-diagonal linear program.
+_LP_BATCH = 48
+#: Default accuracy of the support-point scheme, relative to the polytope's size.
+DEFAULT_TOL = 1e-7
+
+
+class _Supports:
+    """Support points ``P w*`` of ``{w : lo ≤ M w ≤ hi, C w ≥ 0}`` by linear programs.
+
+    Several directions are solved as one block-diagonal LP (HiGHS dual simplex, one
+    block per direction): the blocks are independent, so each block's part of a basic
+    optimum is a basic optimum of its own LP, and the per-call overhead of
+    ``linprog`` is paid once per batch instead of once per direction.
+    """
+
+    def __init__(self, p_: FloatArray, m_: FloatArray, lo: FloatArray, hi: FloatArray,
+                 cc: FloatArray) -> None:
+        self.p = p_
+        self.a = np.vstack([m_, -m_, -cc])
+        self.b = np.concatenate([hi, -lo, np.zeros(cc.shape[0])])
+        self.calls = 0
+
+    def _solve(self, u: FloatArray) -> tuple[int, FloatArray | None]:
+        s, q = u.shape[0], self.p.shape[1]
+        a = self.a if s == 1 else sparse.block_diag([sparse.csr_array(self.a)] * s,
+                                                     format="csr")
+        res = linprog(-(u @ self.p).ravel(), A_ub=a, b_ub=np.tile(self.b, s),
+                      bounds=(None, None), method="highs-ds",
+                      options={"primal_feasibility_tolerance": 1e-10,
+                               "dual_feasibility_tolerance": 1e-10})
+        self.calls += 1
+        if res.status in (2, 3):
+            return int(res.status), None
+        if res.status != 0:
+            raise ManipulabilityError(f"linear program failed: {res.message}")
+        return 0, np.asarray(res.x).reshape(s, q) @ self.p.T
+
+    def __call__(self, u: FloatArray) -> list[FloatArray | None]:
+        """Support points along the rows of ``u`` (None where unbounded)."""
+        out: list[FloatArray | None] = []
+        for i in range(0, u.shape[0], _LP_BATCH):
+            chunk = u[i:i + _LP_BATCH]
+            st, x = self._solve(chunk)
+            if st == 2:
+                raise InputError("the limits and cone constraints admit no force at all")
+            if st == 0 and x is not None:
+                out.extend(x)
+            elif chunk.shape[0] == 1:
+                out.append(None)
+            else:  # some block is unbounded: one by one
+                for row in chunk:
+                    st, x = self._solve(row[None])
+                    out.append(x[0] if st == 0 and x is not None else None)
+        return out
+
+
+def _recession(p_: FloatArray, m_: FloatArray, cc: FloatArray, lin: FloatArray,
+               rtol: float) -> tuple[FloatArray, FloatArray]:
+    """Lineality and extreme rays of the recession cone ``P (N(M) ∩ {C d ≥ 0})``.
+
+    ``lin`` spans ``P N(M)``. The cone's section by the box ``|linᵀ x| ≤ 1`` is a
+    bounded projection, computed by the same support-point scheme; its facets through
+    the origin are the cone's facets, their common null space its lineality, and its
+    vertices off the origin lie on its rays (extreme when the active facets have the
+    rank of a ray).
+    """
+    f = lin.shape[1]
+    if f == 0 or cc.shape[0] == 0:
+        return lin, np.zeros((lin.shape[0], 0))
+    nm = null_space(m_, rtol=rtol)
+    pf = lin.T @ p_ @ nm  # (f, r0)
+    gf = cc @ nm
+    ones = np.ones(f)
+    pts, _ = _lp_image(pf, pf, -ones, ones, gf, np.zeros((f, 0)), np.zeros((f, 0)),
+                       rtol, DEFAULT_TOL)
+    sec = Polytope.from_vertices(pts, rtol=rtol)
+    near = np.abs(sec.b) <= 1e-7
+    ak = sec.A[near]
+    if ak.shape[0] == 0:
+        return lin, np.zeros((lin.shape[0], 0))
+    lk = null_space(ak, rtol=1e-7)
+    v = np.asarray(sec.vertices)
+    v = v - (v @ lk) @ lk.T if lk.shape[1] else v
+    norms = np.linalg.norm(v, axis=1)
+    v = v[norms > 1e-7] / norms[norms > 1e-7, None]
+    full = f - lk.shape[1]  # rank of the cone's facet rows
+    rays: list[FloatArray] = []
+    for r in v:  # extreme: the active facet rows have rank one less than all of them
+        act = ak[np.abs(ak @ r) <= 1e-7]
+        rank = int(np.linalg.matrix_rank(act, tol=1e-7)) if act.size else 0
+        if rank >= full - 1 and not any(r @ s > 1 - 1e-9 for s in rays):
+            rays.append(r)
+    ray_arr = np.array(rays).T if rays else np.zeros((f, 0))
+    return lin @ lk, lin @ ray_arr
 
 
 def _lp_image(p_: FloatArray, m_: FloatArray, lo: FloatArray, hi: FloatArray, cc: FloatArray,
-              lin: FloatArray, off: FloatArray, rtol: float) -> FloatArray:
-    """Vertices of the projection by support linear programs (iterative convex hull)."""
-    m, q = p_.shape
-    a_ub = np.vstack([m_, -m_, -cc])
-    b_ub = np.concatenate([hi, -lo, np.zeros(cc.shape[0])])
-    bounds = [(None, None)] * q
+              rays: FloatArray, off: FloatArray, rtol: float, tol: float
+              ) -> tuple[FloatArray, int]:
+    """Points whose hull plus ``cone(rays)`` is the projection (iterative convex hull).
 
-    def solve(u: FloatArray) -> tuple[str, FloatArray | None]:
-        res = linprog(-(u @ p_), A_ub=a_ub, b_ub=b_ub, bounds=bounds, method="highs-ds",
-                      options={"primal_feasibility_tolerance": 1e-10,
-                               "dual_feasibility_tolerance": 1e-10})
-        if res.status == 3:
-            return "unbounded", None
-        if res.status == 2:
-            return "infeasible", None
-        if res.status != 0:
-            raise ManipulabilityError(f"linear program failed: {res.message}")
-        return "ok", np.asarray(res.x) @ p_.T
-
-    for j in range(lin.shape[1]):
-        for sign in (1.0, -1.0):
-            st, _ = solve(sign * lin[:, j])
-            if st != "unbounded":
-                raise UnboundedPolytopeError(
-                    "the polytope is unbounded along a half-line only (unilateral contacts at "
-                    "an unmanipulable configuration), which a Polytope does not represent")
+    Support points along the facet normals of the current hull (of the points and of
+    the points moved along the rays, keeping only the facets that contain no ray
+    direction pointing outwards) until no facet moves by more than ``tol`` times the
+    size of the points. Returns the points and the number of LP calls.
+    """
+    m = p_.shape[0]
+    solve = _Supports(p_, m_, lo, hi, cc)
     free = null_space(off.T) if off.shape[1] else np.eye(m)
 
-    def support(u: FloatArray) -> FloatArray:
-        st, x = solve(u)
-        if st == "infeasible":
-            raise InputError("the limits and cone constraints admit no force at all")
-        if st == "unbounded" or x is None:
-            raise UnboundedPolytopeError(
-                "the polytope is unbounded along a half-line only (unilateral contacts at an "
-                "unmanipulable configuration), which a Polytope does not represent")
+    def proj(x: FloatArray) -> FloatArray:
         return x - (x @ off) @ off.T if off.shape[1] else x
 
-    pts = [support(s * free[:, i]) for i in range(free.shape[1]) for s in (1.0, -1.0)]
-    if not pts:
-        return np.zeros((1, m))
-    size = max(float(np.max(np.abs(pts))), 1e-300)
-    tol = 1e-7 * size
+    def supports(dirs: FloatArray) -> list[FloatArray | None]:
+        return [None if x is None else proj(x) for x in solve(dirs)]
+
+    start = np.vstack([free.T, -free.T])
+    if rays.shape[1]:
+        # a direction inside the polar of the recession cone gives a bounded LP
+        start = np.vstack([start, -rays.sum(axis=1)[None]])
+    pts = [x for x in supports(start) if x is not None]
+    if not pts:  # pragma: no cover - the polar direction above is always bounded
+        raise ManipulabilityError("no bounded support direction found")
+    if free.shape[1] == 0:
+        return np.array(pts[:1]), solve.calls
     checked: set[tuple[int, ...]] = set()
     for _ in range(200):
         arr = np.array(pts)
-        centre = arr.mean(axis=0)
-        _, s, vh = np.linalg.svd((arr - centre) @ free, full_matrices=True)
+        size = max(float(np.max(np.abs(arr))), 1e-300)
+        eps = tol * size
+        reach = 2.0 * size
+        cloud = np.vstack([arr] + [arr + reach * r for r in rays.T]) if rays.shape[1] else arr
+        centre = cloud.mean(axis=0)
+        _, s, vh = np.linalg.svd((cloud - centre) @ free, full_matrices=True)
         d = int(np.sum(s > 1e3 * rtol * size))
-        # directions normal to the current affine hull: is the polytope flat along them?
-        normals = [free @ vh[i] for i in range(d, free.shape[1])]
-        added = False
-        for n in normals:
-            for sgn in (1.0, -1.0):
-                x = support(sgn * n)
-                if (x - centre) @ (sgn * n) > tol:
-                    pts.append(x)
-                    added = True
-        if added:
+        normals = np.array([sg * (free @ vh[i]) for i in range(d, free.shape[1])
+                            for sg in (1.0, -1.0)]).reshape(-1, m)
+        new = []
+        for n, x in zip(normals, supports(normals), strict=True):
+            if x is not None and (x - centre) @ n > eps:
+                new.append(x)
+        if new:
+            pts.extend(new)
             continue
         if d <= 1:
             break
         basis = free @ vh[:d].T
-        hull = ConvexHull((arr - centre) @ basis)
-        eq = _unique_rows(hull.equations, rtol)
-        for row in eq:
+        hull = ConvexHull((cloud - centre) @ basis)
+        dirs, offsets = [], []
+        for row in _unique_rows(hull.equations, rtol):
             n = basis @ row[:-1]
+            if rays.shape[1] and np.max(n @ rays) > 1e-9:
+                continue  # a cut of the truncated rays, not a facet of the set
             offset = float(centre @ n - row[-1])  # facet: n·x ≤ offset
-            key = tuple(np.round(np.r_[n, offset] / (1e-6 * size)).astype(np.int64))
+            key = tuple(np.round(np.r_[n, offset / size] * 1e6).astype(np.int64))
             if key in checked:
                 continue
             checked.add(key)
-            x = support(n)
-            if x @ n > offset + tol:
-                pts.append(x)
-                added = True
-        if not added:
+            dirs.append(n)
+            offsets.append(offset)
+        if not dirs:
             break
+        sup = supports(np.array(dirs))
+        new = [x for n, o, x in zip(dirs, offsets, sup, strict=True)
+               if x is not None and x @ n > o + eps]
+        if not new:
+            break
+        pts.extend(new)
     else:  # pragma: no cover - the scheme converges in few rounds on small problems
         raise ManipulabilityError("the support-point scheme did not converge")
-    return np.array(pts)
+    return np.array(pts), solve.calls
 
 
 def _unique_rows(eq: FloatArray, rtol: float) -> FloatArray:
@@ -681,7 +861,7 @@ def force_polytope(system: System, *, limits: ArrayLike | None = None,
                    lower: ArrayLike | None = None, upper: ArrayLike | None = None,
                    internal_forces: bool = True,
                    contacts: Mapping[str, ContactModel] | None = None, facets: int = 8,
-                   rtol: float | None = None) -> Any:
+                   rtol: float | None = None, tol: float | None = None) -> Any:
     """Task wrenches the mechanism can exert with every actuator torque within its limit.
 
     The full statics of eq. (13)/(16), ``[τ; 0] = J_Tᵀ f_T + J_Cᵀ f_C``, with
@@ -711,24 +891,27 @@ def force_polytope(system: System, *, limits: ArrayLike | None = None,
     facets : int, keyword-only
         Number of faces of the linearised spatial friction cones (default 8).
     rtol : float, optional
+    tol : float, keyword-only
+        With contacts: accuracy of the support-point scheme relative to the polytope's
+        size (default 1e-7; see :func:`polyhedron_image`). 1e-3 is plenty for a
+        figure and much faster in 6-D.
 
     Returns
     -------
     Polytope (or ndarray of Polytope)
-
-    Raises
-    ------
-    UnboundedPolytopeError
-        With contacts at an unmanipulable configuration: unbounded along a half-line.
+        With contacts at an unmanipulable configuration the set is one-sided
+        unbounded: its recession cone is in :attr:`Polytope.rays` (and
+        :attr:`Polytope.lineality` for the two-sided part).
     """
     return _single(system, _force_one, limits=limits, lower=lower, upper=upper,
                    internal_forces=internal_forces, contacts=dict(contacts or {}),
-                   facets=facets, rtol=rtol)
+                   facets=facets, rtol=rtol, tol=tol)
 
 
 def _force_one(system: System, *, limits: Any, lower: Any, upper: Any, internal_forces: bool,
                contacts: dict[str, ContactModel], facets: int,
-               rtol: float | None) -> Polytope:
+               rtol: float | None, tol: float | None) -> Polytope:
+    acc = tol
     tol = check_rtol(rtol, DEFAULT_RTOL)
     n_a = int(system.active.sum())
     lo, hi = _limits(limits, lower, upper, n_a, "torque")
@@ -769,5 +952,5 @@ def _force_one(system: System, *, limits: Any, lower: Any, upper: Any, internal_
         cc = g @ fc_map if g.shape[0] else None
         notes.append("least-norm statics: no redistribution of internal forces")
     return polyhedron_image(pp, mm, lower=lo, upper=hi, C=cc, lineality=free,
-                            flat=unstable, rtol=tol, kind="force",
+                            flat=unstable, rtol=tol, tol=acc, kind="force",
                             labels=system.task_labels, notes=notes)
