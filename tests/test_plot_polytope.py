@@ -36,3 +36,11 @@ def test_polygon_band_segment_and_3d(tmp_path):
         draw_polytope_3d(v)
     with pytest.raises(InputError, match="unbounded"):
         draw_polytope_3d(Polytope.from_vertices(np.zeros((1, 3)), lineality=np.eye(3)[:, :1]))
+
+
+def test_one_sided_unbounded_polygon_draws_arrows_on_its_rays():
+    strip = Polytope.from_vertices([[-1.0, 0.0], [1.0, 0.0]], rays=[[0.0], [1.0]])
+    ax = draw_polygon(strip, inf_length=2.0)
+    assert len(ax.texts) == 2  # one arrowhead per vertex along the ray
+    ys = np.concatenate([ln.get_ydata() for ln in ax.lines])
+    assert np.max(ys) == pytest.approx(2.0) and np.min(ys) == pytest.approx(0.0)

@@ -267,3 +267,66 @@ def test_bad_limits_are_input_errors():
     with pytest.raises(InputError, match="lower"):
         force_polytope(s, lower=[1.0, 1.0], upper=[0.0, 2.0])
     assert issubclass(UnboundedPolytopeError, Exception)
+
+
+# ------------------------------------- one-sided unbounded: rays of the recession cone
+def test_wedge_and_half_strip_closed_forms():
+    from manipulability.polytope import polyhedron_image
+
+    # f = λ1 (1, 1) + λ2 (−1, 1) + τ (1, 0), λ ≥ 0 (two contacts that only push),
+    # |τ| ≤ 1: the segment [−1, 1] × {0} plus the wedge between (±1, 1)
+    wedge = polyhedron_image([[1.0, -1.0, 1.0], [1.0, 1.0, 0.0]], [[0.0, 0.0, 1.0]],
+                             lower=[-1.0], upper=[1.0], C=[[1.0, 0, 0], [0, 1.0, 0]])
+    assert not wedge.bounded and wedge.lineality.shape[1] == 0
+    assert same_points(wedge.vertices, [[-1.0, 0.0], [1.0, 0.0]]) < 1e-9
+    assert same_points(wedge.rays.T, np.array([[1.0, 1.0], [-1.0, 1.0]]) / np.sqrt(2)) < 1e-9
+    rows = {tuple(np.round(np.r_[a, b] * np.sqrt(2), 9))
+            for a, b in zip(wedge.A, wedge.b, strict=True)}
+    assert rows == {(0.0, -np.round(np.sqrt(2), 9), 0.0), (1.0, -1.0, 1.0), (-1.0, -1.0, 1.0)}
+    assert wedge.volume == np.inf and wedge.dim == 2
+    assert wedge.support([0.0, 1.0]) == np.inf and wedge.support([0.0, -1.0]) == 0.0
+    assert wedge.support([1.0, -2.0]) == pytest.approx(1.0)  # bounded below the wedge
+    assert wedge.capability([0.0, 1.0]) == np.inf
+    assert wedge.capability([1.0, 0.0]) == pytest.approx(1.0)
+    assert wedge.inscribed_radius == 0.0  # the origin is on the facet y = 0
+    assert np.all(wedge.contains([[0.0, 5.0], [3.0, 2.5], [-1.0, 0.0]]))
+    assert not np.any(wedge.contains([[0.0, -0.1], [3.0, 1.5]]))
+    # one push only, the other direction torque-limited: the half-strip |x| ≤ 1, y ≥ 0,
+    # shifted down by 2: inscribed radius about the origin min(1, 2) = 1
+    strip = polyhedron_image(np.eye(2), [[1.0, 0.0]], lower=[-1.0], upper=[1.0],
+                             C=[[0.0, 1.0]])
+    shifted = Polytope.from_vertices(strip.vertices - [0.0, 2.0], rays=strip.rays)
+    assert same_points(strip.vertices, [[-1.0, 0.0], [1.0, 0.0]]) < 1e-9
+    assert strip.rays[:, 0] == pytest.approx([0.0, 1.0])
+    assert shifted.inscribed_radius == pytest.approx(1.0) and shifted.capability([0, 1]) == np.inf
+    assert shifted.capability([1.0, 0.0]) == pytest.approx(1.0)
+    assert shifted.truncated(3.0).volume == pytest.approx(6.0)
+
+
+def pushed_bar() -> System:
+    """A bar on a slide, pushed from the left by a fixed stop and from the right by an
+    actuated plunger (frictionless point contacts): the bar's force needs no torque
+    towards +x (the stop carries it), an unmanipulable direction with bilateral
+    constraints and a half-line with unilateral ones."""
+    x = (1.0, 0.0, 0.0)
+    joints = (Joint("bar", "prismatic", "ground", "bar", np.eye(4), x),
+              Joint("f2", "prismatic", "ground", "p2", translate(1.0, 0.0), x, active=True))
+    contacts = (Contact("c1", "planar_frictionless_point", "ground", "bar", normal=x,
+                        point=(-1.0, 0.0, 0.0), child_origin=translate(-1.0, 0.0)),
+                Contact("c2", "planar_frictionless_point", "p2", "bar", normal=(-1.0, 0, 0),
+                        child_origin=translate(1.0, 0.0)))
+    mech = Mechanism(("bar", "p2"), joints, (), Task("bar", (0, 0, 0), ("vx",)),
+                     planar=True, contacts=contacts, name="pushed")
+    return mech.jacobians(mech.assemble(mech.zero()).q)
+
+
+def test_unilateral_contacts_at_an_unmanipulable_pose_give_a_half_line():
+    s = pushed_bar()
+    bilateral = force_polytope(s, limits=2.0)
+    assert bilateral.lineality.shape[1] == 1 and bilateral.rays.shape[1] == 0
+    push = force_polytope(s, limits=2.0, contacts=contact_models(s))
+    assert push.lineality.shape[1] == 0 and push.rays[:, 0] == pytest.approx([1.0])
+    assert push.vertices.ravel() == pytest.approx([-2.0])  # the plunger pushes back with 2
+    assert push.support([1.0]) == np.inf and push.support([-1.0]) == pytest.approx(2.0)
+    assert push.inscribed_radius == pytest.approx(2.0) and push.volume == np.inf
+    assert push.capability([-1.0]) == pytest.approx(2.0)

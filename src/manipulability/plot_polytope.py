@@ -66,6 +66,18 @@ def draw_polygon(polytope: Polytope, *, center: ArrayLike = (0.0, 0.0), scale: f
     half = inf_length if inf_length is not None else (2 * _extent(polytope) * scale or 1.0)
     line_kw = {"color": color, "linestyle": linestyle, "lw": 1.6}
     lin = np.asarray(polytope.lineality)
+    rays = np.asarray(polytope.rays)
+    if rays.shape[1] and not lin.shape[1]:
+        # one-sided unbounded: the set cut at ``half`` along its rays, arrows on the rays
+        cut = polytope.truncated(half / scale)
+        ax = draw_polygon(cut, center=c, scale=scale, ax=ax, color=color,
+                          linestyle=linestyle, label=label, fill=fill, alpha=alpha)
+        col = ax.lines[-1].get_color() if ax.lines else color
+        for e in v:
+            for r in rays.T:
+                ax.annotate("", xy=c + e + r * half * 1.12, xytext=c + e + r * half * 0.9,
+                            arrowprops={"arrowstyle": "-|>", "color": col, "lw": 1.4})
+        return ax
     if lin.shape[1] >= 2:
         ax.annotate("unbounded in every direction", c, color=color)
         return ax

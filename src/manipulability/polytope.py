@@ -353,8 +353,8 @@ def _build(pts: FloatArray, lin: FloatArray, rtol: float, kind: str,
     y = centred @ basis
     faces: tuple[tuple[int, ...], ...] = ()
     if ray.shape[1]:
-        verts, a_d, b_d = _unbounded_facets(y, pts.shape[0], ray.T @ basis, rtol)
-        verts = pts[verts]
+        idx, a_d, b_d = _unbounded_facets(y, pts.shape[0], ray.T @ basis, rtol)
+        verts = pts[idx]
         vol = float("inf")
     elif d == 0:
         verts = center[None, :]
