@@ -13,19 +13,23 @@ from __future__ import annotations
 
 import difflib
 import json
+import keyword
 import math
+import numbers
 import os
 import re
 import reprlib
 import stat
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
 
 from .contacts import ContactType
 from .errors import KeyPath, ModelError, format_key_path
+from .expressions import RESERVED, ExpressionError, evaluate
 from .multibody import (
     JOINT_TYPES,
     TASK_COMPONENTS,
@@ -65,8 +69,9 @@ MAX_MESSAGE = 2000
 
 _ENV_MAX_BYTES = "MANIPULABILITY_MAX_MODEL_BYTES"
 
-_TOP = ("format_version", "name", "description", "ground", "planar", "bodies", "joints",
-        "loops", "contacts", "task", "active", "configuration")
+_TOP = ("format_version", "name", "description", "ground", "planar", "parameters", "bodies",
+        "joints", "loops", "contacts", "task", "active", "configuration")
+_PARAMETER = ("value", "lower", "upper")
 _JOINT = ("name", "type", "parent", "child", "origin", "child_origin", "axis", "axis2",
           "active")
 _LOOP = ("name", "type", "parent", "child", "origin", "child_origin", "axis", "axis2")
@@ -83,6 +88,8 @@ class _Ctx:
         self.source = source
         self.lines = lines
         self.format = format
+        #: The parameter values numeric expressions are evaluated over.
+        self.params: dict[str, float] = {}
 
     def error(self, path: str | KeyPath, what: str, *, at: str | None = None) -> ModelError:
         """``source:line: path: what``; the line is that of ``at`` (default ``path``).
@@ -209,7 +216,17 @@ def _float(ctx: _Ctx, x: Any, path: str, what: str, got: str = "got",
            unit: str = "a length") -> float:
     """``x`` as a finite float; else the error ``path: what; got <what x is>, <why>``
     (``got`` may name the entry: ``"entry 2 is"``). With ``limit``, a magnitude above
-    it is refused here, at its key, before it overflows downstream."""
+    it is refused here, at its key, before it overflows downstream. A string that is
+    not a plain number is an expression over the file's parameters (docs/models.md,
+    "Parameters")."""
+    if isinstance(x, str) and _NUMBER_RE.fullmatch(x.strip()) is None:
+        subject = ("the expression" if got == "got"
+                   else f"{got.removesuffix(' is')}, the expression") + f" {_short(x)}"
+        try:
+            x = evaluate(x, ctx.params)
+        except ExpressionError as exc:
+            raise ctx.error(path, f"{subject}: {exc}", at=at) from None
+        got = f"{subject} gives"
     if isinstance(x, bool) or not isinstance(x, (int, float)):
         raise ctx.error(path, f"{what}; {got} {_describe(x)}{_string_hint(ctx, x)}", at=at)
     try:
@@ -342,6 +359,86 @@ def _list_of_tables(ctx: _Ctx, data: dict[str, Any], key: str) -> list[Any]:
         raise ctx.error(key, f"expected a list of tables ([[{key}]] in TOML); got "
                              f"{_describe(v)}")
     return v
+
+
+_NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+#: A declared parameter: its value and optional bounds (lower before upper).
+Bounds = tuple[float | None, float | None]
+
+
+def _read_parameters(data: Any, ctx: _Ctx, overrides: Mapping[str, float] | None
+                     ) -> tuple[dict[str, float], dict[str, Bounds]]:
+    """The ``[parameters]`` of a document (values, bounds), with ``overrides`` applied;
+    sets ``ctx.params`` for the expressions of the rest of the file."""
+    table = data.get("parameters", {}) if isinstance(data, dict) else {}
+    if not isinstance(table, dict):
+        raise ctx.error("parameters", f"expected a table of name = number (or name = "
+                                      f"{{ value, lower, upper }}); got {_describe(table)}")
+    values: dict[str, float] = {}
+    bounds: dict[str, Bounds] = {}
+    for name, spec in table.items():
+        path = ("parameters", name)
+        if not isinstance(name, str) or not _NAME_RE.fullmatch(name) or keyword.iskeyword(name):
+            raise ctx.error(path, f"a parameter name is a word of letters, digits and _ "
+                                  f"(not starting with a digit, not a Python keyword); got "
+                                  f"{_short(name)}")
+        if name in RESERVED:
+            raise ctx.error(path, f"{name!r} is a function or constant of expressions; name "
+                                  "the parameter otherwise")
+        key = f"parameters.{name}"
+        if isinstance(spec, dict):
+            _check_keys(ctx, spec, key, _PARAMETER)
+            if "value" not in spec:
+                raise ctx.error(key, "missing value; expected { value = ..., lower = ..., "
+                                     "upper = ... }")
+            lim = {b: (_float(ctx, spec[b], f"{key}.{b}", "expected a finite number",
+                              limit=MAX_LENGTH, unit="a parameter") if b in spec else None)
+                   for b in ("lower", "upper")}
+            lo, hi = lim["lower"], lim["upper"]
+            if lo is not None and hi is not None and not lo < hi:
+                raise ctx.error(key, f"lower ({lo!r}) must be less than upper ({hi!r})")
+            spec = spec["value"]
+            where = f"{key}.value"
+        else:
+            lo = hi = None
+            where = key
+        if isinstance(spec, str):
+            raise ctx.error(where, f"a parameter's value is a number; got {_describe(spec)}")
+        v = _float(ctx, spec, where, "expected a finite number (or a table { value, lower, "
+                                     "upper })", limit=MAX_LENGTH, unit="a parameter")
+        _check_bounds(ctx, path, v, lo, hi, "declared value of")
+        values[name], bounds[name] = v, (lo, hi)
+    if overrides is not None:
+        if not isinstance(overrides, Mapping):
+            raise ModelError(f"{ctx.source}: parameters= must be a mapping of name to number; "
+                             f"got {type(overrides).__name__}")
+        for name, v in overrides.items():
+            if name not in values:
+                raise ctx.error(("parameters", str(name)),
+                                f"unknown parameter {_short(name)}{_suggest(name, values)}; "
+                                + (f"the file declares: {_choices(values)}" if values
+                                   else "the file declares no [parameters]"))
+            if isinstance(v, bool) or not isinstance(v, numbers.Real) or not math.isfinite(v):
+                raise ctx.error(("parameters", name), f"the value given for {name!r} must be "
+                                                      f"a finite number; got {_short(v)}")
+            if abs(float(v)) > MAX_LENGTH:
+                raise ctx.error(("parameters", name), f"the value given for {name!r}, "
+                                                      f"{float(v)!r}, is too large (at most "
+                                                      f"{MAX_LENGTH:.0e} in magnitude)")
+            _check_bounds(ctx, ("parameters", name), float(v), *bounds[name], "value given for")
+            values[name] = float(v)
+    ctx.params = values
+    return values, bounds
+
+
+def _check_bounds(ctx: _Ctx, path: KeyPath, v: float, lo: float | None, hi: float | None,
+                  what: str) -> None:
+    if (lo is not None and v < lo) or (hi is not None and v > hi):
+        low = "-inf" if lo is None else repr(lo)
+        high = "inf" if hi is None else repr(hi)
+        raise ctx.error(path, f"the {what} {path[-1]!r}, {v!r}, is outside its bounds "
+                              f"[{low}, {high}]")
 
 
 def _build(data: Any, ctx: _Ctx) -> Mechanism:
@@ -814,7 +911,8 @@ def _too_large(source: str, size: int, cap: int) -> ModelError:
 
 
 def loads_model(text: str, *, format: str = "toml", source: str = "<string>",
-                max_bytes: int | None = None) -> Mechanism:
+                max_bytes: int | None = None,
+                parameters: Mapping[str, float] | None = None) -> Mechanism:
     """Parse a model description.
 
     Parameters
@@ -827,6 +925,9 @@ def loads_model(text: str, *, format: str = "toml", source: str = "<string>",
     max_bytes : int, optional
         Largest accepted text, in UTF-8 bytes (default
         ``$MANIPULABILITY_MAX_MODEL_BYTES``, else :data:`MAX_FILE_BYTES`).
+    parameters : mapping of str to float, optional
+        Values overriding the file's ``[parameters]`` (each name declared there; a
+        value within the declared bounds).
 
     Returns
     -------
@@ -842,9 +943,17 @@ def loads_model(text: str, *, format: str = "toml", source: str = "<string>",
         structural errors of :class:`~manipulability.multibody.Mechanism` (duplicate
         names, bodies without a parent joint, loops between one body), and hostile
         input: text above the size cap, nesting deeper than :data:`MAX_DEPTH`, YAML
-        aliases expanding beyond :data:`MAX_YAML_NODES`; the message names the key
-        path and line and is at most :data:`MAX_MESSAGE` characters.
+        aliases expanding beyond :data:`MAX_YAML_NODES`; malformed parameters, an
+        override of an undeclared parameter or outside its bounds, an expression
+        that is refused or cannot be evaluated (:mod:`manipulability.expressions`);
+        the message names the key path and line and is at most :data:`MAX_MESSAGE`
+        characters.
     """
+    return _load(text, format, source, max_bytes, parameters, configuration=False).mechanism
+
+
+def _parse(text: str, format: str, source: str, max_bytes: int | None) -> tuple[Any, _Ctx]:
+    """The document of a model text, with the context its errors are reported in."""
     if not isinstance(text, str):
         raise ModelError(f"{source}: a model description is text (str); got "
                          f"{type(text).__name__}")
@@ -869,7 +978,7 @@ def loads_model(text: str, *, format: str = "toml", source: str = "<string>",
             raise ModelError(_cap(f"{source}: invalid TOML: {exc}")) from None
         except RecursionError:  # pragma: no cover - the depth check refuses it first
             raise ModelError(f"{source}: lists and tables nested too deeply") from None
-        return _build(data, _Ctx(source, _toml_lines(text)))
+        return data, _Ctx(source, _toml_lines(text))
     if format == "yaml":
         try:
             import yaml
@@ -896,8 +1005,18 @@ def loads_model(text: str, *, format: str = "toml", source: str = "<string>",
             raise ModelError(_cap(f"{source}: invalid YAML: {exc}")) from None
         finally:
             loader.dispose()
-        return _build(data, _Ctx(source, _yaml_lines(node), "yaml"))
+        return data, _Ctx(source, _yaml_lines(node), "yaml")
     raise ModelError(f"unknown model-file format {_short(format)}; expected one of: toml, yaml")
+
+
+def _load(text: str, format: str, source: str, max_bytes: int | None,
+          parameters: Mapping[str, float] | None, *, configuration: bool) -> ModelFile:
+    """Parse, read the parameters, build; with ``configuration``, read it too."""
+    data, ctx = _parse(text, format, source, max_bytes)
+    values, bounds = _read_parameters(data, ctx, parameters)
+    mech = _build(data, ctx)
+    q, assembled = _read_configuration(data, mech, ctx) if configuration else (None, False)
+    return ModelFile(mech, q, assembled, source, parameters=values, bounds=bounds)
 
 
 _FILE_KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
@@ -951,7 +1070,8 @@ def _read_bounded(p: Path, cap: int) -> bytes:
         os.close(fd)
 
 
-def load_model(path: str | os.PathLike[str], *, max_bytes: int | None = None) -> Mechanism:
+def load_model(path: str | os.PathLike[str], *, max_bytes: int | None = None,
+               parameters: Mapping[str, float] | None = None) -> Mechanism:
     """Read a model file; the format follows the suffix (``.toml``, ``.yaml``/``.yml``).
 
     Parameters
@@ -962,6 +1082,8 @@ def load_model(path: str | os.PathLike[str], *, max_bytes: int | None = None) ->
     max_bytes : int, optional
         Size cap (default ``$MANIPULABILITY_MAX_MODEL_BYTES``, else
         :data:`MAX_FILE_BYTES`).
+    parameters : mapping of str to float, optional
+        Values overriding the file's ``[parameters]`` (see :func:`loads_model`).
 
     Raises
     ------
@@ -969,7 +1091,13 @@ def load_model(path: str | os.PathLike[str], *, max_bytes: int | None = None) ->
         See :func:`loads_model`; also for an unknown suffix, a file that cannot be read,
         is not a regular file, is larger than the cap, or is not UTF-8 text.
     """
-    p = Path(path)
+    text, fmt, cap = _read_text(Path(path), max_bytes)
+    return loads_model(text, format=fmt, source=str(path), max_bytes=cap,
+                       parameters=parameters)
+
+
+def _read_text(p: Path, max_bytes: int | None) -> tuple[str, str, int]:
+    """The text of a model file, its format (from the suffix) and the size cap."""
     fmt = {".toml": "toml", ".yaml": "yaml", ".yml": "yaml"}.get(p.suffix.lower())
     if fmt is None:
         raise ModelError(f"{p}: unknown model-file suffix {_short(p.suffix)}; expected .toml, "
@@ -984,7 +1112,7 @@ def load_model(path: str | os.PathLike[str], *, max_bytes: int | None = None) ->
         raise ModelError(f"{p}:{line}: the model file is not UTF-8 text (byte "
                          f"0x{raw[start]:02x} at offset {start} cannot be decoded); "
                          "save it as UTF-8") from None
-    return loads_model(text, format=fmt, source=str(p), max_bytes=cap)
+    return text, fmt, cap
 
 
 def _toml_str(text: str) -> str:
@@ -1099,16 +1227,27 @@ class ModelFile:
         Whether the file says the configuration closes every loop (else it is an
         initial guess of the assembly).
     source : str
+    parameters : mapping of str to float
+        The parameter values the mechanism was built with (the file's
+        ``[parameters]`` with the overrides applied); read-only, empty when the file
+        declares none.
+    bounds : mapping of str to (float or None, float or None)
+        Each parameter's declared ``(lower, upper)`` (None where not declared).
     """
 
-    __slots__ = ("assembled", "configuration", "mechanism", "source")
+    __slots__ = ("assembled", "bounds", "configuration", "mechanism", "parameters", "source")
 
     def __init__(self, mechanism: Mechanism, configuration: np.ndarray | None,
-                 assembled: bool, source: str) -> None:
+                 assembled: bool, source: str, *,
+                 parameters: Mapping[str, float] | None = None,
+                 bounds: Mapping[str, Bounds] | None = None) -> None:
         self.mechanism = mechanism
         self.configuration = configuration
         self.assembled = assembled
         self.source = source
+        self.parameters: Mapping[str, float] = MappingProxyType(dict(parameters or {}))
+        self.bounds: Mapping[str, Bounds] = MappingProxyType(
+            {k: (bounds or {}).get(k, (None, None)) for k in self.parameters})
 
     def default_configuration(self) -> np.ndarray:
         """The configuration to analyse at when none is given: the file's when it
@@ -1147,35 +1286,19 @@ def _read_configuration(data: Any, mech: Mechanism, ctx: _Ctx
     return q, assembled
 
 
-def _configuration_of(text: str, format: str, source: str, mech: Mechanism
-                      ) -> tuple[np.ndarray | None, bool]:
-    """The ``[configuration]`` of a text ``loads_model`` has already accepted."""
-    if format == "toml":
-        try:
-            import tomllib
-        except ModuleNotFoundError:  # pragma: no cover - Python 3.10
-            import tomli as tomllib  # type: ignore[no-redef, unused-ignore]
-        return _read_configuration(tomllib.loads(text), mech, _Ctx(source, _toml_lines(text)))
-    import yaml
-
-    node = yaml.compose(text, Loader=yaml.SafeLoader)
-    return _read_configuration(yaml.safe_load(text), mech,
-                               _Ctx(source, _yaml_lines(node), "yaml"))
+def loads_model_file(text: str, *, format: str = "toml", source: str = "<string>",
+                     max_bytes: int | None = None,
+                     parameters: Mapping[str, float] | None = None) -> ModelFile:
+    """Parse a model description with its ``[configuration]`` and the parameter values
+    it was built with (errors as :func:`loads_model`, and a malformed configuration
+    names its key path)."""
+    return _load(text, format, source, max_bytes, parameters, configuration=True)
 
 
-def loads_model_file(text: str, *, format: str = "toml", source: str = "<string>") -> ModelFile:
-    """Parse a model description with its ``[configuration]`` (errors as
-    :func:`loads_model`, and a malformed configuration names its key path)."""
-    mech = loads_model(text, format=format, source=source)
-    q, assembled = _configuration_of(text, format, source, mech)
-    return ModelFile(mech, q, assembled, source)
-
-
-def read_model(path: str | os.PathLike[str]) -> ModelFile:
-    """Read a model file with its configuration (:class:`ModelFile`); errors as
-    :func:`load_model`."""
-    p = Path(path)
-    mech = load_model(p)
-    fmt = "toml" if p.suffix.lower() == ".toml" else "yaml"
-    q, assembled = _configuration_of(p.read_text(encoding="utf-8"), fmt, str(p), mech)
-    return ModelFile(mech, q, assembled, str(p))
+def read_model(path: str | os.PathLike[str], *, max_bytes: int | None = None,
+               parameters: Mapping[str, float] | None = None) -> ModelFile:
+    """Read a model file with its configuration and parameters (:class:`ModelFile`);
+    errors as :func:`load_model`."""
+    text, fmt, cap = _read_text(Path(path), max_bytes)
+    return loads_model_file(text, format=fmt, source=str(path), max_bytes=cap,
+                            parameters=parameters)

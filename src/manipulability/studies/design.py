@@ -6,8 +6,9 @@ what a workspace point is, and optionally a closed-form configuration of the
 points — so any mechanism constructor becomes a design space. The built-in
 families (:data:`FAMILIES`) wrap the library's constructors: the five-bar's link
 lengths, the symmetric 6-6 Gough–Stewart platform's radii and angles. A model file
-that declares named parameters plugs in the same way (``Family(build=lambda **p:
-load_model(path, parameters=p), ...)``) once the model-file format has them.
+that declares ``[parameters]`` with bounds plugs in the same way
+(:meth:`Family.from_model_file`: its constructor is ``load_model(path,
+parameters=p)``, its points are assembled from the file's configuration).
 
 :func:`evaluate_design` scores one design over a workspace (one batched evaluation
 of all its points), :func:`scan` scores a grid of designs (the brute-force check),
@@ -18,6 +19,7 @@ workspace reachable" (an infeasible design scores ``-inf``).
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -120,6 +122,95 @@ class Family:
 
     def mechanism(self, x: Mapping[str, float] | None = None) -> Any:
         return self.build(**self.values(x))
+
+    @classmethod
+    def from_model_file(cls, path: str | os.PathLike[str], free: Sequence[str] | None = None,
+                        *, over: str = "task", name: str | None = None) -> Family:
+        """The family of a model file's ``[parameters]`` (docs/models.md, "Parameters").
+
+        Parameters
+        ----------
+        path : path
+            A model file; each parameter of the family needs both bounds declared
+            (``name = { value = ..., lower = ..., upper = ... }``); its value is the
+            default.
+        free : sequence of str, optional
+            The parameters of the family (default: every parameter with both bounds);
+            the others keep the file's values.
+        over : {"task", "active"}
+            What a workspace point is.
+        name : str, optional
+            Default: the file's path.
+
+        Returns
+        -------
+        Family
+            ``build(**p)`` is ``load_model(path, parameters=p)``; workspace points are
+            assembled from the file's ``[configuration]`` at those parameters (or the
+            default configuration when it has none).
+
+        Raises
+        ------
+        ModelError
+            The file cannot be read.
+        InputError
+            An unknown name in ``free``, a parameter without both bounds, or none at
+            all.
+        """
+        from ..modelfile import read_model
+
+        check_choice(over, ("task", "active"), "over")
+        mf = read_model(path)
+        declared = dict(mf.bounds)
+        if free is None:
+            names = tuple(k for k, (lo, hi) in declared.items()
+                          if lo is not None and hi is not None)
+            if not names:
+                raise InputError(f"{path}: no parameter with both bounds (lower, upper) to "
+                                 "design; declare name = { value = ..., lower = ..., upper = "
+                                 "... } under [parameters]")
+        else:
+            names = tuple(free)
+            for n in names:
+                if n not in declared:
+                    raise InputError(f"{path}: unknown parameter {n!r}; the file declares: "
+                                     f"{', '.join(declared) or 'none'}")
+                lo, hi = declared[n]
+                if lo is None or hi is None:
+                    raise InputError(f"{path}: parameter {n!r} needs both bounds (lower, "
+                                     "upper) to be designed")
+        params = tuple(Parameter(n, float(declared[n][0] or 0.0), float(declared[n][1] or 0.0),
+                                 float(mf.parameters[n])) for n in names)
+        return cls(name or str(path), params, _FileBuild(str(path)), over,
+                   guess=_FileGuess(str(path)),
+                   description=f"model file {path} ({mf.mechanism.name})")
+
+
+class _FileBuild:
+    """Picklable constructor of a model-file family: ``load_model(path, parameters=p)``."""
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+
+    def __call__(self, **values: float) -> Any:
+        from ..modelfile import load_model
+
+        return load_model(self.path, parameters=values)
+
+
+class _FileGuess:
+    """Picklable assembly guess of a model-file family: the file's configuration at the
+    design's parameters."""
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+
+    def __call__(self, mech: Any, values: dict[str, float]) -> FloatArray:
+        from ..modelfile import read_model
+
+        mf = read_model(self.path, parameters=values)
+        return mf.configuration if mf.configuration is not None else \
+            mf.default_configuration()
 
 
 def _five_bar_build(*, base: float, proximal: float, distal: float) -> Any:
