@@ -212,3 +212,24 @@ def test_from_model_file_refuses_parameters_it_cannot_design(tmp_path):
     with pytest.raises(InputError, match="unknown parameter 'l9'"):
         D.Family.from_model_file(path, free=("l9",))
     assert D.Family.from_model_file(path).names == ("l2",)
+
+
+def test_manip_design_reads_a_model_file(capsys, tmp_path):
+    import json
+
+    from manipulability.cli import main
+
+    argv = ["--free", "distal", "--disc", "0,1.3,0.2", "--maxiter", "3", "--popsize", "4",
+            "--format", "json"]
+    assert main(["design", str(FIVE_BAR), *argv]) == 0
+    mine = json.loads(capsys.readouterr().out)
+    assert main(["design", "five-bar", *argv]) == 0
+    ref = json.loads(capsys.readouterr().out)
+    assert mine["optimum"]["distal"] == pytest.approx(ref["optimum"]["distal"], abs=1e-6)
+    assert mine["value"] == pytest.approx(ref["value"], abs=1e-9)
+    path = tmp_path / "p.toml"
+    path.write_text(PENDULUM.replace("l2 = { value = 0.5, lower = 0.1, upper = 1.0 }",
+                                     "l2 = 0.5"))
+    assert main(["design", str(path), "--disc", "0,1,0.1"]) == 2
+    err = capsys.readouterr().err
+    assert "no parameter with both bounds" in err and err.count("\n") == 1

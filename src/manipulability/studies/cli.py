@@ -129,9 +129,11 @@ def add_parsers(sub: Any) -> None:
         epilog="examples:\n"
                "  manip design five-bar --free proximal,distal --disc 0,1.3,0.3 "
                "--plot design.png\n"
+               "  manip design my-five-bar.toml --free distal --disc 0,1.3,0.3\n"
                "  manip design gough-stewart-6-6 --objective gci --free "
                "platform_radius,platform_half_angle --box '-0.2,-0.2,0.8;0.2,0.2,1.2;3'")
-    d.add_argument("model", help="design family (five-bar, gough-stewart-6-6)")
+    d.add_argument("model", help="design family (five-bar, gough-stewart-6-6), or a model "
+                                 "file whose [parameters] have bounds")
     d.add_argument("--free", type=_names, default=None,
                    help="parameters to optimise (default: all)")
     d.add_argument("--fix", type=_axis, action="append", default=[], metavar="NAME=VALUE")
@@ -347,11 +349,14 @@ def _path(args: argparse.Namespace) -> int:
 def _design(args: argparse.Namespace) -> int:
     from . import design as D
 
-    if args.model not in D.FAMILIES:
+    if args.model in D.FAMILIES:
+        fam = D.family(args.model)
+    elif Path(args.model).suffix.lower() in (".toml", ".yaml", ".yml"):
+        fam = D.Family.from_model_file(args.model)   # its [parameters] with bounds
+    else:
         raise UsageError(f"manip design: error: unknown design family {args.model!r}; expected "
-                         f"one of: {', '.join(D.FAMILIES)} (model files will declare "
-                         "parameters in a later format version)")
-    fam = D.family(args.model)
+                         f"one of: {', '.join(D.FAMILIES)}, or a model file (.toml, .yaml) "
+                         "that declares [parameters] with bounds")
     if (args.disc is None) == (args.box is None):
         raise UsageError("manip design: error: give the workspace as --disc X,Y,R or --box "
                          "'LOW;HIGH[;N]' (one of them)")
