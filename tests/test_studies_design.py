@@ -63,3 +63,26 @@ def test_infeasible_designs_and_errors():
         D.evaluate_design(fam, {"width": 1.0}, far)
     with pytest.raises(InputError, match="unknown design family"):
         D.family("six-bar")
+
+
+def test_force_capability_objective_is_the_force_ellipsoid_extent():
+    """Independent check: with unit-norm actuator torques the largest task wrench along
+    a unit direction u is 1 / |J̄ᵀ u| (τ = J̄ᵀ f, eq. 27), here on the five-bar at every
+    workspace point, assembled one by one."""
+    from manipulability.multibody import library as lib
+
+    fam = D.family("five-bar")
+    ws = D.disc((0.0, 1.3), 0.2, rings=2, per_ring=6)
+    dirs = np.array([[1.0, 0.0], [0.6, 0.8]])
+    got = D.evaluate_design(fam, None, ws, objective="force-capability", directions=dirs)
+    mech = lib.five_bar()
+    q0 = lib.five_bar_configuration(mech, (0.0, 1.3))
+    worst = np.inf
+    for p in ws:
+        q = mech.assemble_task(q0, position=(p[0], p[1], 0.0)).q
+        jbar = mech.analyze(q).jbar
+        for u in dirs:
+            worst = min(worst, 1.0 / np.linalg.norm(jbar.T @ u))
+    assert got == pytest.approx(worst, rel=1e-9)
+    with pytest.raises(InputError, match="directions"):
+        D.evaluate_design(fam, None, ws, objective="force-capability", directions=[[1, 0, 0]])

@@ -141,7 +141,11 @@ def add_parsers(sub: Any) -> None:
     d.add_argument("--disc", type=_floats, default=None, metavar="X,Y,R")
     d.add_argument("--box", default=None, metavar="LOW;HIGH[;N]")
     d.add_argument("--objective", default="worst-isotropy",
-                   choices=("worst-isotropy", "mean-isotropy", "gci", "unstable-margin"))
+                   choices=("worst-isotropy", "mean-isotropy", "gci", "unstable-margin",
+                            "force-capability"))
+    d.add_argument("--directions", default=None, metavar="U1;U2;…",
+                   help="force-capability: task-wrench directions, components comma "
+                        "separated, directions separated by ';' (default the task's axes)")
     d.add_argument("--allow-unstable", action="store_true",
                    help="do not reject designs with an unstable point in the workspace")
     d.add_argument("--allow-unreachable", action="store_true",
@@ -378,10 +382,17 @@ def _design(args: argparse.Namespace) -> int:
     if len(bounds) != len(args.bounds):
         raise UsageError("manip design: error: --bounds needs NAME=LOW:HIGH")
     scan = args.scan if args.scan is not None else (21 if plot is not None else None)
+    directions = None
+    if args.directions is not None:
+        try:
+            directions = [_floats(part) for part in args.directions.split(";") if part.strip()]
+        except (ValueError, argparse.ArgumentTypeError) as exc:
+            raise UsageError(f"manip design: error: --directions: {exc}") from None
     study = D.optimize(fam, ws, objective=args.objective, free=args.free, fixed=fixed,
                        bounds=bounds, forbid_unstable=not args.allow_unstable,
                        require_reachable=not args.allow_unreachable, maxiter=args.maxiter,
-                       popsize=args.popsize, seed=args.seed, scan_points=scan)
+                       popsize=args.popsize, seed=args.seed, scan_points=scan,
+                       directions=directions)
     if plot is not None:
         from matplotlib.figure import Figure
 

@@ -56,6 +56,10 @@ OBJECTIVES = {
     "unstable-margin": "the smallest distance to an unstable singularity over the workspace, "
                        "as the normalised smallest singular value σ_r/σ₁ of the unstable "
                        "indicator",
+    "force-capability": "the smallest extent of the force ellipsoid along the given task "
+                        "directions (default the task's coordinate axes) over the workspace: "
+                        "the task wrench resisted in each direction with unit-norm actuator "
+                        "torques",
 }
 
 
@@ -338,10 +342,29 @@ class _Score:
     reachable: NDArray[np.bool_]
     unstable: NDArray[np.bool_]
     margin: FloatArray
+    force: FloatArray | None = None
+
+
+def _force_capability(res: Any, directions: ArrayLike | None, ok: NDArray[np.bool_]
+                      ) -> FloatArray:
+    """Per point: the smallest extent of the force ellipsoid along ``directions``
+    (rows, task-wrench components; default the coordinate axes)."""
+    fe = res.force_ellipsoid
+    m = int(np.asarray(fe.lengths).shape[-1])
+    dirs = np.eye(m) if directions is None else check_finite_array(directions, "directions")
+    dirs = np.atleast_2d(dirs)
+    if dirs.shape[-1] != m or np.any(np.linalg.norm(dirs, axis=-1) == 0.0):
+        raise InputError(f"directions must be non-zero rows of {m} task-wrench components; got "
+                         f"shape {dirs.shape}")
+    batch = ok.shape
+    radii = np.stack([np.asarray(fe.radius(np.broadcast_to(u, (*batch, m))), dtype=float)
+                      for u in dirs], axis=-1)
+    return np.where(ok, np.nan_to_num(radii.min(axis=-1), nan=0.0, posinf=np.inf), 0.0)
 
 
 def _workspace(fam: Family, values: dict[str, float], points: FloatArray,
-               analyze_kwargs: dict[str, Any]) -> _Score:
+               analyze_kwargs: dict[str, Any], directions: ArrayLike | None = None,
+               force: bool = False) -> _Score:
     mech = fam.build(**values)
     if fam.configure is not None:
         q, ok = fam.configure(mech, points, values)
@@ -361,22 +384,28 @@ def _workspace(fam: Family, values: dict[str, float], points: FloatArray,
         margin = np.where(ok, s[:, r - 1] / np.maximum(s[:, 0], 1e-300), 0.0)
     else:
         margin = np.where(ok, 1.0, 0.0)
-    return _Score(np.nan_to_num(iso, nan=0.0), ok, unstable, margin)
+    cap = _force_capability(res, directions, ok) if force else None
+    return _Score(np.nan_to_num(iso, nan=0.0), ok, unstable, margin, cap)
 
 
 def evaluate_design(fam: Family, x: Mapping[str, float] | None, workspace: ArrayLike, *,
                     objective: str = "worst-isotropy", forbid_unstable: bool = True,
                     require_reachable: bool = True,
-                    analyze_kwargs: dict[str, Any] | None = None) -> float:
+                    analyze_kwargs: dict[str, Any] | None = None,
+                    directions: ArrayLike | None = None) -> float:
     """The objective of one design over the workspace (``-inf`` when infeasible: an
     unstable point with ``forbid_unstable``, an unreachable one with
-    ``require_reachable``, a design the constructor refuses, or no reachable point)."""
+    ``require_reachable``, a design the constructor refuses, or no reachable point).
+    ``directions`` (rows of task-wrench components) are those of the
+    ``"force-capability"`` objective."""
     check_choice(objective, tuple(OBJECTIVES), "objective")
     pts = check_finite_array(workspace, "workspace")
     try:
-        sc = _workspace(fam, fam.values(x), pts, dict(analyze_kwargs or {}))
+        sc = _workspace(fam, fam.values(x), pts, dict(analyze_kwargs or {}), directions,
+                        force=objective == "force-capability")
     except InputError as exc:
-        if isinstance(exc, ManipulabilityError) and "no parameter" in str(exc):
+        if isinstance(exc, ManipulabilityError) and ("no parameter" in str(exc)
+                                                     or "directions" in str(exc)):
             raise
         return -np.inf
     except (ManipulabilityError, np.linalg.LinAlgError):
@@ -390,6 +419,9 @@ def evaluate_design(fam: Family, x: Mapping[str, float] | None, workspace: Array
         return float(sc.isotropy.mean())
     if objective == "gci":
         return float(sc.isotropy[sc.reachable].mean())
+    if objective == "force-capability":
+        assert sc.force is not None
+        return float(sc.force[sc.reachable].min())
     return float(sc.margin[sc.reachable].min())
 
 
@@ -480,7 +512,8 @@ def _free(fam: Family, free: Sequence[str] | None, fixed: Mapping[str, float] | 
 def scan(fam: Family, workspace: ArrayLike, *, grid: Mapping[str, ArrayLike],
          fixed: Mapping[str, float] | None = None, objective: str = "worst-isotropy",
          forbid_unstable: bool = True, require_reachable: bool = True,
-         analyze_kwargs: dict[str, Any] | None = None) -> DesignStudy:
+         analyze_kwargs: dict[str, Any] | None = None,
+         directions: ArrayLike | None = None) -> DesignStudy:
     """Brute force: the objective at every design of a grid over some parameters (the
     others at ``fixed`` or their defaults)."""
     names = tuple(grid)
@@ -488,7 +521,8 @@ def scan(fam: Family, workspace: ArrayLike, *, grid: Mapping[str, ArrayLike],
     axes = tuple(np.asarray(grid[n], dtype=float).reshape(-1) for n in names)
     obj = _Objective(fam, names, rest, check_finite_array(workspace, "workspace"),
                      {"objective": objective, "forbid_unstable": forbid_unstable,
-                      "require_reachable": require_reachable, "analyze_kwargs": analyze_kwargs})
+                      "require_reachable": require_reachable, "analyze_kwargs": analyze_kwargs,
+                      "directions": directions})
     mesh = np.stack([m.reshape(-1) for m in np.meshgrid(*axes, indexing="ij")], axis=-1)
     vals = np.array([obj.score(x) for x in mesh])
     if not np.any(np.isfinite(vals)):
@@ -505,7 +539,8 @@ def optimize(fam: Family, workspace: ArrayLike, *, objective: str = "worst-isotr
              forbid_unstable: bool = True, require_reachable: bool = True,
              maxiter: int = 60, popsize: int = 15, seed: int = 0, workers: Any = 1,
              scan_points: int | None = None,
-             analyze_kwargs: dict[str, Any] | None = None) -> DesignStudy:
+             analyze_kwargs: dict[str, Any] | None = None,
+             directions: ArrayLike | None = None) -> DesignStudy:
     """Maximise a workspace objective over a family's parameters.
 
     SciPy's seeded ``differential_evolution`` (reproducible), polished by a local
@@ -545,7 +580,8 @@ def optimize(fam: Family, workspace: ArrayLike, *, objective: str = "worst-isotr
         raise InputError(f"workspace must have shape (N, d) with N >= 1; got {ws.shape}")
     obj = _Objective(fam, names, rest, ws,
                      {"objective": objective, "forbid_unstable": forbid_unstable,
-                      "require_reachable": require_reachable, "analyze_kwargs": analyze_kwargs})
+                      "require_reachable": require_reachable, "analyze_kwargs": analyze_kwargs,
+                      "directions": directions})
     history: list[float] = []
 
     def recorded(x: FloatArray) -> float:
@@ -568,7 +604,7 @@ def optimize(fam: Family, workspace: ArrayLike, *, objective: str = "worst-isotr
                                                                                 strict=True)}
         sc = scan(fam, ws, grid=grid, fixed=rest, objective=objective,
                   forbid_unstable=forbid_unstable, require_reachable=require_reachable,
-                  analyze_kwargs=analyze_kwargs)
+                  analyze_kwargs=analyze_kwargs, directions=directions)
         axes, vals = sc.scan_axes, sc.scan_values
     best = dict(zip(names, x.tolist(), strict=True))
     hist = np.asarray(history if history else [value], dtype=float)
