@@ -41,7 +41,13 @@ def test_print_of_an_analysis_is_the_report():
     system = models.get("planar-2r")
     res = system.analyze()
     text = str(res)
-    assert text == res.report() == format_analysis(res)
+    # titled by the system it came from (and it can show contact blocks); bare matrices
+    # give the same report without a title
+    assert text == res.report() == format_analysis(
+        res, title=f"{system.name}: {system.description}", system=system)
+    assert text.startswith("planar-2r: ")
+    bare = analyze(system.J_C, system.J_T, [0, 1], task_labels=system.task_labels)
+    assert str(bare) == format_analysis(bare) and bare.system is None
     assert "Velocity manipulability" in text and "Force manipulability" in text
     assert f"{float(res.velocity_ellipsoid.lengths[0]):.6g}" in text
     # force components are wrench components

@@ -305,7 +305,9 @@ class Analysis:
         task_labels: tuple[str, ...] | None,
         kind: tuple[str, str] = ("velocity", "force"),
         structure: ChainStructure | str | None = "auto",
+        system: Any = None,
     ) -> None:
+        self._system = system
         self._J_C = _ro(J_C)
         self._J_T = _ro(J_T)
         n = J_C.shape[-1]
@@ -382,7 +384,15 @@ class Analysis:
             np.array(self._J_C[idx]), np.array(self._J_T[idx]),
             self._active, active_weight=self._wa, task_weight=self._wt, rtol=self._rtol,
             task_labels=self._labels, kind=self._kind, structure=self._structure_arg,
+            system=None if self._system is None else self._system[index],
         )
+
+    @property
+    def system(self) -> Any:
+        """The :class:`~manipulability.system.System` analysed (``None`` for bare
+        matrices): its contact blocks let the report show hyperstatic forces as contact
+        wrenches, its name titles the report."""
+        return self._system
 
     @cached_property
     def _structure(self) -> ChainStructure | None:
@@ -897,7 +907,12 @@ class Analysis:
         from .report import format_analysis
 
         statics = None if load is None else self.statics(load)
-        return format_analysis(self, title=title, notes=notes, statics=statics)
+        sys_ = self._system
+        name = str(getattr(sys_, "name", None) or "")
+        if not title and name:
+            desc = str(getattr(sys_, "description", None) or "")
+            title = f"{name}: {desc}" if desc else name
+        return format_analysis(self, title=title, notes=notes, statics=statics, system=sys_)
 
     def __str__(self) -> str:
         return self.report()
@@ -1628,7 +1643,8 @@ def _analyze_checked(j_c: FloatArray, j_t: FloatArray, active: NDArray[np.bool_]
                      active_weight: ArrayLike | None = None,
                      task_weight: ArrayLike | None = None, rtol: float | None = None,
                      task_labels: Sequence[str] | None = None,
-                     structure: ChainStructure | str | None = "auto") -> Analysis:
+                     structure: ChainStructure | str | None = "auto",
+                     system: Any = None) -> Analysis:
     """:func:`analyze` of matrices already checked, broadcast and read-only (a
     :class:`~manipulability.system.System`'s): validated once, not copied again."""
     idx = check_active(active, j_c.shape[-1])
@@ -1637,7 +1653,7 @@ def _analyze_checked(j_c: FloatArray, j_t: FloatArray, active: NDArray[np.bool_]
     tol = check_rtol(rtol, DEFAULT_RTOL)
     labels = check_labels(task_labels, j_t.shape[-2], "task_labels")
     return Analysis(j_c, j_t, idx, active_weight=wa, task_weight=wt, rtol=tol,
-                    task_labels=labels, structure=structure)
+                    task_labels=labels, structure=structure, system=system)
 
 
 def manipulability_jacobian(J_C: ArrayLike, J_T: ArrayLike, active: Sequence[int] | ArrayLike,

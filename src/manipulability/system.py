@@ -330,7 +330,7 @@ class System:
         kwargs.setdefault("task_labels", self.task_labels)
         if "structure" not in kwargs:
             kwargs["structure"] = self.chains
-        return _analyze_checked(self.J_C, self.J_T, self.active, **kwargs)
+        return _analyze_checked(self.J_C, self.J_T, self.active, system=self, **kwargs)
 
     def with_task(self, J_T: ArrayLike, task_labels: Sequence[str] | None = None) -> System:
         """The same constraints and actuation with another task Jacobian."""
