@@ -107,27 +107,7 @@ def _kernel(jc: Any, inv_d: Any, jca: Any, rows: Any, cols: Any, chain_p: Any, s
         # S⁻¹ by LU with partial pivoting (S: the first n_s columns of red)
         lu = red[:, :n_s].copy()
         piv = np.arange(n_s)
-        ok = True
-        for j in range(n_s):
-            best = j
-            for i in range(j + 1, n_s):
-                if abs(lu[i, j]) > abs(lu[best, j]):
-                    best = i
-            if lu[best, j] == 0.0:
-                ok = False
-                break
-            if best != j:
-                for col in range(n_s):
-                    tmp = lu[j, col]
-                    lu[j, col] = lu[best, col]
-                    lu[best, col] = tmp
-                tp = piv[j]
-                piv[j] = piv[best]
-                piv[best] = tp
-            for i in range(j + 1, n_s):
-                lu[i, j] /= lu[j, j]
-                for col in range(j + 1, n_s):
-                    lu[i, col] -= lu[i, j] * lu[j, col]
+        ok = _lu(lu, piv, n_s)
         if not ok:
             inv_fro[c] = np.inf
             jc_fro[c] = np.sqrt(fro2)
@@ -423,31 +403,11 @@ def _regular_kernel(jc: Any, jt: Any, act: Any, pas: Any, rows: Any, chain_r: An
                 nred += 1
             jc_fro[c] = np.sqrt(fro2)
             # S⁻¹ by LU with partial pivoting
-            ok = True
             for i in range(n_s):
                 piv[i] = i
                 for j in range(n_s):
                     lu[i, j] = red[i, j]
-            for j in range(n_s):
-                best = j
-                for i in range(j + 1, n_s):
-                    if abs(lu[i, j]) > abs(lu[best, j]):
-                        best = i
-                if lu[best, j] == 0.0:
-                    ok = False
-                    break
-                if best != j:
-                    for col in range(n_s):
-                        tmp = lu[j, col]
-                        lu[j, col] = lu[best, col]
-                        lu[best, col] = tmp
-                    tp = piv[j]
-                    piv[j] = piv[best]
-                    piv[best] = tp
-                for i in range(j + 1, n_s):
-                    lu[i, j] /= lu[j, j]
-                    for col in range(j + 1, n_s):
-                        lu[i, col] -= lu[i, j] * lu[j, col]
+            ok = _lu(lu, piv, n_s)
             if not ok:
                 inv_fro[c] = np.inf
                 continue
@@ -528,6 +488,33 @@ def _regular_kernel(jc: Any, jt: Any, act: Any, pas: Any, rows: Any, chain_r: An
                     v_out[c, i, j] = vv[i, j]
 
 
+def _lu_factor(lu: Any, piv: Any, n_s: int) -> bool:  # pragma: no cover - compiled
+    """LU with partial pivoting of ``lu[:n_s, :n_s]`` in place (row swaps recorded in
+    ``piv``); False when a pivot is exactly zero (the matrix is singular)."""
+    for j in range(n_s):
+        best = j
+        for i in range(j + 1, n_s):
+            if abs(lu[i, j]) > abs(lu[best, j]):
+                best = i
+        if lu[best, j] == 0.0:
+            return False
+        if best != j:
+            for col in range(n_s):
+                tmp = lu[j, col]
+                lu[j, col] = lu[best, col]
+                lu[best, col] = tmp
+            tp = piv[j]
+            piv[j] = piv[best]
+            piv[best] = tp
+        for i in range(j + 1, n_s):
+            lu[i, j] /= lu[j, j]
+            for col in range(j + 1, n_s):
+                lu[i, col] -= lu[i, j] * lu[j, col]
+    return True
+
+
+#: the LU both kernels call (compiled lazily, on first use)
+_lu = numba.njit(cache=True)(_lu_factor) if AVAILABLE else _lu_factor
 #: the eigen-decomposition the kernel calls (compiled lazily, on first use)
 _eigh = numba.njit(cache=True)(_jacobi_eigh) if AVAILABLE else _jacobi_eigh
 _jitted_regular: Any = None
