@@ -66,29 +66,7 @@ def _kernel(jc: Any, inv_d: Any, jca: Any, rows: Any, cols: Any, chain_p: Any, s
                 for j in range(p + n_s):
                     fro2 += a[i, j] ** 2
             # Householder QR of the first p columns, applied to all
-            for j in range(p):
-                nrm = 0.0
-                for i in range(j, r):
-                    nrm += a[i, j] ** 2
-                nrm = np.sqrt(nrm)
-                if nrm == 0.0:
-                    continue
-                alpha = -nrm if a[j, j] >= 0 else nrm
-                v0 = a[j, j] - alpha
-                vnorm2 = v0 * v0
-                for i in range(j + 1, r):
-                    vnorm2 += a[i, j] ** 2
-                if vnorm2 == 0.0:
-                    continue
-                for col in range(j + 1, p + w):
-                    dot = v0 * a[j, col]
-                    for i in range(j + 1, r):
-                        dot += a[i, j] * a[i, col]
-                    f = 2.0 * dot / vnorm2
-                    a[j, col] -= f * v0
-                    for i in range(j + 1, r):
-                        a[i, col] -= f * a[i, j]
-                a[j, j] = alpha
+            _hh(a, r, p, p + w)
             for i in range(r):
                 for j in range(p + w):
                     tops[g, i, j] = a[i, j]
@@ -363,29 +341,7 @@ def _regular_kernel(jc: Any, jt: Any, act: Any, pas: Any, rows: Any, chain_r: An
                         a[i, p + n_s + j] = jca[ri, j]
                     for j in range(p + n_s):
                         fro2 += a[i, j] * a[i, j]
-                for j in range(p):         # Householder QR of the private columns
-                    nrm = 0.0
-                    for i in range(j, r):
-                        nrm += a[i, j] * a[i, j]
-                    nrm = np.sqrt(nrm)
-                    if nrm == 0.0:
-                        continue
-                    alpha = -nrm if a[j, j] >= 0 else nrm
-                    v0 = a[j, j] - alpha
-                    vnorm2 = v0 * v0
-                    for i in range(j + 1, r):
-                        vnorm2 += a[i, j] * a[i, j]
-                    if vnorm2 == 0.0:
-                        continue
-                    for col in range(j + 1, p + wdt):
-                        dot = v0 * a[j, col]
-                        for i in range(j + 1, r):
-                            dot += a[i, j] * a[i, col]
-                        f = 2.0 * dot / vnorm2
-                        a[j, col] -= f * v0
-                        for i in range(j + 1, r):
-                            a[i, col] -= f * a[i, j]
-                    a[j, j] = alpha
+                _hh(a, r, p, p + wdt)      # Householder QR of the private columns
                 for i in range(p):
                     for j in range(p + wdt):
                         tops[g, i, j] = a[i, j]
@@ -488,6 +444,34 @@ def _regular_kernel(jc: Any, jt: Any, act: Any, pas: Any, rows: Any, chain_r: An
                     v_out[c, i, j] = vv[i, j]
 
 
+def _householder(a: Any, r: int, p: int, ncols: int) -> None:  # pragma: no cover - compiled
+    """Householder QR of the first ``p`` columns of ``a[:r]``, applied in place to its
+    first ``ncols`` columns (R in the upper triangle; the reflectors are not kept)."""
+    for j in range(p):
+        nrm = 0.0
+        for i in range(j, r):
+            nrm += a[i, j] * a[i, j]
+        nrm = np.sqrt(nrm)
+        if nrm == 0.0:
+            continue
+        alpha = -nrm if a[j, j] >= 0 else nrm
+        v0 = a[j, j] - alpha
+        vnorm2 = v0 * v0
+        for i in range(j + 1, r):
+            vnorm2 += a[i, j] * a[i, j]
+        if vnorm2 == 0.0:
+            continue
+        for col in range(j + 1, ncols):
+            dot = v0 * a[j, col]
+            for i in range(j + 1, r):
+                dot += a[i, j] * a[i, col]
+            f = 2.0 * dot / vnorm2
+            a[j, col] -= f * v0
+            for i in range(j + 1, r):
+                a[i, col] -= f * a[i, j]
+        a[j, j] = alpha
+
+
 def _lu_factor(lu: Any, piv: Any, n_s: int) -> bool:  # pragma: no cover - compiled
     """LU with partial pivoting of ``lu[:n_s, :n_s]`` in place (row swaps recorded in
     ``piv``); False when a pivot is exactly zero (the matrix is singular)."""
@@ -513,6 +497,8 @@ def _lu_factor(lu: Any, piv: Any, n_s: int) -> bool:  # pragma: no cover - compi
     return True
 
 
+#: the Householder QR both kernels call (compiled lazily, on first use)
+_hh = numba.njit(cache=True)(_householder) if AVAILABLE else _householder
 #: the LU both kernels call (compiled lazily, on first use)
 _lu = numba.njit(cache=True)(_lu_factor) if AVAILABLE else _lu_factor
 #: the eigen-decomposition the kernel calls (compiled lazily, on first use)
