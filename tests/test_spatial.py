@@ -325,3 +325,21 @@ def test_nearest_rotation_projects_onto_so3() -> None:
     np.testing.assert_allclose(out, r, atol=1e-5)
     # a reflection is mapped to a proper rotation, not to itself
     assert np.linalg.det(sp.nearest_rotation(np.diag([1.0, 1.0, -1.0]))) > 0
+
+
+def test_quaternion_conversions_closed_form_and_round_trip() -> None:
+    # rotation by θ about z: q = (cos θ/2, 0, 0, sin θ/2) (w first), w >= 0 chosen
+    theta = 2.5
+    q = sp.quaternion_from_rotation(sp.rotation_about((0, 0, 1), theta))
+    np.testing.assert_allclose(q, [np.cos(theta / 2), 0, 0, np.sin(theta / 2)], atol=1e-15)
+    q_last = sp.quaternion_from_rotation(sp.rotation_about((0, 0, 1), -theta), scalar_first=False)
+    np.testing.assert_allclose(q_last, [0, 0, -np.sin(theta / 2), np.cos(theta / 2)], atol=1e-15)
+    rng = np.random.default_rng(7)
+    rots = sp.exp_rotation(rng.normal(size=(4, 2, 3)))
+    for first in (True, False):
+        back = sp.rotation_from_quaternion(sp.quaternion_from_rotation(rots, scalar_first=first),
+                                           scalar_first=first)
+        np.testing.assert_allclose(back, rots, atol=1e-14)
+    np.testing.assert_allclose(sp.rotation_from_quaternion([2.0, 0, 0, 0]), np.eye(3))
+    with pytest.raises(InputError, match="must not be zero"):
+        sp.rotation_from_quaternion([0.0, 0, 0, 0])

@@ -31,10 +31,12 @@ __all__ = [
     "nearest_rotation",
     "planar_twist_transform",
     "planar_wrench_transform",
+    "quaternion_from_rotation",
     "right_jacobian",
     "rotate_jacobian",
     "rotate_spatial",
     "rotation_about",
+    "rotation_from_quaternion",
     "shift_jacobian",
     "shift_twist",
     "shift_wrench",
@@ -754,3 +756,52 @@ def right_jacobian(twist: ArrayLike, *, check: bool = True) -> FloatArray:
     out[..., 3:, 3:] = jl
     out[..., 3:, :3] = q
     return out
+
+
+def quaternion_from_rotation(rotation: ArrayLike, *, scalar_first: bool = True) -> FloatArray:
+    """Unit quaternions of rotation matrices (SciPy's ``Rotation``), with ``w >= 0``.
+
+    Parameters
+    ----------
+    rotation : array_like, shape (*batch, 3, 3)
+    scalar_first : bool
+        ``(w, x, y, z)`` (MuJoCo's order, default) or ``(x, y, z, w)`` (Pinocchio's,
+        SciPy's).
+
+    Returns
+    -------
+    ndarray, shape (*batch, 4)
+    """
+    from scipy.spatial.transform import Rotation
+
+    r = check_rotation(rotation)
+    q = Rotation.from_matrix(r.reshape(-1, 3, 3)).as_quat().reshape(*r.shape[:-2], 4)
+    q = np.where(q[..., 3:] < 0.0, -q, q)            # one of ±q: the one with w >= 0
+    return np.asarray(q[..., [3, 0, 1, 2]] if scalar_first else q, dtype=np.float64)
+
+
+def rotation_from_quaternion(quaternion: ArrayLike, *, scalar_first: bool = True) -> FloatArray:
+    """Rotation matrices of quaternions (normalised first; SciPy's ``Rotation``).
+
+    Parameters
+    ----------
+    quaternion : array_like, shape (*batch, 4)
+        ``(w, x, y, z)`` when ``scalar_first`` (default), else ``(x, y, z, w)``.
+
+    Returns
+    -------
+    ndarray, shape (*batch, 3, 3)
+
+    Raises
+    ------
+    InputError
+        A zero quaternion.
+    """
+    from scipy.spatial.transform import Rotation
+
+    q = check_vector(quaternion, "quaternion", size=4)
+    if np.any(np.linalg.norm(q, axis=-1) == 0.0):
+        raise InputError("quaternion must not be zero")
+    xyzw = q[..., [1, 2, 3, 0]] if scalar_first else q
+    out = Rotation.from_quat(xyzw.reshape(-1, 4)).as_matrix()
+    return np.asarray(out.reshape(*q.shape[:-1], 3, 3), dtype=np.float64)

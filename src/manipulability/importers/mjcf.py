@@ -53,7 +53,13 @@ from numpy.typing import ArrayLike, NDArray
 from .._validation import readonly
 from ..errors import InputError, ModelError
 from ..multibody import TASK_COMPONENTS, Joint, LoopClosure, Mechanism, Task
-from ..spatial import exp_twist, log_transform, make_transform
+from ..spatial import (
+    exp_rotation,
+    log_rotation,
+    make_transform,
+    quaternion_from_rotation,
+    rotation_from_quaternion,
+)
 from ._model import ImportedModel, JointCoupling
 
 FloatArray = NDArray[np.float64]
@@ -73,28 +79,6 @@ def _mujoco() -> Any:
         raise ImportError("reading MJCF models needs the optional dependency 'mujoco'; "
                           "install it with pip install \"manipulability[mjcf]\"") from exc
     return mujoco
-
-
-def _quat_matrix(quat: ArrayLike) -> FloatArray:
-    w, x, y, z = np.asarray(quat, dtype=float) / np.linalg.norm(quat)
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
-
-
-def _rotvec(rot: FloatArray) -> FloatArray:
-    return np.asarray(log_transform(make_transform(rot))[:3])
-
-
-def _rotvec_matrix(phi: FloatArray) -> FloatArray:
-    return np.asarray(exp_twist(np.concatenate([phi, np.zeros(3)]))[:3, :3])
-
-
-def _quat_from_matrix(rot: FloatArray) -> FloatArray:
-    mujoco = _mujoco()
-    q = np.zeros(4)
-    mujoco.mju_mat2Quat(q, np.ascontiguousarray(rot, dtype=float).ravel())
-    return q
 
 
 def _name(mujoco: Any, m: Any, kind: Any, i: int, fallback: str) -> str:
@@ -186,7 +170,7 @@ def load_mjcf(source: Any, *, task_site: str | None = None, task_body: str | Non
     for b in range(1, m.nbody):
         bname = body_names[b]
         parent = body_names[int(m.body_parentid[b])]
-        t_pb = make_transform(_quat_matrix(m.body_quat[b]), m.body_pos[b])
+        t_pb = make_transform(rotation_from_quaternion(m.body_quat[b]), m.body_pos[b])
         jids = list(range(int(m.body_jntadr[b]), int(m.body_jntadr[b]) + int(m.body_jntnum[b])))
         if not jids:
             bodies.append(bname)
@@ -204,7 +188,7 @@ def load_mjcf(source: Any, *, task_site: str | None = None, task_body: str | Non
             is_active = jname in wanted
             if kind == jt.mjJNT_HINGE:
                 ref = float(m.qpos0[qa])
-                origin = pose @ anchor @ make_transform(_rotvec_matrix(-ref * axis))
+                origin = pose @ anchor @ make_transform(exp_rotation(-ref * axis))
                 joints.append(Joint(jname, "revolute", prev, child, origin, axis,
                                     active=is_active, child_origin=anchor))
                 typ, dof, q0j = "hinge", 1, [ref]
@@ -221,7 +205,7 @@ def load_mjcf(source: Any, *, task_site: str | None = None, task_body: str | Non
                 joints.append(Joint(jname, "spherical", prev, child, pose @ anchor,
                                     child_origin=anchor))
                 typ, dof = "ball", 3
-                q0j = list(_rotvec(_quat_matrix(m.qpos0[qa:qa + 4])))
+                q0j = list(log_rotation(rotation_from_quaternion(m.qpos0[qa:qa + 4])))
             elif kind == jt.mjJNT_FREE:
                 if prev != GROUND or k:
                     raise ModelError(f"joint {jname!r}: a free joint must be the only joint "
@@ -230,7 +214,7 @@ def load_mjcf(source: Any, *, task_site: str | None = None, task_body: str | Non
                     raise ModelError(f"joint {jname!r}: a free joint cannot be active")
                 joints.append(Joint(jname, "floating", prev, child))
                 typ, dof = "free", 6
-                q0j = [*_rotvec(_quat_matrix(m.qpos0[qa + 3:qa + 7])), *m.qpos0[qa:qa + 3]]
+                q0j = [*log_rotation(rotation_from_quaternion(m.qpos0[qa + 3:qa + 7])), *m.qpos0[qa:qa + 3]]
             else:  # pragma: no cover - MuJoCo has four joint types
                 raise ModelError(f"joint {jname!r}: unknown MuJoCo joint type {kind}")
             meta_joints.append((jname, typ, qa, int(m.jnt_dofadr[j]), column))
@@ -315,15 +299,15 @@ def _equalities(mujoco: Any, m: Any, body_names: list[str], joint_names: list[st
         if kind in (eq.mjEQ_CONNECT, eq.mjEQ_WELD):
             if sites:
                 b1, b2 = int(m.site_bodyid[o1]), int(m.site_bodyid[o2])
-                f1 = make_transform(_quat_matrix(m.site_quat[o1]), m.site_pos[o1])
-                f2 = make_transform(_quat_matrix(m.site_quat[o2]), m.site_pos[o2])
+                f1 = make_transform(rotation_from_quaternion(m.site_quat[o1]), m.site_pos[o1])
+                f2 = make_transform(rotation_from_quaternion(m.site_quat[o2]), m.site_pos[o2])
             else:
                 b1, b2 = o1, o2
                 if kind == eq.mjEQ_CONNECT:
                     f1 = make_transform(np.eye(3), data[0:3])
                     f2 = make_transform(np.eye(3), data[3:6])
                 else:
-                    f1 = make_transform(_quat_matrix(data[6:10]), data[3:6])
+                    f1 = make_transform(rotation_from_quaternion(data[6:10]), data[3:6])
                     f2 = make_transform(np.eye(3), data[0:3])
             n1, n2 = body_names[b1], body_names[b2]
             if kind == eq.mjEQ_CONNECT:
@@ -371,10 +355,10 @@ def qpos_from_q(model: ImportedModel, q: ArrayLike) -> FloatArray:
         if typ in ("hinge", "slide"):
             out[qa] = qq[c]
         elif typ == "ball":
-            out[qa:qa + 4] = _quat_from_matrix(_rotvec_matrix(qq[c:c + 3]))
+            out[qa:qa + 4] = quaternion_from_rotation(exp_rotation(qq[c:c + 3]))
         else:
             out[qa:qa + 3] = qq[c + 3:c + 6]
-            out[qa + 3:qa + 7] = _quat_from_matrix(_rotvec_matrix(qq[c:c + 3]))
+            out[qa + 3:qa + 7] = quaternion_from_rotation(exp_rotation(qq[c:c + 3]))
     return out
 
 
@@ -386,9 +370,9 @@ def q_from_qpos(model: ImportedModel, qpos: ArrayLike) -> FloatArray:
         if typ in ("hinge", "slide"):
             out[c] = qp[qa]
         elif typ == "ball":
-            out[c:c + 3] = _rotvec(_quat_matrix(qp[qa:qa + 4]))
+            out[c:c + 3] = log_rotation(rotation_from_quaternion(qp[qa:qa + 4]))
         else:
-            out[c:c + 3] = _rotvec(_quat_matrix(qp[qa + 3:qa + 7]))
+            out[c:c + 3] = log_rotation(rotation_from_quaternion(qp[qa + 3:qa + 7]))
             out[c + 3:c + 6] = qp[qa:qa + 3]
     return out
 
@@ -402,8 +386,8 @@ def velocity_map(model: ImportedModel, q: ArrayLike) -> FloatArray:
         if typ in ("hinge", "slide"):
             out[da, c] = 1.0
         elif typ == "ball":
-            out[da:da + 3, c:c + 3] = _rotvec_matrix(qq[c:c + 3]).T
+            out[da:da + 3, c:c + 3] = exp_rotation(qq[c:c + 3]).T
         else:
             out[da:da + 3, c + 3:c + 6] = np.eye(3)
-            out[da + 3:da + 6, c:c + 3] = _rotvec_matrix(qq[c:c + 3]).T
+            out[da + 3:da + 6, c:c + 3] = exp_rotation(qq[c:c + 3]).T
     return readonly(out)

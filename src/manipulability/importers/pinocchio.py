@@ -41,7 +41,12 @@ from numpy.typing import ArrayLike, NDArray
 from .._validation import readonly
 from ..errors import InputError, ModelError
 from ..multibody import TASK_COMPONENTS, Joint, LoopClosure, Mechanism, Task
-from ..spatial import exp_twist, log_transform, make_transform
+from ..spatial import (
+    exp_rotation,
+    log_rotation,
+    quaternion_from_rotation,
+    rotation_from_quaternion,
+)
 from ._model import ImportedModel
 
 FloatArray = NDArray[np.float64]
@@ -51,14 +56,6 @@ __all__ = ["GROUND", "from_pinocchio", "pinocchio_q", "q_from_pinocchio", "veloc
 #: Ground body of an imported Pinocchio model (Pinocchio's universe).
 GROUND = "universe"
 _AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
-
-
-def _rotvec(rot: FloatArray) -> FloatArray:
-    return np.asarray(log_transform(make_transform(rot))[:3])
-
-
-def _rotmat(phi: FloatArray) -> FloatArray:
-    return np.asarray(exp_twist(np.concatenate([phi, np.zeros(3)]))[:3, :3])
 
 
 def _joint_kind(jm: Any, name: str) -> tuple[str, str, Any]:
@@ -216,23 +213,6 @@ def _table(model: ImportedModel) -> tuple[tuple[str, str, int, int, int], ...]:
     return tuple(model.metadata["joints"])
 
 
-def _quat_xyzw(rot: FloatArray) -> FloatArray:
-    """Pinocchio's quaternion ``(x, y, z, w)`` of a rotation matrix."""
-    phi = _rotvec(rot)
-    angle = float(np.linalg.norm(phi))
-    if angle < 1e-300:
-        return np.array([0.0, 0.0, 0.0, 1.0])
-    axis = phi / angle
-    return np.concatenate([np.sin(angle / 2) * axis, [np.cos(angle / 2)]])
-
-
-def _matrix_xyzw(q: FloatArray) -> FloatArray:
-    x, y, z, w = q / np.linalg.norm(q)
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
-
-
 def pinocchio_q(model: ImportedModel, q: ArrayLike) -> FloatArray:
     """Pinocchio's configuration vector (shape ``(nq,)``) of our coordinates ``q``."""
     qq = np.asarray(q, dtype=float)
@@ -243,10 +223,10 @@ def pinocchio_q(model: ImportedModel, q: ArrayLike) -> FloatArray:
         elif tag == "rub":
             out[iq:iq + 2] = np.cos(qq[c]), np.sin(qq[c])
         elif tag == "sph":
-            out[iq:iq + 4] = _quat_xyzw(_rotmat(qq[c:c + 3]))
+            out[iq:iq + 4] = quaternion_from_rotation(exp_rotation(qq[c:c + 3]), scalar_first=False)
         else:
             out[iq:iq + 3] = qq[c + 3:c + 6]
-            out[iq + 3:iq + 7] = _quat_xyzw(_rotmat(qq[c:c + 3]))
+            out[iq + 3:iq + 7] = quaternion_from_rotation(exp_rotation(qq[c:c + 3]), scalar_first=False)
     return out
 
 
@@ -260,9 +240,9 @@ def q_from_pinocchio(model: ImportedModel, q_pin: ArrayLike) -> FloatArray:
         elif tag == "rub":
             out[c] = np.arctan2(qp[iq + 1], qp[iq])
         elif tag == "sph":
-            out[c:c + 3] = _rotvec(_matrix_xyzw(qp[iq:iq + 4]))
+            out[c:c + 3] = log_rotation(rotation_from_quaternion(qp[iq:iq + 4], scalar_first=False))
         else:
-            out[c:c + 3] = _rotvec(_matrix_xyzw(qp[iq + 3:iq + 7]))
+            out[c:c + 3] = log_rotation(rotation_from_quaternion(qp[iq + 3:iq + 7], scalar_first=False))
             out[c + 3:c + 6] = qp[iq:iq + 3]
     return out
 
@@ -275,9 +255,9 @@ def velocity_map(model: ImportedModel, q: ArrayLike) -> FloatArray:
         if tag in ("r", "p", "rub"):
             out[iv, c] = 1.0
         elif tag == "sph":
-            out[iv:iv + 3, c:c + 3] = _rotmat(qq[c:c + 3]).T
+            out[iv:iv + 3, c:c + 3] = exp_rotation(qq[c:c + 3]).T
         else:
-            rt = _rotmat(qq[c:c + 3]).T
+            rt = exp_rotation(qq[c:c + 3]).T
             out[iv:iv + 3, c + 3:c + 6] = rt
             out[iv + 3:iv + 6, c:c + 3] = rt
     return readonly(out)

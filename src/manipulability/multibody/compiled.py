@@ -39,7 +39,14 @@ from numpy.typing import NDArray
 
 from .._validation import PLANAR_MOTION_RTOL, readonly
 from ..errors import ModelError
-from ..spatial import exp_rotation, log_rotation, log_transform, right_jacobian, skew
+from ..spatial import (
+    exp_rotation,
+    invert_transform,
+    log_rotation,
+    log_transform,
+    right_jacobian,
+    skew,
+)
 
 if TYPE_CHECKING:
     from .core import Mechanism
@@ -56,14 +63,6 @@ JOINT_CODES: dict[str, int] = {
 }
 _PLANAR_IDX = np.array([2, 3, 4])
 _TASK_COMPONENTS = ("wx", "wy", "wz", "vx", "vy", "vz")
-
-
-def _inv(t: FloatArray) -> FloatArray:
-    """Inverse of one rigid 4×4 transform (compile time only)."""
-    out = np.eye(4)
-    out[:3, :3] = t[:3, :3].T
-    out[:3, 3] = -t[:3, :3].T @ t[:3, 3]
-    return out
 
 
 def _plane_basis(axis: FloatArray) -> FloatArray:
@@ -600,7 +599,7 @@ def compile_mechanism(mech: Mechanism) -> CompiledMechanism:
         joint_axis=readonly(stack([z if j.axis is None else j.axis for j in order], (3,))),
         joint_axis2=readonly(stack([z if j.axis2 is None else j.axis2 for j in order], (3,))),
         joint_origin=readonly(stack([j.origin for j in order], (4, 4))),
-        joint_child_origin_inv=readonly(stack([_inv(j.child_origin) for j in order], (4, 4))),
+        joint_child_origin_inv=readonly(stack([invert_transform(j.child_origin) for j in order], (4, 4))),
         joint_col=readonly(np.array([cols[j.name].start for j in order], dtype=ints)),
         joint_dof=readonly(np.array([j.dof for j in order], dtype=ints)),
         body_mask=readonly(mask),

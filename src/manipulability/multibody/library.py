@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import InputError
-from ..spatial import make_transform, rotation_about
+from ..spatial import log_rotation, make_transform, rotation_about
 from .core import Contact, Joint, LoopClosure, Mechanism, Task
 
 FloatArray = NDArray[np.float64]
@@ -325,12 +325,6 @@ def _universal_angles(direction: FloatArray) -> tuple[float, float]:
     return a, b
 
 
-def _rotvec(rot: FloatArray) -> FloatArray:
-    from ..spatial import log_transform
-
-    return log_transform(make_transform(rot))[:3]
-
-
 def gough_stewart_configuration(base: ArrayLike, platform: ArrayLike, position: ArrayLike,
                                 rotation: ArrayLike) -> FloatArray:
     """Closed-form coordinates of :func:`gough_stewart` with the platform at a pose
@@ -348,7 +342,7 @@ def gough_stewart_configuration(base: ArrayLike, platform: ArrayLike, position: 
         c += 3
         if i == 0:
             r_leg = rotation_about((1.0, 0.0, 0.0), a) @ rotation_about((0.0, 1.0, 0.0), bb)
-            q[c:c + 3] = _rotvec(r_leg.T @ rot)
+            q[c:c + 3] = log_rotation(r_leg.T @ rot)
             c += 3
     return q
 
@@ -528,9 +522,9 @@ def delta_configuration(position: ArrayLike, *, base_radius: float = 0.2,
             elbow = base_radius * radial + r_arm @ np.array([upper, sgn * mech_h, 0.0])
             wrist = p + platform_radius * radial + sgn * mech_h * tangent
             r_rod = _frame_z_to(elbow - wrist, np.zeros(3))[:3, :3]  # rod along its −z
-            q += list(_rotvec(r_arm.T @ r_rod))
+            q += list(log_rotation(r_arm.T @ r_rod))
             if i == 0 and sgn < 0:
-                q += list(_rotvec(r_rod.T @ rot))
+                q += list(log_rotation(r_rod.T @ rot))
     return np.array(q)
 
 
@@ -670,7 +664,7 @@ def _three_finger_tree(angles: ArrayLike, base_radius: float, lengths: ArrayLike
                      for k in (1, 2, 3)])
     centre = tips.mean(axis=0)
     rot_obj = np.eye(3) if rotation is None else np.asarray(rotation, dtype=float)
-    q_tree = np.concatenate([ang.ravel(), _rotvec(rot_obj), centre])
+    q_tree = np.concatenate([ang.ravel(), log_rotation(rot_obj), centre])
     return tree, q_tree, tips, centre
 
 
@@ -830,10 +824,10 @@ def octahedral_configuration(position: ArrayLike, rotation: ArrayLike, *,
     for i in range(6):
         dv = tips[i] - b[i]
         r_leg = _frame_z_to(dv, np.zeros(3))[:3, :3]
-        q[c:c + 3] = _rotvec(r_leg)
+        q[c:c + 3] = log_rotation(r_leg)
         q[c + 3] = float(np.linalg.norm(dv))
         c += 4
         if i == 0:
-            q[c:c + 3] = _rotvec(r_leg.T @ rot)
+            q[c:c + 3] = log_rotation(r_leg.T @ rot)
             c += 3
     return q
