@@ -40,6 +40,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+import analysis_cases  # the target cases and the naive loop (benchmarks/)
 import numpy as np
 
 import manipulability as mp
@@ -68,15 +69,6 @@ def stewart_workload(n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.n
 
 def random_workload(n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return rng.normal(size=(n, 6, 12)), rng.normal(size=(n, 3, 12)), np.arange(6)
-
-
-def loop_numpy(jc: np.ndarray, jt: np.ndarray, active: np.ndarray) -> list[np.ndarray]:
-    passive = np.setdiff1d(np.arange(jc.shape[-1]), active)
-    out = []
-    for c, t in zip(jc, jt, strict=True):
-        jbar = t[:, active] - t[:, passive] @ np.linalg.pinv(c[:, passive]) @ c[:, active]
-        out.append(np.linalg.svd(jbar, compute_uv=False))
-    return out
 
 
 def _reference() -> type:
@@ -166,8 +158,6 @@ def main() -> None:
                          "agree with the reference engine (timings not meaningful)")
     args = ap.parse_args()
     if args.targets or args.quick:
-        import analysis_cases
-
         analysis_cases.main(quick=args.quick, n=args.n if args.n != 2000 else None,
                             repeat=max(args.repeat, 1))
         return
@@ -201,7 +191,8 @@ def analysis_workloads(args: argparse.Namespace, rng: np.random.Generator) -> No
             np.testing.assert_allclose(b[i], mp.analyze(jc[i], jt[i], active).velocity_ellipsoid.lengths)
         t_b = _best(batched, args.repeat)
         t_l = _best(per_config, args.repeat)
-        t_n = _best(lambda jc=jc, jt=jt, active=active: loop_numpy(jc, jt, active), args.repeat)
+        naive = analysis_cases.naive_loop
+        t_n = _best(lambda jc=jc, jt=jt, active=active: naive(jc, jt, active), args.repeat)
         print(f"{name:20s} {t_b:12.4f} {t_l / t_b:13.1f}x {t_n / t_b:11.2f}x")
     print("ratios: baseline time / batched time (higher is better for the batched path)")
 
