@@ -191,8 +191,8 @@ def analysis_workloads(args: argparse.Namespace, rng: np.random.Generator) -> No
             np.testing.assert_allclose(b[i], mp.analyze(jc[i], jt[i], active).velocity_ellipsoid.lengths)
         t_b = _best(batched, args.repeat)
         t_l = _best(per_config, args.repeat)
-        naive = analysis_cases.naive_loop
-        t_n = _best(lambda jc=jc, jt=jt, active=active: naive(jc, jt, active), args.repeat)
+        t_n = _best(lambda jc=jc, jt=jt, active=active:
+                    analysis_cases.naive_loop(jc, jt, active), args.repeat)
         print(f"{name:20s} {t_b:12.4f} {t_l / t_b:13.1f}x {t_n / t_b:11.2f}x")
     print("ratios: baseline time / batched time (higher is better for the batched path)")
 
