@@ -91,18 +91,7 @@ def _kernel(jc: Any, inv_d: Any, jca: Any, rows: Any, cols: Any, chain_p: Any, s
             jc_fro[c] = np.sqrt(fro2)
             continue
         s_inv = np.zeros((n_s, n_s))
-        for e in range(n_s):
-            y = np.zeros(n_s)
-            for i in range(n_s):
-                acc = 1.0 if piv[i] == e else 0.0
-                for j in range(i):
-                    acc -= lu[i, j] * y[j]
-                y[i] = acc
-            for i in range(n_s - 1, -1, -1):
-                acc = y[i]
-                for j in range(i + 1, n_s):
-                    acc -= lu[i, j] * s_inv[j, e]
-                s_inv[i, e] = acc / lu[i, i]
+        _inverse(lu, piv, n_s, s_inv, np.zeros(n_s))
         inv2 = 0.0
         for i in range(n_s):
             for j in range(n_s):
@@ -367,17 +356,7 @@ def _regular_kernel(jc: Any, jt: Any, act: Any, pas: Any, rows: Any, chain_r: An
             if not ok:
                 inv_fro[c] = np.inf
                 continue
-            for e in range(n_s):
-                for i in range(n_s):
-                    acc = 1.0 if piv[i] == e else 0.0
-                    for j in range(i):
-                        acc -= lu[i, j] * yv[j]
-                    yv[i] = acc
-                for i in range(n_s - 1, -1, -1):
-                    acc = yv[i]
-                    for j in range(i + 1, n_s):
-                        acc -= lu[i, j] * s_inv[j, e]
-                    s_inv[i, e] = acc / lu[i, i]
+            _inverse(lu, piv, n_s, s_inv, yv)
             inv2 = 0.0
             for i in range(n_s):
                 for j in range(n_s):
@@ -499,6 +478,25 @@ def _lu_factor(lu: Any, piv: Any, n_s: int) -> bool:  # pragma: no cover - compi
 
 #: the Householder QR both kernels call (compiled lazily, on first use)
 _hh = numba.njit(cache=True)(_householder) if AVAILABLE else _householder
+def _lu_inverse(lu: Any, piv: Any, n_s: int, out: Any, y: Any) -> None:  # pragma: no cover
+    """``out[:n_s, :n_s]`` = the inverse of the matrix whose LU factors and row
+    permutation :func:`_lu_factor` left in ``lu`` and ``piv`` (``y``: scratch of length
+    ``n_s``)."""
+    for e in range(n_s):
+        for i in range(n_s):
+            acc = 1.0 if piv[i] == e else 0.0
+            for j in range(i):
+                acc -= lu[i, j] * y[j]
+            y[i] = acc
+        for i in range(n_s - 1, -1, -1):
+            acc = y[i]
+            for j in range(i + 1, n_s):
+                acc -= lu[i, j] * out[j, e]
+            out[i, e] = acc / lu[i, i]
+
+
+#: the inverse from LU factors both kernels call (compiled lazily, on first use)
+_inverse = numba.njit(cache=True)(_lu_inverse) if AVAILABLE else _lu_inverse
 #: the LU both kernels call (compiled lazily, on first use)
 _lu = numba.njit(cache=True)(_lu_factor) if AVAILABLE else _lu_factor
 #: the eigen-decomposition the kernel calls (compiled lazily, on first use)
