@@ -66,7 +66,7 @@ draw_polygon(velocity_polytope(s), center=tp, scale=0.5, ax=ax, color="tab:blue"
              inf_length=1.3, label="velocity polytope (unbounded along the unstable direction)")
 draw_polygon(force_polytope(s), center=tp, scale=0.5, ax=ax, color="tab:red",
              label="force polytope (flat: no force along it)")
-ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), fontsize=8)
+ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=8)
 ax.figure.savefig(out / "polytope_3rpr_fig7.png", dpi=110)
 
 ax = planar("two-finger-grasp", "two-finger bar: force polytope with and without\n"
