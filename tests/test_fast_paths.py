@@ -388,3 +388,14 @@ def test_random_chain_mechanisms_on_the_fused_compiled_path(mech):
             del os.environ["MANIPULABILITY_NUMBA"]
         else:
             os.environ["MANIPULABILITY_NUMBA"] = old
+
+
+def test_importing_the_library_does_not_import_numba():
+    """numba costs about 0.3 s to import: only a compiled kernel's first use pays it."""
+    import subprocess
+    import sys
+
+    code = "import sys, manipulability; manipulability.analyze; print('numba' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stdout.strip() == "False"

@@ -12,26 +12,42 @@ compiled code is cached).
 
 from __future__ import annotations
 
+import importlib.util
 import os
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-try:  # pragma: no cover - depends on the environment
-    import numba
-
-    AVAILABLE = True
-except ImportError:  # pragma: no cover
-    numba = None  # type: ignore[assignment]
-    AVAILABLE = False
+#: numba, imported on first use of a kernel (importing it costs about 0.3 s, which
+#: every ``import manipulability`` would otherwise pay)
+numba: Any = None
 
 FloatArray = NDArray[np.float64]
 
 
+def available() -> bool:
+    """Whether numba is installed (found without importing it)."""
+    return numba is not None or importlib.util.find_spec("numba") is not None
+
+
 def enabled() -> bool:
-    """Whether the compiled kernels are used (numba importable, ``MANIPULABILITY_NUMBA=1``)."""
-    return AVAILABLE and os.environ.get("MANIPULABILITY_NUMBA", "0") == "1"
+    """Whether the compiled kernels are used (numba installed, ``MANIPULABILITY_NUMBA=1``)."""
+    return os.environ.get("MANIPULABILITY_NUMBA", "0") == "1" and available()
+
+
+def _load() -> None:
+    """Import numba and compile the helpers the kernels call (once)."""
+    global numba, _hh, _inverse, _lu, _eigh
+    if numba is not None:
+        return
+    import numba as nb
+
+    _hh = nb.njit(cache=True)(_householder)
+    _inverse = nb.njit(cache=True)(_lu_inverse)
+    _lu = nb.njit(cache=True)(_lu_factor)
+    _eigh = nb.njit(cache=True)(_jacobi_eigh)
+    numba = nb
 
 
 def _kernel(jc: Any, inv_d: Any, jca: Any, rows: Any, cols: Any, chain_p: Any, shared: Any, free: Any,
@@ -144,6 +160,7 @@ def structured_solve(jc: FloatArray, inv_d: FloatArray, jca: FloatArray, passive
                      chains: Any) -> tuple[FloatArray, FloatArray, FloatArray]:
     """The compiled twin of :func:`manipulability.analysis._structured_solve`."""
     global _jitted
+    _load()
     if _jitted is None:
         _jitted = numba.njit(parallel=True, cache=True, error_model="numpy")(_kernel)
     count, n_a = jc.shape[0], jca.shape[-1]
@@ -476,8 +493,8 @@ def _lu_factor(lu: Any, piv: Any, n_s: int) -> bool:  # pragma: no cover - compi
     return True
 
 
-#: the Householder QR both kernels call (compiled lazily, on first use)
-_hh = numba.njit(cache=True)(_householder) if AVAILABLE else _householder
+#: the Householder QR both kernels call (compiled by :func:`_load`)
+_hh: Any = _householder
 def _lu_inverse(lu: Any, piv: Any, n_s: int, out: Any, y: Any) -> None:  # pragma: no cover
     """``out[:n_s, :n_s]`` = the inverse of the matrix whose LU factors and row
     permutation :func:`_lu_factor` left in ``lu`` and ``piv`` (``y``: scratch of length
@@ -495,12 +512,12 @@ def _lu_inverse(lu: Any, piv: Any, n_s: int, out: Any, y: Any) -> None:  # pragm
             out[i, e] = acc / lu[i, i]
 
 
-#: the inverse from LU factors both kernels call (compiled lazily, on first use)
-_inverse = numba.njit(cache=True)(_lu_inverse) if AVAILABLE else _lu_inverse
-#: the LU both kernels call (compiled lazily, on first use)
-_lu = numba.njit(cache=True)(_lu_factor) if AVAILABLE else _lu_factor
-#: the eigen-decomposition the kernel calls (compiled lazily, on first use)
-_eigh = numba.njit(cache=True)(_jacobi_eigh) if AVAILABLE else _jacobi_eigh
+#: the inverse from LU factors both kernels call (compiled by :func:`_load`)
+_inverse: Any = _lu_inverse
+#: the LU both kernels call (compiled by :func:`_load`)
+_lu: Any = _lu_factor
+#: the eigen-decomposition the kernel calls (compiled by :func:`_load`)
+_eigh: Any = _jacobi_eigh
 _jitted_regular: Any = None
 
 
@@ -517,6 +534,7 @@ def regular_structured(jc: FloatArray, jt: FloatArray, active: NDArray[np.intp],
     need (:func:`manipulability.analysis._batched_engine`), in one pass over the
     configurations, ``prange`` over blocks of them."""
     global _jitted_regular
+    _load()
     if _jitted_regular is None:
         _jitted_regular = numba.njit(parallel=True, cache=True, error_model="numpy")(
             _regular_kernel)
