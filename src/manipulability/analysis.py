@@ -43,7 +43,7 @@ from typing import Any, TypeVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _compiled
+from . import _blockelim, _compiled
 from ._validation import (
     check_active,
     check_array_size,
@@ -54,6 +54,7 @@ from ._validation import (
     check_vector,
     readonly,
 )
+from .blocks import ChainBlocks
 from .ellipsoid import Ellipsoid, _stacked_axes
 from .errors import InputError
 from .linalg import (
@@ -295,7 +296,7 @@ class Analysis:
 
     def __init__(
         self,
-        J_C: FloatArray,
+        J_C: FloatArray | None,
         J_T: FloatArray,
         active: NDArray[np.intp],
         *,
@@ -306,11 +307,21 @@ class Analysis:
         kind: tuple[str, str] = ("velocity", "force"),
         structure: ChainStructure | str | None = "auto",
         system: Any = None,
+        blocks: ChainBlocks | None = None,
     ) -> None:
         self._system = system
-        self._J_C = _ro(J_C)
+        # J_C may be None when the block form is given: it is scattered from the blocks
+        # the first time something needs the dense matrix (never on the regular path)
+        self._jc = None if J_C is None else _ro(J_C)
+        self._blocks = blocks
         self._J_T = _ro(J_T)
-        n = J_C.shape[-1]
+        if J_C is None:
+            if blocks is None:
+                raise TypeError("Analysis needs J_C or its blocks")
+            k_, n = blocks.shape
+        else:
+            k_, n = J_C.shape[-2:]
+        self._k: int = int(k_)
         self._active = _ro(active)
         self._passive = _ro(np.setdiff1d(np.arange(n), active).astype(np.intp))
         self._wa = None if active_weight is None else _ro(active_weight)
@@ -327,6 +338,14 @@ class Analysis:
         object.__setattr__(self, name, value)
 
     # ------------------------------------------------------------ inputs
+    @property
+    def _J_C(self) -> FloatArray:
+        if self._jc is None:
+            assert self._blocks is not None
+            object.__setattr__(self, "_jc", _ro(self._blocks.dense()))
+        assert self._jc is not None
+        return self._jc
+
     @property
     def J_C(self) -> FloatArray:
         """Constraint Jacobian ``(*batch, k, n)``."""
@@ -366,13 +385,13 @@ class Analysis:
 
     @property
     def batch_shape(self) -> tuple[int, ...]:
-        return tuple(self._J_C.shape[:-2])
+        return tuple(self._J_T.shape[:-2])
 
     @property
     def shape(self) -> dict[str, int]:
         """Sizes: constraints ``k``, task components ``m``, joints ``n``, active
         ``n_a``, passive ``n_p``."""
-        k, n = self._J_C.shape[-2:]
+        k, n = self._k, self._J_T.shape[-1]
         return {"k": k, "m": self._J_T.shape[-2], "n": n,
                 "n_a": len(self._active), "n_p": len(self._passive)}
 
@@ -401,7 +420,9 @@ class Analysis:
         arg = self._structure_arg
         if not isinstance(arg, str):
             return arg
-        k, n_p = self._J_C.shape[-2], len(self._passive)
+        if self._blocks is not None and isinstance(arg, str):
+            return self._blocks.structure
+        k, n_p = self._k, len(self._passive)
         if not self.batch_shape or k != n_p or k < MIN_CHAIN_ROWS:
             return None
         return detect_chains(pattern_of(self._J_C)[:, self._passive])
@@ -448,8 +469,11 @@ class Analysis:
             s = self._scaling
             return _general_engine(s.jc, s.jt, len(self._active), self._rtol)
         _, lower_inv_t, upper = self._weights
-        return _batched_engine(self._J_C, self._J_T, self._active, self._passive, lower_inv_t,
-                               upper, self._rtol, self._structure)
+        blocks = self._blocks if self._structure is not None and (
+            self._blocks is not None and self._structure is self._blocks.structure) else None
+        return _batched_engine(self._jc if blocks is not None else self._J_C, self._J_T,
+                               self._active, self._passive, lower_inv_t, upper, self._rtol,
+                               self._structure, blocks)
 
     @property
     def _jcp(self) -> _JcpFactors:
@@ -554,12 +578,12 @@ class Analysis:
     @cached_property
     def n_hyperstatic(self) -> NDArray[np.intp]:
         """``dim N(J_Cpᵀ)``: internal forces not determined by the task load."""
-        return _ro(np.asarray(self._J_C.shape[-2] - self._jcp.d_p.rank))
+        return _ro(np.asarray(self._k - self._jcp.d_p.rank))
 
     @cached_property
     def n_redundant_constraints(self) -> NDArray[np.intp]:
         """``dim N(J_Cᵀ)``: internal forces not determined even given the torques."""
-        return _ro(np.asarray(self._J_C.shape[-2] - self._jcp.d_c.rank))
+        return _ro(np.asarray(self._k - self._jcp.d_c.rank))
 
     @property
     def is_unstable(self) -> NDArray[np.bool_]:
@@ -587,7 +611,7 @@ class Analysis:
 
     @property
     def is_under_constrained(self) -> NDArray[np.bool_]:
-        k, n_p = self._J_C.shape[-2], len(self._passive)
+        k, n_p = self._k, len(self._passive)
         return np.full(self.batch_shape, k < n_p)
 
     @property
@@ -697,7 +721,7 @@ class Analysis:
         self._require_single("singularities")
         mo = self._motion
         out: list[Finding] = []
-        k, n_p = self._J_C.shape[-2], len(self._passive)
+        k, n_p = self._k, len(self._passive)
         m = self._J_T.shape[-2]
         u = int(self.n_unstable)
         if u:
@@ -868,7 +892,7 @@ class Analysis:
 
     @cached_property
     def _unloaded(self) -> Analysis:
-        n = self._J_C.shape[-1]
+        n = self._J_T.shape[-1]
         empty = np.zeros((*self.batch_shape, 0, n))
         return Analysis(empty, np.asarray(self._J_C), self._active, active_weight=self._wa,
                         task_weight=None, rtol=self._rtol, task_labels=None,
@@ -1190,9 +1214,10 @@ def _scaled_permuted(j_c: FloatArray, j_t: FloatArray, perm: NDArray[np.intp], n
     return jc, upper @ jt
 
 
-def _batched_engine(j_c: FloatArray, j_t: FloatArray, active: NDArray[np.intp],
+def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.intp],
                     passive: NDArray[np.intp], lower_inv_t: FloatArray, upper: FloatArray,
-                    rtol: float, structure: ChainStructure | None) -> _Engine:
+                    rtol: float, structure: ChainStructure | None,
+                    blocks: ChainBlocks | None = None) -> _Engine:
     """The batched records: fast paths for *regular* configurations, the general engine
     for the others (per-configuration dispatch).
 
@@ -1212,18 +1237,23 @@ def _batched_engine(j_c: FloatArray, j_t: FloatArray, active: NDArray[np.intp],
     Configurations a fast path cannot prove regular go to the general engine, on the
     original matrices: their records are the oracle's, bit for bit.
     """
-    batch = j_c.shape[:-2]
-    k, n = j_c.shape[-2:]
-    m = j_t.shape[-2]
+    batch = j_t.shape[:-2]
+    m, n = j_t.shape[-2:]
+    if j_c is None:
+        assert blocks is not None, "the engine needs J_C or its blocks"
+        k = blocks.shape[0]
+    else:
+        k = j_c.shape[-2]
     n_a, n_p = len(active), len(passive)
     count = int(np.prod(batch))
-    jc2 = j_c.reshape(count, k, n)
+    jc2 = None if j_c is None else j_c.reshape(count, k, n)
     jt2 = j_t.reshape(count, m, n)
     parts: list[tuple[NDArray[np.intp], _Engine]] = []
     fast = np.zeros(count, dtype=bool)
     compiled = (structure is not None and _compiled.enabled() and 0 < m <= GRAM_MAX_M
-                and k == n_p and count > 0)
+                and k == n_p and count > 0 and jc2 is not None)
     if compiled:
+        assert jc2 is not None
         jbar, inv_fro, jc_fro, jt_scale, w, v = _compiled.regular_structured(
             jc2, jt2, active, passive, structure, lower_inv_t, upper,
             weighted_a=bool(np.any(lower_inv_t != np.eye(n_a))),
@@ -1236,8 +1266,6 @@ def _batched_engine(j_c: FloatArray, j_t: FloatArray, active: NDArray[np.intp],
                                                 sub(d_p, idx), _take(jt_scale, idx), rtol, k,
                                                 n_p, (_take(w, idx), _take(v, idx)))))
     elif k == n_p and count:
-        inv_d = 1.0 / row_norms(jc2)
-        jca = (jc2[..., active] * inv_d[..., None]) @ lower_inv_t
         jta = upper @ (jt2[..., active] @ lower_inv_t)
         jtp = upper @ jt2[..., passive]
         jt_scale = _spectral_pair(jta, jtp)
@@ -1246,7 +1274,22 @@ def _batched_engine(j_c: FloatArray, j_t: FloatArray, active: NDArray[np.intp],
             jbar = jta
             d_c = decide_rank(_D_NAMES["d_c"], np.zeros((count, 0)), rtol)
             d_p = decide_rank(_D_NAMES["d_p"], np.zeros((count, 0)), rtol, scale=d_c.scale)
+        elif structure is not None and (jc2 is None or not _compiled.enabled()):
+            # the block form: chain by chain, never the dense J_Cp (module _blockelim)
+            if blocks is None:
+                assert jc2 is not None
+                blocks = ChainBlocks.from_dense(jc2, active, passive, structure)
+            jbar0, inv_bound, sq_p, sq_a = _blockelim.regular_solve(blocks, jt2)
+            jbar = upper @ jbar0 @ lower_inv_t
+            # ‖D⁻¹ J_Ca L⁻ᵀ‖_F ≤ ‖D⁻¹ J_Ca‖_F ‖L⁻ᵀ‖₂ (equality without weights)
+            la = 1.0 if np.array_equal(lower_inv_t, np.eye(n_a)) else float(
+                np.linalg.norm(lower_inv_t, 2))
+            jc_fro = np.sqrt(sq_p + sq_a * la * la)
+            fast, d_c, d_p = _proved_regular(jbar, inv_bound, jc_fro, k, rtol)
         else:
+            assert jc2 is not None
+            inv_d = 1.0 / row_norms(jc2)
+            jca = (jc2[..., active] * inv_d[..., None]) @ lower_inv_t
             if structure is not None and _compiled.enabled():
                 x, inv_fro, jc_fro = _compiled.structured_solve(jc2, inv_d, jca, passive,
                                                                 structure)
@@ -1265,7 +1308,11 @@ def _batched_engine(j_c: FloatArray, j_t: FloatArray, active: NDArray[np.intp],
     irr = np.flatnonzero(~fast)
     if irr.size or count == 0:
         perm = np.concatenate([active, passive])
-        jci = jc2[irr]
+        if jc2 is None:
+            assert blocks is not None
+            jci = blocks.take(irr).dense().reshape(len(irr), k, n)
+        else:
+            jci = jc2[irr]
         jc_s, jt_s = _scaled_permuted(jci, jt2[irr], perm, n_a, lower_inv_t, upper,
                                       row_norms(jci))
         parts.append((irr, _general_engine(jc_s, jt_s, n_a, rtol)))
@@ -1639,21 +1686,27 @@ def analyze(
                     rtol=tol, task_labels=labels, structure=structure)
 
 
-def _analyze_checked(j_c: FloatArray, j_t: FloatArray, active: NDArray[np.bool_], *,
+def _analyze_checked(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.bool_], *,
                      active_weight: ArrayLike | None = None,
                      task_weight: ArrayLike | None = None, rtol: float | None = None,
                      task_labels: Sequence[str] | None = None,
                      structure: ChainStructure | str | None = "auto",
-                     system: Any = None) -> Analysis:
+                     system: Any = None, blocks: ChainBlocks | None = None) -> Analysis:
     """:func:`analyze` of matrices already checked, broadcast and read-only (a
-    :class:`~manipulability.system.System`'s): validated once, not copied again."""
-    idx = check_active(active, j_c.shape[-1])
+    :class:`~manipulability.system.System`'s): validated once, not copied again.
+    ``j_c`` may be ``None`` where ``blocks``, its block form, is given."""
+    idx = check_active(active, j_t.shape[-1])
+    if blocks is not None and not (np.array_equal(blocks.active, idx)
+                                   and blocks.batch_shape == j_t.shape[:-2]):
+        blocks = None
+        if j_c is None:
+            j_c = system.J_C
     wa = check_spd(active_weight, len(idx), "active_weight")
     wt = check_spd(task_weight, j_t.shape[-2], "task_weight")
     tol = check_rtol(rtol, DEFAULT_RTOL)
     labels = check_labels(task_labels, j_t.shape[-2], "task_labels")
     return Analysis(j_c, j_t, idx, active_weight=wa, task_weight=wt, rtol=tol,
-                    task_labels=labels, structure=structure, system=system)
+                    task_labels=labels, structure=structure, system=system, blocks=blocks)
 
 
 def manipulability_jacobian(J_C: ArrayLike, J_T: ArrayLike, active: Sequence[int] | ArrayLike,

@@ -29,6 +29,7 @@ from .errors import InputError
 
 if TYPE_CHECKING:
     from .analysis import Analysis
+    from .blocks import ChainBlocks
     from .structure import ChainStructure
 
 FloatArray = NDArray[np.float64]
@@ -41,6 +42,15 @@ __all__ = ["System"]
 
 def _frozen_map(m: Mapping[str, Any] | None) -> Mapping[str, Any]:
     return MappingProxyType(dict(m or {}))
+
+
+def _check_blocks_match(blocks: ChainBlocks, jc: FloatArray) -> None:
+    """The block form given with a System describes its ``J_C``."""
+    if tuple(blocks.shape) != tuple(jc.shape[-2:]) or blocks.batch_shape != jc.shape[:-2]:
+        raise InputError(f"blocks describe J_C of shape (*{blocks.batch_shape}, "
+                         f"{blocks.shape[0]}, {blocks.shape[1]}); J_C has shape {jc.shape}")
+    if not np.array_equal(blocks.dense(), jc):
+        raise InputError("blocks do not scatter to the J_C given with them")
 
 
 def _check_blocks(blocks: Mapping[str, slice], size: int, what: str) -> Mapping[str, slice]:
@@ -122,8 +132,11 @@ class System:
     reference: Mapping[str, Any] = field(default_factory=dict)
     mechanism: Any = field(default=None, repr=False)
     extras: Mapping[str, Any] = field(default_factory=dict, repr=False)
+    blocks: ChainBlocks | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
+        if self.J_C is None and self.blocks is not None:
+            object.__setattr__(self, "J_C", self.blocks.dense())
         jc = check_matrix_stack(self.J_C, "J_C")
         jt = check_matrix_stack(self.J_T, "J_T")
         n = jc.shape[-1]
@@ -176,14 +189,33 @@ class System:
         set_(self, "reference", _frozen_map(self.reference))
         set_(self, "extras", _frozen_map({key: readonly(v) if isinstance(v, np.ndarray) else v
                                           for key, v in dict(self.extras or {}).items()}))
+        if self.blocks is not None:
+            _check_blocks_match(self.blocks, jc)
+
+    def __getattr__(self, name: str) -> Any:
+        # J_C of a system built from its blocks is scattered on first use (the analysis
+        # of regular configurations never needs it)
+        if name == "J_C":
+            blocks = self.__dict__.get("blocks")
+            if blocks is not None:
+                jc = readonly(blocks.dense(), dtype=float)
+                object.__setattr__(self, "J_C", jc)
+                return jc
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+    @property
+    def _dense_built(self) -> bool:
+        """Whether the dense ``J_C`` exists (it is scattered from the blocks lazily)."""
+        return "J_C" in self.__dict__
 
     @classmethod
-    def _from_builder(cls, J_C: FloatArray, J_T: FloatArray, active: NDArray[np.bool_],
+    def _from_builder(cls, J_C: FloatArray | None, J_T: FloatArray, active: NDArray[np.bool_],
                       joint_labels: tuple[str, ...], task_labels: tuple[str, ...],
                       **fields: Any) -> System:
         """A System from a library builder's own, freshly computed arrays: no checks and
         no copies (validation happens at the public boundary, not in the hot loop). The
         arrays are made read-only in place; the builder must not keep writing them.
+        ``J_C`` may be ``None`` when ``blocks`` is given: it is scattered on first use.
 
         ``J_C``/``J_T`` float arrays of one batch shape, ``active`` a boolean mask,
         labels complete, blocks within the matrices: the builder's contract.
@@ -199,9 +231,10 @@ class System:
                 values[f.name] = f.default_factory()
         if fields:
             raise TypeError(f"unknown System fields: {', '.join(fields)}")
-        batch = J_C.shape[:-2]
+        batch = J_T.shape[:-2]
         for arr in (J_C, J_T, active):
-            arr.setflags(write=False)
+            if arr is not None:
+                arr.setflags(write=False)
         res = values["residual"]
         res = np.zeros(batch) if res is None else res
         res.setflags(write=False)
@@ -219,6 +252,8 @@ class System:
                       block_kinds=_frozen_map(values["block_kinds"]),
                       reference=_frozen_map(values["reference"]), extras=_frozen_map(extras))
         for key, v in values.items():
+            if key == "J_C" and v is None:
+                continue                 # scattered from values["blocks"] on first use
             object.__setattr__(obj, key, v)
         return obj
 
@@ -226,16 +261,18 @@ class System:
     @property
     def batch_shape(self) -> tuple[int, ...]:
         """Leading (batch) dimensions."""
-        return tuple(self.J_C.shape[:-2])
+        return tuple(self.J_T.shape[:-2])
 
     @property
     def n(self) -> int:
         """Number of joint rates (columns)."""
-        return int(self.J_C.shape[-1])
+        return int(self.J_T.shape[-1])
 
     @property
     def k(self) -> int:
         """Number of constraint rows."""
+        if not self._dense_built and self.blocks is not None:
+            return int(self.blocks.shape[0])
         return int(self.J_C.shape[-2])
 
     @property
@@ -282,9 +319,21 @@ class System:
                 return a[idx + (Ellipsis,)]  # noqa: RUF005 (py3.10 syntax)
             return a
 
+        extras = {key: take(v) for key, v in self.extras.items()}
+        if self.blocks is not None:
+            flat = np.arange(int(np.prod(self.batch_shape))).reshape(self.batch_shape)[idx]
+            blocks = dataclasses.replace(self.blocks.take(flat.reshape(-1)),
+                                         batch_shape=tuple(flat.shape))
+            fields_ = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                       if f.name not in ("J_C", "J_T", "active", "joint_labels",
+                                         "task_labels")}
+            fields_.update(residual=take(self.residual), q=take(self.q), extras=extras,
+                           blocks=blocks)
+            jt = np.array(take(self.J_T))
+            return System._from_builder(None, jt, self.active.copy(), self.joint_labels,
+                                        self.task_labels, **fields_)
         return replace(self, J_C=take(self.J_C), J_T=take(self.J_T),
-                       residual=take(self.residual), q=take(self.q),
-                       extras={key: take(v) for key, v in self.extras.items()})
+                       residual=take(self.residual), q=take(self.q), extras=extras)
 
     # -------------------------------------------------------------- analysis
     @cached_property
@@ -295,6 +344,8 @@ class System:
         (:func:`manipulability.structure.detect_chains`). Computed once."""
         from .structure import detect_chains, pattern_of
 
+        if self.blocks is not None:
+            return self.blocks.structure
         if not self.batch_shape:
             return None
         return detect_chains(pattern_of(self.J_C)[:, ~self.active])
@@ -330,7 +381,11 @@ class System:
         kwargs.setdefault("task_labels", self.task_labels)
         if "structure" not in kwargs:
             kwargs["structure"] = self.chains
-        return _analyze_checked(self.J_C, self.J_T, self.active, system=self, **kwargs)
+        if self.blocks is not None and not self._dense_built and self.batch_shape:
+            return _analyze_checked(None, self.J_T, self.active, system=self,
+                                    blocks=self.blocks, **kwargs)
+        return _analyze_checked(self.J_C, self.J_T, self.active, system=self,
+                                blocks=self.blocks if self.batch_shape else None, **kwargs)
 
     def with_task(self, J_T: ArrayLike, task_labels: Sequence[str] | None = None) -> System:
         """The same constraints and actuation with another task Jacobian."""

@@ -65,6 +65,7 @@ from .._validation import (
     readonly,
     readonly_float,
 )
+from ..blocks import BlockClass, ChainBlocks
 from ..errors import AssemblyError, InputError, ModelError, SingularConfigurationError
 from ..linalg import DEFAULT_RTOL, decide_rank
 from ..solvers import damped_gauss_newton
@@ -76,6 +77,7 @@ from ..spatial import (
     rotation_about,
     skew,
 )
+from ..structure import ChainStructure
 from ..system import System
 
 FloatArray = NDArray[np.float64]
@@ -693,14 +695,17 @@ class GoughStewart:
         p_legs[..., 3:, 1:4] = de - sl_
         p_legs[..., 3:, 4:7] = -sl_
         off = 6 if spin_constraints else 0
-        j_c = np.zeros((*batch, off + 30, 42))
-        for k in range(5):
-            rows_k = slice(off + 6 * k, off + 6 * k + 6)
-            j_c[..., rows_k, cols[k + 1]] = p_legs[..., k + 1, :, :]
-            j_c[..., rows_k, cols[0]] = -p_legs[..., 0, :, :]
+        j_c: FloatArray | None = None
+        chain_blocks = None
         if spin_constraints:
-            for i in range(6):
-                j_c[..., i, 6 + 6 * i:9 + 6 * i] = e[..., i, :]
+            # the block form (manipulability.blocks): J_C itself is scattered only if asked
+            chain_blocks = _paper_blocks(p_legs, e, batch)
+        else:
+            j_c = np.zeros((*batch, off + 30, 42))
+            for k in range(5):
+                rows_k = slice(off + 6 * k, off + 6 * k + 6)
+                j_c[..., rows_k, cols[k + 1]] = p_legs[..., k + 1, :, :]
+                j_c[..., rows_k, cols[0]] = -p_legs[..., 0, :, :]
 
         j_t = np.zeros((*batch, 6, 42))
         if task == "as_printed":
@@ -757,6 +762,7 @@ class GoughStewart:
                         + ("" if spin_constraints else ", without the leg-spin constraints"),
             extras={"task_point": np.array(t_rep), "task": task, "frame": frame,
                     "spin_constraints": bool(spin_constraints)},
+            blocks=chain_blocks,
         )
 
     def joint_rates_from_twist(self, position: ArrayLike, rotation: ArrayLike,
@@ -846,3 +852,37 @@ def paper_stewart_cases(*, height: float = 1.0,
                                          "source": "Wen & Wilfinger, Section IV-C"}},
             extras={**jac.extras, "position": pos, "rotation": rot}))
     return tuple(out)
+
+
+#: The chain structure of the 42-rate J_C with the leg-spin rows (eq. 11): loop k
+#: (legs k + 2 and 1) and the spin row of leg k + 2 touch leg k + 2's six passive
+#: rates (its own) and leg 1's (shared); the spin row of leg 1 touches leg 1's only.
+_PAPER_STRUCTURE = ChainStructure(
+    rows=tuple(np.array([1 + k, *range(6 + 6 * k, 12 + 6 * k)]) for k in range(5)),
+    columns=tuple(np.arange(6 + 6 * k, 12 + 6 * k) for k in range(5)),
+    shared=np.arange(6), free_rows=np.array([0]))
+_PAPER_ACT = np.array([[0, k + 1] for k in range(5)])
+
+
+def _paper_blocks(p_legs: FloatArray, e: FloatArray, batch: tuple[int, ...]) -> ChainBlocks:
+    """The blocks of the 42-rate ``J_C`` (with spin rows) from the legs' closure blocks
+    ``p_legs`` (*batch, 6, 6, 7) — columns ``[ḋ_i, ω_i, W_i]`` — and the leg directions
+    ``e`` (*batch, 6, 3): per loop ``k`` the rows ``[spin of leg k+2; loop k]`` and the
+    columns ``[leg k+2's ω, W | leg 1's ω, W | ḋ_1, ḋ_{k+2}]``."""
+    count = int(np.prod(batch))
+    pl = p_legs.reshape(count, 6, 6, 7)
+    ef = e.reshape(count, 6, 3)
+    vals = np.zeros((7, 14, 5, count))
+    vals[0, 0:3] = ef[:, 1:, :].transpose(2, 1, 0)
+    vals[1:, 0:6] = pl[:, 1:, :, 1:7].transpose(2, 3, 1, 0)
+    vals[1:, 6:12] = -pl[:, 0, :, 1:7].transpose(1, 2, 0)[:, :, None, :]
+    vals[1:, 12] = -pl[:, 0, :, 0].T[:, None, :]
+    vals[1:, 13] = pl[:, 1:, :, 0].transpose(2, 1, 0)
+    free = np.zeros((1, 12, count))
+    free[0, 0:3] = ef[:, 0, :].T
+    return ChainBlocks(structure=_PAPER_STRUCTURE, shape=(36, 42), active=np.arange(6),
+                       passive=np.arange(6, 42),
+                       classes=(BlockClass(rows=np.stack(_PAPER_STRUCTURE.rows),
+                                           cols=np.stack(_PAPER_STRUCTURE.columns),
+                                           act=_PAPER_ACT, values=vals),),
+                       free=free, batch_shape=tuple(batch))
