@@ -271,28 +271,47 @@ def test_chain_strategy_exercises_the_structured_path():
     assert seen[True] > 5 and seen[False] > 2, seen
 
 
-def test_compiled_structured_solve_agrees_with_the_numpy_path():
-    pytest.importorskip("numba")
-    from manipulability import _compiled
+def _paper_batch(seed, n):
     from manipulability.mechanisms.stewart import GoughStewart
     from manipulability.spatial import rotation_about
 
-    rng = np.random.default_rng(6)
-    plat = GoughStewart.paper_iv_c()
-    pos = GoughStewart.paper_iv_c_home_position(1.0) + rng.uniform(-0.1, 0.1, size=(8, 3))
-    rot = rotation_about(rng.normal(size=(8, 3)), rng.uniform(-0.2, 0.2, size=8))
-    system = plat.constrained_jacobians(pos, rot)
+    rng = np.random.default_rng(seed)
+    pos = GoughStewart.paper_iv_c_home_position(1.0) + rng.uniform(-0.1, 0.1, size=(n, 3))
+    rot = rotation_about(rng.normal(size=(n, 3)), rng.uniform(-0.2, 0.2, size=n))
+    return GoughStewart.paper_iv_c().constrained_jacobians(pos, rot), rng
+
+
+@pytest.mark.parametrize("n", [5, 16, 37])
+def test_compiled_block_kernel_agrees_with_the_numpy_block_path(n):
+    """The compiled block kernel (SIMD lanes with the static pivoting order, and the
+    one-at-a-time fallback) against :func:`_blockelim.regular_solve`: J̄_T, the squared
+    norms and, where both are finite, the bound (computed with other pivot orders, it
+    may differ a little but stays a bound of the same quantity)."""
+    pytest.importorskip("numba")
+    from manipulability import _blockelim, _compiled
+    from manipulability.blocks import ChainBlocks
+
+    system, _ = _paper_batch(6, n)
     jc = np.array(system.J_C)
     jc[3, :, 10] = 0.0                               # one singular pose among them
-    active, passive = np.flatnonzero(system.active), np.flatnonzero(~system.active)
-    inv_d = 1.0 / _an.row_norms(jc)
-    jca = jc[..., active] * inv_d[..., None]
-    ref = _an._structured_solve(jc, inv_d, jca, passive, system.chains)
-    out = _compiled.structured_solve(jc, inv_d, jca, passive, system.chains)
+    rows = system.blocks.structure.rows[2]
+    jc[1, rows] = jc[1, rows[::-1]]                  # and one whose rows come reversed
+    blocks = ChainBlocks.from_dense(jc, system.active_indices, system.passive_indices,
+                                    system.blocks.structure)
+    jt = np.asarray(system.J_T)
+    ref = _blockelim.regular_solve(blocks, jt)
+    out = _compiled.block_regular(blocks, jt, np.eye(6), np.eye(3), weighted_a=False,
+                                  weighted_t=False)
     ok = np.isfinite(ref[1]) & np.isfinite(out[1])
-    assert ok.sum() >= 7
-    for a, b in zip(ref, out, strict=True):
-        np.testing.assert_allclose(b[ok], a[ok], rtol=1e-10, atol=1e-12 * np.abs(a[ok]).max())
+    assert ok.sum() == n - 1 and not ok[3]
+    np.testing.assert_allclose(out[0][ok], ref[0][ok], rtol=1e-10,
+                               atol=1e-12 * np.abs(ref[0][ok]).max())
+    np.testing.assert_allclose(out[2], ref[2], rtol=1e-13)
+    np.testing.assert_allclose(out[3], ref[3], rtol=1e-13)
+    np.testing.assert_allclose(out[1][ok], ref[1][ok], rtol=0.5)
+    np.testing.assert_allclose(out[4], np.linalg.norm(jt, ord=2, axis=(-2, -1)), rtol=1e-12)
+    gram = out[0] @ np.swapaxes(out[0], -1, -2)
+    np.testing.assert_allclose(out[5][ok], np.linalg.eigvalsh(gram[ok])[:, ::-1], rtol=1e-10)
 
 
 def _compiled_on(monkeypatch):
@@ -327,38 +346,6 @@ def test_fused_compiled_regular_path_agrees_with_the_dense_engine(monkeypatch, w
     assert not res._engine.regular[3]
     for i in range(n):
         agree(res, i, mp.analyze(jc[i], jt[i], active, **kw))
-
-
-def test_fused_compiled_kernel_matches_the_numpy_path(monkeypatch):
-    """Kernel outputs against the numpy elimination: J̄_T, the two norms of the proof,
-    σ_max(J_T) and the Gram eigenvalues."""
-    pytest.importorskip("numba")
-    from manipulability import _compiled
-    from manipulability.mechanisms.stewart import GoughStewart
-    from manipulability.spatial import rotation_about
-
-    rng = np.random.default_rng(9)
-    plat = GoughStewart.paper_iv_c()
-    pos = GoughStewart.paper_iv_c_home_position(1.0) + rng.uniform(-0.1, 0.1, size=(6, 3))
-    rot = rotation_about(rng.normal(size=(6, 3)), rng.uniform(-0.2, 0.2, size=6))
-    system = plat.constrained_jacobians(pos, rot)
-    jc, jt = np.asarray(system.J_C), np.asarray(system.J_T)
-    active, passive = np.flatnonzero(system.active), np.flatnonzero(~system.active)
-    jbar, inv_fro, jc_fro, jt_scale, w, v = _compiled.regular_structured(
-        jc, jt, active, passive, system.chains, np.eye(6), np.eye(3), weighted_a=False,
-        weighted_t=False)
-    inv_d = 1.0 / _an.row_norms(jc)
-    jca = jc[..., active] * inv_d[..., None]
-    x, inv_ref, fro_ref = _an._structured_solve(jc, inv_d, jca, passive, system.chains)
-    jbar_ref = jt[..., active] + jt[..., passive] @ x
-    np.testing.assert_allclose(jbar, jbar_ref, rtol=1e-10, atol=1e-12)
-    np.testing.assert_allclose(inv_fro, inv_ref, rtol=1e-10)
-    np.testing.assert_allclose(jc_fro, fro_ref, rtol=1e-12)
-    np.testing.assert_allclose(jt_scale, np.linalg.norm(jt, ord=2, axis=(-2, -1)), rtol=1e-12)
-    gram = jbar_ref @ np.swapaxes(jbar_ref, -1, -2)
-    np.testing.assert_allclose(w, np.linalg.eigvalsh(gram)[:, ::-1], rtol=1e-10)
-    np.testing.assert_allclose(v @ (w[..., None] * np.swapaxes(v, -1, -2)), gram, rtol=1e-10,
-                               atol=1e-12 * np.abs(gram).max())
 
 
 @SETTINGS

@@ -1,13 +1,16 @@
 """Compiled kernels (numba, the optional extra ``fast``), each checked against the
-pure numpy path it replaces (``tests/test_fast_paths.py``).
+pure numpy path it replaces (``tests/test_fast_paths.py``, ``tests/test_blocks.py``).
 
-:func:`structured_solve` is :func:`manipulability.analysis._structured_solve` fused
-into one loop over the configurations: per chain a Householder QR of its rows, the
-Schur complement on the shared columns by LU with partial pivoting, back
-substitution — the same mathematics, without the temporaries of the batched numpy
-version. Opt-in: used only when numba is importable and the environment variable
-``MANIPULABILITY_NUMBA`` is ``1`` (the first call compiles for a few seconds; the
-compiled code is cached).
+:func:`block_regular` is the regular path of a chain-structured batch on its block
+form (:mod:`manipulability._blockelim`) fused into one pass over the configurations,
+with the weights, ``σ_max(J_T)`` and the eigen-decomposition of the Gram matrix of
+``J̄_T`` (:func:`_jacobi_eigh`). :func:`_lanes_kernel` runs :data:`LANES`
+configurations side by side, every innermost loop over them, so that it compiles to
+SIMD instructions; it keeps the first configuration's pivoting order under a
+threshold on the multipliers, and the configurations where that fails are done again
+one at a time with partial pivoting (:func:`_block_kernel`). Opt-in: used only when
+numba is importable and the environment variable ``MANIPULABILITY_NUMBA`` is ``1``
+(the first call compiles for about half a minute; the compiled code is cached).
 """
 
 from __future__ import annotations
@@ -38,156 +41,18 @@ def enabled() -> bool:
 
 def _load() -> None:
     """Import numba and compile the helpers the kernels call (once)."""
-    global numba, _hh, _inverse, _lu, _eigh
+    global numba, _eigh, _tail_c, _static_order_c, _permute_rows_c
     if numba is not None:
         return
     import numba as nb
 
-    _hh = nb.njit(cache=True)(_householder)
-    _inverse = nb.njit(cache=True)(_lu_inverse)
-    _lu = nb.njit(cache=True)(_lu_factor)
     _eigh = nb.njit(cache=True)(_jacobi_eigh)
+    _tail_c = nb.njit(cache=True, error_model="numpy")(_tail)
+    _static_order_c = nb.njit(cache=True)(_static_order)
+    _permute_rows_c = nb.njit(cache=True)(_permute_rows)
     numba = nb
 
 
-def _kernel(jc: Any, inv_d: Any, jca: Any, rows: Any, cols: Any, chain_p: Any, shared: Any, free: Any,
-            x_rows: Any, x: Any, inv_fro: Any, jc_fro: Any) -> None:  # pragma: no cover
-    count = jc.shape[0]
-    n_a = jca.shape[2]
-    n_chains, r_max = rows.shape
-    n_s = shared.shape[0]
-    w = n_s + n_a
-    for c in numba.prange(count):
-        red = np.zeros((n_s, w))
-        tops = np.zeros((n_chains, r_max, r_max + w))
-        fro2 = 0.0
-        for i in range(jca.shape[1]):
-            for j in range(n_a):
-                fro2 += jca[c, i, j] ** 2
-        nred = 0
-        for g in range(n_chains):
-            p = chain_p[g]
-            r = 0
-            while r < r_max and rows[g, r] >= 0:
-                r += 1
-            a = np.empty((r, p + w))
-            for i in range(r):
-                ri = rows[g, i]
-                for j in range(p):
-                    a[i, j] = jc[c, ri, cols[g, j]] * inv_d[c, ri]
-                for j in range(n_s):
-                    a[i, p + j] = jc[c, ri, shared[j]] * inv_d[c, ri]
-                for j in range(n_a):
-                    a[i, p + n_s + j] = jca[c, ri, j]
-                for j in range(p + n_s):
-                    fro2 += a[i, j] ** 2
-            # Householder QR of the first p columns, applied to all
-            _hh(a, r, p, p + w)
-            for i in range(r):
-                for j in range(p + w):
-                    tops[g, i, j] = a[i, j]
-            for i in range(p, r):
-                for j in range(w):
-                    red[nred, j] = a[i, p + j]
-                nred += 1
-        for fi in range(free.shape[0]):
-            ri = free[fi]
-            for j in range(n_s):
-                red[nred, j] = jc[c, ri, shared[j]] * inv_d[c, ri]
-                fro2 += red[nred, j] ** 2
-            for j in range(n_a):
-                red[nred, n_s + j] = jca[c, ri, j]
-            nred += 1
-        # S⁻¹ by LU with partial pivoting (S: the first n_s columns of red)
-        lu = red[:, :n_s].copy()
-        piv = np.arange(n_s)
-        ok = _lu(lu, piv, n_s)
-        if not ok:
-            inv_fro[c] = np.inf
-            jc_fro[c] = np.sqrt(fro2)
-            continue
-        s_inv = np.zeros((n_s, n_s))
-        _inverse(lu, piv, n_s, s_inv, np.zeros(n_s))
-        inv2 = 0.0
-        for i in range(n_s):
-            for j in range(n_s):
-                inv2 += s_inv[i, j] ** 2
-        xs = np.zeros((n_s, n_a))
-        for i in range(n_s):
-            for j in range(n_a):
-                acc = 0.0
-                for t in range(n_s):
-                    acc -= s_inv[i, t] * red[t, n_s + j]
-                xs[i, j] = acc
-                x[c, x_rows[n_chains, i], j] = acc
-        for g in range(n_chains):
-            p = chain_p[g]
-            # rhs = [-(Y xs + Ya) | Y S⁻¹ | I]
-            wid = n_a + n_s + p
-            rhs = np.zeros((p, wid))
-            for i in range(p):
-                for j in range(n_a):
-                    acc = tops[g, i, p + n_s + j]
-                    for t in range(n_s):
-                        acc += tops[g, i, p + t] * xs[t, j]
-                    rhs[i, j] = -acc
-                for j in range(n_s):
-                    acc = 0.0
-                    for t in range(n_s):
-                        acc += tops[g, i, p + t] * s_inv[t, j]
-                    rhs[i, n_a + j] = acc
-                rhs[i, n_a + n_s + i] = 1.0
-            for i in range(p - 1, -1, -1):
-                d = tops[g, i, i]
-                for j in range(wid):
-                    acc = rhs[i, j]
-                    for t in range(i + 1, p):
-                        acc -= tops[g, i, t] * rhs[t, j]
-                    rhs[i, j] = acc / d
-            for i in range(p):
-                for j in range(n_a):
-                    x[c, x_rows[g, i], j] = rhs[i, j]
-                for j in range(n_a, wid):
-                    inv2 += rhs[i, j] ** 2
-        inv_fro[c] = np.sqrt(inv2)
-        jc_fro[c] = np.sqrt(fro2)
-
-
-_jitted: Any = None
-
-
-def structured_solve(jc: FloatArray, inv_d: FloatArray, jca: FloatArray, passive: NDArray[np.intp],
-                     chains: Any) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """The compiled twin of :func:`manipulability.analysis._structured_solve`."""
-    global _jitted
-    _load()
-    if _jitted is None:
-        _jitted = numba.njit(parallel=True, cache=True, error_model="numpy")(_kernel)
-    count, n_a = jc.shape[0], jca.shape[-1]
-    n_chains = chains.n_chains
-    r_max = max(len(r) for r in chains.rows)
-    p_max = max(len(c) for c in chains.columns)
-    rows = np.full((n_chains, r_max), -1, dtype=np.int64)
-    cols = np.zeros((n_chains, max(p_max, 1)), dtype=np.int64)
-    x_rows = np.zeros((n_chains + 1, max(p_max, len(chains.shared), 1)), dtype=np.int64)
-    chain_p = np.zeros(n_chains, dtype=np.int64)
-    for g, (r, cc) in enumerate(zip(chains.rows, chains.columns, strict=True)):
-        rows[g, :len(r)] = r
-        cols[g, :len(cc)] = passive[cc]
-        x_rows[g, :len(cc)] = cc
-        chain_p[g] = len(cc)
-    x_rows[n_chains, :len(chains.shared)] = chains.shared
-    shared = passive[chains.shared].astype(np.int64)
-    x = np.zeros((count, len(passive), n_a))
-    inv_fro = np.empty(count)
-    jc_fro = np.empty(count)
-    _jitted(np.ascontiguousarray(jc), np.ascontiguousarray(inv_d), np.ascontiguousarray(jca),
-            rows, cols, chain_p, shared,
-            chains.free_rows.astype(np.int64), x_rows, x, inv_fro, jc_fro)
-    return x, inv_fro, jc_fro
-
-
-# ------------------------------------------------------------- the fused regular path
 def _jacobi_eigh(a: Any, w: Any, v: Any) -> None:  # pragma: no cover - compiled
     """Eigen-decomposition of a small symmetric matrix by cyclic Jacobi rotations:
     ``a`` (m, m) is overwritten; eigenvalues into ``w`` (descending) and eigenvectors
@@ -250,322 +115,617 @@ def _jacobi_eigh(a: Any, w: Any, v: Any) -> None:  # pragma: no cover - compiled
                 v[r, best] = tv
 
 
-def _regular_kernel(jc: Any, jt: Any, act: Any, pas: Any, rows: Any, chain_r: Any, cols: Any,
-                    chain_p: Any, shared: Any, free: Any, lit: Any, up: Any, weighted_a: bool,
-                    weighted_t: bool, block: int, jbar: Any, inv_fro: Any, jc_fro: Any,
-                    jt_scale: Any, w_out: Any, v_out: Any) -> None:  # pragma: no cover
-    """One pass per configuration: rows equilibrated, passive joints eliminated chain
-    by chain (Householder QR per chain, LU of the Schur complement), the bounds of the
-    proof, ``J̄_T``, ``σ_max(J_T)`` and the eigen-decomposition of ``J̄_T J̄_Tᵀ``."""
-    count, k, n = jc.shape
+# ------------------------------------------------------------- the block-form kernels
+def _tail(jb: Any, jt: Any, c: int, actj: Any, lit: Any, up: Any, weighted_a: bool,
+          weighted_t: bool, jbar: Any, w_out: Any, v_out: Any, tmp: Any, gram: Any, vv: Any,
+          wv: Any) -> float:  # pragma: no cover - compiled
+    """The end of the regular path for configuration ``c``: ``J̄_s = R J̄ L⁻ᵀ`` into
+    ``jbar[c]``, the eigen-decomposition of ``J̄_s J̄_sᵀ`` into ``w_out[c]``, ``v_out[c]``;
+    returns ``σ_max(R [J_Ta L⁻ᵀ | J_Tp])``."""
+    m, n_a = jb.shape
+    n = jt.shape[2]
+    for qq in range(m):
+        for j in range(n_a):
+            if weighted_a:
+                acc = 0.0
+                for t in range(n_a):
+                    acc += jb[qq, t] * lit[t, j]
+                tmp[qq, j] = acc
+            else:
+                tmp[qq, j] = jb[qq, j]
+    for qq in range(m):
+        for j in range(n_a):
+            if weighted_t:
+                acc = 0.0
+                for t in range(m):
+                    acc += up[qq, t] * tmp[t, j]
+                jbar[c, qq, j] = acc
+            else:
+                jbar[c, qq, j] = tmp[qq, j]
+    # σ_max of the weighted J_T, from its Gram matrix
+    for i in range(m):
+        for j in range(m):
+            gram[i, j] = 0.0
+    for col in range(n):
+        skip = False
+        if weighted_a:
+            for t in range(n_a):
+                if actj[t] == col:
+                    skip = True
+        if skip:
+            continue
+        for i in range(m):
+            x = jt[c, i, col]
+            if x != 0.0:
+                for j in range(i, m):
+                    gram[i, j] += x * jt[c, j, col]
+    if weighted_a:
+        for j in range(n_a):
+            for i in range(m):
+                acc = 0.0
+                for t in range(n_a):
+                    acc += jt[c, i, actj[t]] * lit[t, j]
+                tmp[i, j] = acc
+            for i in range(m):
+                for t in range(i, m):
+                    gram[i, t] += tmp[i, j] * tmp[t, j]
+    for i in range(m):
+        for j in range(i):
+            gram[i, j] = gram[j, i]
+    if weighted_t:
+        for i in range(m):      # R G Rᵀ
+            for j in range(m):
+                acc = 0.0
+                for t in range(m):
+                    acc += up[i, t] * gram[t, j]
+                vv[i, j] = acc
+        for i in range(m):
+            for j in range(m):
+                acc = 0.0
+                for t in range(m):
+                    acc += vv[i, t] * up[j, t]
+                gram[i, j] = acc
+    _eigh(gram, wv, vv)
+    scale = np.sqrt(max(wv[0], 0.0))
+    for i in range(m):              # the Gram matrix of J̄_s, eigen-decomposed
+        for j in range(i, m):
+            acc = 0.0
+            for t in range(n_a):
+                acc += jbar[c, i, t] * jbar[c, j, t]
+            gram[i, j] = acc
+            gram[j, i] = acc
+    _eigh(gram, wv, vv)
+    for i in range(m):
+        w_out[c, i] = wv[i]
+        for j in range(m):
+            v_out[c, i, j] = vv[i, j]
+    return scale
+
+
+def _block_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, actj: Any,
+                  lit: Any, up: Any, weighted_a: bool, weighted_t: bool, idx: Any,
+                  jbar: Any, bound: Any, sq_p: Any, sq_a: Any, jt_scale: Any, w_out: Any,
+                  v_out: Any) -> None:  # pragma: no cover - compiled
+    """:func:`manipulability._blockelim.regular_solve` for the configurations ``idx``, one
+    at a time, with partial pivoting everywhere (the fallback of :func:`_lanes_kernel`),
+    and the rest of the regular path (:func:`_tail`)."""
+    r, wd, n_g, _count = vals.shape
+    p = colj.shape[1]
+    s = shj.shape[0]
+    a = act.shape[1]
+    n_free = free.shape[0]
     m = jt.shape[1]
-    n_a = act.shape[0]
-    n_chains = rows.shape[0]
-    r_max = rows.shape[1]
-    p_max = cols.shape[1]
-    n_s = shared.shape[0]
-    wdt = n_s + n_a
-    n_blocks = (count + block - 1) // block
-    for b in numba.prange(n_blocks):
-        inv_d = np.empty(k)
-        jca = np.empty((k, n_a))
-        a = np.empty((r_max, p_max + wdt))
-        tops = np.empty((n_chains, r_max, p_max + wdt))
-        red = np.empty((max(n_s, 1), wdt))
-        lu = np.empty((max(n_s, 1), max(n_s, 1)))
-        piv = np.empty(max(n_s, 1), dtype=np.int64)
-        s_inv = np.empty((max(n_s, 1), max(n_s, 1)))
-        yv = np.empty(max(n_s, 1))
-        xs = np.empty((max(n_s, 1), n_a))
-        rhs = np.empty((p_max, n_a + n_s + p_max))
-        jts = np.empty((m, n))
-        g_mat = np.empty((m, m))
+    n_a = actj.shape[0]
+    for ii in numba.prange(idx.shape[0]):
+        c = idx[ii]
+        mat = np.empty((r, wd))
+        linv = np.empty((r, r))
+        uinv = np.empty((max(p, 1), max(p, 1)))
+        vmat = np.empty((m, max(p, 1)))
+        acc_s = np.zeros((m, max(s, 1)))
+        acc_a = np.zeros((m, n_a))
+        aug = np.empty((max(s, 1), 2 * max(s, 1)))
+        rhs = np.zeros((max(s, 1), n_a))
+        xs = np.empty((max(s, 1), n_a))
+        jb = np.empty((m, n_a))
+        tmp = np.empty((m, n_a))
+        gram = np.empty((m, m))
         wv = np.empty(m)
         vv = np.empty((m, m))
-        jb = np.empty((m, n_a))
-        for c in range(b * block, min(count, (b + 1) * block)):
-            # rows equilibrated: J̃_C = D⁻¹ J_C
-            for i in range(k):
+        frow = np.empty(s + n_a)
+        sp = 0.0
+        sa = 0.0
+        linv_max = 1.0
+        uinv_max = 0.0
+        yb2 = 0.0
+        ok = True
+        q = 0
+        for g in range(n_g):
+            for i in range(r):
                 acc = 0.0
-                for j in range(n):
-                    acc += jc[c, i, j] * jc[c, i, j]
-                inv_d[i] = 1.0 / np.sqrt(acc) if acc > 0.0 else 1.0
-            fro2 = 0.0
-            for i in range(k):
-                for j in range(n_a):
-                    if weighted_a:
-                        acc = 0.0
-                        for t in range(n_a):
-                            acc += jc[c, i, act[t]] * lit[t, j]
-                        jca[i, j] = acc * inv_d[i]
+                for j in range(wd):
+                    x = vals[i, j, g, c]
+                    mat[i, j] = x
+                    acc += x * x
+                d = np.sqrt(acc)
+                if d == 0.0:
+                    d = 1.0
+                for j in range(wd):
+                    mat[i, j] /= d
+                    if j < p + s:
+                        sp += mat[i, j] * mat[i, j]
                     else:
-                        jca[i, j] = jc[c, i, act[j]] * inv_d[i]
-                    fro2 += jca[i, j] * jca[i, j]
-            # task rows, weighted: R J_T, active columns times L⁻ᵀ
-            for i in range(m):
-                for j in range(n):
-                    if weighted_t:
-                        acc = 0.0
-                        for t in range(m):
-                            acc += up[i, t] * jt[c, t, j]
-                        jts[i, j] = acc
-                    else:
-                        jts[i, j] = jt[c, i, j]
-            for i in range(m):
-                for j in range(n_a):
-                    if weighted_a:
-                        acc = 0.0
-                        for t in range(n_a):
-                            acc += jts[i, act[t]] * lit[t, j]
-                        jb[i, j] = acc
-                    else:
-                        jb[i, j] = jts[i, act[j]]
-            # σ_max(J_T) of the scaled task rows: [J_Ta L⁻ᵀ | J_Tp] through its Gram matrix
-            for i in range(m):
-                for j in range(i, m):
-                    acc = 0.0
-                    for t in range(n_a):
-                        acc += jb[i, t] * jb[j, t]
-                    for t in range(pas.shape[0]):
-                        acc += jts[i, pas[t]] * jts[j, pas[t]]
-                    g_mat[i, j] = acc
-                    g_mat[j, i] = acc
-            _eigh(g_mat, wv, vv)
-            jt_scale[c] = np.sqrt(max(wv[0], 0.0))
-            nred = 0
-            for g in range(n_chains):
-                p = chain_p[g]
-                r = chain_r[g]
-                for i in range(r):
-                    ri = rows[g, i]
-                    sc = inv_d[ri]
-                    for j in range(p):
-                        a[i, j] = jc[c, ri, cols[g, j]] * sc
-                    for j in range(n_s):
-                        a[i, p + j] = jc[c, ri, shared[j]] * sc
-                    for j in range(n_a):
-                        a[i, p + n_s + j] = jca[ri, j]
-                    for j in range(p + n_s):
-                        fro2 += a[i, j] * a[i, j]
-                _hh(a, r, p, p + wdt)      # Householder QR of the private columns
-                for i in range(p):
-                    for j in range(p + wdt):
-                        tops[g, i, j] = a[i, j]
-                for i in range(p, r):
-                    for j in range(wdt):
-                        red[nred, j] = a[i, p + j]
-                    nred += 1
-            for fi in range(free.shape[0]):
-                ri = free[fi]
-                for j in range(n_s):
-                    red[nred, j] = jc[c, ri, shared[j]] * inv_d[ri]
-                    fro2 += red[nred, j] * red[nred, j]
-                for j in range(n_a):
-                    red[nred, n_s + j] = jca[ri, j]
-                nred += 1
-            jc_fro[c] = np.sqrt(fro2)
-            # S⁻¹ by LU with partial pivoting
-            for i in range(n_s):
-                piv[i] = i
-                for j in range(n_s):
-                    lu[i, j] = red[i, j]
-            ok = _lu(lu, piv, n_s)
-            if not ok:
-                inv_fro[c] = np.inf
-                continue
-            _inverse(lu, piv, n_s, s_inv, yv)
-            inv2 = 0.0
-            for i in range(n_s):
-                for j in range(n_s):
-                    inv2 += s_inv[i, j] * s_inv[i, j]
-            for i in range(n_s):
-                for j in range(n_a):
-                    acc = 0.0
-                    for t in range(n_s):
-                        acc -= s_inv[i, t] * red[t, n_s + j]
-                    xs[i, j] = acc
-            for i in range(m):          # J̄ = J_Ta + J_Tp X, shared columns
-                for t in range(n_s):
-                    jv = jts[i, shared[t]]
-                    if jv != 0.0:
-                        for j in range(n_a):
-                            jb[i, j] += jv * xs[t, j]
-            for g in range(n_chains):
-                p = chain_p[g]
-                wid = n_a + n_s + p
-                for i in range(p):      # [-(Y xs + Ya) | Y S⁻¹ | I]
-                    for j in range(n_a):
-                        acc = tops[g, i, p + n_s + j]
-                        for t in range(n_s):
-                            acc += tops[g, i, p + t] * xs[t, j]
-                        rhs[i, j] = -acc
-                    for j in range(n_s):
-                        acc = 0.0
-                        for t in range(n_s):
-                            acc += tops[g, i, p + t] * s_inv[t, j]
-                        rhs[i, n_a + j] = acc
-                    for j in range(p):
-                        rhs[i, n_a + n_s + j] = 1.0 if i == j else 0.0
+                        sa += mat[i, j] * mat[i, j]
+            for j in range(p):          # LU with partial pivoting
+                best = j
+                for i in range(j + 1, r):
+                    if abs(mat[i, j]) > abs(mat[best, j]):
+                        best = i
+                if best != j:
+                    for t in range(wd):
+                        x = mat[j, t]
+                        mat[j, t] = mat[best, t]
+                        mat[best, t] = x
+                piv = mat[j, j]
+                if piv == 0.0:
+                    ok = False
+                    piv = 1.0
+                for i in range(j + 1, r):
+                    lij = mat[i, j] / piv
+                    mat[i, j] = lij
+                    if lij != 0.0:
+                        for t in range(j + 1, wd):
+                            mat[i, t] -= lij * mat[j, t]
+            l2 = 0.0                    # ‖L⁻¹‖_F
+            for i in range(r):
+                for t in range(r):
+                    linv[i, t] = 1.0 if i == t else 0.0
+                for j in range(min(i, p)):
+                    lij = mat[i, j]
+                    if lij != 0.0:
+                        for t in range(j + 1):
+                            linv[i, t] -= lij * linv[j, t]
+                for t in range(i + 1):
+                    l2 += linv[i, t] * linv[i, t]
+            linv_max = max(linv_max, np.sqrt(l2))
+            if p:
+                u2 = 0.0                # U⁻¹ and ‖U⁻¹‖_F
                 for i in range(p - 1, -1, -1):
-                    dg = tops[g, i, i]
-                    for j in range(wid):
-                        acc = rhs[i, j]
-                        for t in range(i + 1, p):
-                            acc -= tops[g, i, t] * rhs[t, j]
-                        rhs[i, j] = acc / dg
+                    for t in range(p):
+                        acc = 1.0 if i == t else 0.0
+                        for j in range(i + 1, p):
+                            acc -= mat[i, j] * uinv[j, t]
+                        uinv[i, t] = acc / mat[i, i] if mat[i, i] != 0.0 else 0.0
+                        u2 += uinv[i, t] * uinv[i, t]
+                uinv_max = max(uinv_max, np.sqrt(u2))
+                for qq in range(m):     # V = J_Tg U⁻¹
+                    for t in range(p):
+                        acc = 0.0
+                        for j in range(t + 1):
+                            acc += jt[c, qq, colj[g, j]] * uinv[j, t]
+                        vmat[qq, t] = acc
                 for i in range(p):
-                    for j in range(n_a, wid):
-                        inv2 += rhs[i, j] * rhs[i, j]
-                    col = cols[g, i]
-                    for q in range(m):
-                        jv = jts[q, col]
-                        if jv != 0.0:
-                            for j in range(n_a):
-                                jb[q, j] += jv * rhs[i, j]
-            inv_fro[c] = np.sqrt(inv2)
-            for i in range(m):
-                for j in range(n_a):
-                    jbar[c, i, j] = jb[i, j]
-            for i in range(m):          # the Gram matrix of J̄ and its eigenvectors
-                for j in range(i, m):
-                    acc = 0.0
-                    for t in range(n_a):
-                        acc += jb[i, t] * jb[j, t]
-                    g_mat[i, j] = acc
-                    g_mat[j, i] = acc
-            _eigh(g_mat, wv, vv)
-            for i in range(m):
-                w_out[c, i] = wv[i]
-                for j in range(m):
-                    v_out[c, i, j] = vv[i, j]
+                    for t in range(s):
+                        yb2 += mat[i, p + t] * mat[i, p + t]
+                for qq in range(m):
+                    for t in range(s):
+                        acc = 0.0
+                        for j in range(p):
+                            acc += vmat[qq, j] * mat[j, p + t]
+                        acc_s[qq, t] += acc
+                    for t in range(a):
+                        acc = 0.0
+                        for j in range(p):
+                            acc += vmat[qq, j] * mat[j, p + s + t]
+                        acc_a[qq, act[g, t]] += acc
+            for t in range(r - p):      # the chain's rows of the Schur complement
+                for j in range(s):
+                    aug[q, j] = mat[p + t, p + j]
+                for j in range(a):
+                    rhs[q, act[g, j]] = mat[p + t, p + s + j]
+                q += 1
+        for i in range(n_free):
+            acc = 0.0
+            for j in range(s + n_a):
+                frow[j] = free[i, j, c]
+                acc += frow[j] * frow[j]
+            d = np.sqrt(acc)
+            if d == 0.0:
+                d = 1.0
+            for j in range(s):
+                aug[q, j] = frow[j] / d
+                sp += aug[q, j] * aug[q, j]
+            for j in range(n_a):
+                rhs[q, j] = frow[s + j] / d
+                sa += rhs[q, j] * rhs[q, j]
+            q += 1
+        for i in range(s):              # Gauss–Jordan with partial pivoting
+            for j in range(s):
+                aug[i, s + j] = 1.0 if i == j else 0.0
+        for j in range(s):
+            best = j
+            for i in range(j + 1, s):
+                if abs(aug[i, j]) > abs(aug[best, j]):
+                    best = i
+            if best != j:
+                for t in range(2 * s):
+                    x = aug[j, t]
+                    aug[j, t] = aug[best, t]
+                    aug[best, t] = x
+            piv = aug[j, j]
+            if piv == 0.0:
+                ok = False
+                piv = 1.0
+            for t in range(2 * s):
+                aug[j, t] /= piv
+            for i in range(s):
+                if i != j:
+                    f = aug[i, j]
+                    if f != 0.0:
+                        for t in range(2 * s):
+                            aug[i, t] -= f * aug[j, t]
+        rho2 = 0.0
+        for i in range(s):
+            for j in range(s):
+                rho2 += aug[i, s + j] * aug[i, s + j]
+        for i in range(s):
+            for j in range(n_a):
+                acc = 0.0
+                for t in range(s):
+                    acc -= aug[i, s + t] * rhs[t, j]
+                xs[i, j] = acc
+        for qq in range(m):             # J̄ = J_Ta + (J_Ts − Σ V Y_B) x_s − Σ V Y_A
+            for j in range(n_a):
+                acc = jt[c, qq, actj[j]] - acc_a[qq, j]
+                for t in range(s):
+                    acc += (jt[c, qq, shj[t]] - acc_s[qq, t]) * xs[t, j]
+                jb[qq, j] = acc
+        rho_s = np.sqrt(rho2)
+        bd = linv_max * (uinv_max + rho_s + uinv_max * np.sqrt(yb2) * rho_s)
+        bound[c] = bd if (ok and np.isfinite(bd)) else np.inf
+        sq_p[c] = sp
+        sq_a[c] = sa
+        jt_scale[c] = _tail_c(jb, jt, c, actj, lit, up, weighted_a, weighted_t, jbar, w_out,
+                              v_out, tmp, gram, vv, wv)
 
 
-def _householder(a: Any, r: int, p: int, ncols: int) -> None:  # pragma: no cover - compiled
-    """Householder QR of the first ``p`` columns of ``a[:r]``, applied in place to its
-    first ``ncols`` columns (R in the upper triangle; the reflectors are not kept)."""
-    for j in range(p):
-        nrm = 0.0
-        for i in range(j, r):
-            nrm += a[i, j] * a[i, j]
-        nrm = np.sqrt(nrm)
-        if nrm == 0.0:
-            continue
-        alpha = -nrm if a[j, j] >= 0 else nrm
-        v0 = a[j, j] - alpha
-        vnorm2 = v0 * v0
-        for i in range(j + 1, r):
-            vnorm2 += a[i, j] * a[i, j]
-        if vnorm2 == 0.0:
-            continue
-        for col in range(j + 1, ncols):
-            dot = v0 * a[j, col]
-            for i in range(j + 1, r):
-                dot += a[i, j] * a[i, col]
-            f = 2.0 * dot / vnorm2
-            a[j, col] -= f * v0
-            for i in range(j + 1, r):
-                a[i, col] -= f * a[i, j]
-        a[j, j] = alpha
-
-
-def _lu_factor(lu: Any, piv: Any, n_s: int) -> bool:  # pragma: no cover - compiled
-    """LU with partial pivoting of ``lu[:n_s, :n_s]`` in place (row swaps recorded in
-    ``piv``); False when a pivot is exactly zero (the matrix is singular)."""
-    for j in range(n_s):
-        best = j
-        for i in range(j + 1, n_s):
-            if abs(lu[i, j]) > abs(lu[best, j]):
-                best = i
-        if lu[best, j] == 0.0:
-            return False
-        if best != j:
-            for col in range(n_s):
-                tmp = lu[j, col]
-                lu[j, col] = lu[best, col]
-                lu[best, col] = tmp
-            tp = piv[j]
-            piv[j] = piv[best]
-            piv[best] = tp
-        for i in range(j + 1, n_s):
-            lu[i, j] /= lu[j, j]
-            for col in range(j + 1, n_s):
-                lu[i, col] -= lu[i, j] * lu[j, col]
-    return True
-
-
-#: the Householder QR both kernels call (compiled by :func:`_load`)
-_hh: Any = _householder
-def _lu_inverse(lu: Any, piv: Any, n_s: int, out: Any, y: Any) -> None:  # pragma: no cover
-    """``out[:n_s, :n_s]`` = the inverse of the matrix whose LU factors and row
-    permutation :func:`_lu_factor` left in ``lu`` and ``piv`` (``y``: scratch of length
-    ``n_s``)."""
-    for e in range(n_s):
-        for i in range(n_s):
-            acc = 1.0 if piv[i] == e else 0.0
-            for j in range(i):
-                acc -= lu[i, j] * y[j]
-            y[i] = acc
-        for i in range(n_s - 1, -1, -1):
-            acc = y[i]
-            for j in range(i + 1, n_s):
-                acc -= lu[i, j] * out[j, e]
-            out[i, e] = acc / lu[i, i]
-
-
-#: the inverse from LU factors both kernels call (compiled by :func:`_load`)
-_inverse: Any = _lu_inverse
-#: the LU both kernels call (compiled by :func:`_load`)
-_lu: Any = _lu_factor
-#: the eigen-decomposition the kernel calls (compiled by :func:`_load`)
-_eigh: Any = _jacobi_eigh
-_jitted_regular: Any = None
-
-
-def regular_structured(jc: FloatArray, jt: FloatArray, active: NDArray[np.intp],
-                       passive: NDArray[np.intp], chains: Any, lower_inv_t: FloatArray,
-                       upper: FloatArray, *, weighted_a: bool,
-                       weighted_t: bool) -> tuple[FloatArray, ...]:
-    """The fused regular path of a chain-structured batch, compiled.
-
-    Returns ``(jbar, inv_fro, jc_fro, jt_scale, w, v)``: ``J̄_T`` (count, m, n_a) of
-    the equilibrated, weighted matrices, ``‖J_Cp⁻¹‖_F`` (``inf`` where the Schur
-    complement is exactly singular), ``‖J̃_C‖_F``, ``σ_max(J_T)`` and the eigenvalues
-    (descending) and eigenvectors of ``J̄_T J̄_Tᵀ``: everything the regular records
-    need (:func:`manipulability.analysis._batched_engine`), in one pass over the
-    configurations, ``prange`` over blocks of them."""
-    global _jitted_regular
-    _load()
-    if _jitted_regular is None:
-        _jitted_regular = numba.njit(parallel=True, cache=True, error_model="numpy")(
-            _regular_kernel)
-    count = jc.shape[0]
+def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, actj: Any,
+                  lit: Any, up: Any, weighted_a: bool, weighted_t: bool, tau: float,
+                  jbar: Any, bound: Any, sq_p: Any, sq_a: Any, jt_scale: Any, w_out: Any,
+                  v_out: Any, redo: Any) -> None:  # pragma: no cover - compiled
+    """The same mathematics as :func:`_block_kernel`, :data:`LANES` consecutive
+    configurations at a time: every innermost loop runs over the lanes (the batch is the
+    contiguous axis of the blocks), so it compiles to SIMD instructions. The row order of
+    each chain and of the Schur complement is the partial-pivoting order of the block's
+    first configuration, kept while every multiplier stays within ``tau`` (threshold
+    pivoting, as :mod:`manipulability._blockelim`); a configuration where one does not is
+    flagged in ``redo`` for :func:`_block_kernel`."""
+    r, wd, n_g, count = vals.shape
+    p = colj.shape[1]
+    s = shj.shape[0]
+    a = act.shape[1]
+    n_free = free.shape[0]
     m = jt.shape[1]
-    n_a = len(active)
-    n_chains = chains.n_chains
-    r_max = max(len(r) for r in chains.rows)
-    p_max = max(max(len(c) for c in chains.columns), 1)
-    rows = np.zeros((n_chains, r_max), dtype=np.int64)
-    cols = np.zeros((n_chains, p_max), dtype=np.int64)
-    chain_p = np.zeros(n_chains, dtype=np.int64)
-    chain_r = np.zeros(n_chains, dtype=np.int64)
-    for g, (r, cc) in enumerate(zip(chains.rows, chains.columns, strict=True)):
-        rows[g, :len(r)] = r
-        cols[g, :len(cc)] = passive[cc]
-        chain_p[g] = len(cc)
-        chain_r[g] = len(r)
-    shared = passive[chains.shared].astype(np.int64)
-    jbar = np.empty((count, m, n_a))
-    inv_fro = np.empty(count)
-    jc_fro = np.empty(count)
-    jt_scale = np.empty(count)
-    w = np.empty((count, m))
-    v = np.empty((count, m, m))
-    block = max(1, min(256, count // (4 * max(numba.get_num_threads(), 1)) or 1))
-    _jitted_regular(np.ascontiguousarray(jc), np.ascontiguousarray(jt),
-                    np.asarray(active, dtype=np.int64), np.asarray(passive, dtype=np.int64),
-                    rows, chain_r, cols, chain_p, shared,
-                    chains.free_rows.astype(np.int64), np.ascontiguousarray(lower_inv_t),
-                    np.ascontiguousarray(upper), weighted_a, weighted_t, block, jbar, inv_fro,
-                    jc_fro, jt_scale, w, v)
-    return jbar, inv_fro, jc_fro, jt_scale, w, v
+    n_a = actj.shape[0]
+    nl = LANES
+    n_blocks = (count + nl - 1) // nl
+    for b in numba.prange(n_blocks):
+        c0 = b * nl
+        mat = np.empty((r, wd, nl))
+        order = np.empty(r, dtype=np.int64)
+        sord = np.empty(max(s, 1), dtype=np.int64)
+        work = np.empty((r, wd))
+        linv = np.empty((r, r, nl))
+        uinv = np.empty((max(p, 1), max(p, 1), nl))
+        vmat = np.empty((m, max(p, 1), nl))
+        acc_s = np.zeros((m, max(s, 1), nl))
+        acc_a = np.zeros((m, n_a, nl))
+        aug = np.empty((max(s, 1), 2 * max(s, 1), nl))
+        rhs = np.zeros((max(s, 1), n_a, nl))
+        xs = np.empty((max(s, 1), n_a, nl))
+        jbl = np.empty((m, n_a, nl))
+        dl = np.empty(nl)
+        lmax = np.zeros(nl)
+        sp = np.zeros(nl)
+        sa = np.zeros(nl)
+        linv_max = np.ones(nl)
+        uinv_max = np.zeros(nl)
+        yb2 = np.zeros(nl)
+        l2 = np.empty(nl)
+        jb = np.empty((m, n_a))
+        tmp = np.empty((m, n_a))
+        gram = np.empty((m, m))
+        wv = np.empty(m)
+        vv = np.empty((m, m))
+        cl = np.empty(nl, dtype=np.int64)
+        for lane in range(nl):             # lanes past the end repeat the last configuration
+            cl[lane] = min(c0 + lane, count - 1)
+        q = 0
+        for g in range(n_g):
+            # the first configuration's pivoting order for this chain
+            for i in range(r):
+                for j in range(wd):
+                    work[i, j] = vals[i, j, g, cl[0]]
+                order[i] = i
+            for j in range(p):
+                best = j
+                for i in range(j + 1, r):
+                    if abs(work[i, j]) > abs(work[best, j]):
+                        best = i
+                if best != j:
+                    for t in range(wd):
+                        x = work[j, t]
+                        work[j, t] = work[best, t]
+                        work[best, t] = x
+                    o = order[j]
+                    order[j] = order[best]
+                    order[best] = o
+                if work[j, j] != 0.0:
+                    for i in range(j + 1, r):
+                        f = work[i, j] / work[j, j]
+                        for t in range(j, wd):
+                            work[i, t] -= f * work[j, t]
+            for i in range(r):                 # load in that order and equilibrate
+                src = order[i]
+                for lane in range(nl):
+                    dl[lane] = 0.0
+                for j in range(wd):
+                    for lane in range(nl):
+                        x = vals[src, j, g, cl[lane]]
+                        mat[i, j, lane] = x
+                        dl[lane] += x * x
+                for lane in range(nl):
+                    dl[lane] = np.sqrt(dl[lane])
+                    if dl[lane] == 0.0:
+                        dl[lane] = 1.0
+                for j in range(wd):
+                    for lane in range(nl):
+                        x = mat[i, j, lane] / dl[lane]
+                        mat[i, j, lane] = x
+                        if j < p + s:
+                            sp[lane] += x * x
+                        else:
+                            sa[lane] += x * x
+            for j in range(p):                 # LU in the static order
+                for i in range(j + 1, r):
+                    for lane in range(nl):
+                        lij = mat[i, j, lane] / mat[j, j, lane]
+                        mat[i, j, lane] = lij
+                        lmax[lane] = max(lmax[lane], abs(lij))
+                    for t in range(j + 1, wd):
+                        for lane in range(nl):
+                            mat[i, t, lane] -= mat[i, j, lane] * mat[j, t, lane]
+            for lane in range(nl):             # ‖L⁻¹‖_F
+                l2[lane] = 0.0
+            for i in range(r):
+                for t in range(r):
+                    for lane in range(nl):
+                        linv[i, t, lane] = 1.0 if i == t else 0.0
+                for j in range(min(i, p)):
+                    for t in range(j + 1):
+                        for lane in range(nl):
+                            linv[i, t, lane] -= mat[i, j, lane] * linv[j, t, lane]
+                for t in range(i + 1):
+                    for lane in range(nl):
+                        l2[lane] += linv[i, t, lane] * linv[i, t, lane]
+            for lane in range(nl):
+                linv_max[lane] = max(linv_max[lane], np.sqrt(l2[lane]))
+            if p:
+                for lane in range(nl):         # U⁻¹ and ‖U⁻¹‖_F
+                    l2[lane] = 0.0
+                for i in range(p - 1, -1, -1):
+                    for t in range(p):
+                        for lane in range(nl):
+                            uinv[i, t, lane] = 1.0 if i == t else 0.0
+                        for j in range(i + 1, p):
+                            for lane in range(nl):
+                                uinv[i, t, lane] -= mat[i, j, lane] * uinv[j, t, lane]
+                        for lane in range(nl):
+                            x = uinv[i, t, lane] / mat[i, i, lane]
+                            uinv[i, t, lane] = x
+                            l2[lane] += x * x
+                for lane in range(nl):
+                    uinv_max[lane] = max(uinv_max[lane], np.sqrt(l2[lane]))
+                for qq in range(m):            # V = J_Tg U⁻¹
+                    for t in range(p):
+                        for lane in range(nl):
+                            vmat[qq, t, lane] = 0.0
+                        for j in range(t + 1):
+                            col = colj[g, j]
+                            for lane in range(nl):
+                                vmat[qq, t, lane] += jt[cl[lane], qq, col] * uinv[j, t, lane]
+                for i in range(p):
+                    for t in range(s):
+                        for lane in range(nl):
+                            yb2[lane] += mat[i, p + t, lane] * mat[i, p + t, lane]
+                for qq in range(m):
+                    for t in range(s):
+                        for j in range(p):
+                            for lane in range(nl):
+                                acc_s[qq, t, lane] += vmat[qq, j, lane] * mat[j, p + t, lane]
+                    for t in range(a):
+                        col = act[g, t]
+                        for j in range(p):
+                            for lane in range(nl):
+                                acc_a[qq, col, lane] += vmat[qq, j, lane] * mat[j, p + s + t,
+                                                                                 lane]
+            for t in range(r - p):             # the chain's rows of the Schur complement
+                for j in range(s):
+                    for lane in range(nl):
+                        aug[q, j, lane] = mat[p + t, p + j, lane]
+                for j in range(a):
+                    col = act[g, j]
+                    for lane in range(nl):
+                        rhs[q, col, lane] = mat[p + t, p + s + j, lane]
+                q += 1
+        for i in range(n_free):
+            for lane in range(nl):
+                dl[lane] = 0.0
+            for j in range(s + n_a):
+                for lane in range(nl):
+                    dl[lane] += free[i, j, cl[lane]] * free[i, j, cl[lane]]
+            for lane in range(nl):
+                dl[lane] = np.sqrt(dl[lane])
+                if dl[lane] == 0.0:
+                    dl[lane] = 1.0
+            for j in range(s):
+                for lane in range(nl):
+                    x = free[i, j, cl[lane]] / dl[lane]
+                    aug[q, j, lane] = x
+                    sp[lane] += x * x
+            for j in range(n_a):
+                for lane in range(nl):
+                    x = free[i, s + j, cl[lane]] / dl[lane]
+                    rhs[q, j, lane] = x
+                    sa[lane] += x * x
+            q += 1
+        # the Schur complement: the first configuration's pivoting order, then Gauss–Jordan
+        _static_order_c(aug, s, sord)
+        for i in range(s):
+            for j in range(s):
+                for lane in range(nl):
+                    aug[i, s + j, lane] = 1.0 if i == j else 0.0
+        _permute_rows_c(aug, rhs, s, sord)
+        for j in range(s):
+            for i in range(j + 1, s):
+                for lane in range(nl):
+                    lmax[lane] = max(lmax[lane], abs(aug[i, j, lane] / aug[j, j, lane]))
+            for lane in range(nl):
+                dl[lane] = 1.0 / aug[j, j, lane]
+            for t in range(2 * s):
+                for lane in range(nl):
+                    aug[j, t, lane] *= dl[lane]
+            for i in range(s):
+                if i != j:
+                    for lane in range(nl):
+                        dl[lane] = aug[i, j, lane]
+                    for t in range(2 * s):
+                        for lane in range(nl):
+                            aug[i, t, lane] -= dl[lane] * aug[j, t, lane]
+        for lane in range(nl):
+            l2[lane] = 0.0
+        for i in range(s):
+            for j in range(s):
+                for lane in range(nl):
+                    l2[lane] += aug[i, s + j, lane] * aug[i, s + j, lane]
+        for i in range(s):
+            for j in range(n_a):
+                for lane in range(nl):
+                    xs[i, j, lane] = 0.0
+                for t in range(s):
+                    for lane in range(nl):
+                        xs[i, j, lane] -= aug[i, s + t, lane] * rhs[t, j, lane]
+        for qq in range(m):                    # J̄ = J_Ta + (J_Ts − Σ V Y_B) x_s − Σ V Y_A
+            for j in range(n_a):
+                for lane in range(nl):
+                    jbl[qq, j, lane] = jt[cl[lane], qq, actj[j]] - acc_a[qq, j, lane]
+                for t in range(s):
+                    col = shj[t]
+                    for lane in range(nl):
+                        jbl[qq, j, lane] += ((jt[cl[lane], qq, col] - acc_s[qq, t, lane])
+                                             * xs[t, j, lane])
+        for lane in range(min(nl, count - c0)):
+            c = c0 + lane
+            rho_s = np.sqrt(l2[lane])
+            bd = linv_max[lane] * (uinv_max[lane] + rho_s
+                                   + uinv_max[lane] * np.sqrt(yb2[lane]) * rho_s)
+            bound[c] = bd if np.isfinite(bd) else np.inf
+            redo[c] = not (lmax[lane] <= tau)
+            sq_p[c] = sp[lane]
+            sq_a[c] = sa[lane]
+            for qq in range(m):
+                for j in range(n_a):
+                    jb[qq, j] = jbl[qq, j, lane]
+            jt_scale[c] = _tail_c(jb, jt, c, actj, lit, up, weighted_a, weighted_t, jbar, w_out,
+                                  v_out, tmp, gram, vv, wv)
 
+
+def _static_order(aug: Any, s: int, order: Any) -> None:  # pragma: no cover - compiled
+    """The partial-pivoting row order of the first lane's ``aug[:s, :s, 0]``."""
+    work = np.empty((s, s))
+    for i in range(s):
+        order[i] = i
+        for j in range(s):
+            work[i, j] = aug[i, j, 0]
+    for j in range(s):
+        best = j
+        for i in range(j + 1, s):
+            if abs(work[i, j]) > abs(work[best, j]):
+                best = i
+        if best != j:
+            for t in range(s):
+                x = work[j, t]
+                work[j, t] = work[best, t]
+                work[best, t] = x
+            o = order[j]
+            order[j] = order[best]
+            order[best] = o
+        if work[j, j] != 0.0:
+            for i in range(j + 1, s):
+                f = work[i, j] / work[j, j]
+                for t in range(j, s):
+                    work[i, t] -= f * work[j, t]
+
+
+def _permute_rows(aug: Any, rhs: Any, s: int, order: Any) -> None:  # pragma: no cover
+    """Rows of ``aug[:, :s]`` and ``rhs`` put in ``order`` (all lanes)."""
+    nl = aug.shape[2]
+    a2 = np.empty((s, s, nl))
+    r2 = np.empty((s, rhs.shape[1], nl))
+    for i in range(s):
+        for j in range(s):
+            for lane in range(nl):
+                a2[i, j, lane] = aug[order[i], j, lane]
+        for j in range(rhs.shape[1]):
+            for lane in range(nl):
+                r2[i, j, lane] = rhs[order[i], j, lane]
+    for i in range(s):
+        for j in range(s):
+            for lane in range(nl):
+                aug[i, j, lane] = a2[i, j, lane]
+        for j in range(rhs.shape[1]):
+            for lane in range(nl):
+                rhs[i, j, lane] = r2[i, j, lane]
+
+
+#: configurations per SIMD block of :func:`_lanes_kernel`
+LANES = 16
+#: the threshold of the static pivoting order (as :data:`manipulability._blockelim.MAX_MULTIPLIER`)
+MAX_MULTIPLIER = 8.0
+_tail_c: Any = _tail
+_static_order_c: Any = _static_order
+_permute_rows_c: Any = _permute_rows
+_eigh: Any = _jacobi_eigh
+_jitted_block: Any = None
+_jitted_lanes: Any = None
+
+
+def block_regular(blocks: Any, jt: FloatArray, lower_inv_t: FloatArray, upper: FloatArray,
+                  *, weighted_a: bool, weighted_t: bool) -> tuple[FloatArray, ...]:
+    """The regular path on the block form (one class of chains), compiled.
+
+    Returns ``(jbar, inv_bound, sq_p, sq_a, jt_scale, w, v)``: ``J̄_T`` (count, m, n_a)
+    weighted, the bound of ``‖J̃_Cp⁻¹‖₂`` and the squared norms of
+    :func:`manipulability._blockelim.regular_solve`, ``σ_max`` of the weighted ``J_T``
+    and the eigenvalues (descending) and eigenvectors of ``J̄_T J̄_Tᵀ``."""
+    global _jitted_block, _jitted_lanes
+    _load()
+    if _jitted_block is None:
+        _jitted_block = numba.njit(parallel=True, cache=True, error_model="numpy")(_block_kernel)
+        _jitted_lanes = numba.njit(parallel=True, cache=True, error_model="numpy")(_lanes_kernel)
+    (cls,) = blocks.classes
+    count, m, _ = jt.shape
+    n_a = len(blocks.active)
+    out = (np.empty((count, m, n_a)), np.empty(count), np.empty(count), np.empty(count),
+           np.empty(count), np.empty((count, m)), np.empty((count, m, m)))
+    args = (np.ascontiguousarray(cls.values), np.ascontiguousarray(blocks.free),
+            np.ascontiguousarray(jt), cls.act.astype(np.int64),
+            blocks.passive[cls.cols].astype(np.int64), blocks.shared.astype(np.int64),
+            blocks.active.astype(np.int64), np.ascontiguousarray(lower_inv_t),
+            np.ascontiguousarray(upper), weighted_a, weighted_t)
+    redo = np.zeros(count, dtype=np.bool_)
+    _jitted_lanes(*args, MAX_MULTIPLIER, *out, redo)
+    idx = np.flatnonzero(redo)
+    if idx.size:
+        _jitted_block(*args, idx.astype(np.int64), *out)
+    return out

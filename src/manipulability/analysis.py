@@ -1251,14 +1251,19 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
     parts: list[tuple[NDArray[np.intp], _Engine]] = []
     fast = np.zeros(count, dtype=bool)
     compiled = (structure is not None and _compiled.enabled() and 0 < m <= GRAM_MAX_M
-                and k == n_p and count > 0 and jc2 is not None)
+                and k == n_p and count > 0 and len(structure.classes()) == 1)
     if compiled:
-        assert jc2 is not None
-        jbar, inv_fro, jc_fro, jt_scale, w, v = _compiled.regular_structured(
-            jc2, jt2, active, passive, structure, lower_inv_t, upper,
-            weighted_a=bool(np.any(lower_inv_t != np.eye(n_a))),
-            weighted_t=bool(np.any(upper != np.eye(m))))
-        fast, d_c, d_p = _proved_regular(jbar, inv_fro, jc_fro, k, rtol)
+        assert structure is not None
+        if blocks is None:
+            assert jc2 is not None
+            blocks = ChainBlocks.from_dense(jc2, active, passive, structure)
+        weighted_a = not np.array_equal(lower_inv_t, np.eye(n_a))
+        jbar, inv_bound, sq_p, sq_a, jt_scale, w, v = _compiled.block_regular(
+            blocks, jt2, lower_inv_t, upper, weighted_a=weighted_a,
+            weighted_t=not np.array_equal(upper, np.eye(m)))
+        la = float(np.linalg.norm(lower_inv_t, 2)) if weighted_a else 1.0
+        fast, d_c, d_p = _proved_regular(jbar, inv_bound, np.sqrt(sq_p + sq_a * la * la), k,
+                                         rtol)
         idx = np.flatnonzero(fast)
         if idx.size:
             sub = _take_decision
@@ -1274,7 +1279,7 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
             jbar = jta
             d_c = decide_rank(_D_NAMES["d_c"], np.zeros((count, 0)), rtol)
             d_p = decide_rank(_D_NAMES["d_p"], np.zeros((count, 0)), rtol, scale=d_c.scale)
-        elif structure is not None and (jc2 is None or not _compiled.enabled()):
+        elif structure is not None:
             # the block form: chain by chain, never the dense J_Cp (module _blockelim)
             if blocks is None:
                 assert jc2 is not None
@@ -1290,13 +1295,7 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
             assert jc2 is not None
             inv_d = 1.0 / row_norms(jc2)
             jca = (jc2[..., active] * inv_d[..., None]) @ lower_inv_t
-            if structure is not None and _compiled.enabled():
-                x, inv_fro, jc_fro = _compiled.structured_solve(jc2, inv_d, jca, passive,
-                                                                structure)
-            elif structure is not None:
-                x, inv_fro, jc_fro = _structured_solve(jc2, inv_d, jca, passive, structure)
-            else:
-                x, inv_fro, jc_fro = _dense_solve(jc2[..., passive] * inv_d[..., None], jca)
+            x, inv_fro, jc_fro = _dense_solve(jc2[..., passive] * inv_d[..., None], jca)
             jbar = jta + jtp @ x
             fast, d_c, d_p = _proved_regular(jbar, inv_fro, jc_fro, k, rtol)
         idx = np.flatnonzero(fast)
@@ -1400,78 +1399,6 @@ def _dense_solve(jcp: FloatArray, jca: FloatArray) -> tuple[FloatArray, FloatArr
 
 def _sq(a: FloatArray, axes: tuple[int, ...]) -> FloatArray:
     return np.sum(a * a, axis=axes)
-
-
-def _back_substitute(r: FloatArray, b: FloatArray) -> FloatArray:
-    """``R⁻¹ B`` for a stack of upper-triangular ``R`` (*s, p, p) and ``B`` (*s, p, w),
-    row by row over the whole stack (backward stable, no LAPACK call per matrix)."""
-    p = r.shape[-1]
-    x = np.empty(np.broadcast_shapes(r.shape[:-2], b.shape[:-2]) + b.shape[-2:])
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        inv_diag = 1.0 / np.diagonal(r, axis1=-2, axis2=-1)
-        for i in range(p - 1, -1, -1):
-            acc = np.array(b[..., i, :])
-            for j in range(i + 1, p):     # elementwise over the stack: no tiny matmuls
-                acc -= r[..., i, j, None] * x[..., j, :]
-            x[..., i, :] = acc * inv_diag[..., i, None]
-    return x
-
-
-def _structured_solve(jc: FloatArray, inv_d: FloatArray, jca: FloatArray,
-                      passive: NDArray[np.intp],
-                      chains: ChainStructure) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """``X = −J_Cp⁻¹ J_Ca``, ``‖J_Cp⁻¹‖_F`` and ``‖J_C‖_F`` chain by chain, for the
-    equilibrated rows (``jc`` as given, its rows times ``inv_d``; ``jca`` equilibrated).
-
-    For each chain ``g`` the rows ``[P_g | S_g | A_g]`` (private passive, shared
-    passive, scaled active columns) are reduced by one Householder QR,
-    ``Q_gᵀ [P_g | S_g | A_g] = [[R_g, Y_g, Y_ga], [0, Z_g, Z_ga]]``: the top rows
-    ``R_g x_g + Y_g x_s + Y_ga θ̇_a = 0`` give the chain's joints, the bottom rows
-    ``Z_g x_s + Z_ga θ̇_a = 0`` are constraints on the shared columns alone. Those of
-    every chain and the rows touching shared columns only form the square Schur
-    complement ``S x_s = −M θ̇_a``. The block-diagonal ``Q_gᵀ`` is orthogonal, so
-    ``J_Cp`` is orthogonally equivalent to ``T = [[diag R_g, Y], [0, S]]`` and
-    ``‖J_Cp⁻¹‖_F = ‖T⁻¹‖_F`` exactly, with ``T⁻¹ = [[R⁻¹, −R⁻¹ Y S⁻¹], [0, S⁻¹]]``."""
-    count, k, n = jc.shape
-    n_a = jca.shape[-1]
-    n_p = len(passive)
-    sh = passive[chains.shared]
-    n_s = len(sh)
-    flat = jc.reshape(count, k * n)
-    fro2 = _sq(jca, (1, 2))
-    reduced: list[FloatArray] = []
-    tops: list[tuple[FloatArray, FloatArray, NDArray[np.intp]]] = []
-    for rows, cols in chains.classes():
-        g, r = rows.shape
-        p = cols.shape[1]
-        cidx = np.concatenate([passive[cols], np.broadcast_to(sh, (g, n_s))], axis=1)
-        blocks = np.take(flat, rows[:, :, None] * n + cidx[:, None, :], axis=1)  # (c,G,r,p+s)
-        blocks *= inv_d[:, rows, None]
-        fro2 = fro2 + _sq(blocks, (1, 2, 3))
-        aug = np.concatenate([blocks, jca[:, rows]], axis=-1)
-        h, _ = np.linalg.qr(aug, mode="raw")                   # R in the upper triangle of hᵀ
-        rr = np.triu(_t(h)[..., :r, :])
-        reduced.append(rr[..., p:, p:].reshape(count, g * (r - p), n_s + n_a))
-        tops.append((rr[..., :p, :p], rr[..., :p, p:], cols))
-    free = chains.free_rows
-    cf = np.take(flat, free[:, None] * n + sh[None, :], axis=1) * inv_d[:, free, None]
-    fro2 = fro2 + _sq(cf, (1, 2))
-    reduced.append(np.concatenate([cf, jca[:, free]], axis=-1))
-    red = np.concatenate(reduced, axis=1)                                # (c, s, s + n_a)
-    s_inv = _safe_inv(red[..., :n_s])
-    xs = -(s_inv @ red[..., n_s:])
-    x = np.empty((count, n_p, n_a))
-    x[:, chains.shared] = xs
-    inv2 = _sq(s_inv, (1, 2))
-    for r1, top, cols in tops:
-        p = r1.shape[-1]
-        ys = top[..., :n_s]
-        rhs = np.concatenate([-(ys @ xs[:, None] + top[..., n_s:]), ys @ s_inv[:, None],
-                              np.broadcast_to(np.eye(p), r1.shape)], axis=-1)
-        sol = _back_substitute(r1, rhs)          # [X_g | R⁻¹ Y S⁻¹ | R⁻¹]
-        x[:, cols] = sol[..., :n_a]
-        inv2 = inv2 + _sq(sol[..., n_a:], (1, 2, 3))
-    return x, np.sqrt(inv2), np.sqrt(fro2)
 
 
 def _regular_records(jbar_s: FloatArray, d_c: RankDecision, d_p: RankDecision,
