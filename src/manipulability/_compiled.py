@@ -41,14 +41,14 @@ def enabled() -> bool:
 
 def _load() -> None:
     """Import numba and compile the helpers the kernels call (once)."""
-    global numba, _eigh, _tail_c, _static_order_c, _permute_rows_c
+    global numba, _eigh, _tail_c, _pivot_order_c, _permute_rows_c
     if numba is not None:
         return
     import numba as nb
 
     _eigh = nb.njit(cache=True)(_jacobi_eigh)
     _tail_c = nb.njit(cache=True, error_model="numpy")(_tail)
-    _static_order_c = nb.njit(cache=True)(_static_order)
+    _pivot_order_c = nb.njit(cache=True)(_pivot_order)
     _permute_rows_c = nb.njit(cache=True)(_permute_rows)
     numba = nb
 
@@ -446,25 +446,7 @@ def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
             for i in range(r):
                 for j in range(wd):
                     work[i, j] = vals[i, j, g, cl[0]]
-                order[i] = i
-            for j in range(p):
-                best = j
-                for i in range(j + 1, r):
-                    if abs(work[i, j]) > abs(work[best, j]):
-                        best = i
-                if best != j:
-                    for t in range(wd):
-                        x = work[j, t]
-                        work[j, t] = work[best, t]
-                        work[best, t] = x
-                    o = order[j]
-                    order[j] = order[best]
-                    order[best] = o
-                if work[j, j] != 0.0:
-                    for i in range(j + 1, r):
-                        f = work[i, j] / work[j, j]
-                        for t in range(j, wd):
-                            work[i, t] -= f * work[j, t]
+            _pivot_order_c(work, p, order)
             for i in range(r):                 # load in that order and equilibrate
                 src = order[i]
                 for lane in range(nl):
@@ -580,7 +562,11 @@ def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
                     sa[lane] += x * x
             q += 1
         # the Schur complement: the first configuration's pivoting order, then Gauss–Jordan
-        _static_order_c(aug, s, sord)
+        swork = np.empty((max(s, 1), max(s, 1)))
+        for i in range(s):
+            for j in range(s):
+                swork[i, j] = aug[i, j, 0]
+        _pivot_order_c(swork, s, sord)
         for i in range(s):
             for j in range(s):
                 for lane in range(nl):
@@ -640,20 +626,19 @@ def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
                                   v_out, tmp, gram, vv, wv)
 
 
-def _static_order(aug: Any, s: int, order: Any) -> None:  # pragma: no cover - compiled
-    """The partial-pivoting row order of the first lane's ``aug[:s, :s, 0]``."""
-    work = np.empty((s, s))
-    for i in range(s):
+def _pivot_order(work: Any, ncols: int, order: Any) -> None:  # pragma: no cover
+    """The row order partial pivoting chooses for the first ``ncols`` columns of the 2-D
+    ``work`` (overwritten)."""
+    rows, wd = work.shape
+    for i in range(rows):
         order[i] = i
-        for j in range(s):
-            work[i, j] = aug[i, j, 0]
-    for j in range(s):
+    for j in range(ncols):
         best = j
-        for i in range(j + 1, s):
+        for i in range(j + 1, rows):
             if abs(work[i, j]) > abs(work[best, j]):
                 best = i
         if best != j:
-            for t in range(s):
+            for t in range(wd):
                 x = work[j, t]
                 work[j, t] = work[best, t]
                 work[best, t] = x
@@ -661,9 +646,9 @@ def _static_order(aug: Any, s: int, order: Any) -> None:  # pragma: no cover - c
             order[j] = order[best]
             order[best] = o
         if work[j, j] != 0.0:
-            for i in range(j + 1, s):
+            for i in range(j + 1, rows):
                 f = work[i, j] / work[j, j]
-                for t in range(j, s):
+                for t in range(j, wd):
                     work[i, t] -= f * work[j, t]
 
 
@@ -693,7 +678,7 @@ LANES = 16
 #: the threshold of the static pivoting order (as :data:`manipulability._blockelim.MAX_MULTIPLIER`)
 MAX_MULTIPLIER = 8.0
 _tail_c: Any = _tail
-_static_order_c: Any = _static_order
+_pivot_order_c: Any = _pivot_order
 _permute_rows_c: Any = _permute_rows
 _eigh: Any = _jacobi_eigh
 _jitted_block: Any = None
