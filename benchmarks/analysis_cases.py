@@ -113,13 +113,22 @@ def _check_against_dense(res: mp.Analysis, jc: np.ndarray, jt: np.ndarray, activ
 
 # ---------------------------------------------------------------- cases
 def gough_stewart_cases(n: int, repeat: int, rng: np.random.Generator, quick: bool) -> list[Row]:
+    """The paper's 42-rate platform. "Analysis" is ``System.analyze()`` of the builder's
+    System, which carries the block form of J_C (the dense J_C is never formed); the
+    dense rows time ``mp.analyze`` on the same matrices given densely, as a user without
+    blocks would (the chain structure detected and gathered, or no structure at all)."""
     plat = GoughStewart.paper_iv_c()
     pos, rot = stewart_poses(n, rng)
     system = plat.constrained_jacobians(pos, rot)
-    jc, jt, active = np.asarray(system.J_C), np.asarray(system.J_T), np.flatnonzero(system.active)
+    jt, active = np.asarray(system.J_T), system.active_indices
+    jc = np.asarray(plat.constrained_jacobians(pos, rot).J_C)      # the dense matrices
     n_loop = min(n, 300)
 
     def analysis() -> object:
+        r = system.analyze()
+        return r.velocity_ellipsoid.lengths, r.is_singular
+
+    def dense_structured() -> object:
         r = mp.analyze(jc, jt, active)
         return r.velocity_ellipsoid.lengths, r.is_singular
 
@@ -131,14 +140,17 @@ def gough_stewart_cases(n: int, repeat: int, rng: np.random.Generator, quick: bo
         r = plat.constrained_jacobians(pos, rot).analyze()
         return r.velocity_ellipsoid.lengths, r.is_singular
 
-    res = mp.analyze(jc, jt, active)
+    res = system.analyze()
     _check_against_dense(res, jc, jt, active, 5 if quick else 50)
+    _check_against_dense(mp.analyze(jc, jt, active), jc, jt, active, 5)
     _check_against_dense(mp.analyze(jc, jt, active, structure=None), jc, jt, active, 5)
     np.testing.assert_allclose(np.sort(classical_closed_form(plat, pos[:5], rot[:5]), axis=-1),
                                np.sort(res.velocity_ellipsoid.lengths[:5], axis=-1), rtol=1e-9)
-    t = {"analysis": [], "dense": [], "full": [], "closed": [], "naive": []}
+    t: dict[str, list[float]] = {"analysis": [], "dense_structured": [], "dense": [],
+                                 "full": [], "closed": [], "naive": []}
     for _ in range(repeat):      # interleaved
         t["analysis"].append(_median(analysis, 1) / n)
+        t["dense_structured"].append(_median(dense_structured, 1) / n)
         t["dense"].append(_median(dense, 1) / n)
         t["full"].append(_median(full_path, 1) / n)
         t["closed"].append(_median(lambda: classical_closed_form(plat, pos, rot), 1) / n)
@@ -147,20 +159,21 @@ def gough_stewart_cases(n: int, repeat: int, rng: np.random.Generator, quick: bo
     fast = float(np.mean(res._engine.regular))
     return [
         Row("GS-42 analysis (numpy), µs/pose", f"{us['analysis']:.1f}", "≤ 3", us["analysis"] <= 3,
-            f"N={n}; {100 * fast:.0f}% on the structured fast path; dense LU path "
-            f"{us['dense']:.1f} µs"),
+            f"N={n}; System.analyze() on the block form, {100 * fast:.0f}% regular fast path; "
+            f"dense J_C given: {us['dense_structured']:.1f} µs structured, "
+            f"{us['dense']:.1f} µs without structure"),
         Row("GS-42 analysis vs naive paper loop", f"{us['naive'] / us['analysis']:.0f}x",
             "≥ 130x", us["naive"] / us["analysis"] >= 130, f"naive {us['naive']:.0f} µs/pose"),
         Row("GS-42 analysis vs classical 6x6 closed form", f"{us['analysis'] / us['closed']:.1f}x slower",
             "≤ 1.3x", us["analysis"] / us["closed"] <= 1.3, f"closed form {us['closed']:.2f} µs/pose"),
-        _compiled_row(jc, jt, active, n, repeat),
+        _compiled_row(system, jc, jt, active, n, repeat),
         Row("GS-42 full path (Jacobians + analysis) vs analysis",
             f"{us['full'] / us['analysis']:.1f}x", "≤ 2x", us["full"] / us["analysis"] <= 2,
             f"full path {us['full']:.1f} µs/pose"),
     ]
 
 
-def _compiled_row(jc: np.ndarray, jt: np.ndarray, active: np.ndarray, n: int,
+def _compiled_row(system: mp.System, jc: np.ndarray, jt: np.ndarray, active: np.ndarray, n: int,
                   repeat: int) -> Row:
     if importlib.util.find_spec("numba") is None:
         return Row("GS-42 compiled path (numba), µs/pose", "—", "≤ 1", None,
@@ -169,10 +182,10 @@ def _compiled_row(jc: np.ndarray, jt: np.ndarray, active: np.ndarray, n: int,
     os.environ["MANIPULABILITY_NUMBA"] = "1"
     try:
         def run() -> object:
-            r = mp.analyze(jc, jt, active)
+            r = system.analyze()
             return r.velocity_ellipsoid.lengths, r.is_singular
 
-        res = mp.analyze(jc[:8], jt[:8], active)           # compile (cached) and check
+        res = system[:8].analyze()                    # compile (cached) and check
         _check_against_dense(res, jc, jt, active, 8)
         us = 1e6 * float(np.median([_median(run, 1) / n for _ in range(repeat)]))
     finally:
@@ -181,8 +194,8 @@ def _compiled_row(jc: np.ndarray, jt: np.ndarray, active: np.ndarray, n: int,
         else:
             os.environ["MANIPULABILITY_NUMBA"] = old
     return Row("GS-42 compiled path (numba), µs/pose", f"{us:.1f}", "≤ 1", us <= 1,
-               "one fused kernel per configuration (equilibration, elimination, bounds, "
-               "J̄_T, Gram eigen-decomposition); records in numpy")
+               "one fused kernel on the block form, SIMD over 16 configurations (equilibration, "
+               "elimination, bounds, J̄_T, Gram eigen-decomposition); records in numpy")
 
 
 def panda_cases(n: int, repeat: int, rng: np.random.Generator, quick: bool) -> list[Row]:
