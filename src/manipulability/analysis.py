@@ -1271,9 +1271,13 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
                                                 sub(d_p, idx), _take(jt_scale, idx), rtol, k,
                                                 n_p, (_take(w, idx), _take(v, idx)))))
     elif k == n_p and count:
-        jta = upper @ (jt2[..., active] @ lower_inv_t)
-        jtp = upper @ jt2[..., passive]
-        jt_scale = _spectral_pair(jta, jtp)
+        unweighted = np.array_equal(lower_inv_t, np.eye(n_a)) and np.array_equal(upper, np.eye(m))
+        if structure is not None and n_p and unweighted:
+            jt_scale = _spectral_pair(jt2, jt2[..., :0])       # σ_max(J_T), no gathers
+        else:
+            jta = upper @ (jt2[..., active] @ lower_inv_t)
+            jtp = upper @ jt2[..., passive]
+            jt_scale = _spectral_pair(jta, jtp)
         if n_p == 0:
             fast[:] = True
             jbar = jta
