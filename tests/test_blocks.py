@@ -111,9 +111,9 @@ def test_a_failed_static_pivot_order_is_refactorised_with_partial_pivoting(monke
     calls = []
     real = _blockelim._chunk
 
-    def spy(blocks, jt, sl, pivot):
+    def spy(blocks, jt, sl, pivot, orders):
         calls.append((pivot, blocks.count))
-        return real(blocks, jt, sl, pivot)
+        return real(blocks, jt, sl, pivot, orders)
 
     monkeypatch.setattr(_blockelim, "_chunk", spy)
     res = mp.analyze(jc, s.J_T, s.active_indices)
@@ -141,6 +141,13 @@ def test_blocks_scatter_back_to_the_dense_matrix(mech):
                                   ("",) * jc.shape[1], ("",) * jt.shape[0], blocks=blocks)
     res = system.analyze()
     assert res._blocks is blocks
+    # the proof's bound bounds the true ‖J̃_Cp⁻¹‖₂ of the equilibrated rows
+    bound = _blockelim.regular_solve(blocks, np.stack([jt, jt]))[1]
+    norms = np.linalg.norm(jcb, axis=-1, keepdims=True)
+    eq = jcb / np.where(norms > 0, norms, 1.0)
+    smin = np.linalg.svd(eq[..., passive], compute_uv=False)[:, -1]
+    fin = np.isfinite(bound)
+    assert np.all(bound[fin] * smin[fin] >= 1 - 1e-9)
     for i in range(2):
         agree(res, i, mp.analyze(jcb[i], jt, active))
 
@@ -167,3 +174,23 @@ def test_blocks_that_do_not_match_j_c_are_refused(paper_system):
         System(jc, s.J_T, s.active, blocks=s.blocks)
     with pytest.raises(InputError, match="shape"):
         System(jc[:3], s.J_T[:3], s.active, blocks=s.blocks)
+
+
+def test_chunks_keep_or_renew_their_row_orders():
+    """The static orders are kept from chunk to chunk and chosen again after a chunk
+    where they failed: any chunk size gives the same J̄_T, and every bound (which depends
+    on the pivoting order) bounds the true ‖J̃_Cp⁻¹‖₂ of the equilibrated rows."""
+    pos, rot = _poses(12, seed=3)
+    s = GoughStewart.paper_iv_c().constrained_jacobians(pos, rot)
+    jc = np.array(s.J_C)
+    for c in range(4, 12):                    # the second half: every loop's rows reversed
+        for rows in s.blocks.structure.rows:
+            jc[c, rows] = jc[c, rows[::-1]]
+    blocks = ChainBlocks.from_dense(jc, s.active_indices, s.passive_indices, s.blocks.structure)
+    ref = _blockelim.regular_solve(blocks, s.J_T, chunk=1)
+    for chunk in (2, 3, 5, 12):
+        out = _blockelim.regular_solve(blocks, s.J_T, chunk=chunk)
+        np.testing.assert_allclose(out[0], ref[0], rtol=1e-10, atol=1e-12)
+        eq = jc / np.linalg.norm(jc, axis=-1, keepdims=True)
+        true = 1.0 / np.linalg.svd(eq[..., s.passive_indices], compute_uv=False)[:, -1]
+        assert np.all(out[1] >= true * (1 - 1e-12)) and np.all(out[1] < 1e3 * true)

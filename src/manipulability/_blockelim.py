@@ -88,23 +88,29 @@ def regular_solve(blocks: ChainBlocks, jt: FloatArray,
     inv_bound = np.empty(count)
     sq_p = np.empty(count)
     sq_a = np.empty(count)
+    orders: dict[int, NDArray[np.intp]] = {}     # the static row orders, kept across chunks
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for s0 in range(0, count, chunk):
             sl = slice(s0, min(count, s0 + chunk))
-            out = _chunk(blocks, jt[sl], sl, pivot=False)
+            out = _chunk(blocks, jt[sl], sl, pivot=False, orders=orders)
             redo = np.flatnonzero(out[4])
+            if 8 * redo.size > out[4].size:
+                orders.clear()      # the order no longer suits: the next chunk chooses again
             if redo.size:           # the static order failed: partial pivoting of their own
                 again = _chunk(blocks.take(np.arange(count)[sl][redo]), jt[sl][redo],
-                               slice(None), pivot=True)
+                               slice(None), pivot=True, orders={})
                 for o, a in zip(out[:4], again[:4], strict=True):
                     o[redo] = a
             jbar[sl], inv_bound[sl], sq_p[sl], sq_a[sl] = out[:4]
     return jbar, inv_bound, sq_p, sq_a
 
 
-def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice,
-           pivot: bool) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray,
-                                 NDArray[np.bool_]]:
+def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
+           orders: dict[int, NDArray[np.intp]]) -> tuple[FloatArray, FloatArray, FloatArray,
+                                                         FloatArray, NDArray[np.bool_]]:
+    """One chunk: ``pivot`` partial pivoting, else the static row orders in ``orders``
+    (class index → (r, G), ``-1`` → the Schur complement's (s,)), chosen from the
+    chunk's first configuration where missing."""
     cn, m, _ = jt.shape
     active, passive = blocks.active, blocks.passive
     n_a = len(active)
@@ -123,20 +129,19 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice,
     yb2 = np.zeros(cn)
     redo = np.zeros(cn, dtype=bool)
     q = 0
-    for c in blocks.classes:
+    for ci, c in enumerate(blocks.classes):
         r, width, g_n, _ = c.values.shape
         p = c.p
         a = c.act.shape[1]
         mb = g_n * cn
-        mat = np.array(c.values[..., sl])
-        if not pivot and p:     # the first configuration's pivoting order, per chain
-            orders = [_pivot_order(mat[:, :, g, 0], p) for g in range(g_n)]
-            if all(np.array_equal(o, orders[0]) for o in orders):
-                if not np.array_equal(orders[0], np.arange(r)):
-                    mat = np.take(mat, orders[0], axis=0)
-            else:
-                for g, o in enumerate(orders):
-                    mat[:, :, g] = np.take(mat[:, :, g], o, axis=0)
+        mat = c.values[..., sl]
+        if not pivot and p:     # a pivoting order per chain, from a first configuration
+            if ci not in orders:
+                orders[ci] = np.stack([_pivot_order(mat[:, :, g, 0], p) for g in range(g_n)],
+                                      axis=1)
+            mat = np.take_along_axis(mat, orders[ci][:, None, :, None], axis=0)
+        else:
+            mat = np.array(mat)
         mat = mat.reshape(r, width, mb)
         # 1. equilibrate the rows
         d = np.sqrt(np.einsum("rwM,rwM->rM", mat, mat))
@@ -211,7 +216,9 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice,
     # threshold on the multipliers below the diagonal, or partial pivoting
     aug = np.concatenate([schur, np.broadcast_to(np.eye(s)[:, :, None], (s, s, cn))], axis=1)
     if not pivot and s:
-        aug = np.take(aug, _pivot_order(aug[:, :, 0], s), axis=0)
+        if -1 not in orders:
+            orders[-1] = _pivot_order(aug[:, :, 0], s)
+        aug = np.take(aug, orders[-1], axis=0)
         lmax = np.zeros(cn)
     for j in range(s):
         if pivot:
