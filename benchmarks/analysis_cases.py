@@ -194,7 +194,7 @@ def _compiled_row(system: mp.System, jc: np.ndarray, jt: np.ndarray, active: np.
         else:
             os.environ["MANIPULABILITY_NUMBA"] = old
     return Row("GS-42 compiled path (numba), µs/pose", f"{us:.1f}", "≤ 1", us <= 1,
-               "one fused kernel on the block form, SIMD over 16 configurations (equilibration, "
+               "one fused kernel on the block form, SIMD over 64 configurations (equilibration, "
                "elimination, bounds, J̄_T, Gram eigen-decomposition); records in numpy")
 
 

@@ -281,12 +281,12 @@ def _paper_batch(seed, n):
     return GoughStewart.paper_iv_c().constrained_jacobians(pos, rot), rng
 
 
-@pytest.mark.parametrize("n", [5, 16, 37])
+@pytest.mark.parametrize("n", [5, 64, 131])
 def test_compiled_block_kernel_agrees_with_the_numpy_block_path(n):
     """The compiled block kernel (SIMD lanes with the static pivoting order, and the
     one-at-a-time fallback) against :func:`_blockelim.regular_solve`: J̄_T, the squared
     norms and, where both are finite, the bound (computed with other pivot orders, it
-    may differ a little but stays a bound of the same quantity)."""
+    bounds the same quantity)."""
     pytest.importorskip("numba")
     from manipulability import _blockelim, _compiled
     from manipulability.blocks import ChainBlocks
@@ -308,7 +308,11 @@ def test_compiled_block_kernel_agrees_with_the_numpy_block_path(n):
                                atol=1e-12 * np.abs(ref[0][ok]).max())
     np.testing.assert_allclose(out[2], ref[2], rtol=1e-13)
     np.testing.assert_allclose(out[3], ref[3], rtol=1e-13)
-    np.testing.assert_allclose(out[1][ok], ref[1][ok], rtol=0.5)
+    # both bounds bound the true ‖J̃_Cp⁻¹‖₂ (they differ with the pivoting order)
+    eq = jc / np.linalg.norm(jc, axis=-1, keepdims=True)
+    smin = np.linalg.svd(eq[..., system.passive_indices], compute_uv=False)[:, -1]
+    assert np.all(out[1][ok] * smin[ok] >= 1 - 1e-9) and np.all(ref[1][ok] * smin[ok] >= 1 - 1e-9)
+    assert np.all(out[1][ok] * smin[ok] < 1e3)
     np.testing.assert_allclose(out[4], np.linalg.norm(jt, ord=2, axis=(-2, -1)), rtol=1e-12)
     gram = out[0] @ np.swapaxes(out[0], -1, -2)
     np.testing.assert_allclose(out[5][ok], np.linalg.eigvalsh(gram[ok])[:, ::-1], rtol=1e-10)
@@ -330,7 +334,7 @@ def test_fused_compiled_regular_path_agrees_with_the_dense_engine(monkeypatch, w
 
     rng = np.random.default_rng(8)
     plat = GoughStewart.paper_iv_c()
-    n = 12
+    n = 70                    # a whole block of SIMD lanes and a remainder
     pos = GoughStewart.paper_iv_c_home_position(1.0) + rng.uniform(-0.1, 0.1, size=(n, 3))
     rot = rotation_about(rng.normal(size=(n, 3)), rng.uniform(-0.2, 0.2, size=n))
     system = plat.constrained_jacobians(pos, rot)
@@ -357,8 +361,9 @@ def test_random_chain_mechanisms_on_the_fused_compiled_path(mech):
     import os
 
     jc, jt, active, rng = mech
-    jcb = np.stack([jc, jc * (1 + 1e-2 * rng.normal(size=jc.shape))])
-    jtb = np.stack([jt, jt])
+    count = 66                # a whole block of SIMD lanes and a remainder
+    jcb = np.concatenate([jc[None], jc * (1 + 1e-2 * rng.normal(size=(count - 1, *jc.shape)))])
+    jtb = np.broadcast_to(jt, (count, *jt.shape))
     passive = np.setdiff1d(np.arange(jc.shape[1]), active)
     chains = detect_chains(pattern_of(jcb)[:, passive], min_rows=0)
     if chains is None:
@@ -368,7 +373,7 @@ def test_random_chain_mechanisms_on_the_fused_compiled_path(mech):
     try:
         for kw in ({}, {"active_weight": rng.uniform(0.5, 2, len(active))}):
             res = mp.analyze(jcb, jtb, active, structure=chains, **kw)
-            for i in range(2):
+            for i in (0, 1, 37, 63, 64, 65):
                 agree(res, i, mp.analyze(jcb[i], jtb[i], active, **kw))
     finally:
         if old is None:

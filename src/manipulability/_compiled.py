@@ -41,7 +41,7 @@ def enabled() -> bool:
 
 def _load() -> None:
     """Import numba and compile the helpers the kernels call (once)."""
-    global numba, _eigh, _tail_c, _pivot_order_c, _permute_rows_c
+    global numba, _eigh, _tail_c, _pivot_order_c, _permute_rows_c, _jacobi_lanes_c, _tail_lanes_c
     if numba is not None:
         return
     import numba as nb
@@ -50,6 +50,10 @@ def _load() -> None:
     _tail_c = nb.njit(cache=True, error_model="numpy")(_tail)
     _pivot_order_c = nb.njit(cache=True)(_pivot_order)
     _permute_rows_c = nb.njit(cache=True)(_permute_rows)
+    _jacobi_lanes_c = nb.njit(cache=True, error_model="numpy",
+                              fastmath={"contract"})(_jacobi_lanes)
+    _tail_lanes_c = nb.njit(cache=True, error_model="numpy",
+                            fastmath={"contract"})(_tail_lanes)
     numba = nb
 
 
@@ -390,7 +394,7 @@ def _block_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
 
 
 def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, actj: Any,
-                  lit: Any, up: Any, weighted_a: bool, weighted_t: bool, tau: float,
+                  lit: Any, up: Any, weighted_a: bool, weighted_t: bool, jtl: Any, tau: float,
                   jbar: Any, bound: Any, sq_p: Any, sq_a: Any, jt_scale: Any, w_out: Any,
                   v_out: Any, redo: Any) -> None:  # pragma: no cover - compiled
     """The same mathematics as :func:`_block_kernel`, :data:`LANES` consecutive
@@ -399,7 +403,9 @@ def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
     each chain and of the Schur complement is the partial-pivoting order of the block's
     first configuration, kept while every multiplier stays within ``tau`` (threshold
     pivoting, as :mod:`manipulability._blockelim`); a configuration where one does not is
-    flagged in ``redo`` for :func:`_block_kernel`."""
+    flagged in ``redo`` for :func:`_block_kernel`. Only whole blocks of :data:`LANES`
+    (the rest is for :func:`_block_kernel` too); ``jtl`` is ``J_T`` batch last, (m, n,
+    count), so that every load is contiguous over the lanes."""
     r, wd, n_g, count = vals.shape
     p = colj.shape[1]
     s = shj.shape[0]
@@ -408,7 +414,7 @@ def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
     m = jt.shape[1]
     n_a = actj.shape[0]
     nl = LANES
-    n_blocks = (count + nl - 1) // nl
+    n_blocks = count // nl
     for b in numba.prange(n_blocks):
         c0 = b * nl
         mat = np.empty((r, wd, nl))
@@ -437,15 +443,12 @@ def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
         gram = np.empty((m, m))
         wv = np.empty(m)
         vv = np.empty((m, m))
-        cl = np.empty(nl, dtype=np.int64)
-        for lane in range(nl):             # lanes past the end repeat the last configuration
-            cl[lane] = min(c0 + lane, count - 1)
         q = 0
         for g in range(n_g):
             # the first configuration's pivoting order for this chain
             for i in range(r):
                 for j in range(wd):
-                    work[i, j] = vals[i, j, g, cl[0]]
+                    work[i, j] = vals[i, j, g, c0]
             _pivot_order_c(work, p, order)
             for i in range(r):                 # load in that order and equilibrate
                 src = order[i]
@@ -453,7 +456,7 @@ def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
                     dl[lane] = 0.0
                 for j in range(wd):
                     for lane in range(nl):
-                        x = vals[src, j, g, cl[lane]]
+                        x = vals[src, j, g, c0 + lane]
                         mat[i, j, lane] = x
                         dl[lane] += x * x
                 for lane in range(nl):
@@ -515,7 +518,7 @@ def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
                         for j in range(t + 1):
                             col = colj[g, j]
                             for lane in range(nl):
-                                vmat[qq, t, lane] += jt[cl[lane], qq, col] * uinv[j, t, lane]
+                                vmat[qq, t, lane] += jtl[qq, col, c0 + lane] * uinv[j, t, lane]
                 for i in range(p):
                     for t in range(s):
                         for lane in range(nl):
@@ -545,19 +548,19 @@ def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
                 dl[lane] = 0.0
             for j in range(s + n_a):
                 for lane in range(nl):
-                    dl[lane] += free[i, j, cl[lane]] * free[i, j, cl[lane]]
+                    dl[lane] += free[i, j, c0 + lane] * free[i, j, c0 + lane]
             for lane in range(nl):
                 dl[lane] = np.sqrt(dl[lane])
                 if dl[lane] == 0.0:
                     dl[lane] = 1.0
             for j in range(s):
                 for lane in range(nl):
-                    x = free[i, j, cl[lane]] / dl[lane]
+                    x = free[i, j, c0 + lane] / dl[lane]
                     aug[q, j, lane] = x
                     sp[lane] += x * x
             for j in range(n_a):
                 for lane in range(nl):
-                    x = free[i, s + j, cl[lane]] / dl[lane]
+                    x = free[i, s + j, c0 + lane] / dl[lane]
                     rhs[q, j, lane] = x
                     sa[lane] += x * x
             q += 1
@@ -604,13 +607,13 @@ def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
         for qq in range(m):                    # J̄ = J_Ta + (J_Ts − Σ V Y_B) x_s − Σ V Y_A
             for j in range(n_a):
                 for lane in range(nl):
-                    jbl[qq, j, lane] = jt[cl[lane], qq, actj[j]] - acc_a[qq, j, lane]
+                    jbl[qq, j, lane] = jtl[qq, actj[j], c0 + lane] - acc_a[qq, j, lane]
                 for t in range(s):
                     col = shj[t]
                     for lane in range(nl):
-                        jbl[qq, j, lane] += ((jt[cl[lane], qq, col] - acc_s[qq, t, lane])
+                        jbl[qq, j, lane] += ((jtl[qq, col, c0 + lane] - acc_s[qq, t, lane])
                                              * xs[t, j, lane])
-        for lane in range(min(nl, count - c0)):
+        for lane in range(nl):
             c = c0 + lane
             rho_s = np.sqrt(l2[lane])
             bd = linv_max[lane] * (uinv_max[lane] + rho_s
@@ -619,11 +622,177 @@ def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
             redo[c] = not (lmax[lane] <= tau)
             sq_p[c] = sp[lane]
             sq_a[c] = sa[lane]
-            for qq in range(m):
-                for j in range(n_a):
-                    jb[qq, j] = jbl[qq, j, lane]
-            jt_scale[c] = _tail_c(jb, jt, c, actj, lit, up, weighted_a, weighted_t, jbar, w_out,
-                                  v_out, tmp, gram, vv, wv)
+        _tail_lanes_c(jbl, jtl, c0, actj, lit, up, weighted_a, weighted_t, jbar, jt_scale,
+                      w_out, v_out)
+
+
+def _jacobi_lanes(a: Any, v: Any, want_v: bool) -> None:  # pragma: no cover - compiled
+    """Cyclic Jacobi on a stack of small symmetric matrices ``a`` (m, m, lanes), every
+    rotation one vector operation over the lanes (the rotation of a lane whose
+    off-diagonal entry is already zero is the identity); eigenvectors into ``v`` when
+    ``want_v``. Sweeps until every lane has converged, as :func:`_jacobi_eigh`."""
+    m = a.shape[0]
+    nl = a.shape[2]
+    cc = np.empty(nl)
+    ss = np.empty(nl)
+    if want_v:
+        for i in range(m):
+            for j in range(m):
+                for lane in range(nl):
+                    v[i, j, lane] = 1.0 if i == j else 0.0
+    for _sweep in range(30):
+        done = True
+        for lane in range(nl):
+            off = 0.0
+            diag = 0.0
+            for i in range(m):
+                diag += a[i, i, lane] * a[i, i, lane]
+                for j in range(i + 1, m):
+                    off += a[i, j, lane] * a[i, j, lane]
+            if not (off <= 1e-36 * diag or off == 0.0):
+                done = False
+        if done:
+            break
+        for p in range(m - 1):
+            for q in range(p + 1, m):
+                for lane in range(nl):
+                    apq = a[p, q, lane]
+                    nz = apq != 0.0
+                    theta = (a[q, q, lane] - a[p, p, lane]) / (2.0 * (apq if nz else 1.0))
+                    t = 1.0 / (abs(theta) + np.sqrt(theta * theta + 1.0))
+                    t = -t if theta < 0.0 else t
+                    t = t if nz else 0.0
+                    c = 1.0 / np.sqrt(t * t + 1.0)
+                    cc[lane] = c
+                    ss[lane] = t * c
+                for r in range(m):
+                    for lane in range(nl):
+                        arp = a[r, p, lane]
+                        arq = a[r, q, lane]
+                        a[r, p, lane] = cc[lane] * arp - ss[lane] * arq
+                        a[r, q, lane] = ss[lane] * arp + cc[lane] * arq
+                for r in range(m):
+                    for lane in range(nl):
+                        apr = a[p, r, lane]
+                        aqr = a[q, r, lane]
+                        a[p, r, lane] = cc[lane] * apr - ss[lane] * aqr
+                        a[q, r, lane] = ss[lane] * apr + cc[lane] * aqr
+                if want_v:
+                    for r in range(m):
+                        for lane in range(nl):
+                            vrp = v[r, p, lane]
+                            vrq = v[r, q, lane]
+                            v[r, p, lane] = cc[lane] * vrp - ss[lane] * vrq
+                            v[r, q, lane] = ss[lane] * vrp + cc[lane] * vrq
+
+
+def _tail_lanes(jbl: Any, jtl: Any, c0: int, actj: Any, lit: Any, up: Any, weighted_a: bool,
+                weighted_t: bool, jbar: Any, jt_scale: Any, w_out: Any,
+                v_out: Any) -> None:  # pragma: no cover - compiled
+    """:func:`_tail` for the lanes ``c0 … c0 + lanes − 1`` at once: ``jbl`` (m, n_a,
+    lanes) is ``J̄_T``, ``jtl`` (m, n, count) ``J_T`` batch last."""
+    m, n_a, nl = jbl.shape
+    n = jtl.shape[1]
+    tmp = np.empty((m, n_a, nl))
+    jbs = np.empty((m, n_a, nl))
+    gram = np.zeros((m, m, nl))
+    g2 = np.empty((m, m, nl))
+    vv = np.empty((m, m, nl))
+    for qq in range(m):                     # J̄_s = R J̄ L⁻ᵀ
+        for j in range(n_a):
+            for lane in range(nl):
+                tmp[qq, j, lane] = jbl[qq, j, lane] if not weighted_a else 0.0
+            if weighted_a:
+                for t in range(n_a):
+                    for lane in range(nl):
+                        tmp[qq, j, lane] += jbl[qq, t, lane] * lit[t, j]
+    for qq in range(m):
+        for j in range(n_a):
+            for lane in range(nl):
+                jbs[qq, j, lane] = tmp[qq, j, lane] if not weighted_t else 0.0
+            if weighted_t:
+                for t in range(m):
+                    for lane in range(nl):
+                        jbs[qq, j, lane] += up[qq, t] * tmp[t, j, lane]
+    # the Gram matrix of the weighted J_T
+    for col in range(n):
+        skip = False
+        if weighted_a:
+            for t in range(n_a):
+                if actj[t] == col:
+                    skip = True
+        if skip:
+            continue
+        for i in range(m):
+            for j in range(i, m):
+                for lane in range(nl):
+                    gram[i, j, lane] += jtl[i, col, c0 + lane] * jtl[j, col, c0 + lane]
+    if weighted_a:
+        for j in range(n_a):
+            for i in range(m):
+                for lane in range(nl):
+                    tmp[i, 0, lane] = 0.0
+                for t in range(n_a):
+                    for lane in range(nl):
+                        tmp[i, 0, lane] += jtl[i, actj[t], c0 + lane] * lit[t, j]
+            for i in range(m):
+                for t in range(i, m):
+                    for lane in range(nl):
+                        gram[i, t, lane] += tmp[i, 0, lane] * tmp[t, 0, lane]
+    for i in range(m):
+        for j in range(i):
+            for lane in range(nl):
+                gram[i, j, lane] = gram[j, i, lane]
+    if weighted_t:
+        for i in range(m):                  # R G Rᵀ
+            for j in range(m):
+                for lane in range(nl):
+                    g2[i, j, lane] = 0.0
+                for t in range(m):
+                    for lane in range(nl):
+                        g2[i, j, lane] += up[i, t] * gram[t, j, lane]
+        for i in range(m):
+            for j in range(m):
+                for lane in range(nl):
+                    gram[i, j, lane] = 0.0
+                for t in range(m):
+                    for lane in range(nl):
+                        gram[i, j, lane] += g2[i, t, lane] * up[j, t]
+    _jacobi_lanes_c(gram, vv, False)
+    for lane in range(nl):
+        big = gram[0, 0, lane]
+        for i in range(1, m):
+            big = max(big, gram[i, i, lane])
+        jt_scale[c0 + lane] = np.sqrt(max(big, 0.0))
+    for i in range(m):                      # the Gram matrix of J̄_s, eigen-decomposed
+        for j in range(i, m):
+            for lane in range(nl):
+                g2[i, j, lane] = 0.0
+            for t in range(n_a):
+                for lane in range(nl):
+                    g2[i, j, lane] += jbs[i, t, lane] * jbs[j, t, lane]
+            for lane in range(nl):
+                g2[j, i, lane] = g2[i, j, lane]
+    _jacobi_lanes_c(g2, vv, True)
+    order = np.empty(m, dtype=np.int64)
+    for lane in range(nl):
+        c = c0 + lane
+        for i in range(m):
+            order[i] = i
+            for j in range(n_a):
+                jbar[c, i, j] = jbs[i, j, lane]
+        for i in range(m):                  # descending (selection sort; m ≤ 6)
+            best = i
+            for j in range(i + 1, m):
+                if g2[order[j], order[j], lane] > g2[order[best], order[best], lane]:
+                    best = j
+            o = order[i]
+            order[i] = order[best]
+            order[best] = o
+        for i in range(m):
+            w_out[c, i] = g2[order[i], order[i], lane]
+            for r in range(m):
+                v_out[c, r, i] = vv[r, order[i], lane]
 
 
 def _pivot_order(work: Any, ncols: int, order: Any) -> None:  # pragma: no cover
@@ -674,12 +843,14 @@ def _permute_rows(aug: Any, rhs: Any, s: int, order: Any) -> None:  # pragma: no
 
 
 #: configurations per SIMD block of :func:`_lanes_kernel`
-LANES = 16
+LANES = 64
 #: the threshold of the static pivoting order (as :data:`manipulability._blockelim.MAX_MULTIPLIER`)
 MAX_MULTIPLIER = 8.0
 _tail_c: Any = _tail
 _pivot_order_c: Any = _pivot_order
 _permute_rows_c: Any = _permute_rows
+_jacobi_lanes_c: Any = None
+_tail_lanes_c: Any = None
 _eigh: Any = _jacobi_eigh
 _jitted_block: Any = None
 _jitted_lanes: Any = None
@@ -697,7 +868,10 @@ def block_regular(blocks: Any, jt: FloatArray, lower_inv_t: FloatArray, upper: F
     _load()
     if _jitted_block is None:
         _jitted_block = numba.njit(parallel=True, cache=True, error_model="numpy")(_block_kernel)
-        _jitted_lanes = numba.njit(parallel=True, cache=True, error_model="numpy")(_lanes_kernel)
+        # "contract": multiply-adds may be fused (FMA), the one liberty taken; it lets
+        # the lane loops compile to vector FMA instructions
+        _jitted_lanes = numba.njit(parallel=True, cache=True, error_model="numpy",
+                                   fastmath={"contract"})(_lanes_kernel)
     (cls,) = blocks.classes
     count, m, _ = jt.shape
     n_a = len(blocks.active)
@@ -709,7 +883,11 @@ def block_regular(blocks: Any, jt: FloatArray, lower_inv_t: FloatArray, upper: F
             blocks.active.astype(np.int64), np.ascontiguousarray(lower_inv_t),
             np.ascontiguousarray(upper), weighted_a, weighted_t)
     redo = np.zeros(count, dtype=np.bool_)
-    _jitted_lanes(*args, MAX_MULTIPLIER, *out, redo)
+    full = count // LANES * LANES
+    if full:
+        jtl = np.ascontiguousarray(jt[:full].transpose(1, 2, 0))
+        _jitted_lanes(*args, jtl, MAX_MULTIPLIER, *out, redo)
+    redo[full:] = True                  # the last, partial block: one at a time
     idx = np.flatnonzero(redo)
     if idx.size:
         _jitted_block(*args, idx.astype(np.int64), *out)
