@@ -438,11 +438,6 @@ def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
         uinv_max = np.zeros(nl)
         yb2 = np.zeros(nl)
         l2 = np.empty(nl)
-        jb = np.empty((m, n_a))
-        tmp = np.empty((m, n_a))
-        gram = np.empty((m, m))
-        wv = np.empty(m)
-        vv = np.empty((m, m))
         q = 0
         for g in range(n_g):
             # the first configuration's pivoting order for this chain
