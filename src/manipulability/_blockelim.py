@@ -134,15 +134,20 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
         p = c.p
         a = c.act.shape[1]
         mb = g_n * cn
-        mat = c.values[..., sl]
+        vals = c.values[..., sl]
         if not pivot and p:     # a pivoting order per chain, from a first configuration
             if ci not in orders:
-                orders[ci] = np.stack([_pivot_order(mat[:, :, g, 0], p) for g in range(g_n)],
+                orders[ci] = np.stack([_pivot_order(vals[:, :, g, 0], p) for g in range(g_n)],
                                       axis=1)
-            mat = np.take_along_axis(mat, orders[ci][:, None, :, None], axis=0)
+            order = orders[ci]
+            mat = np.empty((r, width, g_n, cn))
+            for g in range(g_n):            # row by row: plain copies, no gather
+                for i in range(r):
+                    mat[i, :, g] = vals[order[i, g], :, g]
         else:
-            mat = np.array(mat)
+            mat = np.array(vals)
         mat = mat.reshape(r, width, mb)
+        scratch = np.empty(max(r - 1, 1) * max(width - 1, 1) * mb)
         # 1. equilibrate the rows
         d = np.sqrt(np.einsum("rwM,rwM->rM", mat, mat))
         d[d == 0] = 1.0
@@ -160,8 +165,11 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
             mat[j + 1:, j] = lj
             if not pivot and j + 1 < r:
                 np.maximum(lmax, np.max(np.abs(lj), axis=0), out=lmax)
-            if j + 1 < width:
-                mat[j + 1:, j + 1:] -= lj[:, None, :] * mat[j, None, j + 1:, :]
+            if j + 1 < width:           # the update, through one preallocated buffer
+                tmp = scratch[:(r - j - 1) * (width - j - 1) * mb].reshape(
+                    r - j - 1, width - j - 1, mb)
+                np.multiply(lj[:, None, :], mat[j, None, j + 1:, :], out=tmp)
+                mat[j + 1:, j + 1:] -= tmp
         if not pivot:
             redo |= ~(lmax <= MAX_MULTIPLIER).reshape(g_n, cn).all(axis=0)
         # ‖L⁻¹‖_F: forward substitution on the identity (L unit lower, p columns)
