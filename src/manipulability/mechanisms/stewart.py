@@ -56,6 +56,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import (
     COINCIDENT_RTOL,
+    ROTATION_ATOL,
     ZERO_LENGTH_RTOL,
     check_choice,
     check_finite_array,
@@ -75,7 +76,6 @@ from ..spatial import (
     nearest_rotation,
     rotate_jacobian,
     rotation_about,
-    skew,
 )
 from ..structure import ChainStructure
 from ..system import System
@@ -365,7 +365,7 @@ class GoughStewart:
     # ------------------------------------------------------------------ kinematics
     def _pose(self, position: ArrayLike, rotation: ArrayLike) -> tuple[FloatArray, FloatArray]:
         pos = check_vector(position, "position", size=3)
-        rot = check_rotation(rotation)
+        rot = _check_rotations(rotation)
         try:
             batch = np.broadcast_shapes(pos.shape[:-1], rot.shape[:-2])
         except ValueError as exc:
@@ -374,6 +374,34 @@ class GoughStewart:
                 f"shapes; got {pos.shape} and {rot.shape}"
             ) from exc
         return (np.broadcast_to(pos, (*batch, 3)), np.broadcast_to(rot, (*batch, 3, 3)))
+
+    def _legs(self, pos: FloatArray, rot: FloatArray) -> _Legs:
+        """Inverse kinematics of a checked pose ``(*batch, 3)``, ``(*batch, 3, 3)`` (from
+        :meth:`_pose`), batch last; refuses a pose that makes a leg length zero."""
+        batch = tuple(pos.shape[:-1])
+        n = int(np.prod(batch, dtype=int))
+        p_l = np.ascontiguousarray(pos.reshape(n, 3).T)                     # (3, n)
+        r_l = np.ascontiguousarray(rot.reshape(n, 9).T).reshape(3, 3, n)    # R[a, b] -> [a, b]
+        # tip_i = r + R p_i, (3, 6, n); elementwise, so that a pose's numbers never
+        # depend on the rest of its batch
+        pa = self.platform_anchors.T[:, :, None]                            # (3, 6, 1)
+        tips = p_l[:, None, :] + ((r_l[:, 0, None, :] * pa[0] + r_l[:, 1, None, :] * pa[1])
+                                  + r_l[:, 2, None, :] * pa[2])
+        vec = tips - self.base_anchors.T[:, :, None]
+        lengths = np.sqrt(vec[0] * vec[0] + vec[1] * vec[1] + vec[2] * vec[2])    # (6, n)
+        scale = max(float(np.abs(self.base_anchors).max()),
+                    float(np.abs(self.platform_anchors).max()), 1.0)
+        tiny = lengths <= ZERO_LENGTH_RTOL * scale
+        if tiny.any():
+            tiny_b, lengths_b = tiny.T.reshape(*batch, 6), lengths.T.reshape(*batch, 6)
+            where = np.argwhere(tiny_b)[0]
+            at = f" at batch index {tuple(int(i) for i in where[:-1])}" if where.size > 1 else ""
+            raise InputError(
+                f"the pose makes leg {int(where[-1])} length {float(lengths_b[tuple(where)]):.3g}"
+                f"{at} (its two joints coincide); leg lengths must be positive"
+            )
+        return _Legs(batch=batch, position=p_l, rotation=r_l, tips=tips, vectors=vec,
+                     lengths=lengths, unit_vectors=vec / lengths)
 
     def inverse_kinematics(self, position: ArrayLike, rotation: ArrayLike) -> LegState:
         """Leg vectors, lengths and unit vectors of a pose.
@@ -395,25 +423,20 @@ class GoughStewart:
             Wrong shapes, a rotation that is not orthonormal with determinant +1, or
             a pose that makes a leg length (numerically) zero.
         """
-        pos, rot = self._pose(position, rotation)
-        tips = pos[..., None, :] + np.einsum("...ij,kj->...ki", rot, self.platform_anchors)
-        vec = tips - self.base_anchors
-        lengths = np.linalg.norm(vec, axis=-1)
-        scale = max(float(np.abs(self.base_anchors).max()),
-                    float(np.abs(self.platform_anchors).max()), 1.0)
-        tiny = lengths <= ZERO_LENGTH_RTOL * scale
-        if np.any(tiny):
-            where = np.argwhere(tiny)[0]
-            at = f" at batch index {tuple(int(i) for i in where[:-1])}" if where.size > 1 else ""
-            raise InputError(
-                f"the pose makes leg {int(where[-1])} length {float(lengths[tuple(where)]):.3g}"
-                f"{at} (its two joints coincide); leg lengths must be positive"
-            )
+        return self._leg_state(*self._pose(position, rotation))
+
+    def _leg_state(self, pos: FloatArray, rot: FloatArray) -> LegState:
+        """:meth:`inverse_kinematics` of a pose already checked by :meth:`_pose`."""
+        lg = self._legs(pos, rot)
+
+        def first(a: FloatArray) -> FloatArray:        # (3, 6, n) -> (*batch, 6, 3)
+            return readonly(a.transpose(2, 1, 0).reshape(*lg.batch, 6, 3))
+
         return LegState(
-            platform_points=readonly_float(tips),
-            vectors=readonly_float(vec),
-            lengths=readonly_float(lengths),
-            unit_vectors=readonly_float(vec / lengths[..., None]),
+            platform_points=first(lg.tips),
+            vectors=first(lg.vectors),
+            lengths=readonly(lg.lengths.T.reshape(*lg.batch, 6)),
+            unit_vectors=first(lg.unit_vectors),
         )
 
     def leg_lengths(self, position: ArrayLike, rotation: ArrayLike) -> FloatArray:
@@ -444,7 +467,7 @@ class GoughStewart:
         ndarray, shape (*batch, 6, 6)
         """
         pos, rot = self._pose(position, rotation)
-        legs = self.inverse_kinematics(pos, rot)
+        legs = self._leg_state(pos, rot)
         t = self._task_point_world(pos, rot, task_point)
         e = legs.unit_vectors
         moment = np.cross(legs.platform_points - t[..., None, :], e)
@@ -670,78 +693,61 @@ class GoughStewart:
         check_choice(task, _TASKS, "task")
         check_choice(frame, _FRAMES, "frame")
         pos, rot = self._pose(position, rotation)
-        legs = self.inverse_kinematics(pos, rot)
-        t = self._task_point_world(pos, rot, task_point)
-        batch = np.broadcast_shapes(t.shape[:-1], legs.lengths.shape[:-1])
-        t = np.broadcast_to(t, (*batch, 3))
-        e = np.broadcast_to(legs.unit_vectors, (*batch, 6, 3))
-        dl = np.broadcast_to(legs.lengths, (*batch, 6))
-        tips = np.broadcast_to(legs.platform_points, (*batch, 6, 3))
-
-        # J of eq. (9), leg by leg: leg i's rows touch only its own 7 columns
-        # [ḋ_i, ω_i, W_i]: J_i = [[0, I, I], [e_i, −d_i [e_i]×, 0]]
-        cols = np.array([[i, *range(6 + 6 * i, 12 + 6 * i)] for i in range(6)])
-        se = skew(e, check=False)                                        # (*batch, 6, 3, 3)
-        de = -dl[..., None, None] * se                                   # −d_i [e_i]×
-        # A_i of eq. (10) = [[I, 0], [S_i, I]], S_i = [L_i]×, L_i = t − tip_i; the
-        # structured annihilator's block row k is A_{k+1}⁻¹ J_{k+1} − A_0⁻¹ J_0 with
-        # A_i⁻¹ J_i = [[0, I, I], [e_i, −d_i [e_i]× − S_i, −S_i]] (closed form)
-        lever = t[..., None, :] - tips
-        sl_ = skew(lever, check=False)                                   # (*batch, 6, 3, 3)
-        p_legs = np.zeros((*batch, 6, 6, 7))
-        p_legs[..., :3, 1:4] = np.eye(3)
-        p_legs[..., :3, 4:7] = np.eye(3)
-        p_legs[..., 3:, 0] = e
-        p_legs[..., 3:, 1:4] = de - sl_
-        p_legs[..., 3:, 4:7] = -sl_
-        off = 6 if spin_constraints else 0
+        lg = self._legs(pos, rot)
+        # everything below is batch last, (..., n): one vector operation per entry
+        if task_point is None:
+            t = lg.position
+        else:
+            tp = check_vector(task_point, "task_point", size=3)
+            try:
+                batch = np.broadcast_shapes(lg.batch, tp.shape[:-1])
+            except ValueError as exc:
+                raise InputError(
+                    f"task_point (*batch, 3) must broadcast against the pose's batch "
+                    f"{lg.batch}; got shape {tp.shape}") from exc
+            if batch != lg.batch:              # the task points add batch dimensions
+                lg = self._legs(np.broadcast_to(pos, (*batch, 3)),
+                                np.broadcast_to(rot, (*batch, 3, 3)))
+            tp_l = np.broadcast_to(tp, (*batch, 3)).reshape(-1, 3).T
+            t = lg.position + (lg.rotation * tp_l[None, :, :]).sum(axis=1)   # r + R tp
+        batch, n = lg.batch, lg.position.shape[-1]
+        # chunks of poses keep the temporaries in cache; the results are written in place
+        j_t = np.empty((n, 6 if task == "twist" else 3, 42))
         j_c: FloatArray | None = None
         chain_blocks = None
         if spin_constraints:
+            vals, free = np.zeros((7, 14, 5, n)), np.zeros((1, 12, n))
             # the block form (manipulability.blocks): J_C itself is scattered only if asked
-            chain_blocks = _paper_blocks(p_legs, e, batch)
+            chain_blocks = _paper_blocks(vals, free, batch)
         else:
-            j_c = np.zeros((*batch, off + 30, 42))
-            for k in range(5):
-                rows_k = slice(off + 6 * k, off + 6 * k + 6)
-                j_c[..., rows_k, cols[k + 1]] = p_legs[..., k + 1, :, :]
-                j_c[..., rows_k, cols[0]] = -p_legs[..., 0, :, :]
-
-        j_t = np.zeros((*batch, 6, 42))
+            j_c = np.zeros((n, 30, 42))
+            vals, free = np.zeros((7, 14, 5, min(n, _CHUNK))), np.zeros((1, 12, min(n, _CHUNK)))
+        to_base = self.base_anchors.T[:, :, None]
+        for lo in range(0, n, _CHUNK):
+            c = slice(lo, min(lo + _CHUNK, n))
+            t_c, tips, e = t[:, c], lg.tips[..., c], lg.unit_vectors[..., c]
+            if j_c is None:
+                _closure_blocks(vals[..., c], free[..., c], t_c[:, None, :] - tips,
+                                t_c[:, None, :] - to_base, e)
+            else:                       # the scratch blocks' zeros are never written
+                m = c.stop - lo
+                _closure_blocks(vals[..., :m], free[..., :m], t_c[:, None, :] - tips,
+                                t_c[:, None, :] - to_base, e)
+                _loops_dense(j_c[c], vals[..., :m])
+            jt = _task_jacobian(task, e, lg.vectors[..., c], tips, t_c,
+                                lg.rotation[..., c] if frame == "platform" else None)
+            j_t[c] = jt.transpose(2, 0, 1)
+        j_t = j_t.reshape(*batch, j_t.shape[1], 42)
+        if j_c is not None:
+            j_c = j_c.reshape(*batch, 30, 42)
+        off = 6 if spin_constraints else 0
         if task == "as_printed":
-            # eq. (37) literally: the mean of the legs' tip velocities (linear rows of J)
-            for i in range(6):
-                j_t[..., 3:, i] = e[..., i, :] / 6.0
-                j_t[..., 3:, 6 + 6 * i:9 + 6 * i] = de[..., i, :, :] / 6.0
-            j_t = j_t[..., 3:, :]
-            t_rep = tips.mean(axis=-2)
+            t_rep = lg.tips.mean(axis=1)                # the centroid of the leg tips
             labels: tuple[str, ...] = ("vx", "vy", "vz")
         else:
-            # A⁺ J = (AᵀA)⁻¹ Aᵀ J with AᵀA = Σ [[I + S_iᵀS_i, −S_i], [S_i, I]] and
-            # A_iᵀ J_i = [[−L_i × e_i, I + d_i S_i [e_i]×, I], [e_i, −d_i [e_i]×, 0]]
-            gram = np.zeros((*batch, 6, 6))
-            gram[..., :3, :3] = 6.0 * np.eye(3) - (sl_ @ sl_).sum(axis=-3)
-            ssum = sl_.sum(axis=-3)
-            gram[..., :3, 3:] = -ssum
-            gram[..., 3:, :3] = ssum
-            gram[..., 3:, 3:] = 6.0 * np.eye(3)
-            rhs = np.zeros((*batch, 6, 42))
-            rhs[..., :3, :6] = np.swapaxes(-np.cross(lever, e), -1, -2)
-            rhs[..., 3:, :6] = np.swapaxes(e, -1, -2)
-            for i in range(6):
-                rhs[..., :3, 6 + 6 * i:9 + 6 * i] = np.eye(3) - sl_[..., i, :, :] @ de[..., i, :, :]
-                rhs[..., :3, 9 + 6 * i:12 + 6 * i] = np.eye(3)
-                rhs[..., 3:, 6 + 6 * i:9 + 6 * i] = de[..., i, :, :]
-            j_t = np.linalg.solve(gram, rhs)
-            if task == "translation":
-                j_t = j_t[..., 3:, :]
-                labels = ("vx", "vy", "vz")
-            else:
-                labels = ("wx", "wy", "wz", "vx", "vy", "vz")
-            t_rep = np.array(t)
-        if frame == "platform":
-            rt = np.broadcast_to(np.swapaxes(rot, -1, -2), (*batch, 3, 3))
-            j_t = rotate_jacobian(j_t, rt) if j_t.shape[-2] == 6 else rt @ j_t
+            t_rep = t
+            labels = ("vx", "vy", "vz") if task == "translation" else (
+                "wx", "wy", "wz", "vx", "vy", "vz")
         rows = {"spin": slice(0, 6)} if spin_constraints else {}
         rows.update({f"leg{k + 2}-leg1": slice(off + 6 * k, off + 6 * k + 6) for k in range(5)})
         blocks = {f"d{i + 1}": slice(i, i + 1) for i in range(6)}
@@ -754,13 +760,14 @@ class GoughStewart:
         active = np.zeros(42, dtype=bool)
         active[:6] = True
         return System._from_builder(       # the builder's own fresh arrays, not re-checked
-            j_c, np.ascontiguousarray(j_t), active, _JOINT_LABELS, labels,
+            j_c, j_t, active, _JOINT_LABELS, labels,
             row_blocks=rows, column_blocks=blocks, block_kinds=kinds,
             name=self.name, mechanism=self,
             description=f"Gough–Stewart platform, 42-rate formulation (eqs. 8–11); task "
                         f"{task!r} in {frame} axes"
                         + ("" if spin_constraints else ", without the leg-spin constraints"),
-            extras={"task_point": np.array(t_rep), "task": task, "frame": frame,
+            extras={"task_point": np.ascontiguousarray(t_rep.T).reshape(*batch, 3),
+                    "task": task, "frame": frame,
                     "spin_constraints": bool(spin_constraints)},
             blocks=chain_blocks,
         )
@@ -785,7 +792,7 @@ class GoughStewart:
         """
         pos, rot = self._pose(position, rotation)
         tw = check_vector(twist, "twist", size=6)
-        legs = self.inverse_kinematics(pos, rot)
+        legs = self._leg_state(pos, rot)
         t = self._task_point_world(pos, rot, task_point)
         w, v = tw[..., :3], tw[..., 3:]
         vt = v[..., None, :] + np.cross(w[..., None, :], legs.platform_points - t[..., None, :])
@@ -864,25 +871,217 @@ _PAPER_STRUCTURE = ChainStructure(
 _PAPER_ACT = np.array([[0, k + 1] for k in range(5)])
 
 
-def _paper_blocks(p_legs: FloatArray, e: FloatArray, batch: tuple[int, ...]) -> ChainBlocks:
-    """The blocks of the 42-rate ``J_C`` (with spin rows) from the legs' closure blocks
-    ``p_legs`` (*batch, 6, 6, 7) — columns ``[ḋ_i, ω_i, W_i]`` — and the leg directions
-    ``e`` (*batch, 6, 3): per loop ``k`` the rows ``[spin of leg k+2; loop k]`` and the
-    columns ``[leg k+2's ω, W | leg 1's ω, W | ḋ_1, ḋ_{k+2}]``."""
-    count = int(np.prod(batch))
-    pl = p_legs.reshape(count, 6, 6, 7)
-    ef = e.reshape(count, 6, 3)
-    vals = np.zeros((7, 14, 5, count))
-    vals[0, 0:3] = ef[:, 1:, :].transpose(2, 1, 0)
-    vals[1:, 0:6] = pl[:, 1:, :, 1:7].transpose(2, 3, 1, 0)
-    vals[1:, 6:12] = -pl[:, 0, :, 1:7].transpose(1, 2, 0)[:, :, None, :]
-    vals[1:, 12] = -pl[:, 0, :, 0].T[:, None, :]
-    vals[1:, 13] = pl[:, 1:, :, 0].transpose(2, 1, 0)
-    free = np.zeros((1, 12, count))
-    free[0, 0:3] = ef[:, 0, :].T
+_PAPER_ROWS = np.stack(_PAPER_STRUCTURE.rows)
+_PAPER_COLS = np.stack(_PAPER_STRUCTURE.columns)
+#: Poses per chunk of the builder's vector operations (their temporaries stay in cache).
+_CHUNK = 2048
+
+
+@dataclass(frozen=True, eq=False)
+class _Legs:
+    """Inverse kinematics of a batch of checked poses, batch last (``n`` poses, C order
+    of ``batch``): ``position`` (3, n), ``rotation`` (3, 3, n), ``tips``, ``vectors``,
+    ``unit_vectors`` (3, 6, n) — component, leg, pose — and ``lengths`` (6, n)."""
+
+    batch: tuple[int, ...]
+    position: FloatArray
+    rotation: FloatArray
+    tips: FloatArray
+    vectors: FloatArray
+    lengths: FloatArray
+    unit_vectors: FloatArray
+
+
+#: The nonzero entries ``(row, column, component of x, sign)`` of ``[x]× =
+#: [[0, −x2, x1], [x2, 0, −x0], [−x1, x0, 0]]``.
+_SKEW_ENTRIES = ((0, 1, 2, -1), (0, 2, 1, 1), (1, 0, 2, 1), (1, 2, 0, -1), (2, 0, 1, -1),
+                 (2, 1, 0, 1))
+
+
+def _check_rotations(rotation: ArrayLike) -> FloatArray:
+    """:func:`~manipulability.spatial.check_rotation` with a batch-last fast path: a
+    batch that is clearly proper rotations (``|RᵀR − I|`` below the tolerance by a
+    margin far above rounding, ``det R`` near +1) is accepted at once; anything else
+    goes to ``check_rotation``, which decides and raises its own errors."""
+    r = check_finite_array(rotation, "rotation")
+    if r.ndim < 3 or r.shape[-2:] != (3, 3) or r.size == 0:
+        return check_rotation(r)
+    f = np.ascontiguousarray(r.reshape(-1, 9).T)
+    col = (f[0::3], f[1::3], f[2::3])                     # the columns of R, (3, n) each
+    dev = 0.0
+    for a in range(3):
+        for b in range(a, 3):
+            d = np.einsum("in,in->n", col[a], col[b])
+            if a == b:
+                d -= 1.0
+            dev = max(dev, float(np.abs(d).max()))
+    c12 = np.cross(col[1], col[2], axis=0)
+    det_min = float(np.einsum("in,in->n", col[0], c12).min())
+    if dev <= 0.999 * ROTATION_ATOL and det_min > 0.5:
+        return r
+    return check_rotation(r)
+
+
+def _put_skew(dst: FloatArray, x: FloatArray, sign: float) -> None:
+    """Write ``sign [x]×`` into ``dst`` (3, 3, ...) — its diagonal left as it is (zero)
+    — from ``x`` (3, ...) broadcast against ``dst[0, 0]``."""
+    for r, c, comp, sgn in _SKEW_ENTRIES:
+        if sgn * sign > 0:
+            np.copyto(dst[r, c], x[comp])
+        else:
+            np.negative(x[comp], out=dst[r, c])
+
+
+def _add_skew(dst: FloatArray, x: FloatArray, scale: float) -> None:
+    """``dst += scale [x]×`` for ``dst`` (3, 3, ...) and ``x`` (3, ...)."""
+    for r, c, comp, sgn in _SKEW_ENTRIES:
+        dst[r, c] += (sgn * scale) * x[comp]
+
+
+def _closure_blocks(vals: FloatArray, free: FloatArray, lever: FloatArray, to_base: FloatArray,
+                    e: FloatArray) -> None:
+    """Write the blocks ``values`` (7, 14, 5, n) and ``free`` (1, 12, n) of the 42-rate
+    ``J_C`` with the spin rows into ``vals``, ``free`` (zero where ``J_C`` is) from the
+    levers ``L_i = t − tip_i``, ``t − b_i`` and the leg directions ``e_i`` (3, 6, n).
+
+    Loop ``k`` (leg ``i = k + 1`` against leg 0) has the rows ``[spin of leg i; loop k]``
+    and the columns ``[ω_i, W_i | ω_0, W_0 | ḋ_0, ḋ_i]``; its loop rows are
+    ``A_i⁻¹ J_i − A_0⁻¹ J_0`` with ``A_i⁻¹ J_i = [[0, I, I], [e_i, −[t − b_i]×, −[L_i]×]]``
+    on ``[ḋ_i, ω_i, W_i]`` (``−d_i [e_i]× − [L_i]× = −[t − b_i]×`` as
+    ``d_i e_i = tip_i − b_i``)."""
+    vals[0, 0:3] = e[:, 1:]                              # e_iᵀ ω_i = 0
+    for a in range(3):
+        vals[1 + a, a] = 1.0                             # ω_i + W_i − ω_0 − W_0
+        vals[1 + a, 3 + a] = 1.0
+        vals[1 + a, 6 + a] = -1.0
+        vals[1 + a, 9 + a] = -1.0
+    low = vals[4:7]
+    _put_skew(low[:, 0:3], to_base[:, 1:], -1.0)
+    _put_skew(low[:, 3:6], lever[:, 1:], -1.0)
+    _put_skew(low[:, 6:9], to_base[:, 0], 1.0)
+    _put_skew(low[:, 9:12], lever[:, 0], 1.0)
+    np.negative(e[:, 0][:, None, :], out=low[:, 12])
+    low[:, 13] = e[:, 1:]
+    free[0, 0:3] = e[:, 0]                               # e_0ᵀ ω_0 = 0
+
+
+def _paper_blocks(vals: FloatArray, free: FloatArray, batch: tuple[int, ...]) -> ChainBlocks:
+    """The :class:`~manipulability.blocks.ChainBlocks` of :func:`_closure_blocks`."""
     return ChainBlocks(structure=_PAPER_STRUCTURE, shape=(36, 42), active=np.arange(6),
                        passive=np.arange(6, 42),
-                       classes=(BlockClass(rows=np.stack(_PAPER_STRUCTURE.rows),
-                                           cols=np.stack(_PAPER_STRUCTURE.columns),
+                       classes=(BlockClass(rows=_PAPER_ROWS, cols=_PAPER_COLS,
                                            act=_PAPER_ACT, values=vals),),
                        free=free, batch_shape=tuple(batch))
+
+
+def _loops_dense(out: FloatArray, vals: FloatArray) -> None:
+    """Scatter the loop rows of the blocks of :func:`_closure_blocks` into ``out``
+    (n, 30, 42), zero elsewhere: ``J_C`` without the spin rows."""
+    for k in range(5):
+        loop = out[:, 6 * k:6 * k + 6]
+        blk = vals[1:, :, k, :].transpose(2, 0, 1)      # (n, 6, 14)
+        loop[:, :, 12 + 6 * k:18 + 6 * k] = blk[:, :, 0:6]    # leg k + 2's ω, W
+        loop[:, :, 6:12] = blk[:, :, 6:12]                     # leg 1's ω, W
+        loop[:, :, 0] = blk[:, :, 12]                          # ḋ_1
+        loop[:, :, k + 1] = blk[:, :, 13]                      # ḋ_{k+2}
+
+
+def _gram_inverse(lc: FloatArray, u: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The blocks of ``H = (AᵀA)⁻¹`` that the task rows need, in closed form.
+
+    ``AᵀA = Σ [[I + S_iᵀS_i, −S_i], [S_i, I]]`` (``S_i = [L_i]×``). With the leg-tip
+    centroid ``c``, ``u = t − c`` (3, n) and the centred levers ``L_i − u = c − tip_i``
+    (``lc``, (3, 6, n)), the Schur complement of its lower right ``6 I`` is
+    ``C = 6 I + Σ (|c − tip_i|² I − (c − tip_i)(c − tip_i)ᵀ)`` (symmetric, ``≥ 6 I``:
+    always invertible) and, with ``K = C⁻¹`` and ``U = [u]×``,
+    ``H = [[K, K U], [−U K, I/6 − U K U]]``. Returns ``K`` and ``Q = −U K`` (3, 3, n)."""
+    s = {(a, b): (lc[a] * lc[b]).sum(axis=0) for a in range(3) for b in range(a, 3)}
+    tr = s[0, 0] + s[1, 1] + s[2, 2] + 6.0
+    c00, c11, c22 = tr - s[0, 0], tr - s[1, 1], tr - s[2, 2]
+    c01, c02, c12 = -s[0, 1], -s[0, 2], -s[1, 2]
+    adj = np.empty((3, 3, u.shape[-1]))                  # the adjugate of C
+    adj[0, 0] = c11 * c22 - c12 * c12
+    adj[1, 1] = c00 * c22 - c02 * c02
+    adj[2, 2] = c00 * c11 - c01 * c01
+    adj[0, 1] = adj[1, 0] = c02 * c12 - c01 * c22
+    adj[0, 2] = adj[2, 0] = c01 * c12 - c02 * c11
+    adj[1, 2] = adj[2, 1] = c01 * c02 - c00 * c12
+    k_inv = adj
+    k_inv /= c00 * adj[0, 0] + c01 * adj[0, 1] + c02 * adj[0, 2]
+    q = np.cross(k_inv, u[:, None, :], axis=0)           # Q[:, c] = K[:, c] × u
+    return k_inv, q
+
+
+def _matvec(x: FloatArray, v: FloatArray) -> FloatArray:
+    """``X v_i`` (3, 6, n) for ``X`` (3, 3, n) and the legs' vectors ``v`` (3, 6, n)."""
+    return (x[:, 0, None, :] * v[0] + x[:, 1, None, :] * v[1]) + x[:, 2, None, :] * v[2]
+
+
+def _task_jacobian(task: str, e: FloatArray, vec: FloatArray, tips: FloatArray, t: FloatArray,
+                   rot: FloatArray | None) -> FloatArray:
+    """``J_T`` batch last, (3 or 6, 42, n), from the legs' directions ``e``, vectors
+    ``vec`` and tips (3, 6, n) and the task point ``t`` (3, n); its rows in the
+    platform axes when the rotations ``rot`` (3, 3, n) are given (else world axes)."""
+    n = e.shape[-1]
+    out = np.empty((6 if task == "twist" else 3, 42, n))
+    if task == "as_printed":
+        # eq. (37) literally: the mean of the legs' tip velocities (linear rows of J)
+        _task_rows(out, None, 1.0 / 6.0, e, vec)
+    else:
+        # A⁺ J = (AᵀA)⁻¹ Aᵀ J in closed form (see _gram_inverse and _task_rows)
+        centroid = tips.mean(axis=1)
+        lc = centroid[:, None, :] - tips                                 # c − tip_i
+        k_inv, q = _gram_inverse(lc, t - centroid)
+        if task == "twist":
+            _task_rows(out[:3], (k_inv, lc), 0.0, e, vec)
+        _task_rows(out[-3:], (q, lc), 1.0 / 6.0, e, vec)
+    if rot is not None:                                                  # rows ← Rᵀ rows
+        for b in range(0, out.shape[0], 3):
+            blk = out[b:b + 3].copy()
+            for a in range(3):
+                row = out[b + a]
+                np.multiply(rot[0, a], blk[0], out=row)
+                row += rot[1, a] * blk[1]
+                row += rot[2, a] * blk[2]
+    return out
+
+
+def _task_rows(out: FloatArray, h_rows: tuple[FloatArray, FloatArray] | None, flag: float,
+               e: FloatArray, vec: FloatArray) -> None:
+    """Three rows of ``J_T`` (3, 42, n) of the platform twist, batch last.
+
+    ``A⁺ J`` column by column, with ``H1 = H[:, :3]``, ``H2 = H[:, 3:]`` of
+    :func:`_gram_inverse` and ``M_i = H2 − H1 [L_i]×``: ``J_T[:, W_i] = H1``,
+    ``J_T[:, ḋ_i] = M_i e_i``, ``J_T[:, ω_i] = H1 − d_i M_i [e_i]×``. The rows of ``H``
+    are ``X = H1`` and ``M_i = flag I − X [c − tip_i]×`` (angular rows: ``X = K``,
+    ``flag = 0``; linear rows: ``X = Q``, ``flag = 1/6``), so that, with ``l_i = d_i e_i``
+    and ``[a]×[b]× = b aᵀ − (a·b) I``::
+
+        J_T[:, ḋ_i] = flag e_i − X ((c − tip_i) × e_i)
+        J_T[:, ω_i] = (1 − (c − tip_i)·l_i) X + (X l_i)(c − tip_i)ᵀ − flag [l_i]×
+
+    ``h_rows`` is ``(X, c − tip_i)`` ((3, 3, n), (3, 6, n)); ``None`` (``X = 0``,
+    ``flag = 1/6``) is eq. (37) as printed: the mean leg-tip velocity. ``e``, ``vec``:
+    the legs' directions and vectors ``l_i`` (3, 6, n)."""
+    n = out.shape[-1]
+    # a view (out is a contiguous (3, 42, n)): [row, leg, (ω, W), component, n]
+    per_leg = out[:, 6:, :].reshape(3, 6, 2, 3, n)
+    om, w = per_leg[:, :, 0], per_leg[:, :, 1]
+    if h_rows is None:
+        np.multiply(e, flag, out=out[:, :6])
+        om[...] = 0.0
+        w[...] = 0.0
+    else:
+        x, lc = h_rows
+        w[...] = x[:, None, :, :]
+        g = np.cross(lc, e, axis=0)                      # (c − tip_i) × e_i
+        np.multiply(e, flag, out=out[:, :6])
+        out[:, :6] -= _matvec(x, g)
+        alpha = 1.0 - (lc[0] * vec[0] + lc[1] * vec[1] + lc[2] * vec[2])
+        xl = _matvec(x, vec)
+        np.multiply(alpha[None, :, None, :], x[:, None, :, :], out=om)
+        lc_t = lc.transpose(1, 0, 2)                     # (leg, component, n)
+        for r in range(3):
+            om[r] += xl[r][:, None, :] * lc_t
+    if flag:
+        _add_skew(om.transpose(0, 2, 1, 3), vec, -flag)  # − flag [l_i]×, (row, comp, leg, n)
