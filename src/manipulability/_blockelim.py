@@ -140,13 +140,13 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
                 orders[ci] = np.stack([_pivot_order(vals[:, :, g, 0], p) for g in range(g_n)],
                                       axis=1)
             order = orders[ci]
-            mat = np.empty((r, width, g_n, cn))
+            loaded = np.empty((r, width, g_n, cn))
             for g in range(g_n):            # row by row: plain copies, no gather
                 for i in range(r):
-                    mat[i, :, g] = vals[order[i, g], :, g]
+                    loaded[i, :, g] = vals[order[i, g], :, g]
         else:
-            mat = np.array(vals)
-        mat = mat.reshape(r, width, mb)
+            loaded = np.array(vals)
+        mat = loaded.reshape(r, width, mb)
         scratch = np.empty(max(r - 1, 1) * max(width - 1, 1) * mb)
         # 1. equilibrate the rows
         d = np.sqrt(np.einsum("rwM,rwM->rM", mat, mat))

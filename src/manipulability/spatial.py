@@ -222,6 +222,8 @@ def check_rotation(rotation: ArrayLike, name: str = "rotation", *,
     r = check_finite_array(rotation, name)
     if r.ndim < 2 or r.shape[-2:] != (3, 3):
         raise InputError(f"{name} must have shape (*batch, 3, 3); got shape {r.shape}")
+    if r.ndim >= 3 and r.size and _clearly_rotations(r, atol):
+        return r
     dev = np.abs(np.swapaxes(r, -1, -2) @ r - np.eye(3)).max(axis=(-2, -1), initial=0.0)
     if np.any(dev > atol):
         bad = dev > atol
@@ -240,6 +242,24 @@ def check_rotation(rotation: ArrayLike, name: str = "rotation", *,
             f"{float(np.min(det)):.6g}{_batch_index(bad)} (a reflection)"
         )
     return r
+
+
+def _clearly_rotations(r: FloatArray, atol: float) -> bool:
+    """Whether a batch (*batch, 3, 3) is clearly proper rotations, batch last (no
+    per-matrix products): every entry of ``|RᵀR − I|`` below ``atol`` by a margin far
+    above rounding and ``det R`` near +1. ``False`` sends the batch to the exact checks,
+    which decide and name the first bad matrix."""
+    f = np.ascontiguousarray(r.reshape(-1, 9).T)
+    col = (f[0::3], f[1::3], f[2::3])                     # the columns of R, (3, n) each
+    dev = 0.0
+    for a in range(3):
+        for b in range(a, 3):
+            d = np.einsum("in,in->n", col[a], col[b])
+            if a == b:
+                d -= 1.0
+            dev = max(dev, float(np.abs(d).max()))
+    det_min = float(np.einsum("in,in->n", col[0], np.cross(col[1], col[2], axis=0)).min())
+    return dev <= 0.999 * atol and det_min > 0.5
 
 
 def check_transform(transform: ArrayLike, name: str = "transform", *,

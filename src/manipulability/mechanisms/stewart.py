@@ -56,7 +56,6 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import (
     COINCIDENT_RTOL,
-    ROTATION_ATOL,
     ZERO_LENGTH_RTOL,
     check_choice,
     check_finite_array,
@@ -365,7 +364,7 @@ class GoughStewart:
     # ------------------------------------------------------------------ kinematics
     def _pose(self, position: ArrayLike, rotation: ArrayLike) -> tuple[FloatArray, FloatArray]:
         pos = check_vector(position, "position", size=3)
-        rot = _check_rotations(rotation)
+        rot = check_rotation(rotation)
         try:
             batch = np.broadcast_shapes(pos.shape[:-1], rot.shape[:-2])
         except ValueError as exc:
@@ -896,30 +895,6 @@ class _Legs:
 #: [[0, −x2, x1], [x2, 0, −x0], [−x1, x0, 0]]``.
 _SKEW_ENTRIES = ((0, 1, 2, -1), (0, 2, 1, 1), (1, 0, 2, 1), (1, 2, 0, -1), (2, 0, 1, -1),
                  (2, 1, 0, 1))
-
-
-def _check_rotations(rotation: ArrayLike) -> FloatArray:
-    """:func:`~manipulability.spatial.check_rotation` with a batch-last fast path: a
-    batch that is clearly proper rotations (``|RᵀR − I|`` below the tolerance by a
-    margin far above rounding, ``det R`` near +1) is accepted at once; anything else
-    goes to ``check_rotation``, which decides and raises its own errors."""
-    r = check_finite_array(rotation, "rotation")
-    if r.ndim < 3 or r.shape[-2:] != (3, 3) or r.size == 0:
-        return check_rotation(r)
-    f = np.ascontiguousarray(r.reshape(-1, 9).T)
-    col = (f[0::3], f[1::3], f[2::3])                     # the columns of R, (3, n) each
-    dev = 0.0
-    for a in range(3):
-        for b in range(a, 3):
-            d = np.einsum("in,in->n", col[a], col[b])
-            if a == b:
-                d -= 1.0
-            dev = max(dev, float(np.abs(d).max()))
-    c12 = np.cross(col[1], col[2], axis=0)
-    det_min = float(np.einsum("in,in->n", col[0], c12).min())
-    if dev <= 0.999 * ROTATION_ATOL and det_min > 0.5:
-        return r
-    return check_rotation(r)
 
 
 def _put_skew(dst: FloatArray, x: FloatArray, sign: float) -> None:
