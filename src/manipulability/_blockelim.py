@@ -35,10 +35,13 @@ over thousands of configurations — no LAPACK call per tiny matrix.
 
 from __future__ import annotations
 
+import weakref
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
-from .blocks import ChainBlocks
+from .blocks import BlockClass, ChainBlocks
 
 FloatArray = NDArray[np.float64]
 
@@ -74,6 +77,78 @@ def _pivot_order(a: FloatArray, p: int) -> NDArray[np.intp]:
     return order
 
 
+def _class_order(first: FloatArray, p: int) -> NDArray[np.intp]:
+    """The static row order of a class from its first configuration ``first`` (r, w, G):
+    one order for every chain — of the chains' partial-pivoting orders, the one whose
+    largest multiplier over all the chains is smallest — where that one stays within
+    :data:`MAX_MULTIPLIER` (then one elimination schedule serves the class), else
+    each chain's own order, shape (r, G)."""
+    own = [_pivot_order(first[:, :, g], p) for g in range(first.shape[2])]
+    best, best_mult = own[0], np.inf
+    for cand in {tuple(o) for o in own}:
+        a = np.array(first[list(cand), :p])
+        a /= np.maximum(np.linalg.norm(first[list(cand)], axis=1), 1e-300)[:, None, :]
+        worst = 0.0
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for j in range(p):
+                lj = a[j + 1:, j] / a[j, j]
+                worst = max(worst, float(np.max(np.abs(lj), initial=0.0)))
+                a[j + 1:, j + 1:] -= lj[:, None, :] * a[j, None, j + 1:]
+        if worst < best_mult:
+            best, best_mult = np.array(cand), worst
+    if best_mult <= MAX_MULTIPLIER:
+        return np.asarray(best, dtype=np.intp)
+    return np.stack(own, axis=1)
+
+
+#: structural nonzeros (r, w) of each class's values over its whole batch, found once
+_PATTERNS: weakref.WeakKeyDictionary[BlockClass, NDArray[np.bool_]] = weakref.WeakKeyDictionary()
+
+
+def _pattern(c: BlockClass) -> NDArray[np.bool_]:
+    """The entries of ``[P | B | A]`` nonzero in some chain and configuration."""
+    pat = _PATTERNS.get(c)
+    if pat is None:
+        r, w = c.values.shape[:2]
+        flat = c.values.reshape(r, w, -1)
+        pat = np.zeros((r, w), dtype=bool)
+        for s0 in range(0, flat.shape[-1], 8192):
+            pat |= np.any(flat[..., s0:s0 + 8192] != 0, axis=-1)
+        _PATTERNS[c] = pat
+    return pat
+
+
+def _schedule(pattern: NDArray[np.bool_],
+              p: int) -> list[tuple[int, list[int], list[tuple[int, int]]]]:
+    """The symbolic LU of a pattern (rows in elimination order): per pivot column ``j``
+    the rows with a structurally nonzero multiplier and the column runs of the pivot
+    row's structural nonzeros right of ``j`` (fill-in included)."""
+    pat = np.array(pattern)
+    r, w = pat.shape
+    out = []
+    for j in range(p):
+        rows = [i for i in range(j + 1, r) if pat[i, j]]
+        cols = np.flatnonzero(pat[j, j + 1:]) + j + 1
+        runs: list[tuple[int, int]] = []
+        for t in cols:
+            if runs and runs[-1][1] == t:
+                runs[-1] = (runs[-1][0], int(t) + 1)
+            else:
+                runs.append((int(t), int(t) + 1))
+        for i in rows:
+            pat[i, cols] = True
+        out.append((j, rows, runs))
+    return out
+
+
+def _lower_pattern(schedule: list[tuple[int, list[int], list[tuple[int, int]]]],
+                   r: int) -> NDArray[np.bool_]:
+    low = np.zeros((r, r), dtype=bool)
+    for j, rows, _ in schedule:
+        low[rows, j] = True
+    return low
+
+
 def regular_solve(blocks: ChainBlocks, jt: FloatArray,
                   chunk: int = CHUNK) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """``(jbar, inv_bound, sq_p, sq_a)`` for the flat batch of ``blocks``.
@@ -88,7 +163,7 @@ def regular_solve(blocks: ChainBlocks, jt: FloatArray,
     inv_bound = np.empty(count)
     sq_p = np.empty(count)
     sq_a = np.empty(count)
-    orders: dict[int, NDArray[np.intp]] = {}     # the static row orders, kept across chunks
+    orders: dict[Any, Any] = {}     # the static row orders and schedules, kept across chunks
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for s0 in range(0, count, chunk):
             sl = slice(s0, min(count, s0 + chunk))
@@ -106,11 +181,12 @@ def regular_solve(blocks: ChainBlocks, jt: FloatArray,
 
 
 def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
-           orders: dict[int, NDArray[np.intp]]) -> tuple[FloatArray, FloatArray, FloatArray,
-                                                         FloatArray, NDArray[np.bool_]]:
+           orders: dict[Any, Any]) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray,
+                                             NDArray[np.bool_]]:
     """One chunk: ``pivot`` partial pivoting, else the static row orders in ``orders``
-    (class index → (r, G), ``-1`` → the Schur complement's (s,)), chosen from the
-    chunk's first configuration where missing."""
+    (class index → (r,) or (r, G), ``-1`` → the Schur complement's (s,); and the
+    elimination schedules), chosen from the chunk's first configuration where
+    missing."""
     cn, m, _ = jt.shape
     active, passive = blocks.active, blocks.passive
     n_a = len(active)
@@ -135,15 +211,24 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
         a = c.act.shape[1]
         mb = g_n * cn
         vals = c.values[..., sl]
-        if not pivot and p:     # a pivoting order per chain, from a first configuration
+        schedule = None
+        if not pivot and p:     # a pivoting order, from a first configuration
             if ci not in orders:
-                orders[ci] = np.stack([_pivot_order(vals[:, :, g, 0], p) for g in range(g_n)],
-                                      axis=1)
+                orders[ci] = _class_order(vals[..., 0], p)
             order = orders[ci]
-            loaded = np.empty((r, width, g_n, cn))
-            for g in range(g_n):            # row by row: plain copies, no gather
-                for i in range(r):
-                    loaded[i, :, g] = vals[order[i, g], :, g]
+            if order.ndim == 1:             # one order for every chain of the class
+                loaded = np.empty((r, width, g_n, cn))
+                for i in range(r):          # row by row: plain copies, no gather
+                    loaded[i] = vals[order[i]]
+                key = ("schedule", ci, tuple(int(o) for o in order))
+                if key not in orders:
+                    orders[key] = _schedule(_pattern(c)[order], p)
+                schedule = orders[key]
+            else:
+                loaded = np.empty((r, width, g_n, cn))
+                for g in range(g_n):        # row by row: plain copies, no gather
+                    for i in range(r):
+                        loaded[i, :, g] = vals[order[i, g], :, g]
         else:
             loaded = np.array(vals)
         mat = loaded.reshape(r, width, mb)
@@ -158,7 +243,16 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
                  .reshape(g_n, cn).sum(axis=0))
         # 2. LU on the private columns (multipliers stored below the diagonal)
         lmax = np.zeros(mb)
-        for j in range(p):
+        if schedule is not None:    # only the products the structural zeros leave
+            for j, rows_j, runs in schedule:
+                piv = mat[j, j]
+                for i in rows_j:
+                    lij = mat[i, j] / piv
+                    mat[i, j] = lij
+                    np.maximum(lmax, np.abs(lij), out=lmax)
+                    for t0, t1 in runs:
+                        mat[i, t0:t1] -= lij * mat[j, t0:t1]
+        for j in range(p if schedule is None else 0):
             if pivot:
                 _swap_rows(mat, j, j + np.argmax(np.abs(mat[j:, j]), axis=0))
             lj = mat[j + 1:, j] / mat[j, j]
@@ -174,10 +268,12 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
             redo |= ~(lmax <= MAX_MULTIPLIER).reshape(g_n, cn).all(axis=0)
         # ‖L⁻¹‖_F: forward substitution on the identity (L unit lower, p columns)
         linv = np.zeros((r, r, mb))
+        lower = None if schedule is None else _lower_pattern(schedule, r)
         for i in range(r):
             linv[i, i] = 1.0
             for j in range(min(i, p)):
-                linv[i, :j + 1] -= mat[i, j] * linv[j, :j + 1]
+                if lower is None or lower[i, j]:
+                    linv[i, :j + 1] -= mat[i, j] * linv[j, :j + 1]
         l2 = np.einsum("ijM,ijM->M", linv, linv).reshape(g_n, cn)
         linv_max = np.maximum(linv_max, np.sqrt(l2.max(axis=0)))
         # U⁻¹ by back substitution, ‖U⁻¹‖_F, and V = J_Tg U⁻¹ (the adjoint)
