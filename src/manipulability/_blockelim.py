@@ -124,7 +124,7 @@ def _schedule(pattern: NDArray[np.bool_],
     the rows with a structurally nonzero multiplier and the column runs of the pivot
     row's structural nonzeros right of ``j`` (fill-in included)."""
     pat = np.array(pattern)
-    r, w = pat.shape
+    r = pat.shape[0]
     out = []
     for j in range(p):
         rows = [i for i in range(j + 1, r) if pat[i, j]]
