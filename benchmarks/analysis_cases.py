@@ -198,37 +198,79 @@ def _compiled_row(system: mp.System, jc: np.ndarray, jt: np.ndarray, active: np.
                "elimination, bounds, J̄_T, Gram eigen-decomposition); records in numpy")
 
 
+class _Numba:
+    """``MANIPULABILITY_NUMBA=1`` for the duration of a ``with`` block."""
+
+    def __enter__(self) -> None:
+        self.old = os.environ.get("MANIPULABILITY_NUMBA")
+        os.environ["MANIPULABILITY_NUMBA"] = "1"
+
+    def __exit__(self, *exc: object) -> None:
+        if self.old is None:
+            del os.environ["MANIPULABILITY_NUMBA"]
+        else:
+            os.environ["MANIPULABILITY_NUMBA"] = self.old
+
+
 def panda_cases(n: int, repeat: int, rng: np.random.Generator, quick: bool) -> list[Row]:
+    """Panda 7-DOF: chain Jacobian + velocity ellipsoid of a batch (the numpy path and,
+    where numba is installed, the compiled one) against per-configuration loops of
+    Pinocchio (``computeFrameJacobian`` + SVD), pycapacity (``velocity_ellipsoid``, J
+    given) and the Robotics Toolbox (``manipulability(q)`` of its URDF Panda, whose
+    kinematics are compiled C), timed interleaved in one process."""
     urdf = panda_urdf()
     chain = SerialChain.from_urdf(urdf, root_link="panda_link0", tip_link="panda_link8")
     q = rng.uniform(-2.5, 2.5, size=(n, 7))
+    n_loop = min(n, 2000)
 
     def library() -> object:
         r = chain.system(q).analyze()
         return r.velocity_ellipsoid.lengths, r.is_singular
 
-    res = chain.system(q[:20]).analyze()
-    ref = np.linalg.svd(np.asarray(chain.jacobian(q[:20])), compute_uv=False)
-    np.testing.assert_allclose(res.velocity_ellipsoid.lengths, ref, rtol=1e-9)
-    rows: list[Row] = []
-    t_lib = [_median(library, 1) / n for _ in range(repeat)]
-    us_lib = 1e6 * float(np.median(t_lib))
-    rows.append(Row("Panda chain Jacobian + ellipsoid (library), µs/conf", f"{us_lib:.1f}", "—",
-                    None, f"N={n}"))
-    n_loop = min(n, 2000)
-    if importlib.util.find_spec("pinocchio") is None:
-        rows.append(Row("Panda vs Pinocchio Jacobian + SVD loop", "—", "≥ 5x", None,
-                        "baseline missing: pinocchio not installed"))
-    else:
+    def compiled(threads: int = 1) -> object:
+        import numba
+
+        before = numba.get_num_threads()
+        numba.set_num_threads(threads)
+        try:
+            with _Numba():
+                return library()
+        finally:
+            numba.set_num_threads(before)
+
+    def check(res: mp.Analysis, count: int) -> None:
+        ref = np.linalg.svd(np.asarray(chain.jacobian(q[:count])), compute_uv=False)
+        np.testing.assert_allclose(res.velocity_ellipsoid.lengths, ref, rtol=1e-9)
+        js = chain.system(q[:count])
+        for i in range(min(count, 5 if quick else 20)):   # and the dense engine
+            one = mp.analyze(js.J_C[i], js.J_T[i], np.arange(7), structure=None)
+            assert bool(res.is_singular[i]) == bool(one.is_singular)
+            np.testing.assert_allclose(res.velocity_ellipsoid.lengths[i],
+                                       one.velocity_ellipsoid.lengths, rtol=1e-9)
+
+    check(chain.system(q[:50]).analyze(), 50)
+    timed: dict[str, Callable[[], object]] = {"numpy": library}
+    per: dict[str, int] = {"numpy": n}
+    has_numba = importlib.util.find_spec("numba") is not None
+    if has_numba:
+        import numba
+
+        with _Numba():
+            check(chain.system(q[:50]).analyze(), 50)     # compiles (cached) and checks
+        timed["numba"], per["numba"] = compiled, n       # one thread, as the loops
+        cores = numba.config.NUMBA_NUM_THREADS
+        if cores > 1:
+            timed["numba_all"], per["numba_all"] = (lambda: compiled(cores)), n
+    if importlib.util.find_spec("pinocchio") is not None:
         import pinocchio as pin
 
         model = pin.buildModelFromXML(urdf)
         data = model.createData()
         fid = model.getFrameId("panda_link8")
         jac0 = pin.computeFrameJacobian(model, data, q[0], fid, pin.LOCAL_WORLD_ALIGNED)
-        jl = np.asarray(chain.jacobian(q[0]))
         np.testing.assert_allclose(np.linalg.svd(jac0, compute_uv=False),
-                                   np.linalg.svd(jl, compute_uv=False), rtol=1e-9)
+                                   np.linalg.svd(np.asarray(chain.jacobian(q[0])),
+                                                 compute_uv=False), rtol=1e-9)
 
         def pin_loop() -> object:
             out = []
@@ -237,13 +279,8 @@ def panda_cases(n: int, repeat: int, rng: np.random.Generator, quick: bool) -> l
                 out.append(np.linalg.svd(j, compute_uv=False))
             return out
 
-        us_pin = 1e6 * float(np.median([_median(pin_loop, 1) / n_loop for _ in range(repeat)]))
-        rows.append(Row("Panda vs Pinocchio Jacobian + SVD loop", f"{us_pin / us_lib:.1f}x", "≥ 5x",
-                        us_pin / us_lib >= 5, f"Pinocchio loop {us_pin:.1f} µs/conf"))
-    if importlib.util.find_spec("pycapacity") is None:
-        rows.append(Row("Panda vs pycapacity velocity_ellipsoid", "—", "≥ 10x", None,
-                        "baseline missing: pycapacity not installed"))
-    else:
+        timed["pinocchio"], per["pinocchio"] = pin_loop, n_loop
+    if importlib.util.find_spec("pycapacity") is not None:
         from pycapacity.robot import velocity_ellipsoid
 
         jq = np.asarray(chain.jacobian(q[:n_loop]))
@@ -252,23 +289,53 @@ def panda_cases(n: int, repeat: int, rng: np.random.Generator, quick: bool) -> l
         def pyc() -> object:
             return [velocity_ellipsoid(j, dq) for j in jq]
 
-        us_pyc = 1e6 * float(np.median([_median(pyc, 1) / n_loop for _ in range(repeat)]))
-        rows.append(Row("Panda vs pycapacity velocity_ellipsoid (J given)", f"{us_pyc / us_lib:.1f}x",
-                        "≥ 10x", us_pyc / us_lib >= 10, f"pycapacity {us_pyc:.1f} µs/conf"))
-    if importlib.util.find_spec("roboticstoolbox") is None:
-        rows.append(Row("Panda vs Robotics Toolbox manipulability(q)", "—", "≥ 10x", None,
-                        "baseline missing: roboticstoolbox-python not installed"))
-    else:
+        timed["pycapacity"], per["pycapacity"] = pyc, n_loop
+    if importlib.util.find_spec("roboticstoolbox") is not None:
         import roboticstoolbox as rtb
 
-        robot = rtb.models.DH.Panda()
+        robot = rtb.models.Panda()          # URDF model, tip panda_link8: C kinematics
+        np.testing.assert_allclose(
+            [robot.manipulability(qi) for qi in q[:5]],
+            np.prod(np.linalg.svd(np.asarray(chain.jacobian(q[:5])), compute_uv=False), axis=-1),
+            rtol=1e-9)
 
         def rtb_loop() -> object:
             return [robot.manipulability(qi) for qi in q[:n_loop]]
 
-        us_rtb = 1e6 * float(np.median([_median(rtb_loop, 1) / n_loop for _ in range(repeat)]))
-        rows.append(Row("Panda vs Robotics Toolbox manipulability(q)", f"{us_rtb / us_lib:.1f}x",
-                        "≥ 10x", us_rtb / us_lib >= 10, f"RTB {us_rtb:.1f} µs/conf"))
+        timed["rtb"], per["rtb"] = rtb_loop, n_loop
+    t: dict[str, list[float]] = {k: [] for k in timed}
+    for _ in range(repeat):                          # interleaved
+        for k, fn in timed.items():
+            t[k].append(_median(fn, 1) / per[k])
+    us = {k: 1e6 * float(np.median(v)) for k, v in t.items()}
+    rows = [Row("Panda chain Jacobian + ellipsoid (numpy), µs/conf", f"{us['numpy']:.2f}", "—",
+                None, f"N={n}")]
+    paths = ["numpy"]
+    if has_numba:
+        paths.append("numba")
+        threads = (f"; {us['numba_all']:.2f} µs with {numba.config.NUMBA_NUM_THREADS} threads"
+                   if "numba_all" in us else "")
+        rows.append(Row("Panda chain Jacobian + ellipsoid (numba), µs/conf",
+                        f"{us['numba']:.2f}", "—", None,
+                        f"N={n}; compiled Jacobian and Gram Jacobi kernels, one thread{threads}"))
+    else:
+        rows.append(Row("Panda chain Jacobian + ellipsoid (numba), µs/conf", "—", "—", None,
+                        "not measured: numba not installed (pip install 'manipulability[fast]')"))
+    for key, label, short, goal, missing in (
+            ("pinocchio", "Pinocchio Jacobian + SVD loop", "Pinocchio loop", 5, "pinocchio"),
+            ("pycapacity", "pycapacity velocity_ellipsoid (J given)", "pycapacity", 10,
+             "pycapacity"),
+            ("rtb", "Robotics Toolbox manipulability(q)", "RTB (URDF Panda)", 10,
+             "roboticstoolbox-python")):
+        for path in paths:
+            target = f"Panda ({path}) vs {label}"
+            if key not in us:
+                rows.append(Row(target, "—", f"≥ {goal}x", None,
+                                f"baseline missing: {missing} not installed"))
+                continue
+            ratio = us[key] / us[path]
+            rows.append(Row(target, f"{ratio:.1f}x", f"≥ {goal}x", ratio >= goal,
+                            f"{short} {us[key]:.1f} µs/conf"))
     return rows
 
 

@@ -8,14 +8,20 @@ with the weights, ``σ_max(J_T)`` and the eigen-decomposition of the Gram matrix
 configurations side by side, every innermost loop over them, so that it compiles to
 SIMD instructions; it keeps the first configuration's pivoting order under a
 threshold on the multipliers, and the configurations where that fails are done again
-one at a time with partial pivoting (:func:`_block_kernel`). Opt-in: used only when
-numba is importable and the environment variable ``MANIPULABILITY_NUMBA`` is ``1``
-(the first call compiles for about half a minute; the compiled code is cached).
+one at a time with partial pivoting (:func:`_block_kernel`). For serial chains,
+:func:`chain_jacobian` is the kinematics walk of
+:class:`manipulability.chains.SerialChain`, and :func:`gram_eigh` the eigen-decomposition
+of Gram matrices (cyclic Jacobi over blocks of configurations, each rotation on the
+upper triangle only) that replaces the batched LAPACK call of the serial and regular
+paths (``tests/test_serial_path.py``). Opt-in: used only when numba is importable and
+the environment variable ``MANIPULABILITY_NUMBA`` is ``1`` (the first call compiles
+for about half a minute; the compiled code is cached).
 """
 
 from __future__ import annotations
 
 import importlib.util
+import math
 import os
 from typing import Any
 
@@ -886,4 +892,262 @@ def block_regular(blocks: Any, jt: FloatArray, lower_inv_t: FloatArray, upper: F
     idx = np.flatnonzero(redo)
     if idx.size:
         _jitted_block(*args, idx.astype(np.int64), *out)
+    return out
+
+
+# ------------------------------------------------------------------- serial chains
+#: configurations per block of :func:`gram_eigh`: every Jacobi rotation runs over the
+#: block's configurations as vector instructions (the block is the last, contiguous
+#: axis of its arrays)
+_LANES = 16
+#: Jacobi sweeps of :func:`gram_eigh` before it gives up on a block (NaN eigenvalues:
+#: the caller's SVD fallback takes those configurations); cyclic Jacobi converges
+#: quadratically, six sweeps for a 6×6 Gram matrix
+_MAX_SWEEPS = 30
+#: a block has converged when no off-diagonal entry of its (power-of-two scaled,
+#: largest entry in [0.5, 1)) matrices exceeds this: the eigenvalues are then exact
+#: to well below one unit in the last place of the largest
+_OFF_TOL = 1e-18
+
+
+def _gram_eigh_kernel(g: Any, w_out: Any, v_out: Any) -> None:  # pragma: no cover - compiled
+    """Eigen-decomposition of ``g gᵀ`` for each matrix of ``g`` (count, m, n): cyclic
+    Jacobi rotations over blocks of :data:`_LANES` configurations, ``prange`` over the
+    blocks. Eigenvalues descending into ``w_out``, eigenvectors into the columns of
+    ``v_out``. Each matrix is scaled by a power of two first (exact; no overflow or
+    underflow in the Gram matrix)."""
+    count, m, n = g.shape
+    lanes = _LANES
+    nb = (count + lanes - 1) // lanes
+    for b in numba.prange(nb):
+        a = np.zeros((m, m, lanes))
+        v = np.zeros((m, m, lanes))
+        c = np.empty(lanes)
+        s = np.empty(lanes)
+        expo = np.zeros(lanes, dtype=np.int64)
+        order = np.empty(m, dtype=np.int64)
+        ws = np.empty(m)
+        lo = b * lanes
+        nl = min(lanes, count - lo)
+        for lane in range(nl):
+            big = 0.0
+            for i in range(m):
+                for k in range(n):
+                    x = abs(g[lo + lane, i, k])
+                    big = x if x > big else big
+            e = math.frexp(big)[1] if big > 0.0 else 0
+            expo[lane] = e
+            sc = math.ldexp(1.0, -e)                 # exact: a power of two
+            for i in range(m):
+                for j in range(i, m):
+                    acc = 0.0
+                    for k in range(n):
+                        acc += (sc * g[lo + lane, i, k]) * (sc * g[lo + lane, j, k])
+                    a[i, j, lane] = acc
+        for i in range(m):
+            for lane in range(lanes):
+                v[i, i, lane] = 1.0
+        converged = False
+        for _sweep in range(_MAX_SWEEPS):
+            off = 0.0
+            for p in range(m - 1):
+                for q in range(p + 1, m):
+                    for lane in range(lanes):
+                        x = abs(a[p, q, lane])
+                        off = x if x > off else off
+            if off <= _OFF_TOL:
+                converged = True
+                break
+            for p in range(m - 1):
+                for q in range(p + 1, m):
+                    for lane in range(lanes):       # the rotation zeroing (p, q)
+                        app = a[p, p, lane]
+                        aqq = a[q, q, lane]
+                        apq = a[p, q, lane]
+                        h = aqq - app
+                        two = 2.0 * apq
+                        den = abs(h) + np.sqrt(h * h + two * two)
+                        den = den if den > 1e-300 else 1e-300
+                        t = two / den if h >= 0.0 else -two / den
+                        cc = 1.0 / np.sqrt(1.0 + t * t)
+                        c[lane] = cc
+                        s[lane] = t * cc
+                        a[p, p, lane] = app - t * apq
+                        a[q, q, lane] = aqq + t * apq
+                        a[p, q, lane] = 0.0
+                    # the upper triangle only, each entry (r, p), (r, q) where it is stored
+                    for r in range(p):
+                        for lane in range(lanes):
+                            x = a[r, p, lane]
+                            y = a[r, q, lane]
+                            a[r, p, lane] = c[lane] * x - s[lane] * y
+                            a[r, q, lane] = s[lane] * x + c[lane] * y
+                    for r in range(p + 1, q):
+                        for lane in range(lanes):
+                            x = a[p, r, lane]
+                            y = a[r, q, lane]
+                            a[p, r, lane] = c[lane] * x - s[lane] * y
+                            a[r, q, lane] = s[lane] * x + c[lane] * y
+                    for r in range(q + 1, m):
+                        for lane in range(lanes):
+                            x = a[p, r, lane]
+                            y = a[q, r, lane]
+                            a[p, r, lane] = c[lane] * x - s[lane] * y
+                            a[q, r, lane] = s[lane] * x + c[lane] * y
+                    for r in range(m):
+                        for lane in range(lanes):
+                            x = v[r, p, lane]
+                            y = v[r, q, lane]
+                            v[r, p, lane] = c[lane] * x - s[lane] * y
+                            v[r, q, lane] = s[lane] * x + c[lane] * y
+        for lane in range(nl):
+            row = lo + lane
+            for i in range(m):
+                ws[i] = math.ldexp(a[i, i, lane], 2 * expo[lane])
+                order[i] = i
+            for i in range(m):                       # descending (m ≤ 6: selection)
+                best = i
+                for j in range(i + 1, m):
+                    if ws[order[j]] > ws[order[best]]:
+                        best = j
+                tmp = order[i]
+                order[i] = order[best]
+                order[best] = tmp
+            for i in range(m):
+                w_out[row, i] = ws[order[i]]
+                for r in range(m):
+                    v_out[row, r, i] = v[r, order[i], lane]
+            if not converged:
+                w_out[row, 0] = np.nan
+
+
+_jitted_gram_eigh: Any = None
+
+
+def gram_eigh(g: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Eigenvalues (descending, (count, m)) and eigenvectors (columns, (count, m, m)) of
+    the Gram matrices ``g gᵀ`` of a stack ``g`` (count, m, n): the compiled twin of the
+    batched LAPACK call of :func:`manipulability.analysis._gram_eigh`, backward stable
+    like it (eigenvalue errors of order ``ε ‖g‖²``, eigenvectors orthonormal to a few
+    ``ε``). A block that does not converge (never seen) gets NaN eigenvalues, which
+    send its configurations to the SVD fallback."""
+    global _jitted_gram_eigh
+    _load()
+    if _jitted_gram_eigh is None:
+        _jitted_gram_eigh = numba.njit(parallel=True, cache=True, error_model="numpy")(
+            _gram_eigh_kernel)
+    count, m = g.shape[0], g.shape[1]
+    w = np.empty((count, m))
+    v = np.empty((count, m, m))
+    if count:
+        _jitted_gram_eigh(np.ascontiguousarray(g, dtype=float), w, v)
+    return w, v
+
+
+def _chain_jacobian_kernel(q: Any, rows: Any, scale: Any, pitch: Any, prismatic: Any, idx: int,
+                           end: Any, point: Any, has_point: bool, link_axes: bool,
+                           out: Any) -> None:  # pragma: no cover - compiled
+    """The geometric Jacobian of body ``idx`` of a serial chain for each configuration
+    of ``q`` (count, n): the walk of :meth:`manipulability.chains.SerialChain._blocks`
+    (the same constants, :attr:`~manipulability.chains.SerialChain._walk`) and the
+    columns of :meth:`~manipulability.chains.SerialChain._jacobian`, one configuration
+    at a time, ``prange`` over blocks of them."""
+    count, n = q.shape
+    block = 64
+    for b in numba.prange((count + block - 1) // block):
+        rot = np.empty((3, 3))                     # scratch, once per block
+        pos = np.empty(3)
+        pr = np.empty((3, 4))
+        axis = np.zeros((n, 3))
+        ref = np.zeros((n, 3))
+        pt = np.empty(3)
+        col = np.empty(6)
+        for c in range(b * block, min((b + 1) * block, count)):
+            for a in range(3):
+                pos[a] = 0.0
+                for k in range(3):
+                    rot[a, k] = 1.0 if a == k else 0.0
+            for i in range(idx):
+                for a in range(3):                 # Q_{i-1} X_i
+                    for k in range(4):
+                        pr[a, k] = (rot[a, 0] * rows[i, k, 0] + rot[a, 1] * rows[i, k, 1]
+                                    + rot[a, 2] * rows[i, k, 2])
+                    pr[a, 3] += pos[a]
+                    axis[i, a] = pr[a, 2]
+                    ref[i, a] = pr[a, 3]
+                th = scale[i] * q[c, i]
+                if prismatic[i]:
+                    for a in range(3):
+                        rot[a, 0], rot[a, 1], rot[a, 2] = pr[a, 0], pr[a, 1], pr[a, 2]
+                        pos[a] = pr[a, 3] + th * pr[a, 2]
+                    continue
+                cs = np.cos(th)
+                sn = np.sin(th)
+                for a in range(3):                 # turn columns x, y by θ
+                    rot[a, 0] = cs * pr[a, 0] + sn * pr[a, 1]
+                    rot[a, 1] = cs * pr[a, 1] - sn * pr[a, 0]
+                    rot[a, 2] = pr[a, 2]
+                    pos[a] = pr[a, 3] + pr[a, 2] * (pitch[i] * th)
+            for a in range(3):
+                if has_point:
+                    pt[a] = point[c, a]
+                else:
+                    pt[a] = (rot[a, 0] * end[0, 3] + rot[a, 1] * end[1, 3]
+                             + rot[a, 2] * end[2, 3] + pos[a])
+            for i in range(n):
+                for a in range(6):
+                    col[a] = 0.0
+                if i < idx:
+                    w0, w1, w2 = axis[i, 0], axis[i, 1], axis[i, 2]
+                    if prismatic[i]:
+                        col[3], col[4], col[5] = w0, w1, w2
+                    else:
+                        d0, d1, d2 = pt[0] - ref[i, 0], pt[1] - ref[i, 1], pt[2] - ref[i, 2]
+                        col[0], col[1], col[2] = w0, w1, w2
+                        col[3] = w1 * d2 - w2 * d1
+                        col[4] = w2 * d0 - w0 * d2
+                        col[5] = w0 * d1 - w1 * d0
+                        if pitch[i] != 0.0:
+                            for a in range(3):
+                                col[3 + a] += pitch[i] * col[a]
+                    if scale[i] != 1.0:
+                        for a in range(6):
+                            col[a] *= scale[i]
+                if link_axes:                      # components in the link's axes
+                    for k in range(3):
+                        acc_w = 0.0
+                        acc_v = 0.0
+                        for a in range(3):
+                            r_ak = (rot[a, 0] * end[0, k] + rot[a, 1] * end[1, k]
+                                    + rot[a, 2] * end[2, k])
+                            acc_w += r_ak * col[a]
+                            acc_v += r_ak * col[3 + a]
+                        out[c, k, i] = acc_w
+                        out[c, 3 + k, i] = acc_v
+                else:
+                    for a in range(6):
+                        out[c, a, i] = col[a]
+
+
+_jitted_chain: Any = None
+
+
+def chain_jacobian(q: FloatArray, rows: FloatArray, scale: FloatArray, pitch: FloatArray,
+                   prismatic: NDArray[np.bool_], idx: int, end: FloatArray,
+                   point: FloatArray | None, link_axes: bool) -> FloatArray:
+    """The compiled twin of :meth:`manipulability.chains.SerialChain._jacobian`:
+    ``q`` (count, n), ``point`` (count, 3) or ``None``; returns (count, 6, n)."""
+    global _jitted_chain
+    _load()
+    if _jitted_chain is None:
+        _jitted_chain = numba.njit(parallel=True, cache=True, error_model="numpy")(
+            _chain_jacobian_kernel)
+    count, n = q.shape
+    out = np.empty((count, 6, n))
+    if count:
+        pts = np.zeros((1, 3)) if point is None else np.ascontiguousarray(point, dtype=float)
+        _jitted_chain(np.ascontiguousarray(q, dtype=float), rows, scale, pitch,
+                      np.ascontiguousarray(prismatic, dtype=np.bool_), int(idx),
+                      np.ascontiguousarray(end, dtype=float), pts, point is not None,
+                      bool(link_axes), out)
     return out

@@ -90,6 +90,19 @@ __all__ = [
 _ro = readonly
 
 
+def _kept(a: FloatArray) -> FloatArray:
+    """``a`` itself where it is already read-only — the library's own matrices (a
+    System's, an Analysis's, the fresh copies :func:`analyze` makes) — else a read-only
+    copy: the inputs are copied once, not at every layer."""
+    return a if not a.flags.writeable else readonly(a)
+
+
+def _frozen(a: FloatArray) -> FloatArray:
+    """A fresh array made read-only in place."""
+    a.setflags(write=False)
+    return a
+
+
 def _t(a: FloatArray) -> FloatArray:
     return np.swapaxes(a, -1, -2)
 
@@ -312,9 +325,9 @@ class Analysis:
         self._system = system
         # J_C may be None when the block form is given: it is scattered from the blocks
         # the first time something needs the dense matrix (never on the regular path)
-        self._jc = None if J_C is None else _ro(J_C)
+        self._jc = None if J_C is None else _kept(J_C)
         self._blocks = blocks
-        self._J_T = _ro(J_T)
+        self._J_T = _kept(J_T)
         if J_C is None:
             if blocks is None:
                 raise TypeError("Analysis needs J_C or its blocks")
@@ -1248,6 +1261,9 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
     count = int(np.prod(batch))
     jc2 = None if j_c is None else j_c.reshape(count, k, n)
     jt2 = j_t.reshape(count, m, n)
+    if k == 0 and n_p == 0 and count:
+        return _merge([(np.arange(count), _serial_engine(jt2, active, lower_inv_t, upper, rtol))],
+                      count, batch)
     parts: list[tuple[NDArray[np.intp], _Engine]] = []
     fast = np.zeros(count, dtype=bool)
     compiled = (structure is not None and _compiled.enabled() and 0 < m <= GRAM_MAX_M
@@ -1320,6 +1336,42 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
                                       row_norms(jci))
         parts.append((irr, _general_engine(jc_s, jt_s, n_a, rtol)))
     return _merge(parts, count, batch)
+
+
+def _serial_engine(jt: FloatArray, active: NDArray[np.intp], lower_inv_t: FloatArray,
+                   upper: FloatArray, rtol: float) -> _Engine:
+    """The records of a serial batch (no constraints, every joint active): regular by
+    definition, ``J̄_T = J_Ta``, and for ``m ≤`` :data:`GRAM_MAX_M` one eigen-decomposition
+    of the Gram matrix gives both ``σ_max(J_T)`` (the scale of the decisions) and the
+    ellipsoid (:func:`_regular_motion`). No copy of ``J_T`` without weights."""
+    count, m, n = jt.shape
+    n_a = len(active)
+    jta = jt if np.array_equal(active, np.arange(n)) else jt[..., active]
+    if not np.array_equal(lower_inv_t, np.eye(n_a)):
+        jta = jta @ lower_inv_t
+    if not np.array_equal(upper, np.eye(m)):
+        jta = upper @ jta
+    eig = None
+    if 0 < m <= GRAM_MAX_M:
+        eig = _gram_eigh(jta)
+        jt_scale = np.sqrt(np.maximum(eig[0][:, 0], 0.0))
+    else:
+        jt_scale = _spectral(jta)
+    d_c = decide_rank(_D_NAMES["d_c"], np.zeros((count, 0)), rtol)
+    d_p = decide_rank(_D_NAMES["d_p"], np.zeros((count, 0)), rtol, scale=d_c.scale)
+    return _regular_records(jta, d_c, d_p, jt_scale, rtol, 0, 0, eig if m <= n_a else None)
+
+
+def _gram_eigh(g: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Eigenvalues (descending, (count, m)) and eigenvectors (columns, (count, m, m)) of
+    the Gram matrices ``g gᵀ`` of a stack ``g`` (count, m, n), ``m ≤`` :data:`GRAM_MAX_M`:
+    one batched LAPACK ``syevd`` (numpy), or the compiled Jacobi kernel
+    (:func:`manipulability._compiled.gram_eigh`) where the compiled path is enabled.
+    Both are backward stable: eigenvalue errors of order ``ε ‖g‖²``."""
+    if _compiled.enabled():
+        return _compiled.gram_eigh(g)
+    w, v = np.linalg.eigh(g @ _t(g))
+    return np.ascontiguousarray(w[..., ::-1]), np.ascontiguousarray(v[..., ::-1])
 
 
 def _proved_regular(jbar: FloatArray, inv_fro: FloatArray, jc_fro: FloatArray, k: int,
@@ -1427,36 +1479,47 @@ def _regular_motion(g: FloatArray, d_u: RankDecision, rtol: float, jt_scale: Flo
     """The motion side of regular configurations (no unstable directions): the
     ellipsoid of ``J̄_T``, from the Gram matrix where that is accurate (see
     :data:`GRAM_MAX_COND`) and clear of the unmanipulable threshold by
-    :data:`FAST_PATH_MARGIN`, from :func:`_bounded_part` (SVD) elsewhere. ``eig``: the
-    Gram matrix's eigenvalues (descending) and eigenvectors if already computed."""
+    :data:`FAST_PATH_MARGIN` (:func:`_gram_eigh`), from the SVD of ``J̄_T`` elsewhere —
+    the documented fallback near singularities, where forming the Gram matrix would
+    square a large condition number — with the decisions :func:`_bounded_part` makes.
+    ``eig``: the Gram matrix's eigenvalues (descending) and eigenvectors if already
+    computed (fresh arrays: the eigenvectors are overwritten where the fallback is
+    taken)."""
     count, m, n_a = g.shape
     zeros_mm = np.broadcast_to(np.zeros((m, m)), (count, m, m))
     dim_k = np.broadcast_to(np.zeros((), dtype=np.intp), (count,))
     if not (0 < m <= min(n_a, GRAM_MAX_M)) or count == 0:
         return _bounded_part(g, zeros_mm, d_u, rtol, jt_scale, dim_k)
-    if eig is None:
-        w, v = np.linalg.eigh(g @ _t(g))
-        w, v = w[..., ::-1], v[..., ::-1]
-    else:
-        w, v = eig
+    w, v = _gram_eigh(g) if eig is None else eig
     s = np.sqrt(np.maximum(w, 0.0))
     floor = 100.0 * max(m, n_a) * np.finfo(float).eps
-    scale = np.maximum(jt_scale, s[..., 0] * floor / rtol) if rtol > 0 else jt_scale
+
+    def scale_of(sv: FloatArray) -> FloatArray:
+        # σ_max(J_T), raised to the round-off floor of J̄ (as in :func:`_bounded_part`)
+        return (np.maximum(jt_scale, sv[..., 0] * floor / rtol) if rtol > 0
+                else np.array(jt_scale, dtype=float))
+
+    scale = scale_of(s)
     ok = ((s[..., -1] * GRAM_MAX_COND > s[..., 0]) & (s[..., -1] > FAST_PATH_MARGIN * rtol * scale)
           & np.isfinite(s[..., 0]))
-    parts: list[tuple[NDArray[np.intp], _MotionSide]] = []
-    good = np.flatnonzero(ok)
-    if good.size:
-        d_m = decide_rank(_D_NAMES["d_m"], _take(s, good), rtol, scale=_take(scale, good))
-        parts.append((good, _MotionSide(
-            d_u=_take_decision(d_u, good), d_m=d_m, u_inf=_take(zeros_mm, good),
-            gp=_take(g, good), axes_s=np.ascontiguousarray(_take(v, good)),
-            lengths=_take(s, good), dim_k=_take(dim_k, good))))
+    axes = np.ascontiguousarray(v)
     bad = np.flatnonzero(~ok)
     if bad.size:
-        parts.append((bad, _bounded_part(g[bad], zeros_mm[bad], _take_decision(d_u, bad), rtol,
-                                         jt_scale[bad], dim_k[bad])))
-    return _merge(parts, count, (count,))
+        # the others from J̄'s SVD: with no unstable directions one SVD gives what
+        # :func:`_bounded_part` would (its decision, axes and lengths)
+        u_b, s_b, _ = np.linalg.svd(g[bad], full_matrices=False)
+        if not axes.flags.writeable:
+            axes = np.array(axes)
+        s[bad], axes[bad] = s_b, u_b
+        scale = scale_of(s)
+    tol = rtol * scale
+    rank = np.sum(s > tol[..., None], axis=-1).astype(np.intp)
+    lengths = np.where(np.arange(m) >= rank[..., None], 0.0, s)
+    d_m = RankDecision(_D_NAMES["d_m"], s, scale, float(rtol), tol, rank)
+    for a in (d_m.singular_values, d_m.scale, d_m.tol, d_m.rank):
+        a.setflags(write=False)
+    return _MotionSide(d_u=d_u, d_m=d_m, u_inf=zeros_mm, gp=g, axes_s=axes, lengths=lengths,
+                       dim_k=dim_k)
 
 
 def _constraint_forces_per_task(jc: FloatArray, jt: FloatArray, n_a: int,
@@ -1613,8 +1676,8 @@ def analyze(
     labels = check_labels(task_labels, j_t.shape[-2], "task_labels")
     if not (structure is None or structure == "auto" or isinstance(structure, ChainStructure)):
         raise InputError(f"structure must be a ChainStructure, 'auto' or None; got {structure!r}")
-    return Analysis(np.array(j_c), np.array(j_t), idx, active_weight=wa, task_weight=wt,
-                    rtol=tol, task_labels=labels, structure=structure)
+    return Analysis(_frozen(np.array(j_c)), _frozen(np.array(j_t)), idx, active_weight=wa,
+                    task_weight=wt, rtol=tol, task_labels=labels, structure=structure)
 
 
 def _analyze_checked(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.bool_], *,

@@ -26,13 +26,15 @@ point given in world coordinates; nothing defaults to the world origin.
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from functools import cached_property
+from typing import Literal, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _compiled
 from ._validation import (
     PITCH_ATOL,
     UNIT_ATOL,
@@ -42,14 +44,7 @@ from ._validation import (
     readonly_float,
 )
 from .errors import InputError, ModelError
-from .spatial import (
-    check_transform,
-    exp_twist,
-    make_transform,
-    rotate_jacobian,
-    rotation_about,
-    shift_jacobian,
-)
+from .spatial import check_transform, make_transform, rotation_about
 from .system import System
 
 FloatArray = NDArray[np.float64]
@@ -69,6 +64,35 @@ _Z = np.array([0.0, 0.0, 1.0])
 
 Frame = Literal["world", "tip"]
 Convention = Literal["standard", "modified"]
+
+#: configurations per block of the kinematics walk (a block's arrays stay in cache)
+_BLOCK = 1024
+
+
+class _Walked(NamedTuple):
+    """A block of configurations walked along a serial chain, batch last: ``rot``
+    (j+1, 3, 3, C) and ``pos`` (j+1, 3, C) the joint frames ``Q_i = P_i F_i`` of
+    :attr:`SerialChain._walk` (``Q_0 = I``); ``axis`` (j, 3, C) the unit world
+    direction of each joint's axis (revolute) or sliding (prismatic); ``ref``
+    (j, 3, C) a world point of that axis."""
+
+    rot: FloatArray
+    pos: FloatArray
+    axis: FloatArray
+    ref: FloatArray
+
+
+class _WalkConstants(NamedTuple):
+    """What :meth:`SerialChain._blocks` needs of a chain (see :attr:`SerialChain._walk`):
+    ``rows`` (n, 4, 3) the steps ``X_i`` as ``[X_Rᵀ; X_pᵀ]``, ``scale`` (n,) and ``pitch``
+    (n,) of the screws, ``ends`` (n+1, 4, 4) the link frames ``F_i⁻¹ H_i`` (the link
+    poses are ``Q_i F_i⁻¹ H_i``), ``prismatic`` (n,) which joints slide."""
+
+    rows: FloatArray
+    scale: FloatArray
+    pitch: FloatArray
+    ends: FloatArray
+    prismatic: NDArray[np.bool_]
 
 
 
@@ -417,14 +441,100 @@ class SerialChain:
         """``M``: world pose of the tip frame at ``q = 0``, shape (4, 4)."""
         return self.link_homes[-1]
 
-    def _prefix(self, q: FloatArray) -> FloatArray:
-        """``P_i = exp([S_1] q_1) ... exp([S_i] q_i)`` for i = 0..n: (*batch, n+1, 4, 4)."""
-        e = exp_twist(self.screws, q)  # (*batch, n, 4, 4)
-        out = np.empty((*q.shape[:-1], self.n + 1, 4, 4))
-        out[..., 0, :, :] = np.eye(4)
-        for i in range(self.n):
-            out[..., i + 1, :, :] = out[..., i, :, :] @ e[..., i, :, :]
+    @cached_property
+    def _walk(self) -> _WalkConstants:
+        """The chain as constant joint frames (:class:`_WalkConstants`), computed once.
+
+        Joint ``i``'s frame ``F_i`` (world pose at ``q = 0``) has its ``z`` axis along
+        the joint axis (revolute: ``ω̂ = ω / |ω|`` through ``r = ω̂ × v / |ω|``, the
+        point of the axis nearest the world origin; prismatic: the sliding direction
+        ``v / |v|``). Then ``exp([S_i] q) = F_i Z_i(q) F_i⁻¹`` with ``Z_i(q)`` the
+        turn ``Rot_z(a q)`` and slide ``Trans_z(h a q)`` (revolute, ``a = |ω|``, pitch
+        ``h = ω̂·v / a``, zero within the model's tolerance) or the slide
+        ``Trans_z(|v| q)`` (prismatic), so that ``Q_i = P_i F_i`` obeys
+        ``Q_i = Q_{i-1} X_i Z_i(q_i)`` with constant ``X_i = F_{i-1}⁻¹ F_i``
+        (``F_0 = I``): per joint one product with a constant and a turn of two
+        columns, the world axis and its point read off ``Q_{i-1} X_i``."""
+        n = self.n
+        frames = np.empty((n + 1, 4, 4))
+        frames[0] = np.eye(4)
+        scale = np.ones(n)
+        pitch = np.zeros(n)
+        for i, t in enumerate(self.joint_types):
+            w, v = self.screws[i, :3], self.screws[i, 3:]
+            if t == "prismatic":
+                scale[i] = float(np.linalg.norm(v))
+                z, origin = v / scale[i], np.zeros(3)
+            else:
+                scale[i] = float(np.linalg.norm(w))
+                z, vh = w / scale[i], v / scale[i]
+                pitch[i] = float(z @ vh)
+                origin = np.cross(z, vh)
+            helper = np.eye(3)[int(np.argmin(np.abs(z)))]
+            x = np.cross(z, helper)
+            x /= np.linalg.norm(x)
+            frames[i + 1] = make_transform(np.stack([x, np.cross(z, x), z], axis=1), origin)
+        inv = np.linalg.inv(frames)
+        steps = inv[:-1] @ frames[1:]                       # X_i = F_{i-1}⁻¹ F_i
+        # rows for one matrix product with R: [X_Rᵀ; X_pᵀ] (4, 3) per joint
+        rows = np.concatenate([np.swapaxes(steps[:, :3, :3], 1, 2), steps[:, None, :3, 3]], axis=1)
+        ends = inv @ self.link_homes                        # F_i⁻¹ H_i: link frames from Q_i
+        out = _WalkConstants(rows, scale, pitch, ends,
+                             np.array([t == "prismatic" for t in self.joint_types], dtype=bool))
+        for arr in out:
+            arr.setflags(write=False)
         return out
+
+    def _blocks(self, q2: FloatArray, upto: int) -> Iterator[tuple[slice, _Walked]]:
+        """The chain walked over the configurations ``q2`` (count, n) block by block,
+        the batch the last (contiguous) axis of every array: each joint is a handful of
+        vector operations over the whole block, no matrix product per configuration.
+        Yields the slice of ``q2`` and :class:`_Walked` for the first ``upto`` joints."""
+        wc = self._walk
+        count = q2.shape[0]
+        for start in range(0, max(count, 1), _BLOCK):
+            qt = q2[start:start + _BLOCK].T                    # (n, C)
+            c = qt.shape[1]
+            rot = np.empty((upto + 1, 3, 3, c))
+            pos = np.empty((upto + 1, 3, c))
+            axis = np.empty((upto, 3, c))
+            ref = np.empty((upto, 3, c))
+            rot[0] = np.eye(3)[:, :, None]
+            pos[0] = 0.0
+            for i in range(upto):
+                pr = np.matmul(wc.rows[i], rot[i])             # (3, 4, C): Q_{i-1} X_i
+                np.add(pr[:, 3], pos[i], out=ref[i])           # the axis' point, world
+                axis[i] = pr[:, 2]                             # its direction
+                th = wc.scale[i] * qt[i]
+                nxt, nxt_p = rot[i + 1], pos[i + 1]
+                nxt[:, 2] = pr[:, 2]
+                if wc.prismatic[i]:
+                    nxt[:, :2] = pr[:, :2]
+                    np.multiply(pr[:, 2], th, out=nxt_p)
+                    nxt_p += ref[i]
+                    continue
+                cs, sn = np.cos(th), np.sin(th)                # turn columns x, y by θ
+                np.multiply(pr[:, 0], cs, out=nxt[:, 0])
+                nxt[:, 0] += pr[:, 1] * sn
+                np.multiply(pr[:, 1], cs, out=nxt[:, 1])
+                nxt[:, 1] -= pr[:, 0] * sn
+                nxt_p[:] = ref[i]
+                if wc.pitch[i] != 0.0:
+                    nxt_p += pr[:, 2] * (wc.pitch[i] * th)
+            yield slice(start, start + c), _Walked(rot, pos, axis, ref)
+
+    def _link_poses(self, q: FloatArray, links: Sequence[int]) -> FloatArray:
+        """World poses ``P_i H_i = Q_i F_i⁻¹ H_i`` of the given links: (*batch, len, 4, 4)."""
+        n = self.n
+        q2 = q.reshape(-1, n)
+        ends = self._walk.ends
+        out = np.zeros((q2.shape[0], len(links), 4, 4))
+        out[..., 3, 3] = 1.0
+        for sl, wk in self._blocks(q2, max(links)):
+            for j, i in enumerate(links):
+                out[sl, j, :3, :3] = np.matmul(ends[i, :3, :3].T, wk.rot[i]).transpose(2, 0, 1)
+                out[sl, j, :3, 3] = (np.matmul(ends[i, :3, 3], wk.rot[i]) + wk.pos[i]).T
+        return out.reshape(*q.shape[:-1], len(links), 4, 4)
 
     def forward(self, q: ArrayLike) -> FloatArray:
         """World pose of the tip frame, ``T_world_tip``.
@@ -438,7 +548,7 @@ class SerialChain:
         ndarray, shape (*batch, 4, 4)
         """
         qq = check_vector(q, "q", size=self.n)
-        return self._prefix(qq)[..., -1, :, :] @ self.home
+        return self._link_poses(qq, [self.n])[..., 0, :, :]
 
     def link_transforms(self, q: ArrayLike) -> FloatArray:
         """World poses of the frames fixed to each body of the chain.
@@ -460,7 +570,7 @@ class SerialChain:
         ndarray, shape (*batch, n + 1, 4, 4)
         """
         qq = check_vector(q, "q", size=self.n)
-        return self._prefix(qq) @ self.link_homes
+        return self._link_poses(qq, range(self.n + 1))
 
     def _link_index(self, link: int | str) -> int:
         if isinstance(link, str):
@@ -492,14 +602,7 @@ class SerialChain:
         ndarray, shape (*batch, 6, n)
         """
         qq = check_vector(q, "q", size=self.n)
-        return self._space_columns(self._prefix(qq))
-
-    def _space_columns(self, prefix: FloatArray) -> FloatArray:
-        r = prefix[..., :-1, :3, :3]  # (*b, n, 3, 3)
-        p = prefix[..., :-1, :3, 3]  # (*b, n, 3)
-        w = (r @ self.screws[:, :3, None])[..., 0]
-        v = (r @ self.screws[:, 3:, None])[..., 0] + np.cross(p, w)
-        return np.swapaxes(np.concatenate([w, v], axis=-1), -1, -2)
+        return self._jacobian(qq, self.n, np.zeros(3), "world")
 
     def jacobian(self, q: ArrayLike, *, point: ArrayLike | None = None,
                  frame: Frame = "world") -> FloatArray:
@@ -552,16 +655,53 @@ class SerialChain:
             raise InputError(f"unknown frame {frame!r}; expected one of: world, tip (or link)")
         idx = self._link_index(link)
         qq = check_vector(q, "q", size=self.n)
-        prefix = self._prefix(qq)
-        jac = self._space_columns(prefix)
-        jac[..., :, idx:] = 0.0
-        pose = prefix[..., idx, :, :] @ self.link_homes[idx]
-        pt = pose[..., :3, 3] if point is None else check_vector(point, "point", size=3)
-        # the space columns are twists at the world origin; move them to the point
-        out = shift_jacobian(jac, from_point=np.zeros(3), to_point=pt)
-        if frame != "world":
-            out = rotate_jacobian(out, np.swapaxes(pose[..., :3, :3], -1, -2))
-        return out
+        pt = None if point is None else check_vector(point, "point", size=3)
+        return self._jacobian(qq, idx, pt, frame)
+
+    def _jacobian(self, q: FloatArray, idx: int, point: FloatArray | None,
+                  frame: str) -> FloatArray:
+        """:meth:`link_jacobian` of checked inputs (``q`` (*batch, n), ``point``
+        (*batch, 3) or ``None``), block by block over the batch."""
+        n = self.n
+        batch = q.shape[:-1] if point is None else np.broadcast_shapes(q.shape[:-1],
+                                                                       point.shape[:-1])
+        q2 = np.broadcast_to(q, (*batch, n)).reshape(-1, n)
+        pt2 = None if point is None else np.broadcast_to(point, (*batch, 3)).reshape(-1, 3)
+        wc = self._walk
+        end = wc.ends[idx]                                   # link frame = Q_idx end
+        if _compiled.enabled():
+            out = _compiled.chain_jacobian(q2, wc.rows, wc.scale, wc.pitch, wc.prismatic, idx,
+                                           end, pt2, frame != "world")
+            return out.reshape(*batch, 6, n)
+        prismatic = wc.prismatic[:idx]
+        out = np.empty((q2.shape[0], 6, n))
+        for sl, wk in self._blocks(q2, idx):
+            r_end = wk.rot[idx]
+            pt = (np.matmul(end[:3, 3], r_end) + wk.pos[idx] if pt2 is None
+                  else pt2[sl].T)                                 # (3, C), world
+            d = pt - wk.ref                                       # (idx, 3, C)
+            w = wk.axis
+            blk = out[sl].transpose(1, 2, 0)                      # (6, n, C) view
+            blk[:3, :idx] = w.transpose(1, 0, 2)
+            # revolute: the velocity of the point, ω × (p − a); prismatic: the direction
+            blk[3, :idx] = w[:, 1] * d[:, 2] - w[:, 2] * d[:, 1]
+            blk[4, :idx] = w[:, 2] * d[:, 0] - w[:, 0] * d[:, 2]
+            blk[5, :idx] = w[:, 0] * d[:, 1] - w[:, 1] * d[:, 0]
+            if prismatic.any():
+                blk[3:, :idx][:, prismatic] = w[prismatic].transpose(1, 0, 2)
+                blk[:3, :idx][:, prismatic] = 0.0
+            blk[:, idx:] = 0.0
+            if frame != "world":                                  # components in link axes
+                r_link = np.matmul(end[:3, :3].T, r_end)          # (3, 3, C)
+                ang = np.einsum("akc,ajc->kjc", r_link, blk[:3])
+                lin = np.einsum("akc,ajc->kjc", r_link, blk[3:])
+                blk[:3], blk[3:] = ang, lin
+        for i in range(idx):          # screws not exactly unit, or of a tiny pitch
+            if not wc.prismatic[i] and wc.pitch[i] != 0.0:
+                out[:, 3:, i] += wc.pitch[i] * out[:, :3, i]
+            if wc.scale[i] != 1.0:
+                out[:, :, i] *= wc.scale[i]
+        return out.reshape(*batch, 6, n)
 
     def system(self, q: ArrayLike, *, point: ArrayLike | None = None, frame: Frame = "world",
                components: Sequence[str] = TWIST_COMPONENTS) -> System:
@@ -583,15 +723,24 @@ class SerialChain:
             ellipsoid is Yoshikawa's.
         """
         rows = _component_rows(components, TWIST_COMPONENTS)
+        if frame not in ("world", "link", "tip"):
+            raise InputError(f"unknown frame {frame!r}; expected one of: world, tip (or link)")
+        labels = tuple(TWIST_COMPONENTS[r] for r in rows)
         qq = check_vector(q, "q", size=self.n)
-        jt = self.jacobian(qq, point=point, frame=frame)[..., rows, :]
-        return System(np.zeros((*jt.shape[:-2], 0, self.n)), jt, np.ones(self.n, dtype=bool),
-                      self.joint_names, tuple(components),
-                      column_blocks={nm: slice(i, i + 1) for i, nm in enumerate(self.joint_names)},
-                      block_kinds=dict.fromkeys(self.joint_names, "joint"), q=qq,
-                      description=f"serial chain of {self.n} joints; task: tip twist "
-                                  f"({', '.join(components)}) in {frame} axes",
-                      mechanism=self)
+        pt = None if point is None else check_vector(point, "point", size=3)
+        jt = self._jacobian(qq, self.n, pt, frame)          # checked once, fresh
+        if rows != list(range(6)):
+            jt = np.ascontiguousarray(jt[..., rows, :])
+        batch = jt.shape[:-2]
+        qs = np.array(np.broadcast_to(qq, (*batch, self.n)))   # never the caller's array
+        return System._from_builder(
+            np.zeros((*batch, 0, self.n)), jt, np.ones(self.n, dtype=bool), self.joint_names,
+            labels, q=qs,
+            column_blocks={nm: slice(i, i + 1) for i, nm in enumerate(self.joint_names)},
+            block_kinds=dict.fromkeys(self.joint_names, "joint"),
+            description=f"serial chain of {self.n} joints; task: tip twist "
+                        f"({', '.join(labels)}) in {frame} axes",
+            mechanism=self)
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,0 +1,243 @@
+"""The serial path of the batched analysis (no constraints, every joint active) and
+what feeds it: the batched chain kinematics and the Gram eigen-solvers.
+
+References: ``numpy.linalg.eigh`` (LAPACK ``syevd``) for the eigen-solvers; products of
+``spatial.exp_twist`` (the product-of-exponentials formula written out, exact for any
+screw) for the kinematics walk; the dense reference engine (``structure=None`` on one
+configuration) for the analysis, configuration by configuration.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import manipulability as mp
+from manipulability import _compiled
+from manipulability import analysis as _an
+from manipulability import spatial as sp
+from manipulability.chains import SerialChain
+from test_chains import random_chain, random_pose
+from test_fast_paths import agree
+
+EPS = np.finfo(float).eps
+
+
+def panda() -> SerialChain:
+    """Franka Panda, modified DH (Craig) parameters of the manufacturer, flange tip."""
+    a = [0.0, 0.0, 0.0, 0.0825, -0.0825, 0.0, 0.088]
+    d = [0.333, 0.0, 0.316, 0.0, 0.384, 0.0, 0.0]
+    alpha = [0.0, -np.pi / 2, np.pi / 2, np.pi / 2, -np.pi / 2, np.pi / 2, np.pi / 2]
+    params = np.column_stack([alpha, a, np.zeros(7), d])
+    return SerialChain.from_dh(params, convention="modified",
+                               tool=sp.make_transform(np.eye(3), [0.0, 0.0, 0.107]))
+
+
+def _numba(monkeypatch):
+    pytest.importorskip("numba")
+    monkeypatch.setenv("MANIPULABILITY_NUMBA", "1")
+
+
+# ---------------------------------------------------------------- Gram eigen-solvers
+def gram_cases(rng: np.random.Generator) -> list[np.ndarray]:
+    """Stacks ``g`` (count, m, n) whose Gram matrices have repeated, zero and badly
+    scaled eigenvalues, besides random ones."""
+    cases = [rng.normal(size=(40, m, n)) for m in range(1, 7) for n in (m, m + 1, 9)]
+    cases.append(rng.normal(size=(40, 6, 3)))                 # rank 3: three zeros
+    cases.append(np.zeros((5, 4, 7)))                         # the zero matrix
+    q, _ = np.linalg.qr(rng.normal(size=(30, 6, 6)))
+    for s in ([2.0, 2.0, 2.0, 1.0, 1.0, 0.5], [1.0] * 6, [3.0, 1.0, 1.0, 1e-9, 0.0, 0.0]):
+        cases.append(q * np.asarray(s))                       # g = Q diag(s): repeated
+    graded = rng.normal(size=(40, 6, 7)) * (10.0 ** (-2.0 * np.arange(6)))[:, None]
+    cases += [graded, 1e-150 * rng.normal(size=(20, 6, 7)), 1e150 * rng.normal(size=(20, 6, 7))]
+    return cases
+
+
+def check_eigh(g: np.ndarray, w: np.ndarray, v: np.ndarray, ulps: float = 8.0) -> None:
+    """``(w, v)`` is an eigen-decomposition of ``g gᵀ`` as accurate as LAPACK's: the same
+    eigenvalues to a few ulps of the largest, descending; orthonormal eigenvectors with
+    a residual of a few ulps; the same invariant subspaces where eigenvalues are apart."""
+    count, m, _ = g.shape
+    gram = g @ np.swapaxes(g, -1, -2)
+    wr, vr = np.linalg.eigh(gram)
+    wr, vr = wr[:, ::-1], vr[:, :, ::-1]
+    norm = np.maximum(np.abs(wr).max(axis=1), np.finfo(float).tiny)
+    assert w.shape == (count, m) and v.shape == (count, m, m)
+    assert np.all(np.diff(w, axis=1) <= 0)
+    np.testing.assert_array_less(np.abs(w - wr).max(axis=1), ulps * m * EPS * norm + 1e-300)
+    np.testing.assert_array_less(np.abs(np.swapaxes(v, 1, 2) @ v - np.eye(m)).max(axis=(1, 2)),
+                                 ulps * m * EPS)
+    resid = np.abs(gram @ v - v * w[:, None, :]).max(axis=(1, 2))
+    np.testing.assert_array_less(resid, ulps * m * EPS * norm + 1e-300)
+    for i in range(count):                       # subspaces of well separated eigenvalues
+        gap = np.abs(wr[i][:, None] - wr[i][None, :]) + np.eye(m) * norm[i]
+        lone = np.flatnonzero(gap.min(axis=1) > 1e-3 * norm[i])
+        for j in lone:
+            assert abs(abs(v[i, :, j] @ vr[i, :, j]) - 1.0) < 1e-10
+
+
+def test_numpy_gram_eigh_matches_lapack() -> None:
+    rng = np.random.default_rng(0)
+    for g in gram_cases(rng):
+        check_eigh(g, *_an._gram_eigh(g))
+
+
+def test_compiled_gram_eigh_matches_lapack(monkeypatch) -> None:
+    """The compiled Jacobi kernel: repeated and zero eigenvalues, the zero matrix,
+    graded rows and entries near the overflow and underflow limits."""
+    _numba(monkeypatch)
+    rng = np.random.default_rng(1)
+    for g in gram_cases(rng):
+        w, v = _compiled.gram_eigh(g)
+        check_eigh(g, w, v)
+        np.testing.assert_array_equal(w, _an._gram_eigh(g)[0])   # the same dispatch
+    w, v = _compiled.gram_eigh(np.zeros((0, 6, 7)))
+    assert w.shape == (0, 6) and v.shape == (0, 6, 6)
+
+
+# ------------------------------------------------------------------- chain kinematics
+def reference_poe(screws: np.ndarray, home: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Forward kinematics and space Jacobian from ``exp_twist`` products, one pose."""
+    pose = np.eye(4)
+    cols = []
+    for s, qi in zip(screws, q, strict=True):
+        cols.append(sp.adjoint(pose) @ s)
+        pose = pose @ sp.exp_twist(s, qi)
+    return pose @ home, np.stack(cols, axis=1)
+
+
+def test_walk_equals_the_product_of_exponentials_for_screws_off_unit() -> None:
+    """Screws within the model's tolerance of unit length and zero pitch: the walk
+    follows the exact exponential of each screw, as the formula does."""
+    rng = np.random.default_rng(2)
+    screws = []
+    for t in ("revolute", "prismatic", "revolute", "revolute", "prismatic", "revolute"):
+        u = rng.normal(size=3)
+        u /= np.linalg.norm(u)
+        if t == "revolute":
+            v = np.cross(rng.normal(size=3), u)
+            w = u * (1.0 + 5e-10)
+            screws.append(np.concatenate([w, v + 5e-10 * u]))
+        else:
+            screws.append(np.concatenate([np.zeros(3), u * (1.0 - 5e-10)]))
+    screws = np.array(screws)
+    home = random_pose(rng)
+    chain = SerialChain.from_screws(screws, home)
+    q = rng.uniform(-3, 3, size=(20, 6))
+    fw, sj = chain.forward(q), chain.space_jacobian(q)
+    for i in range(20):
+        f_ref, j_ref = reference_poe(screws, home, q[i])
+        np.testing.assert_allclose(fw[i], f_ref, atol=1e-14)
+        np.testing.assert_allclose(sj[i], j_ref, atol=1e-14)
+
+
+@pytest.mark.parametrize("kind", ["standard", "modified", "screws"])
+def test_compiled_jacobians_equal_the_numpy_walk(monkeypatch, kind: str) -> None:
+    rng = np.random.default_rng(3)
+    chain = random_chain(rng, kind)
+    q = rng.uniform(-3, 3, size=(70, chain.n))
+    pts = rng.normal(size=(70, 3))
+
+    def every() -> list[np.ndarray]:
+        out = [chain.jacobian(q), chain.jacobian(q, point=pts, frame="tip"),
+               chain.space_jacobian(q), chain.system(q, components=("vx", "wz")).J_T]
+        out += [chain.link_jacobian(q, i, frame=f) for i in range(chain.n + 1)
+                for f in ("world", "link")]
+        return out
+
+    ref = every()
+    _numba(monkeypatch)
+    for a, b in zip(ref, every(), strict=True):
+        np.testing.assert_allclose(b, a, rtol=0, atol=1e-13)
+
+
+def test_system_validates_once_and_shares_nothing_with_the_caller() -> None:
+    chain = panda()
+    q = np.random.default_rng(4).uniform(-2, 2, size=(6, 7))
+    system = chain.system(q)
+    assert q.flags.writeable                       # the caller's array is untouched
+    assert not np.shares_memory(system.q, q)
+    assert not system.J_T.flags.writeable and not system.q.flags.writeable
+    np.testing.assert_array_equal(system.J_T, chain.jacobian(q))
+    assert system.task_labels == ("wx", "wy", "wz", "vx", "vy", "vz")
+    assert chain.system(q, components="vz").task_labels == ("vz",)
+    res = system.analyze()
+    assert np.shares_memory(res.J_T, system.J_T)   # the system's matrices, not a copy
+    with pytest.raises(mp.InputError, match="unknown frame"):
+        chain.system(q, frame="base")
+
+
+# ---------------------------------------------------------------------- the analysis
+def panda_batch(rng: np.random.Generator, count: int) -> np.ndarray:
+    """Random Panda configurations and singular or nearly singular ones among them:
+    the stretched arm (q = 0, singular) and configurations at 1e-11, 1e-7 and 1e-4
+    from it (below, just above and well above the rank threshold)."""
+    q = rng.uniform(-2.8, 2.8, size=(count, 7))
+    q[0] = 0.0
+    for i, scale in enumerate((1e-11, 1e-7, 1e-4), start=1):
+        q[i] = scale * rng.uniform(-1, 1, size=7)
+    return q
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_panda_batch_agrees_with_the_dense_engine(monkeypatch, compiled: bool) -> None:
+    if compiled:
+        _numba(monkeypatch)
+    rng = np.random.default_rng(5)
+    chain = panda()
+    q = panda_batch(rng, 120)
+    system = chain.system(q)
+    res = system.analyze()
+    assert res._engine.regular.all()
+    s = np.linalg.svd(np.asarray(system.J_T), compute_uv=False)
+    assert np.sum(s[:, 0] > 300 * s[:, -1]) >= 3       # the SVD fallback is exercised
+    assert res.is_singular[0] and res.is_singular[1] and not res.is_singular[3]
+    for i in range(q.shape[0]):
+        agree(res, i, mp.analyze(system.J_C[i], system.J_T[i], np.arange(7), structure=None))
+
+
+@pytest.mark.parametrize("case", ["weights", "permuted", "components", "short chain"])
+def test_serial_variants_agree_with_the_dense_engine(monkeypatch, case: str) -> None:
+    """Weights, actives in another order, fewer task components, more components than
+    joints (no Gram matrix): the serial path against the dense engine, on both paths."""
+    rng = np.random.default_rng(6)
+    chain = panda()
+    q = panda_batch(rng, 30)
+    jt = np.asarray(chain.jacobian(q))
+    active: np.ndarray = np.arange(7)
+    kw: dict[str, object] = {}
+    if case == "weights":
+        kw = {"active_weight": rng.uniform(0.2, 3.0, 7), "task_weight": rng.uniform(0.5, 2.0, 6)}
+    elif case == "permuted":
+        active = rng.permutation(7)
+    elif case == "components":
+        jt = jt[:, 3:]
+    else:
+        jt, active = jt[..., :3], np.arange(3)
+    jc = np.zeros((*jt.shape[:-2], 0, jt.shape[-1]))
+    results = []
+    for compiled in (False, True):
+        if compiled:
+            _numba(monkeypatch)
+        res = mp.analyze(jc, jt, active, **kw)
+        assert res._engine.regular.all()
+        for i in range(q.shape[0]):
+            agree(res, i, mp.analyze(jc[i], jt[i], active, **kw))
+        results.append(res)
+    np.testing.assert_allclose(results[1].velocity_ellipsoid.lengths,
+                               results[0].velocity_ellipsoid.lengths, rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize("batch", [(), (1,), (3, 2)])
+def test_serial_batch_shapes_match_per_configuration(batch: tuple[int, ...]) -> None:
+    rng = np.random.default_rng(7)
+    chain = panda()
+    q = rng.uniform(-2, 2, size=(*batch, 7))
+    res = chain.system(q).analyze()
+    assert res.velocity_ellipsoid.lengths.shape == (*batch, 6)
+    assert res.is_singular.shape == batch
+    for idx in np.ndindex(*batch):
+        one = chain.system(q[idx]).analyze()
+        np.testing.assert_allclose(res.velocity_ellipsoid.lengths[idx],
+                                   one.velocity_ellipsoid.lengths, rtol=1e-12)
+        assert res.is_singular[idx] == one.is_singular
