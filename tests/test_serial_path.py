@@ -95,6 +95,34 @@ def test_compiled_gram_eigh_matches_lapack(monkeypatch) -> None:
     assert w.shape == (0, 6) and v.shape == (0, 6, 6)
 
 
+def test_compiled_left_svd_matches_lapack(monkeypatch) -> None:
+    """The SVD fallback of the compiled path (one-sided Jacobi) against LAPACK: singular
+    values to a few ulps of the largest, orthonormal left vectors, the same singular
+    subspaces where the values are apart — also for nearly dependent rows, where the
+    Gram matrix would square the condition number."""
+    _numba(monkeypatch)
+    rng = np.random.default_rng(8)
+    near = rng.normal(size=(40, 6, 7))
+    near[:, 5] = near[:, 4] + 1e-7 * rng.normal(size=(40, 7))
+    for g in [*(c for c in gram_cases(rng) if c.shape[1] <= c.shape[2]), near]:
+        s, u = _compiled.left_svd(g)
+        ur, sr, _ = np.linalg.svd(g, full_matrices=False)
+        count, m, _ = g.shape
+        top = np.maximum(sr[:, :1], np.finfo(float).tiny)
+        np.testing.assert_array_less(np.abs(s - sr) / top, 8 * m * EPS + 1e-300)
+        assert np.all(np.diff(s, axis=1) <= 0)
+        np.testing.assert_array_less(np.abs(np.swapaxes(u, 1, 2) @ u - np.eye(m)), 8 * m * EPS)
+        # g = U diag(s) Wᵀ with orthonormal W: the rows of Uᵀ g are orthogonal, norms s
+        rows = np.swapaxes(u, 1, 2) @ (g / top[:, :, None])
+        gram = rows @ np.swapaxes(rows, 1, 2)
+        off = np.abs(gram - np.einsum("nii->ni", gram)[:, :, None] * np.eye(m))
+        np.testing.assert_array_less(off.max(axis=(1, 2)), 16 * m * EPS)
+        for i in range(count):
+            gap = np.abs(sr[i][:, None] - sr[i][None, :]) + np.eye(m) * top[i, 0]
+            for j in np.flatnonzero(gap.min(axis=1) > 1e-3 * top[i, 0]):
+                assert abs(abs(u[i, :, j] @ ur[i, :, j]) - 1.0) < 1e-10
+
+
 # ------------------------------------------------------------------- chain kinematics
 def reference_poe(screws: np.ndarray, home: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, ...]:
     """Forward kinematics and space Jacobian from ``exp_twist`` products, one pose."""

@@ -919,106 +919,121 @@ def _gram_eigh_kernel(g: Any, w_out: Any, v_out: Any) -> None:  # pragma: no cov
     count, m, n = g.shape
     lanes = _LANES
     nb = (count + lanes - 1) // lanes
-    for b in numba.prange(nb):
-        a = np.zeros((m, m, lanes))
-        v = np.zeros((m, m, lanes))
+    per = 8                                          # blocks per task: scratch once
+    for task in numba.prange((nb + per - 1) // per):
+        a = np.empty((m, m, lanes))
+        v = np.empty((m, m, lanes))
+        gl = np.empty((m, n, lanes))
         c = np.empty(lanes)
         s = np.empty(lanes)
         expo = np.zeros(lanes, dtype=np.int64)
         order = np.empty(m, dtype=np.int64)
         ws = np.empty(m)
-        lo = b * lanes
-        nl = min(lanes, count - lo)
-        for lane in range(nl):
-            big = 0.0
-            for i in range(m):
-                for k in range(n):
-                    x = abs(g[lo + lane, i, k])
-                    big = x if x > big else big
-            e = math.frexp(big)[1] if big > 0.0 else 0
-            expo[lane] = e
-            sc = math.ldexp(1.0, -e)                 # exact: a power of two
-            for i in range(m):
-                for j in range(i, m):
-                    acc = 0.0
+        for b in range(task * per, min((task + 1) * per, nb)):
+            lo = b * lanes
+            nl = min(lanes, count - lo)
+            for lane in range(lanes):                    # scaled copy, batch last
+                if lane >= nl:
+                    for i in range(m):
+                        for k in range(n):
+                            gl[i, k, lane] = 0.0
+                    continue
+                big = 0.0
+                for i in range(m):
                     for k in range(n):
-                        acc += (sc * g[lo + lane, i, k]) * (sc * g[lo + lane, j, k])
-                    a[i, j, lane] = acc
-        for i in range(m):
-            for lane in range(lanes):
-                v[i, i, lane] = 1.0
-        converged = False
-        for _sweep in range(_MAX_SWEEPS):
-            off = 0.0
-            for p in range(m - 1):
-                for q in range(p + 1, m):
+                        x = abs(g[lo + lane, i, k])
+                        big = x if x > big else big
+                e = math.frexp(big)[1] if big > 0.0 else 0
+                expo[lane] = e
+                sc = math.ldexp(1.0, -e)                 # exact: a power of two
+                for i in range(m):
+                    for k in range(n):
+                        gl[i, k, lane] = sc * g[lo + lane, i, k]
+            for i in range(m):                           # the Gram matrix, upper triangle
+                for j in range(i, m):
                     for lane in range(lanes):
-                        x = abs(a[p, q, lane])
-                        off = x if x > off else off
-            if off <= _OFF_TOL:
-                converged = True
-                break
-            for p in range(m - 1):
-                for q in range(p + 1, m):
-                    for lane in range(lanes):       # the rotation zeroing (p, q)
-                        app = a[p, p, lane]
-                        aqq = a[q, q, lane]
-                        apq = a[p, q, lane]
-                        h = aqq - app
-                        two = 2.0 * apq
-                        den = abs(h) + np.sqrt(h * h + two * two)
-                        den = den if den > 1e-300 else 1e-300
-                        t = two / den if h >= 0.0 else -two / den
-                        cc = 1.0 / np.sqrt(1.0 + t * t)
-                        c[lane] = cc
-                        s[lane] = t * cc
-                        a[p, p, lane] = app - t * apq
-                        a[q, q, lane] = aqq + t * apq
-                        a[p, q, lane] = 0.0
-                    # the upper triangle only, each entry (r, p), (r, q) where it is stored
-                    for r in range(p):
+                        a[i, j, lane] = 0.0
+                    for k in range(n):
                         for lane in range(lanes):
-                            x = a[r, p, lane]
-                            y = a[r, q, lane]
-                            a[r, p, lane] = c[lane] * x - s[lane] * y
-                            a[r, q, lane] = s[lane] * x + c[lane] * y
-                    for r in range(p + 1, q):
+                            a[i, j, lane] += gl[i, k, lane] * gl[j, k, lane]
+                for j in range(m):
+                    for lane in range(lanes):
+                        v[i, j, lane] = 0.0
+            for i in range(m):
+                for lane in range(lanes):
+                    v[i, i, lane] = 1.0
+            converged = False
+            for _sweep in range(_MAX_SWEEPS):
+                off = 0.0
+                for p in range(m - 1):
+                    for q in range(p + 1, m):
                         for lane in range(lanes):
-                            x = a[p, r, lane]
-                            y = a[r, q, lane]
-                            a[p, r, lane] = c[lane] * x - s[lane] * y
-                            a[r, q, lane] = s[lane] * x + c[lane] * y
-                    for r in range(q + 1, m):
-                        for lane in range(lanes):
-                            x = a[p, r, lane]
-                            y = a[q, r, lane]
-                            a[p, r, lane] = c[lane] * x - s[lane] * y
-                            a[q, r, lane] = s[lane] * x + c[lane] * y
+                            x = abs(a[p, q, lane])
+                            off = x if x > off else off
+                if off <= _OFF_TOL:
+                    converged = True
+                    break
+                for p in range(m - 1):
+                    for q in range(p + 1, m):
+                        for lane in range(lanes):       # the rotation zeroing (p, q)
+                            app = a[p, p, lane]
+                            aqq = a[q, q, lane]
+                            apq = a[p, q, lane]
+                            h = aqq - app
+                            two = 2.0 * apq
+                            den = abs(h) + np.sqrt(h * h + two * two)
+                            den = den if den > 1e-300 else 1e-300
+                            t = two / den if h >= 0.0 else -two / den
+                            cc = 1.0 / np.sqrt(1.0 + t * t)
+                            c[lane] = cc
+                            s[lane] = t * cc
+                            a[p, p, lane] = app - t * apq
+                            a[q, q, lane] = aqq + t * apq
+                            a[p, q, lane] = 0.0
+                        # the upper triangle only, each entry (r, p), (r, q) where it is stored
+                        for r in range(p):
+                            for lane in range(lanes):
+                                x = a[r, p, lane]
+                                y = a[r, q, lane]
+                                a[r, p, lane] = c[lane] * x - s[lane] * y
+                                a[r, q, lane] = s[lane] * x + c[lane] * y
+                        for r in range(p + 1, q):
+                            for lane in range(lanes):
+                                x = a[p, r, lane]
+                                y = a[r, q, lane]
+                                a[p, r, lane] = c[lane] * x - s[lane] * y
+                                a[r, q, lane] = s[lane] * x + c[lane] * y
+                        for r in range(q + 1, m):
+                            for lane in range(lanes):
+                                x = a[p, r, lane]
+                                y = a[q, r, lane]
+                                a[p, r, lane] = c[lane] * x - s[lane] * y
+                                a[q, r, lane] = s[lane] * x + c[lane] * y
+                        for r in range(m):
+                            for lane in range(lanes):
+                                x = v[r, p, lane]
+                                y = v[r, q, lane]
+                                v[r, p, lane] = c[lane] * x - s[lane] * y
+                                v[r, q, lane] = s[lane] * x + c[lane] * y
+            for lane in range(nl):
+                row = lo + lane
+                for i in range(m):
+                    ws[i] = math.ldexp(a[i, i, lane], 2 * expo[lane])
+                    order[i] = i
+                for i in range(m):                       # descending (m ≤ 6: selection)
+                    best = i
+                    for j in range(i + 1, m):
+                        if ws[order[j]] > ws[order[best]]:
+                            best = j
+                    tmp = order[i]
+                    order[i] = order[best]
+                    order[best] = tmp
+                for i in range(m):
+                    w_out[row, i] = ws[order[i]]
                     for r in range(m):
-                        for lane in range(lanes):
-                            x = v[r, p, lane]
-                            y = v[r, q, lane]
-                            v[r, p, lane] = c[lane] * x - s[lane] * y
-                            v[r, q, lane] = s[lane] * x + c[lane] * y
-        for lane in range(nl):
-            row = lo + lane
-            for i in range(m):
-                ws[i] = math.ldexp(a[i, i, lane], 2 * expo[lane])
-                order[i] = i
-            for i in range(m):                       # descending (m ≤ 6: selection)
-                best = i
-                for j in range(i + 1, m):
-                    if ws[order[j]] > ws[order[best]]:
-                        best = j
-                tmp = order[i]
-                order[i] = order[best]
-                order[best] = tmp
-            for i in range(m):
-                w_out[row, i] = ws[order[i]]
-                for r in range(m):
-                    v_out[row, r, i] = v[r, order[i], lane]
-            if not converged:
-                w_out[row, 0] = np.nan
+                        v_out[row, r, i] = v[r, order[i], lane]
+                if not converged:
+                    w_out[row, 0] = np.nan
 
 
 _jitted_gram_eigh: Any = None
@@ -1151,3 +1166,112 @@ def chain_jacobian(q: FloatArray, rows: FloatArray, scale: FloatArray, pitch: Fl
                       np.ascontiguousarray(end, dtype=float), pts, point is not None,
                       bool(link_axes), out)
     return out
+
+
+def _left_svd_kernel(g: Any, s_out: Any, u_out: Any) -> None:  # pragma: no cover - compiled
+    """Singular values (descending) and left singular vectors of each ``g`` (count, m, n),
+    ``m ≤ n``, by one-sided Jacobi (Hestenes) on its rows: plane rotations from the
+    left make the rows mutually orthogonal, their norms are the singular values and
+    the accumulated rotations the left singular vectors. Never forms ``g gᵀ``: small
+    singular values keep a relative accuracy of a few ``ε`` times the condition number
+    of ``g`` with its rows scaled to unit norm; rows at the rounding level of the
+    matrix (``n ε ‖g‖_F``) are not rotated, so singular values that small are
+    accurate to that level only, as LAPACK's. Each matrix is scaled by a power of two
+    first. A matrix not converged in :data:`_MAX_SWEEPS` sweeps gets NaN."""
+    count, m, n = g.shape
+    tol = n * 2.220446049250313e-16
+    for c in numba.prange(count):
+        r = np.empty((m, n))
+        u = np.zeros((m, m))
+        nrm = np.empty(m)
+        order = np.empty(m, dtype=np.int64)
+        big = 0.0
+        for i in range(m):
+            for k in range(n):
+                x = abs(g[c, i, k])
+                big = x if x > big else big
+        e = math.frexp(big)[1] if big > 0.0 else 0
+        sc = math.ldexp(1.0, -e)
+        fro2 = 0.0
+        for i in range(m):
+            u[i, i] = 1.0
+            for k in range(n):
+                r[i, k] = sc * g[c, i, k]
+                fro2 += r[i, k] * r[i, k]
+        floor = tol * tol * fro2
+        converged = False
+        for _sweep in range(_MAX_SWEEPS):
+            rotated = False
+            for p in range(m - 1):
+                for q in range(p + 1, m):
+                    alpha = 0.0
+                    beta = 0.0
+                    gamma = 0.0
+                    for k in range(n):
+                        alpha += r[p, k] * r[p, k]
+                        beta += r[q, k] * r[q, k]
+                        gamma += r[p, k] * r[q, k]
+                    # rows orthogonal to the rounding of their inner product (n ε),
+                    # or one of them at the rounding level of the matrix (its direction
+                    # is noise: no rotation would converge on it)
+                    if (abs(gamma) <= tol * np.sqrt(alpha * beta) or gamma == 0.0
+                            or min(alpha, beta) <= floor):
+                        continue
+                    rotated = True
+                    zeta = (beta - alpha) / (2.0 * gamma)
+                    t = 1.0 / (abs(zeta) + np.sqrt(1.0 + zeta * zeta))
+                    t = t if zeta >= 0.0 else -t
+                    cs = 1.0 / np.sqrt(1.0 + t * t)
+                    sn = cs * t
+                    for k in range(n):
+                        x = r[p, k]
+                        y = r[q, k]
+                        r[p, k] = cs * x - sn * y
+                        r[q, k] = sn * x + cs * y
+                    for k in range(m):
+                        x = u[k, p]
+                        y = u[k, q]
+                        u[k, p] = cs * x - sn * y
+                        u[k, q] = sn * x + cs * y
+            if not rotated:
+                converged = True
+                break
+        for i in range(m):
+            acc = 0.0
+            for k in range(n):
+                acc += r[i, k] * r[i, k]
+            nrm[i] = math.ldexp(np.sqrt(acc), e)
+            order[i] = i
+        for i in range(m):                           # descending (m ≤ 6: selection)
+            best = i
+            for j in range(i + 1, m):
+                if nrm[order[j]] > nrm[order[best]]:
+                    best = j
+            tmp = order[i]
+            order[i] = order[best]
+            order[best] = tmp
+        for i in range(m):
+            s_out[c, i] = nrm[order[i]] if converged else np.nan
+            for k in range(m):
+                u_out[c, k, i] = u[k, order[i]]
+
+
+_jitted_left_svd: Any = None
+
+
+def left_svd(g: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Singular values (descending, (count, m)) and left singular vectors (columns,
+    (count, m, m)) of a stack ``g`` (count, m, n) with ``m ≤ n``: the compiled twin of
+    ``np.linalg.svd(g, full_matrices=False)[:2]`` for the SVD fallback of the regular
+    path (:func:`manipulability.analysis._regular_motion`), by one-sided Jacobi."""
+    global _jitted_left_svd
+    _load()
+    if _jitted_left_svd is None:
+        _jitted_left_svd = numba.njit(parallel=True, cache=True, error_model="numpy")(
+            _left_svd_kernel)
+    count, m = g.shape[0], g.shape[1]
+    s = np.empty((count, m))
+    u = np.empty((count, m, m))
+    if count:
+        _jitted_left_svd(np.ascontiguousarray(g, dtype=float), s, u)
+    return s, u

@@ -520,8 +520,7 @@ class Analysis:
         holds), with the task weight as metric."""
         mo = self._motion
         axes = mo.axes_s if self._wt is None else np.linalg.solve(self._weights[2], mo.axes_s)
-        return Ellipsoid(np.ascontiguousarray(axes), np.ascontiguousarray(mo.lengths),
-                         self._wt, self._kind[0], self._labels)
+        return Ellipsoid._of(axes, mo.lengths, self._wt, self._kind[0], self._labels)
 
     @cached_property
     def force_ellipsoid(self) -> Ellipsoid:
@@ -1374,6 +1373,22 @@ def _gram_eigh(g: FloatArray) -> tuple[FloatArray, FloatArray]:
     return np.ascontiguousarray(w[..., ::-1]), np.ascontiguousarray(v[..., ::-1])
 
 
+def _left_svd(g: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Singular values (descending, (count, m)) and left singular vectors (columns) of a
+    stack ``g`` (count, m, n), ``m ≤ n``: LAPACK's SVD (numpy), or the compiled one-sided
+    Jacobi SVD (:func:`manipulability._compiled.left_svd`) where the compiled path is
+    enabled (LAPACK again for any matrix it did not converge on)."""
+    if _compiled.enabled():
+        s, u = _compiled.left_svd(g)
+        redo = np.flatnonzero(~np.isfinite(s[:, 0]))
+        if redo.size:
+            u2, s2, _ = np.linalg.svd(g[redo], full_matrices=False)
+            s[redo], u[redo] = s2, u2
+        return s, u
+    u, s, _ = np.linalg.svd(g, full_matrices=False)
+    return s, u
+
+
 def _proved_regular(jbar: FloatArray, inv_fro: FloatArray, jc_fro: FloatArray, k: int,
                     rtol: float) -> tuple[NDArray[np.bool_], RankDecision, RankDecision]:
     """Which configurations a fast path proved regular, and the proved decisions:
@@ -1507,7 +1522,7 @@ def _regular_motion(g: FloatArray, d_u: RankDecision, rtol: float, jt_scale: Flo
     if bad.size:
         # the others from J̄'s SVD: with no unstable directions one SVD gives what
         # :func:`_bounded_part` would (its decision, axes and lengths)
-        u_b, s_b, _ = np.linalg.svd(g[bad], full_matrices=False)
+        s_b, u_b = _left_svd(g[bad])
         if not axes.flags.writeable:
             axes = np.array(axes)
         s[bad], axes[bad] = s_b, u_b

@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -116,6 +117,23 @@ class Ellipsoid:
         from .report import ellipsoid_html
 
         return ellipsoid_html(self)
+
+    @classmethod
+    def _of(cls, axes: NDArray[Any], lengths: NDArray[Any], metric: NDArray[Any] | None,
+            kind: str, labels: tuple[str, ...] | None) -> Ellipsoid:
+        """An ellipsoid of the library's own arrays (an analysis's read-only records),
+        without the copies the public constructor makes (a batch of 10⁴ 6×6 axes is
+        3 MB); anything writeable, not float or not contiguous is still copied."""
+        obj = cls.__new__(cls)
+        for name, value in (("axes", axes), ("lengths", lengths), ("metric", metric)):
+            if value is not None and (value.flags.writeable or value.dtype != np.float64
+                                      or not value.flags.c_contiguous):
+                value = readonly_float(value)
+            object.__setattr__(obj, name, value)
+        object.__setattr__(obj, "kind", kind)
+        object.__setattr__(obj, "labels", labels)
+        object.__setattr__(obj, "decisions", ())
+        return obj
 
     def with_kind(self, kind: str) -> Ellipsoid:
         """The same ellipsoid under another name."""
