@@ -4,16 +4,17 @@ pure numpy path it replaces (``tests/test_fast_paths.py``, ``tests/test_blocks.p
 :func:`block_regular` is the regular path of a chain-structured batch on its block
 form (:mod:`manipulability._blockelim`) fused into one pass over the configurations,
 with the weights, ``σ_max(J_T)`` and the eigen-decomposition of the Gram matrix of
-``J̄_T`` (:func:`_jacobi_eigh`). :func:`_lanes_kernel` runs :data:`LANES`
+``J̄_T``. :func:`_lanes_kernel` runs :data:`LANES`
 configurations side by side, every innermost loop over them, so that it compiles to
 SIMD instructions; it keeps the first configuration's pivoting order under a
 threshold on the multipliers, and the configurations where that fails are done again
 one at a time with partial pivoting (:func:`_block_kernel`). For serial chains,
 :func:`chain_jacobian` is the kinematics walk of
 :class:`manipulability.chains.SerialChain`, and :func:`gram_eigh` the eigen-decomposition
-of Gram matrices (cyclic Jacobi over blocks of configurations, each rotation on the
-upper triangle only) that replaces the batched LAPACK call of the serial and regular
-paths (``tests/test_serial_path.py``). Opt-in: used only when numba is importable and
+of Gram matrices that replaces the batched LAPACK call of the serial and regular
+paths (``tests/test_serial_path.py``). Every eigen-decomposition here is
+:func:`_jacobi_block`: cyclic Jacobi over blocks of configurations, each rotation one
+vector operation over them, on the upper triangle only. Opt-in: used only when numba is importable and
 the environment variable ``MANIPULABILITY_NUMBA`` is ``1`` (the first call compiles
 for about half a minute; the compiled code is cached).
 """
@@ -47,169 +48,18 @@ def enabled() -> bool:
 
 def _load() -> None:
     """Import numba and compile the helpers the kernels call (once)."""
-    global numba, _eigh, _tail_c, _pivot_order_c, _permute_rows_c, _jacobi_lanes_c, _tail_lanes_c
+    global numba, _scale_lanes_c, _pivot_order_c, _permute_rows_c, _jacobi_block_c, _tail_lanes_c
     if numba is not None:
         return
     import numba as nb
 
-    _eigh = nb.njit(cache=True)(_jacobi_eigh)
-    _tail_c = nb.njit(cache=True, error_model="numpy")(_tail)
     _pivot_order_c = nb.njit(cache=True)(_pivot_order)
     _permute_rows_c = nb.njit(cache=True)(_permute_rows)
-    _jacobi_lanes_c = nb.njit(cache=True, error_model="numpy",
-                              fastmath={"contract"})(_jacobi_lanes)
+    _jacobi_block_c = nb.njit(cache=True, error_model="numpy")(_jacobi_block)
+    _scale_lanes_c = nb.njit(cache=True)(_scale_lanes)
     _tail_lanes_c = nb.njit(cache=True, error_model="numpy",
                             fastmath={"contract"})(_tail_lanes)
     numba = nb
-
-
-def _jacobi_eigh(a: Any, w: Any, v: Any) -> None:  # pragma: no cover - compiled
-    """Eigen-decomposition of a small symmetric matrix by cyclic Jacobi rotations:
-    ``a`` (m, m) is overwritten; eigenvalues into ``w`` (descending) and eigenvectors
-    into the columns of ``v``. Backward stable like LAPACK's ``syevd`` (absolute
-    eigenvalue errors of order ``ε ‖a‖``)."""
-    m = a.shape[0]
-    for i in range(m):
-        for j in range(m):
-            v[i, j] = 1.0 if i == j else 0.0
-    for _sweep in range(30):
-        off = 0.0
-        diag = 0.0
-        for i in range(m):
-            diag += a[i, i] * a[i, i]
-            for j in range(i + 1, m):
-                off += a[i, j] * a[i, j]
-        if off <= 1e-36 * diag or off == 0.0:
-            break
-        for p in range(m - 1):
-            for q in range(p + 1, m):
-                apq = a[p, q]
-                if apq == 0.0:
-                    continue
-                theta = (a[q, q] - a[p, p]) / (2.0 * apq)
-                t = 1.0 / (abs(theta) + np.sqrt(theta * theta + 1.0))
-                if theta < 0.0:
-                    t = -t
-                c = 1.0 / np.sqrt(t * t + 1.0)
-                s = t * c
-                for r in range(m):
-                    arp = a[r, p]
-                    arq = a[r, q]
-                    a[r, p] = c * arp - s * arq
-                    a[r, q] = s * arp + c * arq
-                for r in range(m):
-                    apr = a[p, r]
-                    aqr = a[q, r]
-                    a[p, r] = c * apr - s * aqr
-                    a[q, r] = s * apr + c * aqr
-                for r in range(m):
-                    vrp = v[r, p]
-                    vrq = v[r, q]
-                    v[r, p] = c * vrp - s * vrq
-                    v[r, q] = s * vrp + c * vrq
-    for i in range(m):
-        w[i] = a[i, i]
-    # sort descending (selection sort; m ≤ 6)
-    for i in range(m):
-        best = i
-        for j in range(i + 1, m):
-            if w[j] > w[best]:
-                best = j
-        if best != i:
-            tmp = w[i]
-            w[i] = w[best]
-            w[best] = tmp
-            for r in range(m):
-                tv = v[r, i]
-                v[r, i] = v[r, best]
-                v[r, best] = tv
-
-
-# ------------------------------------------------------------- the block-form kernels
-def _tail(jb: Any, jt: Any, c: int, actj: Any, lit: Any, up: Any, weighted_a: bool,
-          weighted_t: bool, jbar: Any, w_out: Any, v_out: Any, tmp: Any, gram: Any, vv: Any,
-          wv: Any) -> float:  # pragma: no cover - compiled
-    """The end of the regular path for configuration ``c``: ``J̄_s = R J̄ L⁻ᵀ`` into
-    ``jbar[c]``, the eigen-decomposition of ``J̄_s J̄_sᵀ`` into ``w_out[c]``, ``v_out[c]``;
-    returns ``σ_max(R [J_Ta L⁻ᵀ | J_Tp])``."""
-    m, n_a = jb.shape
-    n = jt.shape[2]
-    for qq in range(m):
-        for j in range(n_a):
-            if weighted_a:
-                acc = 0.0
-                for t in range(n_a):
-                    acc += jb[qq, t] * lit[t, j]
-                tmp[qq, j] = acc
-            else:
-                tmp[qq, j] = jb[qq, j]
-    for qq in range(m):
-        for j in range(n_a):
-            if weighted_t:
-                acc = 0.0
-                for t in range(m):
-                    acc += up[qq, t] * tmp[t, j]
-                jbar[c, qq, j] = acc
-            else:
-                jbar[c, qq, j] = tmp[qq, j]
-    # σ_max of the weighted J_T, from its Gram matrix
-    for i in range(m):
-        for j in range(m):
-            gram[i, j] = 0.0
-    for col in range(n):
-        skip = False
-        if weighted_a:
-            for t in range(n_a):
-                if actj[t] == col:
-                    skip = True
-        if skip:
-            continue
-        for i in range(m):
-            x = jt[c, i, col]
-            if x != 0.0:
-                for j in range(i, m):
-                    gram[i, j] += x * jt[c, j, col]
-    if weighted_a:
-        for j in range(n_a):
-            for i in range(m):
-                acc = 0.0
-                for t in range(n_a):
-                    acc += jt[c, i, actj[t]] * lit[t, j]
-                tmp[i, j] = acc
-            for i in range(m):
-                for t in range(i, m):
-                    gram[i, t] += tmp[i, j] * tmp[t, j]
-    for i in range(m):
-        for j in range(i):
-            gram[i, j] = gram[j, i]
-    if weighted_t:
-        for i in range(m):      # R G Rᵀ
-            for j in range(m):
-                acc = 0.0
-                for t in range(m):
-                    acc += up[i, t] * gram[t, j]
-                vv[i, j] = acc
-        for i in range(m):
-            for j in range(m):
-                acc = 0.0
-                for t in range(m):
-                    acc += vv[i, t] * up[j, t]
-                gram[i, j] = acc
-    _eigh(gram, wv, vv)
-    scale = np.sqrt(max(wv[0], 0.0))
-    for i in range(m):              # the Gram matrix of J̄_s, eigen-decomposed
-        for j in range(i, m):
-            acc = 0.0
-            for t in range(n_a):
-                acc += jbar[c, i, t] * jbar[c, j, t]
-            gram[i, j] = acc
-            gram[j, i] = acc
-    _eigh(gram, wv, vv)
-    for i in range(m):
-        w_out[c, i] = wv[i]
-        for j in range(m):
-            v_out[c, i, j] = vv[i, j]
-    return scale
 
 
 def _block_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, actj: Any,
@@ -224,7 +74,7 @@ def _block_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
     s = shj.shape[0]
     a = act.shape[1]
     n_free = free.shape[0]
-    m = jt.shape[1]
+    m, n = jt.shape[1], jt.shape[2]
     n_a = actj.shape[0]
     for ii in numba.prange(idx.shape[0]):
         c = idx[ii]
@@ -238,10 +88,8 @@ def _block_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
         rhs = np.zeros((max(s, 1), n_a))
         xs = np.empty((max(s, 1), n_a))
         jb = np.empty((m, n_a))
-        tmp = np.empty((m, n_a))
-        gram = np.empty((m, m))
-        wv = np.empty(m)
-        vv = np.empty((m, m))
+        jb1 = np.empty((m, n_a, 1))
+        jt1 = np.empty((m, n, 1))
         frow = np.empty(s + n_a)
         sp = 0.0
         sa = 0.0
@@ -395,8 +243,13 @@ def _block_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
         bound[c] = bd if (ok and np.isfinite(bd)) else np.inf
         sq_p[c] = sp
         sq_a[c] = sa
-        jt_scale[c] = _tail_c(jb, jt, c, actj, lit, up, weighted_a, weighted_t, jbar, w_out,
-                              v_out, tmp, gram, vv, wv)
+        for qq in range(m):             # the rest of the path, as one lane
+            for j in range(n_a):
+                jb1[qq, j, 0] = jb[qq, j]
+            for j in range(n):
+                jt1[qq, j, 0] = jt[c, qq, j]
+        _tail_lanes_c(jb1, jt1, 0, c, actj, lit, up, weighted_a, weighted_t, jbar, jt_scale,
+                      w_out, v_out)
 
 
 def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, actj: Any,
@@ -623,72 +476,31 @@ def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
             redo[c] = not (lmax[lane] <= tau)
             sq_p[c] = sp[lane]
             sq_a[c] = sa[lane]
-        _tail_lanes_c(jbl, jtl, c0, actj, lit, up, weighted_a, weighted_t, jbar, jt_scale,
+        _tail_lanes_c(jbl, jtl, c0, c0, actj, lit, up, weighted_a, weighted_t, jbar, jt_scale,
                       w_out, v_out)
 
 
-def _jacobi_lanes(a: Any, v: Any, want_v: bool) -> None:  # pragma: no cover - compiled
-    """Cyclic Jacobi on a stack of small symmetric matrices ``a`` (m, m, lanes), every
-    rotation one vector operation over the lanes (the rotation of a lane whose
-    off-diagonal entry is already zero is the identity); eigenvectors into ``v`` when
-    ``want_v``. Sweeps until every lane has converged, as :func:`_jacobi_eigh`."""
+def _scale_lanes(a: Any, expo: Any) -> None:  # pragma: no cover - compiled
+    """Scale each lane of ``a`` (m, m, lanes) by a power of two (exact) so that its
+    largest entry lies in [0.5, 1), as :func:`_jacobi_block` needs; ``expo`` gets the
+    exponents (``a_original = 2**expo · a``)."""
     m = a.shape[0]
-    nl = a.shape[2]
-    cc = np.empty(nl)
-    ss = np.empty(nl)
-    if want_v:
+    for lane in range(a.shape[2]):
+        big = 0.0
         for i in range(m):
             for j in range(m):
-                for lane in range(nl):
-                    v[i, j, lane] = 1.0 if i == j else 0.0
-    for _sweep in range(30):
-        done = True
-        for lane in range(nl):
-            off = 0.0
-            diag = 0.0
-            for i in range(m):
-                diag += a[i, i, lane] * a[i, i, lane]
-                for j in range(i + 1, m):
-                    off += a[i, j, lane] * a[i, j, lane]
-            if not (off <= 1e-36 * diag or off == 0.0):
-                done = False
-        if done:
-            break
-        for p in range(m - 1):
-            for q in range(p + 1, m):
-                for lane in range(nl):
-                    apq = a[p, q, lane]
-                    nz = apq != 0.0
-                    theta = (a[q, q, lane] - a[p, p, lane]) / (2.0 * (apq if nz else 1.0))
-                    t = 1.0 / (abs(theta) + np.sqrt(theta * theta + 1.0))
-                    t = -t if theta < 0.0 else t
-                    t = t if nz else 0.0
-                    c = 1.0 / np.sqrt(t * t + 1.0)
-                    cc[lane] = c
-                    ss[lane] = t * c
-                for r in range(m):
-                    for lane in range(nl):
-                        arp = a[r, p, lane]
-                        arq = a[r, q, lane]
-                        a[r, p, lane] = cc[lane] * arp - ss[lane] * arq
-                        a[r, q, lane] = ss[lane] * arp + cc[lane] * arq
-                for r in range(m):
-                    for lane in range(nl):
-                        apr = a[p, r, lane]
-                        aqr = a[q, r, lane]
-                        a[p, r, lane] = cc[lane] * apr - ss[lane] * aqr
-                        a[q, r, lane] = ss[lane] * apr + cc[lane] * aqr
-                if want_v:
-                    for r in range(m):
-                        for lane in range(nl):
-                            vrp = v[r, p, lane]
-                            vrq = v[r, q, lane]
-                            v[r, p, lane] = cc[lane] * vrp - ss[lane] * vrq
-                            v[r, q, lane] = ss[lane] * vrp + cc[lane] * vrq
+                x = abs(a[i, j, lane])
+                big = x if x > big else big
+        e = math.frexp(big)[1] if big > 0.0 else 0
+        expo[lane] = e
+        sc = math.ldexp(1.0, -e)
+        for i in range(m):
+            for j in range(m):
+                a[i, j, lane] *= sc
 
 
-def _tail_lanes(jbl: Any, jtl: Any, c0: int, actj: Any, lit: Any, up: Any, weighted_a: bool,
-                weighted_t: bool, jbar: Any, jt_scale: Any, w_out: Any,
+def _tail_lanes(jbl: Any, jtl: Any, j0: int, c0: int, actj: Any, lit: Any, up: Any,
+                weighted_a: bool, weighted_t: bool, jbar: Any, jt_scale: Any, w_out: Any,
                 v_out: Any) -> None:  # pragma: no cover - compiled
     """:func:`_tail` for the lanes ``c0 … c0 + lanes − 1`` at once: ``jbl`` (m, n_a,
     lanes) is ``J̄_T``, ``jtl`` (m, n, count) ``J_T`` batch last."""
@@ -727,7 +539,7 @@ def _tail_lanes(jbl: Any, jtl: Any, c0: int, actj: Any, lit: Any, up: Any, weigh
         for i in range(m):
             for j in range(i, m):
                 for lane in range(nl):
-                    gram[i, j, lane] += jtl[i, col, c0 + lane] * jtl[j, col, c0 + lane]
+                    gram[i, j, lane] += jtl[i, col, j0 + lane] * jtl[j, col, j0 + lane]
     if weighted_a:
         for j in range(n_a):
             for i in range(m):
@@ -735,7 +547,7 @@ def _tail_lanes(jbl: Any, jtl: Any, c0: int, actj: Any, lit: Any, up: Any, weigh
                     tmp[i, 0, lane] = 0.0
                 for t in range(n_a):
                     for lane in range(nl):
-                        tmp[i, 0, lane] += jtl[i, actj[t], c0 + lane] * lit[t, j]
+                        tmp[i, 0, lane] += jtl[i, actj[t], j0 + lane] * lit[t, j]
             for i in range(m):
                 for t in range(i, m):
                     for lane in range(nl):
@@ -759,12 +571,19 @@ def _tail_lanes(jbl: Any, jtl: Any, c0: int, actj: Any, lit: Any, up: Any, weigh
                 for t in range(m):
                     for lane in range(nl):
                         gram[i, j, lane] += g2[i, t, lane] * up[j, t]
-    _jacobi_lanes_c(gram, vv, False)
+    cs = np.empty(nl)
+    sn = np.empty(nl)
+    expo = np.empty(nl, dtype=np.int64)
+    _scale_lanes_c(gram, expo)
+    ok = _jacobi_block_c(gram, vv, cs, sn)
     for lane in range(nl):
         big = gram[0, 0, lane]
-        for i in range(1, m):
+        tr = 0.0
+        for i in range(m):
             big = max(big, gram[i, i, lane])
-        jt_scale[c0 + lane] = np.sqrt(max(big, 0.0))
+            tr += gram[i, i, lane]
+        # not converged (never seen): the Frobenius norm, an upper bound
+        jt_scale[c0 + lane] = np.sqrt(math.ldexp(max(big if ok else tr, 0.0), expo[lane]))
     for i in range(m):                      # the Gram matrix of J̄_s, eigen-decomposed
         for j in range(i, m):
             for lane in range(nl):
@@ -774,7 +593,15 @@ def _tail_lanes(jbl: Any, jtl: Any, c0: int, actj: Any, lit: Any, up: Any, weigh
                     g2[i, j, lane] += jbs[i, t, lane] * jbs[j, t, lane]
             for lane in range(nl):
                 g2[j, i, lane] = g2[i, j, lane]
-    _jacobi_lanes_c(g2, vv, True)
+    _scale_lanes_c(g2, expo)
+    for i in range(m):
+        for j in range(m):
+            for lane in range(nl):
+                vv[i, j, lane] = 1.0 if i == j else 0.0
+    ok = _jacobi_block_c(g2, vv, cs, sn)
+    for lane in range(nl):
+        for i in range(m):
+            g2[i, i, lane] = math.ldexp(g2[i, i, lane], expo[lane])
     order = np.empty(m, dtype=np.int64)
     for lane in range(nl):
         c = c0 + lane
@@ -794,6 +621,8 @@ def _tail_lanes(jbl: Any, jtl: Any, c0: int, actj: Any, lit: Any, up: Any, weigh
             w_out[c, i] = g2[order[i], order[i], lane]
             for r in range(m):
                 v_out[c, r, i] = vv[r, order[i], lane]
+        if not ok:              # never seen: the SVD fallback decides
+            w_out[c, 0] = np.nan
 
 
 def _pivot_order(work: Any, ncols: int, order: Any) -> None:  # pragma: no cover
@@ -847,12 +676,11 @@ def _permute_rows(aug: Any, rhs: Any, s: int, order: Any) -> None:  # pragma: no
 LANES = 64
 #: the threshold of the static pivoting order (as :data:`manipulability._blockelim.MAX_MULTIPLIER`)
 MAX_MULTIPLIER = 8.0
-_tail_c: Any = _tail
 _pivot_order_c: Any = _pivot_order
 _permute_rows_c: Any = _permute_rows
-_jacobi_lanes_c: Any = None
+_jacobi_block_c: Any = None
+_scale_lanes_c: Any = None
 _tail_lanes_c: Any = None
-_eigh: Any = _jacobi_eigh
 _jitted_block: Any = None
 _jitted_lanes: Any = None
 
@@ -910,6 +738,70 @@ _MAX_SWEEPS = 30
 _OFF_TOL = 1e-18
 
 
+def _jacobi_block(a: Any, v: Any, c: Any, s: Any) -> bool:  # pragma: no cover - compiled
+    """Cyclic Jacobi sweeps on a stack of symmetric matrices ``a`` (m, m, lanes), their
+    upper triangles stored (overwritten: the eigenvalues end on the diagonal), every
+    rotation one vector operation over the lanes; the rotations accumulate into ``v``
+    (the caller sets it, the identity for the eigenvectors). The matrices must be
+    scaled so that their largest entries are of order one: the sweeps stop when no
+    off-diagonal entry exceeds :data:`_OFF_TOL`. ``c``, ``s`` (lanes,): scratch.
+    Returns whether every lane converged within :data:`_MAX_SWEEPS` sweeps."""
+    m = a.shape[0]
+    lanes = a.shape[2]
+    for _sweep in range(_MAX_SWEEPS):
+        off = 0.0
+        for p in range(m - 1):
+            for q in range(p + 1, m):
+                for lane in range(lanes):
+                    x = abs(a[p, q, lane])
+                    off = x if x > off else off
+        if off <= _OFF_TOL:
+            return True
+        for p in range(m - 1):
+            for q in range(p + 1, m):
+                for lane in range(lanes):       # the rotation zeroing (p, q)
+                    app = a[p, p, lane]
+                    aqq = a[q, q, lane]
+                    apq = a[p, q, lane]
+                    h = aqq - app
+                    two = 2.0 * apq
+                    den = abs(h) + np.sqrt(h * h + two * two)
+                    den = den if den > 1e-300 else 1e-300
+                    t = two / den if h >= 0.0 else -two / den
+                    cc = 1.0 / np.sqrt(1.0 + t * t)
+                    c[lane] = cc
+                    s[lane] = t * cc
+                    a[p, p, lane] = app - t * apq
+                    a[q, q, lane] = aqq + t * apq
+                    a[p, q, lane] = 0.0
+                # the upper triangle only, each entry (r, p), (r, q) where it is stored
+                for r in range(p):
+                    for lane in range(lanes):
+                        x = a[r, p, lane]
+                        y = a[r, q, lane]
+                        a[r, p, lane] = c[lane] * x - s[lane] * y
+                        a[r, q, lane] = s[lane] * x + c[lane] * y
+                for r in range(p + 1, q):
+                    for lane in range(lanes):
+                        x = a[p, r, lane]
+                        y = a[r, q, lane]
+                        a[p, r, lane] = c[lane] * x - s[lane] * y
+                        a[r, q, lane] = s[lane] * x + c[lane] * y
+                for r in range(q + 1, m):
+                    for lane in range(lanes):
+                        x = a[p, r, lane]
+                        y = a[q, r, lane]
+                        a[p, r, lane] = c[lane] * x - s[lane] * y
+                        a[q, r, lane] = s[lane] * x + c[lane] * y
+                for r in range(m):
+                    for lane in range(lanes):
+                        x = v[r, p, lane]
+                        y = v[r, q, lane]
+                        v[r, p, lane] = c[lane] * x - s[lane] * y
+                        v[r, q, lane] = s[lane] * x + c[lane] * y
+    return False
+
+
 def _gram_eigh_kernel(g: Any, w_out: Any, v_out: Any) -> None:  # pragma: no cover - compiled
     """Eigen-decomposition of ``g gᵀ`` for each matrix of ``g`` (count, m, n): cyclic
     Jacobi rotations over blocks of :data:`_LANES` configurations, ``prange`` over the
@@ -962,59 +854,7 @@ def _gram_eigh_kernel(g: Any, w_out: Any, v_out: Any) -> None:  # pragma: no cov
             for i in range(m):
                 for lane in range(lanes):
                     v[i, i, lane] = 1.0
-            converged = False
-            for _sweep in range(_MAX_SWEEPS):
-                off = 0.0
-                for p in range(m - 1):
-                    for q in range(p + 1, m):
-                        for lane in range(lanes):
-                            x = abs(a[p, q, lane])
-                            off = x if x > off else off
-                if off <= _OFF_TOL:
-                    converged = True
-                    break
-                for p in range(m - 1):
-                    for q in range(p + 1, m):
-                        for lane in range(lanes):       # the rotation zeroing (p, q)
-                            app = a[p, p, lane]
-                            aqq = a[q, q, lane]
-                            apq = a[p, q, lane]
-                            h = aqq - app
-                            two = 2.0 * apq
-                            den = abs(h) + np.sqrt(h * h + two * two)
-                            den = den if den > 1e-300 else 1e-300
-                            t = two / den if h >= 0.0 else -two / den
-                            cc = 1.0 / np.sqrt(1.0 + t * t)
-                            c[lane] = cc
-                            s[lane] = t * cc
-                            a[p, p, lane] = app - t * apq
-                            a[q, q, lane] = aqq + t * apq
-                            a[p, q, lane] = 0.0
-                        # the upper triangle only, each entry (r, p), (r, q) where it is stored
-                        for r in range(p):
-                            for lane in range(lanes):
-                                x = a[r, p, lane]
-                                y = a[r, q, lane]
-                                a[r, p, lane] = c[lane] * x - s[lane] * y
-                                a[r, q, lane] = s[lane] * x + c[lane] * y
-                        for r in range(p + 1, q):
-                            for lane in range(lanes):
-                                x = a[p, r, lane]
-                                y = a[r, q, lane]
-                                a[p, r, lane] = c[lane] * x - s[lane] * y
-                                a[r, q, lane] = s[lane] * x + c[lane] * y
-                        for r in range(q + 1, m):
-                            for lane in range(lanes):
-                                x = a[p, r, lane]
-                                y = a[q, r, lane]
-                                a[p, r, lane] = c[lane] * x - s[lane] * y
-                                a[q, r, lane] = s[lane] * x + c[lane] * y
-                        for r in range(m):
-                            for lane in range(lanes):
-                                x = v[r, p, lane]
-                                y = v[r, q, lane]
-                                v[r, p, lane] = c[lane] * x - s[lane] * y
-                                v[r, q, lane] = s[lane] * x + c[lane] * y
+            converged = _jacobi_block_c(a, v, c, s)
             for lane in range(nl):
                 row = lo + lane
                 for i in range(m):

@@ -1293,12 +1293,7 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
             jta = upper @ (jt2[..., active] @ lower_inv_t)
             jtp = upper @ jt2[..., passive]
             jt_scale = _spectral_pair(jta, jtp)
-        if n_p == 0:
-            fast[:] = True
-            jbar = jta
-            d_c = decide_rank(_D_NAMES["d_c"], np.zeros((count, 0)), rtol)
-            d_p = decide_rank(_D_NAMES["d_p"], np.zeros((count, 0)), rtol, scale=d_c.scale)
-        elif structure is not None:
+        if structure is not None:           # (k == n_p == 0 returned above: serial)
             # the block form: chain by chain, never the dense J_Cp (module _blockelim)
             if blocks is None:
                 assert jc2 is not None
