@@ -178,24 +178,33 @@ def _compiled_row(system: mp.System, jc: np.ndarray, jt: np.ndarray, active: np.
     if importlib.util.find_spec("numba") is None:
         return Row("GS-42 compiled path (numba), µs/pose", "—", "≤ 1", None,
                    "not measured: numba not installed (pip install 'manipulability[fast]')")
-    old = os.environ.get("MANIPULABILITY_NUMBA")
-    os.environ["MANIPULABILITY_NUMBA"] = "1"
-    try:
-        def run() -> object:
+    import numba
+
+    def run(threads: int) -> object:
+        before = numba.get_num_threads()
+        numba.set_num_threads(threads)
+        try:
             r = system.analyze()
             return r.velocity_ellipsoid.lengths, r.is_singular
+        finally:
+            numba.set_num_threads(before)
 
+    with _Numba():
         res = system[:8].analyze()                    # compile (cached) and check
         _check_against_dense(res, jc, jt, active, 8)
-        us = 1e6 * float(np.median([_median(run, 1) / n for _ in range(repeat)]))
-    finally:
-        if old is None:
-            del os.environ["MANIPULABILITY_NUMBA"]
-        else:
-            os.environ["MANIPULABILITY_NUMBA"] = old
-    return Row("GS-42 compiled path (numba), µs/pose", f"{us:.1f}", "≤ 1", us <= 1,
-               "one fused kernel on the block form, SIMD over 64 configurations (equilibration, "
-               "elimination, bounds, J̄_T, Gram eigen-decomposition); records in numpy")
+        res = system[:130].analyze()                  # whole SIMD blocks and a remainder
+        _check_against_dense(res, jc, jt, active, 130)
+        t1, t2 = [], []
+        for _ in range(repeat):                       # interleaved
+            t1.append(_median(lambda: run(1), 1) / n)
+            t2.append(_median(lambda: run(numba.config.NUMBA_NUM_THREADS), 1) / n)
+    us1, us2 = 1e6 * float(np.median(t1)), 1e6 * float(np.median(t2))
+    best = min(us1, us2)
+    return Row("GS-42 compiled path (numba), µs/pose", f"{best:.1f}", "≤ 1", best <= 1,
+               f"{us1:.1f} µs with one thread, {us2:.1f} µs with "
+               f"{numba.config.NUMBA_NUM_THREADS}; one fused kernel on the block form, SIMD over "
+               "64 configurations (equilibration, elimination, bounds, J̄_T, Gram "
+               "eigen-decomposition); records in numpy")
 
 
 class _Numba:
