@@ -377,13 +377,224 @@ def sweep_memory_cases(n: int) -> list[Row]:
                 f"({1024 * per_point:.2f} KiB/point: points and results)")]
 
 
-def run_cases(*, n: int, n_panda: int, n_sweep: int, repeat: int, quick: bool) -> list[Row]:
+def _fast_share(res: mp.Analysis) -> str:
+    """Share of the configurations the structured fast path took (for the notes)."""
+    regular = getattr(getattr(res, "_engine", None), "regular", None)
+    return "?" if regular is None else f"{100 * float(np.mean(regular)):.0f}%"
+
+
+def _assembled(name: str, n: int, rng: np.random.Generator) -> tuple[object, np.ndarray]:
+    """A registry model's general-builder mechanism and ``n`` assembled configurations
+    near its own (active values ± 0.02, batched assembly; as ``run.py``'s builder cases)."""
+    from manipulability import models
+
+    problem = models.get(name)
+    mech = problem.mechanism
+    q0 = np.asarray(problem.q)
+    act = mech.active_mask
+    av = q0[act] + 0.02 * rng.standard_normal((n, int(act.sum())))
+    asm = mech.assemble(q0, active_values=av)
+    if not np.all(asm.converged):
+        raise RuntimeError(f"{name}: {int(np.sum(~asm.converged))} configurations did not "
+                           "assemble")
+    return mech, np.asarray(asm.q)
+
+
+def delta_closed_form(theta: np.ndarray, position: np.ndarray, *, base_radius: float = 0.2,
+                      platform_radius: float = 0.05, upper: float = 0.3,
+                      rtol: float = 1e-9) -> tuple[np.ndarray, np.ndarray]:
+    """The classical Delta Jacobian, vectorised: ellipsoid lengths and a singular flag.
+
+    Arm ``i``'s elbow is ``e_i = b r_i + upper (cos θ_i r_i − sin θ_i z)`` and its wrist
+    ``w_i = p + r_p r_i`` (``multibody.library.delta_robot``'s geometry; the parallelogram
+    keeps the platform parallel to the base). ``|w_i − e_i|`` constant gives
+    ``J_x ṗ = J_θ θ̇`` with ``J_x`` rows ``s_iᵀ = (w_i − e_i)ᵀ`` and ``J_θ = diag(s_iᵀ
+    ∂e_i/∂θ_i)``; the ellipsoid is the singular values of ``J_x⁻¹ J_θ``."""
+    ang = np.deg2rad([0.0, 120.0, 240.0])
+    radial = np.stack([np.cos(ang), np.sin(ang), np.zeros(3)], axis=-1)
+    z = np.array([0.0, 0.0, 1.0])
+    c, s = np.cos(theta)[..., None], np.sin(theta)[..., None]
+    elbow = base_radius * radial + upper * (c * radial - s * z)
+    d_elbow = upper * (-s * radial - c * z)
+    rod = position[..., None, :] + platform_radius * radial - elbow
+    j_theta = np.einsum("...ij,...ij->...i", rod, d_elbow)
+    jac = np.linalg.solve(rod, j_theta[..., None] * np.eye(3))
+    lengths = np.linalg.svd(jac, compute_uv=False)
+    singular = ~np.all(np.isfinite(lengths), axis=-1) | (lengths[..., -1] <= rtol * lengths[..., 0])
+    return lengths, singular
+
+
+def general_builder_cases(n: int, repeat: int, rng: np.random.Generator,
+                          quick: bool) -> list[Row]:
+    """Registry general-builder mechanisms (Jacobians + analysis at ``n`` assembled
+    configurations) against the dedicated formulation of the same mechanism."""
+    rows = []
+    # 6-6 Gough–Stewart: the dedicated 42-rate builder with the registry's anchors
+    # (models.py builds gough-stewart-6-6 from this GoughStewart's anchors)
+    mech, q = _assembled("gough-stewart-6-6", n, rng)
+    g = GoughStewart.symmetric_6_6(base_radius=1.0, platform_radius=0.6,
+                                   base_half_angle=np.deg2rad(10.0),
+                                   platform_half_angle=np.deg2rad(15.0))
+    pose = mech.forward(q)["platform"]
+    pos, rot = np.ascontiguousarray(pose[:, :3, 3]), np.ascontiguousarray(pose[:, :3, :3])
+    legs = q[:, [mech.joint_columns[f"d{i}"].start for i in range(1, 7)]]
+    np.testing.assert_allclose(g.leg_lengths(pos, rot), legs, rtol=0, atol=1e-9)
+
+    def gs_general() -> tuple[np.ndarray, np.ndarray]:
+        r = mech.jacobians(q).analyze()
+        return r.velocity_ellipsoid.lengths, r.is_singular
+
+    def gs_dedicated() -> tuple[np.ndarray, np.ndarray]:
+        r = g.constrained_jacobians(pos, rot).analyze()     # task: platform origin's velocity
+        return r.velocity_ellipsoid.lengths, r.is_singular
+
+    (lg, sg), (ld, sd) = gs_general(), gs_dedicated()
+    np.testing.assert_allclose(lg, ld, rtol=1e-8)
+    np.testing.assert_array_equal(sg, sd)
+    share = _fast_share(mech.jacobians(q).analyze())
+    t_gen, t_ded = [], []
+    for _ in range(repeat):      # interleaved
+        t_gen.append(_median(gs_general, 1) / n)
+        t_ded.append(_median(gs_dedicated, 1) / n)
+    us_g, us_d = 1e6 * float(np.median(t_gen)), 1e6 * float(np.median(t_ded))
+    rows.append(Row(f"general builder GS-6-6 vs dedicated, N={n}", f"{us_g / us_d:.2f}x",
+                    "≤ 3x", us_g / us_d <= 3,
+                    f"Jacobians + analyze: general (21 rates, {share} fast path) {us_g:.1f} "
+                    f"µs/conf, dedicated GoughStewart (42 rates) {us_d:.1f} µs/conf; same "
+                    "lengths and flags"))
+
+    # Delta: no dedicated builder in the library; the classical closed form instead
+    mech, q = _assembled("delta", n, rng)
+    act = mech.active_mask
+    theta, p = q[:, act], np.ascontiguousarray(mech.forward(q)["platform"][:, :3, 3])
+
+    def delta_general() -> tuple[np.ndarray, np.ndarray]:
+        r = mech.jacobians(q).analyze()
+        return r.velocity_ellipsoid.lengths, r.is_singular
+
+    (lg, sg), (lc, sc) = delta_general(), delta_closed_form(theta, p)
+    np.testing.assert_allclose(lg, lc, rtol=1e-8)
+    np.testing.assert_array_equal(sg, sc)
+    share = _fast_share(mech.jacobians(q).analyze())
+    t_gen, t_cf = [], []
+    for _ in range(repeat):
+        t_gen.append(_median(delta_general, 1) / n)
+        t_cf.append(_median(lambda: delta_closed_form(theta, p), 1) / n)
+    us_g, us_c = 1e6 * float(np.median(t_gen)), 1e6 * float(np.median(t_cf))
+    rows.append(Row(f"general builder delta vs closed form, N={n}", f"{us_g / us_c:.1f}x",
+                    "≤ 3x", us_g / us_c <= 3,
+                    f"no dedicated Delta builder in the library: baseline the classical "
+                    f"J_x⁻¹ J_θ + SVD, vectorised ({us_c:.2f} µs/conf, same lengths and flags); "
+                    f"general (24 rates, {share} fast path) {us_g:.1f} µs/conf"))
+    return rows
+
+
+_DASK_CHILD = """
+import json, os, sys, time
+import numpy as np
+from distributed import Client
+from manipulability import sweep
+from manipulability.mechanisms.stewart import GoughStewart
+from manipulability.spatial import rotation_about
+
+plat = GoughStewart.paper_iv_c()
+home = GoughStewart.paper_iv_c_home_position(1.0)
+
+
+def build(p):
+    ang = np.linalg.norm(p[:, 3:], axis=1)
+    axis = np.where(ang[:, None] > 0, p[:, 3:], [[1.0, 0, 0]])
+    return plat.constrained_jacobians(home + p[:, :3], rotation_about(axis, ang))
+
+
+def busy():
+    # CPU seconds every process of the machine used so far (/proc/stat; None elsewhere)
+    try:
+        with open("/proc/stat") as f:
+            ticks = [int(x) for x in f.readline().split()[1:]]
+    except OSError:
+        return None
+    return (sum(ticks[:3]) + sum(ticks[5:8])) / os.sysconf("SC_CLK_TCK")
+
+
+def points(n, seed):
+    rng = np.random.default_rng(seed)
+    return np.concatenate([rng.uniform(-0.1, 0.1, size=(n, 3)),
+                           rng.uniform(-0.2, 0.2, size=(n, 3))], 1)
+
+
+n, chunk, repeat = {n}, {chunk}, {repeat}
+pts = points(n, 0)
+names = ("isotropy", "is_singular")
+t0 = time.perf_counter()
+with sweep.local_cluster(2) as cluster, Client(cluster) as client:
+    start = time.perf_counter() - t0
+    sweep.evaluate(build, points(4 * chunk, 1), indices=names, chunk=chunk,
+                   scheduler="dask", client=client)            # workers import, warm up
+    out = {{"sync": [], "dask": [], "workers_cpu": [], "others_cpu": [], "start_s": start}}
+    for _ in range(repeat):                                        # interleaved
+        t = time.perf_counter()
+        ref = sweep.evaluate(build, pts, indices=names, chunk=chunk)
+        out["sync"].append(time.perf_counter() - t)
+        c0, m0, b0 = client.run(time.process_time), time.process_time(), busy()
+        t = time.perf_counter()
+        res = sweep.evaluate(build, pts, indices=names, chunk=chunk, scheduler="dask",
+                             client=client)
+        wall = time.perf_counter() - t
+        c1, m1, b1 = client.run(time.process_time), time.process_time(), busy()
+        for k in ref.values:
+            assert np.array_equal(ref[k], res[k], equal_nan=True), k
+        ours = sum(c1[w] - c0[w] for w in c1) + (m1 - m0)
+        out["dask"].append(wall)
+        out["workers_cpu"].append(sum(c1[w] - c0[w] for w in c1) / wall)
+        if b0 is not None:
+            out["others_cpu"].append(max(b1 - b0 - ours, 0.0) / wall)
+print(json.dumps(out))
+"""
+
+#: Thread counts of the Dask measurement (the single process and the workers alike).
+_ONE_THREAD = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+def dask_cases(n: int, repeat: int, quick: bool) -> list[Row]:
+    """A Gough–Stewart sweep (the dedicated 42-rate builder, as ``_SWEEP_CHILD``) on a
+    local cluster of 2 worker processes of 1 thread against one process, timed
+    interleaved in a fresh process whose BLAS / OpenMP pools are 1 thread, like the
+    workers'; the Dask values are checked bit-identical to the sync ones."""
+    target = "Dask, 2 workers vs 1 process (GS sweep)"
+    if importlib.util.find_spec("dask") is None or importlib.util.find_spec("distributed") is None:
+        return [Row(target, "—", "≥ 1.6x", None,
+                    "not measured: dask distributed missing (pip install 'manipulability[dask]')")]
+    chunk = 256 if quick else 1024
+    before = _load()
+    out = subprocess.run([sys.executable, "-c", _DASK_CHILD.format(n=n, chunk=chunk,
+                                                                  repeat=repeat)],
+                         capture_output=True, text=True, check=True,
+                         env={**os.environ, **_ONE_THREAD})
+    after = _load()
+    m = json.loads(out.stdout.strip().splitlines()[-1])
+    t_sync, t_dask = float(np.median(m["sync"])), float(np.median(m["dask"]))
+    ratio = t_sync / t_dask
+    others = (f"; other processes used {np.median(m['others_cpu']):.2f} cores meanwhile"
+              if m["others_cpu"] else "")
+    note = (f"N={n}, chunk={chunk}: 1 process {t_sync:.2f} s, 2 workers {t_dask:.2f} s "
+            f"(median of {repeat}, identical values); the workers used "
+            f"{np.median(m['workers_cpu']):.2f} of 2 cores{others}; load {before[0]:.2f} → "
+            f"{after[0]:.2f}; cluster start {m['start_s']:.1f} s, not counted")
+    if quick:
+        return [Row(target, f"{ratio:.2f}x", "≥ 1.6x", None,
+                    "--quick: values checked, timing not meaningful; " + note)]
+    return [Row(target, f"{ratio:.2f}x", "≥ 1.6x", ratio >= 1.6, note)]
+
+
+def run_cases(*, n: int, n_panda: int, n_sweep: int, repeat: int, quick: bool,
+              n_builder: int = 10_000, n_dask: int = 30_000) -> list[Row]:
     rng = np.random.default_rng(0)
     rows = gough_stewart_cases(n, repeat, rng, quick)
     rows += panda_cases(n_panda, repeat, rng, quick)
-    rows.append(Row("general builder (delta, GS-6-6) vs dedicated, N=10⁴", "—", "≤ 3x", None,
-                    "measured by the general-builder cases of run.py"))
+    rows += general_builder_cases(n_builder, repeat, rng, quick)
     rows += sweep_memory_cases(n_sweep)
+    rows += dask_cases(n_dask, repeat, quick)
     return rows
 
 
@@ -402,9 +613,10 @@ def main(argv: list[str] | None = None, *, quick: bool = False, n: int | None = 
          repeat: int = 5) -> list[Row]:
     before = _load()
     if quick:
-        rows = run_cases(n=64, n_panda=64, n_sweep=2048 * 2, repeat=1, quick=True)
+        rows = run_cases(n=64, n_panda=64, n_sweep=2048 * 2, repeat=1, quick=True,
+                         n_builder=64, n_dask=2048)
     else:
         rows = run_cases(n=n or 10_000, n_panda=n or 10_000, n_sweep=200_000, repeat=repeat,
-                         quick=False)
+                         quick=False, n_builder=10_000, n_dask=30_000)
     print_table(rows, before, _load())
     return rows

@@ -12,6 +12,7 @@ chunk files exist, then the same command is run again and finishes the rest.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import signal
 import subprocess
@@ -55,7 +56,8 @@ def main() -> int:
         t0 = time.perf_counter()
         while proc.poll() is None and len(list(store.glob("chunk-*.npz"))) < args.kill_after:
             time.sleep(0.05)
-        os.killpg(proc.pid, signal.SIGKILL)
+        with contextlib.suppress(ProcessLookupError):   # finished before --kill-after chunks
+            os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
         done = len(list(store.glob("chunk-*.npz")))
         t_resume = run(command(args.side, store, args.chunk))
@@ -63,7 +65,8 @@ def main() -> int:
               f"stored; resumed in {t_resume:.1f} s")
 
         t_dask = run(command(args.side, root / "dask", args.chunk, ("--local-cluster", "2")))
-        print(f"--local-cluster 2: {t_dask:.1f} s")
+        print(f"--local-cluster 2: {t_dask:.1f} s ({t_full / t_dask:.2f}x the uninterrupted "
+              "run; both include the command's start, this one the cluster's start too)")
 
         full, resumed, dask = (open_study(root / d) for d in ("full", "killed", "dask"))
         for name in full.values:

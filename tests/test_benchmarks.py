@@ -19,7 +19,9 @@ def test_benchmark_runner_quick_mode_runs_and_checks_the_fast_paths():
     text = out.stdout
     assert "machine load" in text and "before" in text and "after" in text
     for target in ("GS-42 analysis (numpy)", "naive paper loop", "classical 6x6 closed form",
-                   "full path", "Pinocchio", "pycapacity", "Robotics Toolbox", "peak RSS"):
+                   "full path", "Pinocchio", "pycapacity", "Robotics Toolbox", "peak RSS",
+                   "general builder GS-6-6 vs dedicated", "general builder delta vs closed form",
+                   "Dask, 2 workers vs 1 process"):
         assert target in text, target
     # every row says met / not met, or why it was not measured
     rows = [line for line in text.splitlines()[2:] if line.strip()]

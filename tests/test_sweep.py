@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import itertools
+import os
+
 import numpy as np
 import pytest
 
@@ -86,6 +89,106 @@ def test_dask_scheduler_gives_the_sync_values():
     b = sweep.evaluate(builder, pts, chunk=6, scheduler="dask")
     for name in a.values:
         np.testing.assert_array_equal(a[name], b[name])
+
+
+class _CountingClient:
+    """A distributed Client that counts its tasks and the most of them not yet done."""
+
+    def __init__(self, client):
+        self._client, self.live, self.submitted, self.peak = client, [], 0, 0
+
+    def __getattr__(self, name):
+        return getattr(self._client, name)
+
+    def submit(self, *args, **kwargs):
+        self.live = [f for f in self.live if not f.done()]
+        fut = self._client.submit(*args, **kwargs)
+        self.live.append(fut)
+        self.submitted += 1
+        self.peak = max(self.peak, len(self.live))
+        return fut
+
+
+@pytest.fixture(scope="module")
+def dask_client():
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        yield client
+
+
+def test_dask_tasks_hold_several_chunks_a_few_in_flight_bit_identical(dask_client,
+                                                                       monkeypatch):
+    pts = workspace(400, seed=3)
+    ref = sweep.evaluate(builder, pts, chunk=4)                  # 100 chunks of 4 points
+    monkeypatch.setattr(sweep, "TASK_SECONDS", 10.0)             # tasks as long as allowed
+    counting = _CountingClient(dask_client)
+    done = []
+    res = sweep.evaluate(builder, pts, chunk=4, scheduler="dask", client=counting,
+                         progress=lambda i, n: done.append((i, n)))
+    for name in ref.values:
+        np.testing.assert_array_equal(res[name], ref[name])
+    assert res.computed_chunks == 100
+    # the first task per worker thread measures one chunk; the later ones group chunks,
+    # the tail shrinking, so there are far fewer tasks than chunks ...
+    assert 4 < counting.submitted < 40
+    # ... and never more than two per worker thread in flight
+    assert counting.peak <= 2 * 2
+    assert done[-1] == (100, 100) and all(a[0] < b[0] for a, b in itertools.pairwise(done))
+
+
+def test_dask_task_size_follows_the_measured_time_and_the_bounds(monkeypatch):
+    pytest.importorskip("dask")
+    run = sweep._DaskRun(builder, workspace(10), list(range(0, 10_000 * 8, 8)), 8,
+                         ("measure",), {}, lambda s: None, None)
+    run.workers = 2
+    assert run.size() == 1                                       # nothing measured yet
+    run._record(10, 0.01)                                        # 1 ms per chunk
+    assert run.size() == int(sweep.TASK_SECONDS / 1e-3)
+    monkeypatch.setattr(sweep, "TASK_POINTS", 80)
+    assert run.size() == 10                                      # bounded by memory
+    for _ in range(len(run.queue) - 9):
+        run.queue.pop()
+    assert run.size() == 3                                       # 9 left: ceil(9 / 4)
+
+
+def test_dask_store_resumes_and_loads_what_the_workers_wrote(dask_client, tmp_path):
+    pts = workspace(60, seed=4)
+    ref = sweep.evaluate(builder, pts, chunk=5)
+    first = sweep.evaluate(builder, pts, chunk=5, store=tmp_path, tag="gs", scheduler="dask",
+                           client=dask_client)
+    assert first.computed_chunks == 12
+    for i in (0, 5, 11):
+        (tmp_path / f"chunk-{i:06d}.npz").unlink()
+    again = sweep.evaluate(builder, pts, chunk=5, store=tmp_path, tag="gs", scheduler="dask",
+                           client=dask_client)
+    assert again.loaded_chunks == 9 and again.computed_chunks == 3
+    synced = sweep.evaluate(builder, pts, chunk=5, store=tmp_path, tag="gs")
+    assert synced.loaded_chunks == 12
+    for res in (first, again, synced):
+        for name in ref.values:
+            np.testing.assert_array_equal(res[name], ref[name])
+
+
+def test_dask_task_error_is_raised_and_the_rest_cancelled(dask_client):
+    def bad(points):
+        return np.zeros((len(points), 2, 3)), np.zeros((len(points), 1, 3)), [0, 1, 2, 3]
+
+    with pytest.raises(mp.InputError):
+        sweep.evaluate(bad, workspace(40), chunk=4, scheduler="dask", client=dask_client)
+
+
+def test_local_cluster_workers_are_processes_of_one_thread_with_glibc_malloc():
+    distributed = pytest.importorskip("distributed")
+    with sweep.local_cluster(1) as cluster, distributed.Client(cluster) as client:
+        env = client.run(lambda: (os.environ.get("MALLOC_TRIM_THRESHOLD_"),
+                                  os.environ.get("OPENBLAS_NUM_THREADS"), os.getpid()))
+        assert list(client.nthreads().values()) == [1]
+    [(trim, blas, pid)] = env.values()
+    assert trim is None and blas == "1" and pid != os.getpid()
+    with pytest.raises(mp.InputError, match="n_workers must be a positive integer; got 0"):
+        sweep.local_cluster(0)
 
 
 @pytest.mark.parametrize(

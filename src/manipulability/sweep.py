@@ -22,9 +22,12 @@ a per-point Python loop over the analysis).
   retried point by point; the failing points get ``nan`` indices, ``failed =
   True`` and their error message.
 * **Parallel.** ``scheduler="sync"`` (default) runs in-process;
-  ``scheduler="dask"`` maps the chunks with ``dask.delayed`` on the current Dask
-  scheduler, or on ``client`` (a ``distributed.Client``) when given. Dask is an
-  optional dependency (``pip install 'manipulability[dask]'``).
+  ``scheduler="dask"`` maps the chunks on the current Dask scheduler, or on
+  ``client`` (a ``distributed.Client``) when given, in tasks of several chunks sized
+  from the measured time per chunk, a few tasks in flight at a time, the builder
+  scattered once; the values are the sync scheduler's, bit for bit.
+  :func:`local_cluster` starts worker processes suited to it. Dask is an optional
+  dependency (``pip install 'manipulability[dask]'``).
 
 :func:`synthesize` builds on it for the paper's future work, kinematic synthesis
 from the ellipsoids: it optimises design parameters for the worst value of an
@@ -38,9 +41,11 @@ import inspect
 import json
 import logging
 import os
+import time
 import zipfile
 import zlib
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
@@ -57,8 +62,8 @@ from .system import System
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["INDICES", "MechanismBuilder", "SweepResult", "evaluate", "mechanism_builder",
-           "synthesize"]
+__all__ = ["INDICES", "MechanismBuilder", "SweepResult", "evaluate", "local_cluster",
+           "mechanism_builder", "synthesize"]
 
 #: Index name → function of a batched :class:`Analysis` giving ``(c,)`` values.
 INDICES: dict[str, Callable[[Analysis], NDArray[Any]]] = {
@@ -305,6 +310,189 @@ def _chunk_job(builder: Builder, pts: FloatArray, names: tuple[str, ...],
     return part
 
 
+# ---------------------------------------------------------------------- on Dask
+#: Seconds of work a Dask task aims at: long against the scheduler's overhead per task
+#: (about a millisecond on ``distributed``), short enough for the workers to finish
+#: together.
+TASK_SECONDS = 0.5
+#: Most points in one Dask task: its points go to the worker and its results come back
+#: (a worker holds those, plus the analysis of one chunk at a time).
+TASK_POINTS = 2**18
+#: Tasks in flight per worker thread: one running and one queued behind it, so that a
+#: worker never waits for the scheduler between two tasks.
+_IN_FLIGHT = 2
+
+
+def _group_job(builder: Builder, chunks: tuple[FloatArray, ...], names: tuple[str, ...],
+               kwargs: dict[str, Any], saves: list[dict[str, Any] | None],
+               ) -> tuple[list[dict[str, Any]], float]:
+    """Consecutive chunks in one Dask task, analysed (and stored) one after the other
+    exactly as the sync scheduler does them; their parts and the seconds they took."""
+    t0 = time.perf_counter()
+    out = [_chunk_job(builder, pts, names, kwargs, save)
+           for pts, save in zip(chunks, saves, strict=True)]
+    return out, time.perf_counter() - t0
+
+
+class _DaskRun:
+    """The chunks still to compute, mapped on Dask in tasks of consecutive chunks.
+
+    * **Task size.** The first tasks hold one chunk each and measure the seconds per
+      chunk; every later task holds as many chunks as take about :data:`TASK_SECONDS`,
+      at most :data:`TASK_POINTS` points, and at most ``1 / (2 × workers)`` of the chunks
+      not yet submitted, so that the last tasks are short and the workers finish
+      together. A chunk stays the unit of analysis and of storage: the values are
+      those of the sync scheduler, bit for bit, whatever the grouping.
+    * **Bounded waves.** At most two tasks per worker thread are submitted at a time,
+      the next ones as tasks finish: never the whole sweep's graph at once.
+    * **The builder travels once.** On ``distributed`` it is scattered to every worker
+      before the first task; a task carries its own chunks' points only.
+    """
+
+    def __init__(self, builder: Builder, pts: FloatArray, todo: list[int], chunk: int,
+                 names: tuple[str, ...], kwargs: dict[str, Any],
+                 path_of: Callable[[int], dict[str, Any] | None], client: Any) -> None:
+        try:
+            import dask
+        except ImportError as exc:
+            raise InputError("scheduler='dask' needs dask: pip install 'manipulability[dask]'") \
+                from exc
+        if client is None:      # the current scheduler may be a distributed Client
+            owner = getattr(dask.base.get_scheduler(), "__self__", None)
+            if owner is not None and hasattr(owner, "scatter") and hasattr(owner, "submit"):
+                client = owner
+        self.builder, self.pts, self.chunk = builder, pts, chunk
+        self.names, self.kwargs, self.path_of, self.client = names, kwargs, path_of, client
+        self.queue = deque(todo)
+        self.workers = 1
+        self.seconds = 0.0      # computed by the finished tasks, over ...
+        self.chunks_done = 0    # ... this many chunks
+
+    def size(self) -> int:
+        """Chunks in the next task."""
+        if not self.chunks_done:
+            return 1
+        by_tail = -(-len(self.queue) // (_IN_FLIGHT * self.workers))
+        by_points = TASK_POINTS // self.chunk
+        per_chunk = self.seconds / self.chunks_done
+        by_time = int(TASK_SECONDS / per_chunk) if per_chunk > 0 else by_points
+        return max(1, min(by_time, by_tail, by_points))
+
+    def _take(self) -> tuple[list[int], tuple[FloatArray, ...], list[dict[str, Any] | None]]:
+        starts = [self.queue.popleft() for _ in range(min(self.size(), len(self.queue)))]
+        # each task carries copies of its own chunks, never a view of the whole array
+        chunks = tuple(np.array(self.pts[s:s + self.chunk]) for s in starts)
+        return starts, chunks, [self.path_of(s) for s in starts]
+
+    def _record(self, count: int, seconds: float) -> None:
+        self.chunks_done += count
+        self.seconds += max(float(seconds), 0.0)
+
+    def run(self) -> Iterator[tuple[int, dict[str, Any]]]:
+        """``(start, part)`` of every chunk, as the tasks finish."""
+        if self.client is not None:
+            yield from self._distributed()
+        else:
+            yield from self._local()
+
+    def _distributed(self) -> Iterator[tuple[int, dict[str, Any]]]:
+        from distributed import as_completed
+
+        client = self.client
+        self.workers = max(1, sum(client.nthreads().values()))
+        [shared] = client.scatter([self.builder], broadcast=True, hash=False)
+        pending = as_completed()
+        owners: dict[Any, tuple[Any, list[int]]] = {}
+
+        def fill() -> None:
+            while self.queue and pending.count() < _IN_FLIGHT * self.workers:
+                starts, chunks, saves = self._take()
+                fut = client.submit(_group_job, shared, chunks, self.names, self.kwargs,
+                                    saves, pure=False)
+                owners[fut.key] = (fut, starts)
+                pending.add(fut)
+
+        try:
+            fill()
+            for fut in pending:
+                parts, seconds = fut.result()
+                _, starts = owners.pop(fut.key)
+                self._record(len(starts), seconds)
+                yield from zip(starts, parts, strict=True)
+                fill()
+        finally:
+            if owners:                       # an error: the rest is not wanted
+                client.cancel([f for f, _ in owners.values()])
+
+    def _local(self) -> Iterator[tuple[int, dict[str, Any]]]:
+        import dask
+
+        self.workers = max(1, int(dask.config.get("num_workers", None) or os.cpu_count() or 1))
+        shared = dask.delayed(self.builder, pure=True)
+        while self.queue:
+            wave = [self._take() for _ in range(min(_IN_FLIGHT * self.workers, len(self.queue)))
+                    if self.queue]
+            tasks = [dask.delayed(_group_job, pure=False)(shared, chunks, self.names,
+                                                          self.kwargs, saves)
+                     for _, chunks, saves in wave]
+            for (starts, _, _), (parts, seconds) in zip(wave, dask.compute(*tasks),
+                                                        strict=True):
+                self._record(len(starts), seconds)
+                yield from zip(starts, parts, strict=True)
+
+
+def local_cluster(n_workers: int, **cluster_kwargs: Any) -> Any:
+    """A local Dask cluster for sweeps: ``n_workers`` worker processes of one thread each.
+
+    Use it as ``with local_cluster(2) as cluster, distributed.Client(cluster) as
+    client: evaluate(..., scheduler="dask", client=client)`` (``manip sweep
+    --local-cluster N`` does).
+
+    * **Processes**, one thread each: numpy releases the GIL only in parts of the
+      analysis, so threads of one process do not add up; the workers' BLAS and
+      OpenMP pools are one thread each (Dask's default), so they do not oversubscribe
+      the cores.
+    * **Without** Dask's ``MALLOC_TRIM_THRESHOLD_=65536`` in the workers' environment:
+      setting it fixes glibc's mmap threshold at 128 KiB, so every temporary array of a
+      chunk's analysis (megabytes) is mapped, zero-filled and unmapped again; that made
+      each worker 1.3 to 1.7 times slower per point than one plain process. A worker's
+      memory stays bounded by the chunk either way.
+
+    Parameters
+    ----------
+    n_workers : int
+        Worker processes (at most the cores the sweep may use).
+    **cluster_kwargs
+        Passed to ``distributed.LocalCluster`` (``memory_limit``, ``dashboard_address``:
+        none by default, so that two clusters never compete for port 8787).
+
+    Returns
+    -------
+    distributed.LocalCluster
+
+    Raises
+    ------
+    InputError
+        If ``n_workers`` is not a positive integer, or distributed is not installed.
+    """
+    if isinstance(n_workers, (bool, np.bool_)) or not isinstance(n_workers, (int, np.integer)) \
+            or int(n_workers) < 1:
+        raise InputError(f"n_workers must be a positive integer; got {n_workers!r:.60}")
+    try:
+        import dask
+        from distributed import LocalCluster
+    except ImportError as exc:
+        raise InputError("local_cluster needs dask distributed: pip install "
+                         "'manipulability[dask]'") from exc
+    options: dict[str, Any] = {"threads_per_worker": 1, "processes": True,
+                               "dashboard_address": None, **cluster_kwargs}
+    if options["dashboard_address"] is None:    # no dashboard; the scheduler's HTTP
+        options["scheduler_kwargs"] = {             # endpoints on a free port, not 8787
+            "dashboard_address": ":0", **(options.get("scheduler_kwargs") or {})}
+    with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
+        return LocalCluster(n_workers=int(n_workers), **options)
+
+
 # ---------------------------------------------------------------------- the store
 #: Version of the chunk files and manifest written by :func:`evaluate` (1: chunks
 #: without their own fingerprint, which are recomputed when found).
@@ -534,20 +722,25 @@ def evaluate(
     indices : sequence of str
         Names from :data:`INDICES`.
     chunk : int
-        Points per batched analysis (and per stored file).
+        Points per batched analysis (and per stored file). With
+        ``scheduler="dask"`` a task holds several chunks (about
+        :data:`TASK_SECONDS` of work each); give at least ``4 × workers`` chunks so
+        that the workers share the work evenly.
     store : path, optional
         Folder for the chunk files and the manifest (created if missing); makes
         the sweep resumable.
     scheduler : {"sync", "dask"}
     client : distributed.Client, optional
-        With ``scheduler="dask"``, run on this cluster.
+        With ``scheduler="dask"``, run on this cluster (default: the current Dask
+        scheduler, a ``distributed.Client`` if one is the default).
     tag : str
         Part of the store's fingerprint: name the builder, so that a store of a
         different mechanism is not taken for this one.
     analyze_kwargs : dict, optional
         Passed to :func:`manipulability.analyze` (weights, ``rtol``).
     progress : callable, optional
-        ``progress(done_chunks, total_chunks)`` after each chunk (sync scheduler).
+        ``progress(done_chunks, total_chunks)`` after each chunk (with
+        ``scheduler="dask"``, for the chunks of each task as it finishes).
 
     Returns
     -------
@@ -600,20 +793,12 @@ def evaluate(
             parts[s] = _chunk_job(builder, pts[s:s + chunk], names, kwargs, path_of(s))
             if progress is not None:
                 progress(loaded + i + 1, len(starts))
-    else:
-        try:
-            import dask
-        except ImportError as exc:
-            raise InputError("scheduler='dask' needs dask: pip install 'manipulability[dask]'") \
-                from exc
-        # each task carries its own chunk of points (a copy, not a view of the whole
-        # array) and a reference to the one shared builder, never the whole points array
-        shared = dask.delayed(builder, pure=True)
-        tasks = [dask.delayed(_chunk_job, pure=True)(shared, np.array(pts[s:s + chunk]), names,
-                                                     kwargs, path_of(s)) for s in todo]
-        results = client.compute(tasks, sync=True) if client is not None else \
-            dask.compute(*tasks)
-        parts.update(dict(zip(todo, results, strict=True)))
+    elif todo:
+        groups = _DaskRun(builder, pts, todo, chunk, names, kwargs, path_of, client)
+        for s, part in groups.run():
+            parts[s] = part
+            if progress is not None:
+                progress(len(parts), len(starts))
 
     values = {name: np.concatenate([parts[s]["values"][name] for s in starts]) if starts
               else np.zeros(0) for name in names}

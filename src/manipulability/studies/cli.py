@@ -213,7 +213,7 @@ def _client(args: argparse.Namespace, stack: ExitStack) -> Any:
     if args.scheduler is None and args.local_cluster is None:
         return None
     try:
-        from distributed import Client, LocalCluster
+        from distributed import Client
     except ImportError:
         raise UsageError("manip sweep: error: --scheduler and --local-cluster need dask "
                          "distributed: pip install 'manipulability[dask]'") from None
@@ -222,9 +222,9 @@ def _client(args: argparse.Namespace, stack: ExitStack) -> Any:
             raise UsageError("manip sweep: error: give --scheduler or --local-cluster, not both")
         if args.local_cluster < 1:
             raise UsageError("manip sweep: error: --local-cluster needs N >= 1 workers")
-        cluster = stack.enter_context(LocalCluster(n_workers=args.local_cluster,
-                                                   threads_per_worker=1, processes=True,
-                                                   dashboard_address=None))
+        from ..sweep import local_cluster  # processes of 1 thread, glibc's own malloc
+
+        cluster = stack.enter_context(local_cluster(args.local_cluster))
         return stack.enter_context(Client(cluster))
     try:
         return stack.enter_context(Client(args.scheduler, timeout=10))
