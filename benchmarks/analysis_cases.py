@@ -472,6 +472,8 @@ def general_builder_cases(n: int, repeat: int, rng: np.random.Generator,
         r = mech.jacobians(q).analyze()
         return r.velocity_ellipsoid.lengths, r.is_singular
 
+    system = mech.jacobians(q[:1])
+    k, n_p = system.J_C.shape[-2], system.J_C.shape[-1] - len(system.active_indices)
     (lg, sg), (lc, sc) = delta_general(), delta_closed_form(theta, p)
     np.testing.assert_allclose(lg, lc, rtol=1e-8)
     np.testing.assert_array_equal(sg, sc)
@@ -485,7 +487,9 @@ def general_builder_cases(n: int, repeat: int, rng: np.random.Generator,
                     "≤ 3x", us_g / us_c <= 3,
                     f"no dedicated Delta builder in the library: baseline the classical "
                     f"J_x⁻¹ J_θ + SVD, vectorised ({us_c:.2f} µs/conf, same lengths and flags); "
-                    f"general (24 rates, {share} fast path) {us_g:.1f} µs/conf"))
+                    f"general (24 rates, {share} fast path: J_Cp {k}x{n_p} is not square, the rods "
+                    f"spin) "
+                    f"{us_g:.1f} µs/conf"))
     return rows
 
 
@@ -531,11 +535,13 @@ with sweep.local_cluster(2) as cluster, Client(cluster) as client:
     start = time.perf_counter() - t0
     sweep.evaluate(build, points(4 * chunk, 1), indices=names, chunk=chunk,
                    scheduler="dask", client=client)            # workers import, warm up
-    out = {{"sync": [], "dask": [], "workers_cpu": [], "others_cpu": [], "start_s": start}}
+    out = {{"sync": [], "sync_cpu": [], "dask": [], "workers_cpu": [], "others_cpu": [],
+           "start_s": start}}
     for _ in range(repeat):                                        # interleaved
-        t = time.perf_counter()
+        t, m = time.perf_counter(), time.process_time()
         ref = sweep.evaluate(build, pts, indices=names, chunk=chunk)
         out["sync"].append(time.perf_counter() - t)
+        out["sync_cpu"].append((time.process_time() - m) / out["sync"][-1])
         c0, m0, b0 = client.run(time.process_time), time.process_time(), busy()
         t = time.perf_counter()
         res = sweep.evaluate(build, pts, indices=names, chunk=chunk, scheduler="dask",
@@ -577,10 +583,11 @@ def dask_cases(n: int, repeat: int, quick: bool) -> list[Row]:
     ratio = t_sync / t_dask
     others = (f"; other processes used {np.median(m['others_cpu']):.2f} cores meanwhile"
               if m["others_cpu"] else "")
-    note = (f"N={n}, chunk={chunk}: 1 process {t_sync:.2f} s, 2 workers {t_dask:.2f} s "
-            f"(median of {repeat}, identical values); the workers used "
-            f"{np.median(m['workers_cpu']):.2f} of 2 cores{others}; load {before[0]:.2f} → "
-            f"{after[0]:.2f}; cluster start {m['start_s']:.1f} s, not counted")
+    note = (f"N={n}, chunk={chunk}, BLAS/OpenMP 1 thread: 1 process {t_sync:.2f} s (using "
+            f"{np.median(m['sync_cpu']):.2f} cores), 2 workers {t_dask:.2f} s (using "
+            f"{np.median(m['workers_cpu']):.2f}){others}; median of {repeat}, identical "
+            f"values; load {before[0]:.2f} → {after[0]:.2f}; cluster start "
+            f"{m['start_s']:.1f} s, not counted")
     if quick:
         return [Row(target, f"{ratio:.2f}x", "≥ 1.6x", None,
                     "--quick: values checked, timing not meaningful; " + note)]
