@@ -5,7 +5,9 @@ the speed issue; ``--quick`` runs every case on a few configurations and checks 
 the fast paths agree with the dense reference engine, not the timings). Every number
 is a ratio against a baseline timed in the same process on the same data, or an
 absolute time per configuration stated with the machine's load before and after.
-Each timing is the median of ``repeat`` runs, the cases interleaved.
+Each timing is the median of ``repeat`` runs, the cases interleaved. The Dask row
+times both of its sides in one fresh child process (BLAS / OpenMP pools of one thread)
+and says how many cores the work got and how many other processes took meanwhile.
 """
 
 from __future__ import annotations
