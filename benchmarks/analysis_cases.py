@@ -597,7 +597,7 @@ def dask_cases(n: int, repeat: int, quick: bool) -> list[Row]:
 
 
 def run_cases(*, n: int, n_panda: int, n_sweep: int, repeat: int, quick: bool,
-              n_builder: int = 10_000, n_dask: int = 30_000) -> list[Row]:
+              n_builder: int = 10_000, n_dask: int = 60_000) -> list[Row]:
     rng = np.random.default_rng(0)
     rows = gough_stewart_cases(n, repeat, rng, quick)
     rows += panda_cases(n_panda, repeat, rng, quick)
@@ -626,6 +626,6 @@ def main(argv: list[str] | None = None, *, quick: bool = False, n: int | None = 
                          n_builder=64, n_dask=2048)
     else:
         rows = run_cases(n=n or 10_000, n_panda=n or 10_000, n_sweep=200_000, repeat=repeat,
-                         quick=False, n_builder=10_000, n_dask=30_000)
+                         quick=False, n_builder=10_000, n_dask=60_000)
     print_table(rows, before, _load())
     return rows
