@@ -366,8 +366,18 @@ def build(p):
     axis = np.where(ang[:, None] > 0, p[:, 3:], [[1.0, 0, 0]])
     return plat.constrained_jacobians(home + p[:, :3], rotation_about(axis, ang))
 r = sweep.evaluate(build, pts, indices=("isotropy", "is_singular"), chunk=1024)
-print(json.dumps({{"rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-                  "points": n, "singular": int(np.sum(r["is_singular"]))}}))
+def peak_mib():
+    # VmHWM is this process's own high-water mark; ru_maxrss survives exec and can be
+    # the forked parent's (a benchmark process holding gigabytes of Jacobians)
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+print(json.dumps({{"rss_mib": peak_mib(), "points": n, "singular": int(np.sum(r["is_singular"]))}}))
 """
 
 

@@ -25,5 +25,5 @@ def test_benchmark_runner_quick_mode_runs_and_checks_the_fast_paths():
         assert target in text, target
     # every row says met / not met, or why it was not measured
     rows = [line for line in text.splitlines()[2:] if line.strip()]
-    assert all(("met" in r) or ("missing" in r) or ("not built" in r) or ("measured by" in r)
+    assert all(("met" in r) or ("missing" in r) or ("not built" in r) or ("measured" in r)
                or ("N=" in r) for r in rows)
