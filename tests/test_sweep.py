@@ -358,3 +358,35 @@ def test_over_q_and_bad_sources():
         sweep.mechanism_builder("five-bar", over="joints")
     with pytest.raises(mp.InputError, match="2 active coordinates"):
         sweep.evaluate(sweep.mechanism_builder("five-bar"), np.zeros((3, 3)))
+
+
+def test_a_sweep_of_a_block_form_builder_never_forms_j_c():
+    """A builder that returns a System with its blocks is analysed on them (J_C is
+    never scattered), with the same values as the same matrices given densely."""
+    from manipulability.mechanisms.stewart import GoughStewart
+    from manipulability.spatial import rotation_about
+
+    plat = GoughStewart.paper_iv_c()
+    home = GoughStewart.paper_iv_c_home_position(1.0)
+    built = []
+
+    def build(p):
+        ang = np.linalg.norm(p[:, 3:], axis=1)
+        axis = np.where(ang[:, None] > 0, p[:, 3:], [[1.0, 0, 0]])
+        s = plat.constrained_jacobians(home + p[:, :3], rotation_about(axis, ang))
+        built.append(s)
+        return s
+
+    def dense(p):
+        s = build(p)
+        return np.array(s.J_C), s.J_T, s.active
+
+    rng = np.random.default_rng(4)
+    pts = np.concatenate([rng.uniform(-0.1, 0.1, (300, 3)), rng.uniform(-0.2, 0.2, (300, 3))], 1)
+    res = sweep.evaluate(build, pts, indices=("isotropy", "is_singular", "measure", "rank_margin"),
+                         chunk=128)
+    assert built and not any(s._dense_built for s in built)
+    ref = sweep.evaluate(dense, pts, indices=("isotropy", "is_singular", "measure", "rank_margin"),
+                         chunk=128)
+    for name in ("isotropy", "is_singular", "measure", "rank_margin"):
+        np.testing.assert_array_equal(res[name], ref[name])

@@ -247,15 +247,27 @@ def _analyse_chunk(builder: Builder, pts: FloatArray, indices: tuple[str, ...],
             raise
         except (ManipulabilityError, ValueError, np.linalg.LinAlgError) as exc:
             raise _PointFailure(f"{type(exc).__name__}: {exc}") from exc
-        jc, jt, active = _unpack_built(built)
-        if jc.ndim != 3 or jc.shape[0] != len(p) or jt.ndim != 3 or jt.shape[0] != len(p):
-            raise _BuilderContractError(
-                f"the builder must return J_C (c, k, n) and J_T (c, m, n) for a chunk of c = "
-                f"{len(p)} points; got J_C {jc.shape} and J_T {jt.shape}")
-        if not (np.all(np.isfinite(jc)) and np.all(np.isfinite(jt))):
-            raise _PointFailure("the builder returned non-finite Jacobians")
-        bad, msgs = _unassembled(built, len(p))
-        res = analyze(jc, jt, active, **analyze_kwargs)
+        if isinstance(built, System) and built.blocks is not None:
+            # the block form: analysed as it is, J_C never formed (System.analyze)
+            if built.batch_shape != (len(p),):
+                raise _BuilderContractError(
+                    f"the builder must return a System of batch ({len(p)},) for a chunk of "
+                    f"{len(p)} points; got batch {built.batch_shape}")
+            if not (all(np.all(np.isfinite(c.values)) for c in built.blocks.classes)
+                    and np.all(np.isfinite(built.blocks.free)) and np.all(np.isfinite(built.J_T))):
+                raise _PointFailure("the builder returned non-finite Jacobians")
+            bad, msgs = _unassembled(built, len(p))
+            res = built.analyze(**analyze_kwargs)
+        else:
+            jc, jt, active = _unpack_built(built)
+            if jc.ndim != 3 or jc.shape[0] != len(p) or jt.ndim != 3 or jt.shape[0] != len(p):
+                raise _BuilderContractError(
+                    f"the builder must return J_C (c, k, n) and J_T (c, m, n) for a chunk of "
+                    f"c = {len(p)} points; got J_C {jc.shape} and J_T {jt.shape}")
+            if not (np.all(np.isfinite(jc)) and np.all(np.isfinite(jt))):
+                raise _PointFailure("the builder returned non-finite Jacobians")
+            bad, msgs = _unassembled(built, len(p))
+            res = analyze(jc, jt, active, **analyze_kwargs)
         vals = {name: np.array(INDICES[name](res), dtype=float) for name in indices}
         for v in vals.values():
             v[bad] = np.nan
