@@ -1241,9 +1241,11 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
     by :data:`FAST_PATH_MARGIN` — and everything else follows from ``J̄_T``:
 
     * no constraints and no passive joints (serial): ``J̄_T = J_Ta``;
-    * a chain structure (:mod:`manipulability.structure`): each chain's passive joints
-      eliminated by a QR factorisation of its block, then one system of the size of
-      the shared columns (a Schur complement);
+    * a chain structure (:mod:`manipulability.structure`): on the block form
+      (:class:`~manipulability.blocks.ChainBlocks`, the System's or gathered from
+      ``J_C``), each chain's passive joints eliminated by an LU of its block, then one
+      system of the size of the shared columns (a Schur complement),
+      :mod:`manipulability._blockelim` or its compiled twin;
     * otherwise one batched inverse of ``J_Cp``.
 
     Configurations a fast path cannot prove regular go to the general engine, on the

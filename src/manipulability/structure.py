@@ -15,10 +15,11 @@ pattern of ``J_Cp``::
 :func:`detect_chains` finds this pattern from the structural zeros of ``J_Cp``
 (entries that are zero in every configuration of a batch), so it works for the
 library's builders and for a user's dense matrices alike. The structured fast
-engine of :mod:`manipulability.analysis` eliminates each chain's passive joints
-with a small orthogonal factorisation of ``P_g`` and solves one system of the
-size of the shared columns (a Schur complement): for a Gough–Stewart platform a
-7×6 factorisation per leg and one 6×6 system instead of a dense 36×36 one.
+engine (:mod:`manipulability._blockelim`, on the block form
+:class:`manipulability.blocks.ChainBlocks`) eliminates each chain's passive joints
+with a small LU of ``P_g`` and solves one system of the size of the shared columns
+(a Schur complement): for a Gough–Stewart platform a 7×6 elimination per loop and
+one 6×6 system instead of a dense 36×36 one.
 The active columns play no part in the pattern: they are right-hand sides.
 """
 
