@@ -8,7 +8,7 @@ with the weights, ``σ_max(J_T)`` and the eigen-decomposition of the Gram matrix
 configurations side by side, every innermost loop over them, so that it compiles to
 SIMD instructions; it keeps the first configuration's pivoting order under a
 threshold on the multipliers, and the configurations where that fails are done again
-one at a time with partial pivoting (:func:`_block_kernel`). For serial chains,
+one lane at a time, each in its own partial-pivoting order. For serial chains,
 :func:`chain_jacobian` is the kinematics walk of
 :class:`manipulability.chains.SerialChain`, and :func:`gram_eigh` the eigen-decomposition
 of Gram matrices that replaces the batched LAPACK call of the serial and regular
@@ -62,209 +62,20 @@ def _load() -> None:
     numba = nb
 
 
-def _block_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, actj: Any,
-                  lit: Any, up: Any, weighted_a: bool, weighted_t: bool, idx: Any,
-                  jbar: Any, bound: Any, sq_p: Any, sq_a: Any, jt_scale: Any, w_out: Any,
-                  v_out: Any) -> None:  # pragma: no cover - compiled
-    """:func:`manipulability._blockelim.regular_solve` for the configurations ``idx``, one
-    at a time, with partial pivoting everywhere (the fallback of :func:`_lanes_kernel`),
-    and the rest of the regular path (:func:`_tail`)."""
-    r, wd, n_g, _count = vals.shape
-    p = colj.shape[1]
-    s = shj.shape[0]
-    a = act.shape[1]
-    n_free = free.shape[0]
-    m, n = jt.shape[1], jt.shape[2]
-    n_a = actj.shape[0]
-    for ii in numba.prange(idx.shape[0]):
-        c = idx[ii]
-        mat = np.empty((r, wd))
-        linv = np.empty((r, r))
-        uinv = np.empty((max(p, 1), max(p, 1)))
-        vmat = np.empty((m, max(p, 1)))
-        acc_s = np.zeros((m, max(s, 1)))
-        acc_a = np.zeros((m, n_a))
-        aug = np.empty((max(s, 1), 2 * max(s, 1)))
-        rhs = np.zeros((max(s, 1), n_a))
-        xs = np.empty((max(s, 1), n_a))
-        jb = np.empty((m, n_a))
-        jb1 = np.empty((m, n_a, 1))
-        jt1 = np.empty((m, n, 1))
-        frow = np.empty(s + n_a)
-        sp = 0.0
-        sa = 0.0
-        linv_max = 1.0
-        uinv_max = 0.0
-        yb2 = 0.0
-        ok = True
-        q = 0
-        for g in range(n_g):
-            for i in range(r):
-                acc = 0.0
-                for j in range(wd):
-                    x = vals[i, j, g, c]
-                    mat[i, j] = x
-                    acc += x * x
-                d = np.sqrt(acc)
-                if d == 0.0:
-                    d = 1.0
-                for j in range(wd):
-                    mat[i, j] /= d
-                    if j < p + s:
-                        sp += mat[i, j] * mat[i, j]
-                    else:
-                        sa += mat[i, j] * mat[i, j]
-            for j in range(p):          # LU with partial pivoting
-                best = j
-                for i in range(j + 1, r):
-                    if abs(mat[i, j]) > abs(mat[best, j]):
-                        best = i
-                if best != j:
-                    for t in range(wd):
-                        x = mat[j, t]
-                        mat[j, t] = mat[best, t]
-                        mat[best, t] = x
-                piv = mat[j, j]
-                if piv == 0.0:
-                    ok = False
-                    piv = 1.0
-                for i in range(j + 1, r):
-                    lij = mat[i, j] / piv
-                    mat[i, j] = lij
-                    if lij != 0.0:
-                        for t in range(j + 1, wd):
-                            mat[i, t] -= lij * mat[j, t]
-            l2 = 0.0                    # ‖L⁻¹‖_F
-            for i in range(r):
-                for t in range(r):
-                    linv[i, t] = 1.0 if i == t else 0.0
-                for j in range(min(i, p)):
-                    lij = mat[i, j]
-                    if lij != 0.0:
-                        for t in range(j + 1):
-                            linv[i, t] -= lij * linv[j, t]
-                for t in range(i + 1):
-                    l2 += linv[i, t] * linv[i, t]
-            linv_max = max(linv_max, np.sqrt(l2))
-            if p:
-                u2 = 0.0                # U⁻¹ and ‖U⁻¹‖_F
-                for i in range(p - 1, -1, -1):
-                    for t in range(p):
-                        acc = 1.0 if i == t else 0.0
-                        for j in range(i + 1, p):
-                            acc -= mat[i, j] * uinv[j, t]
-                        uinv[i, t] = acc / mat[i, i] if mat[i, i] != 0.0 else 0.0
-                        u2 += uinv[i, t] * uinv[i, t]
-                uinv_max = max(uinv_max, np.sqrt(u2))
-                for qq in range(m):     # V = J_Tg U⁻¹
-                    for t in range(p):
-                        acc = 0.0
-                        for j in range(t + 1):
-                            acc += jt[c, qq, colj[g, j]] * uinv[j, t]
-                        vmat[qq, t] = acc
-                for i in range(p):
-                    for t in range(s):
-                        yb2 += mat[i, p + t] * mat[i, p + t]
-                for qq in range(m):
-                    for t in range(s):
-                        acc = 0.0
-                        for j in range(p):
-                            acc += vmat[qq, j] * mat[j, p + t]
-                        acc_s[qq, t] += acc
-                    for t in range(a):
-                        acc = 0.0
-                        for j in range(p):
-                            acc += vmat[qq, j] * mat[j, p + s + t]
-                        acc_a[qq, act[g, t]] += acc
-            for t in range(r - p):      # the chain's rows of the Schur complement
-                for j in range(s):
-                    aug[q, j] = mat[p + t, p + j]
-                for j in range(a):
-                    rhs[q, act[g, j]] = mat[p + t, p + s + j]
-                q += 1
-        for i in range(n_free):
-            acc = 0.0
-            for j in range(s + n_a):
-                frow[j] = free[i, j, c]
-                acc += frow[j] * frow[j]
-            d = np.sqrt(acc)
-            if d == 0.0:
-                d = 1.0
-            for j in range(s):
-                aug[q, j] = frow[j] / d
-                sp += aug[q, j] * aug[q, j]
-            for j in range(n_a):
-                rhs[q, j] = frow[s + j] / d
-                sa += rhs[q, j] * rhs[q, j]
-            q += 1
-        for i in range(s):              # Gauss–Jordan with partial pivoting
-            for j in range(s):
-                aug[i, s + j] = 1.0 if i == j else 0.0
-        for j in range(s):
-            best = j
-            for i in range(j + 1, s):
-                if abs(aug[i, j]) > abs(aug[best, j]):
-                    best = i
-            if best != j:
-                for t in range(2 * s):
-                    x = aug[j, t]
-                    aug[j, t] = aug[best, t]
-                    aug[best, t] = x
-            piv = aug[j, j]
-            if piv == 0.0:
-                ok = False
-                piv = 1.0
-            for t in range(2 * s):
-                aug[j, t] /= piv
-            for i in range(s):
-                if i != j:
-                    f = aug[i, j]
-                    if f != 0.0:
-                        for t in range(2 * s):
-                            aug[i, t] -= f * aug[j, t]
-        rho2 = 0.0
-        for i in range(s):
-            for j in range(s):
-                rho2 += aug[i, s + j] * aug[i, s + j]
-        for i in range(s):
-            for j in range(n_a):
-                acc = 0.0
-                for t in range(s):
-                    acc -= aug[i, s + t] * rhs[t, j]
-                xs[i, j] = acc
-        for qq in range(m):             # J̄ = J_Ta + (J_Ts − Σ V Y_B) x_s − Σ V Y_A
-            for j in range(n_a):
-                acc = jt[c, qq, actj[j]] - acc_a[qq, j]
-                for t in range(s):
-                    acc += (jt[c, qq, shj[t]] - acc_s[qq, t]) * xs[t, j]
-                jb[qq, j] = acc
-        rho_s = np.sqrt(rho2)
-        bd = linv_max * (uinv_max + rho_s + uinv_max * np.sqrt(yb2) * rho_s)
-        bound[c] = bd if (ok and np.isfinite(bd)) else np.inf
-        sq_p[c] = sp
-        sq_a[c] = sa
-        for qq in range(m):             # the rest of the path, as one lane
-            for j in range(n_a):
-                jb1[qq, j, 0] = jb[qq, j]
-            for j in range(n):
-                jt1[qq, j, 0] = jt[c, qq, j]
-        _tail_lanes_c(jb1, jt1, 0, c, actj, lit, up, weighted_a, weighted_t, jbar, jt_scale,
-                      w_out, v_out)
-
-
 def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, actj: Any,
                   lit: Any, up: Any, weighted_a: bool, weighted_t: bool, jtl: Any, tau: float,
-                  jbar: Any, bound: Any, sq_p: Any, sq_a: Any, jt_scale: Any, w_out: Any,
-                  v_out: Any, redo: Any) -> None:  # pragma: no cover - compiled
-    """The same mathematics as :func:`_block_kernel`, :data:`LANES` consecutive
-    configurations at a time: every innermost loop runs over the lanes (the batch is the
-    contiguous axis of the blocks), so it compiles to SIMD instructions. The row order of
-    each chain and of the Schur complement is the partial-pivoting order of the block's
-    first configuration, kept while every multiplier stays within ``tau`` (threshold
-    pivoting, as :mod:`manipulability._blockelim`); a configuration where one does not is
-    flagged in ``redo`` for :func:`_block_kernel`. Only whole blocks of :data:`LANES`
-    (the rest is for :func:`_block_kernel` too); ``jtl`` is ``J_T`` batch last, (m, n,
-    count), so that every load is contiguous over the lanes."""
+                  nl: int, jbar: Any, bound: Any, sq_p: Any, sq_a: Any, jt_scale: Any,
+                  w_out: Any, v_out: Any, redo: Any) -> None:  # pragma: no cover - compiled
+    """:func:`manipulability._blockelim.regular_solve` fused with the rest of the regular
+    path (the weights, ``σ_max(J_T)`` and the eigen-decomposition of ``J̄_T J̄_Tᵀ``), for
+    one class of chains, ``nl`` consecutive configurations at a time: every innermost
+    loop runs over these lanes (the batch is the contiguous axis of the blocks and of
+    ``jtl``, ``J_T`` batch last (m, n, count)), so it compiles to SIMD instructions. The
+    row order of each chain and of the Schur complement is the partial-pivoting order of
+    the block's first configuration on its equilibrated rows, kept while every multiplier
+    stays within ``tau`` (threshold pivoting, as :mod:`manipulability._blockelim`); a
+    configuration where one does not is flagged in ``redo``. With ``nl = 1`` that order
+    is the configuration's own: partial pivoting. Only whole blocks of ``nl``."""
     r, wd, n_g, count = vals.shape
     p = colj.shape[1]
     s = shj.shape[0]
@@ -272,7 +83,6 @@ def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
     n_free = free.shape[0]
     m = jt.shape[1]
     n_a = actj.shape[0]
-    nl = LANES
     n_blocks = count // nl
     for b in numba.prange(n_blocks):
         c0 = b * nl
@@ -299,10 +109,15 @@ def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
         l2 = np.empty(nl)
         q = 0
         for g in range(n_g):
-            # the first configuration's pivoting order for this chain
+            # the first configuration's pivoting order for this chain, equilibrated rows
             for i in range(r):
+                acc = 0.0
                 for j in range(wd):
                     work[i, j] = vals[i, j, g, c0]
+                    acc += work[i, j] * work[i, j]
+                acc = np.sqrt(acc) if acc > 0.0 else 1.0
+                for j in range(wd):
+                    work[i, j] /= acc
             _pivot_order_c(work, p, order)
             for i in range(r):                 # load in that order and equilibrate
                 src = order[i]
@@ -681,7 +496,6 @@ _permute_rows_c: Any = _permute_rows
 _jacobi_block_c: Any = None
 _scale_lanes_c: Any = None
 _tail_lanes_c: Any = None
-_jitted_block: Any = None
 _jitted_lanes: Any = None
 
 
@@ -693,10 +507,9 @@ def block_regular(blocks: Any, jt: FloatArray, lower_inv_t: FloatArray, upper: F
     weighted, the bound of ``‖J̃_Cp⁻¹‖₂`` and the squared norms of
     :func:`manipulability._blockelim.regular_solve`, ``σ_max`` of the weighted ``J_T``
     and the eigenvalues (descending) and eigenvectors of ``J̄_T J̄_Tᵀ``."""
-    global _jitted_block, _jitted_lanes
+    global _jitted_lanes
     _load()
-    if _jitted_block is None:
-        _jitted_block = numba.njit(parallel=True, cache=True, error_model="numpy")(_block_kernel)
+    if _jitted_lanes is None:
         # "contract": multiply-adds may be fused (FMA), the one liberty taken; it lets
         # the lane loops compile to vector FMA instructions
         _jitted_lanes = numba.njit(parallel=True, cache=True, error_model="numpy",
@@ -715,11 +528,23 @@ def block_regular(blocks: Any, jt: FloatArray, lower_inv_t: FloatArray, upper: F
     full = count // LANES * LANES
     if full:
         jtl = np.ascontiguousarray(jt[:full].transpose(1, 2, 0))
-        _jitted_lanes(*args, jtl, MAX_MULTIPLIER, *out, redo)
-    redo[full:] = True                  # the last, partial block: one at a time
+        _jitted_lanes(*args, jtl, MAX_MULTIPLIER, LANES, *out, redo)
+    redo[full:] = True                  # the last, partial block
     idx = np.flatnonzero(redo)
-    if idx.size:
-        _jitted_block(*args, idx.astype(np.int64), *out)
+    if idx.size:                        # one lane each: partial pivoting of their own
+        sub = blocks.take(idx)
+        (scls,) = sub.classes
+        jts = np.ascontiguousarray(jt[idx])
+        again = tuple(np.empty((idx.size, *o.shape[1:])) for o in out)
+        still = np.zeros(idx.size, dtype=np.bool_)
+        _jitted_lanes(np.ascontiguousarray(scls.values), np.ascontiguousarray(sub.free), jts,
+                      *args[3:], np.ascontiguousarray(jts.transpose(1, 2, 0)), MAX_MULTIPLIER,
+                      1, *again, still)
+        for o, a in zip(out, again, strict=True):
+            o[idx] = a
+        # a multiplier of partial pivoting above the threshold cannot occur (|l| ≤ 1 but
+        # for rounding); should it, the dense engine decides that configuration
+        out[1][idx[still]] = np.inf
     return out
 
 
