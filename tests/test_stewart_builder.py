@@ -127,7 +127,9 @@ def test_builder_matches_the_reference_formulas(batch, task, frame, spin) -> Non
             _close(s.J_T, j_t, "J_T")
             _close(s.J_C, j_c, "J_C")
             _close(s.extras["task_point"], t_rep, "task point")
-            assert s.J_T.flags.c_contiguous and not s.J_T.flags.writeable
+            assert not s.J_T.flags.writeable
+            # written batch last, the layout the analysis reads (no transposing copy)
+            assert np.moveaxis(s.J_T, (-2, -1), (0, 1)).flags.c_contiguous
             assert s.batch_shape == batch
             assert (s.blocks is not None) == spin
             if spin:

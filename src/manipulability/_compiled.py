@@ -62,7 +62,7 @@ def _load() -> None:
     numba = nb
 
 
-def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, actj: Any,
+def _lanes_kernel(vals: Any, free: Any, act: Any, colj: Any, shj: Any, actj: Any,
                   lit: Any, up: Any, weighted_a: bool, weighted_t: bool, jtl: Any, tau: float,
                   nl: int, jbar: Any, bound: Any, sq_p: Any, sq_a: Any, jt_scale: Any,
                   w_out: Any, v_out: Any, redo: Any) -> None:  # pragma: no cover - compiled
@@ -81,7 +81,7 @@ def _lanes_kernel(vals: Any, free: Any, jt: Any, act: Any, colj: Any, shj: Any, 
     s = shj.shape[0]
     a = act.shape[1]
     n_free = free.shape[0]
-    m = jt.shape[1]
+    m = jtl.shape[0]
     n_a = actj.shape[0]
     n_blocks = count // nl
     for b in numba.prange(n_blocks):
@@ -519,26 +519,26 @@ def block_regular(blocks: Any, jt: FloatArray, lower_inv_t: FloatArray, upper: F
     n_a = len(blocks.active)
     out = (np.empty((count, m, n_a)), np.empty(count), np.empty(count), np.empty(count),
            np.empty(count), np.empty((count, m)), np.empty((count, m, m)))
+    # J_T batch last: a view where the builder wrote it so (the Gough–Stewart one does)
+    jtl = np.ascontiguousarray(jt.transpose(1, 2, 0))
     args = (np.ascontiguousarray(cls.values), np.ascontiguousarray(blocks.free),
-            np.ascontiguousarray(jt), cls.act.astype(np.int64),
+            cls.act.astype(np.int64),
             blocks.passive[cls.cols].astype(np.int64), blocks.shared.astype(np.int64),
             blocks.active.astype(np.int64), np.ascontiguousarray(lower_inv_t),
             np.ascontiguousarray(upper), weighted_a, weighted_t)
     redo = np.zeros(count, dtype=np.bool_)
     full = count // LANES * LANES
     if full:
-        jtl = np.ascontiguousarray(jt[:full].transpose(1, 2, 0))
         _jitted_lanes(*args, jtl, MAX_MULTIPLIER, LANES, *out, redo)
     redo[full:] = True                  # the last, partial block
     idx = np.flatnonzero(redo)
     if idx.size:                        # one lane each: partial pivoting of their own
         sub = blocks.take(idx)
         (scls,) = sub.classes
-        jts = np.ascontiguousarray(jt[idx])
         again = tuple(np.empty((idx.size, *o.shape[1:])) for o in out)
         still = np.zeros(idx.size, dtype=np.bool_)
-        _jitted_lanes(np.ascontiguousarray(scls.values), np.ascontiguousarray(sub.free), jts,
-                      *args[3:], np.ascontiguousarray(jts.transpose(1, 2, 0)), MAX_MULTIPLIER,
+        _jitted_lanes(np.ascontiguousarray(scls.values), np.ascontiguousarray(sub.free),
+                      *args[2:], np.ascontiguousarray(jtl[..., idx]), MAX_MULTIPLIER,
                       1, *again, still)
         for o, a in zip(out, again, strict=True):
             o[idx] = a

@@ -711,7 +711,9 @@ class GoughStewart:
             t = lg.position + (lg.rotation * tp_l[None, :, :]).sum(axis=1)   # r + R tp
         batch, n = lg.batch, lg.position.shape[-1]
         # chunks of poses keep the temporaries in cache; the results are written in place
-        j_t = np.empty((n, 6 if task == "twist" else 3, 42))
+        # J_T is written batch last, the layout the analysis reads; the System gets the
+        # (…, m, 42) view of it
+        jt_l = np.empty((6 if task == "twist" else 3, 42, n))
         j_c: FloatArray | None = None
         chain_blocks = None
         if spin_constraints:
@@ -735,8 +737,8 @@ class GoughStewart:
                 _loops_dense(j_c[c], vals[..., :m])
             jt = _task_jacobian(task, e, lg.vectors[..., c], tips, t_c,
                                 lg.rotation[..., c] if frame == "platform" else None)
-            j_t[c] = jt.transpose(2, 0, 1)
-        j_t = j_t.reshape(*batch, j_t.shape[1], 42)
+            jt_l[..., c] = jt
+        j_t = jt_l.transpose(2, 0, 1).reshape(*batch, jt_l.shape[0], 42)
         if j_c is not None:
             j_c = j_c.reshape(*batch, 30, 42)
         off = 6 if spin_constraints else 0
