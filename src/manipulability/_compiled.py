@@ -29,6 +29,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from . import _blockelim
+
 #: numba, imported on first use of a kernel (importing it costs about 0.3 s, which
 #: every ``import manipulability`` would otherwise pay)
 numba: Any = None
@@ -63,9 +65,10 @@ def _load() -> None:
 
 
 def _lanes_kernel(vals: Any, free: Any, act: Any, colj: Any, shj: Any, actj: Any,
-                  lit: Any, up: Any, weighted_a: bool, weighted_t: bool, jtl: Any, tau: float,
-                  nl: int, jbar: Any, bound: Any, sq_p: Any, sq_a: Any, jt_scale: Any,
-                  w_out: Any, v_out: Any, redo: Any) -> None:  # pragma: no cover - compiled
+                  lit: Any, up: Any, weighted_a: bool, weighted_t: bool, pat: Any, jtl: Any,
+                  tau: float, nl: int, jbar: Any, bound: Any, sq_p: Any, sq_a: Any,
+                  jt_scale: Any, w_out: Any, v_out: Any,
+                  redo: Any) -> None:  # pragma: no cover - compiled
     """:func:`manipulability._blockelim.regular_solve` fused with the rest of the regular
     path (the weights, ``σ_max(J_T)`` and the eigen-decomposition of ``J̄_T J̄_Tᵀ``), for
     one class of chains, ``nl`` consecutive configurations at a time: every innermost
@@ -90,6 +93,8 @@ def _lanes_kernel(vals: Any, free: Any, act: Any, colj: Any, shj: Any, actj: Any
         order = np.empty(r, dtype=np.int64)
         sord = np.empty(max(s, 1), dtype=np.int64)
         work = np.empty((r, wd))
+        sym = np.empty((r, wd), dtype=np.bool_)
+        cols = np.empty(wd, dtype=np.int64)
         linv = np.empty((r, r, nl))
         uinv = np.empty((max(p, 1), max(p, 1), nl))
         vmat = np.empty((m, max(p, 1), nl))
@@ -121,61 +126,94 @@ def _lanes_kernel(vals: Any, free: Any, act: Any, colj: Any, shj: Any, actj: Any
             _pivot_order_c(work, p, order)
             for i in range(r):                 # load in that order and equilibrate
                 src = order[i]
+                for j in range(wd):            # the structure, in that order
+                    sym[i, j] = pat[src, j]
                 for lane in range(nl):
                     dl[lane] = 0.0
                 for j in range(wd):
-                    for lane in range(nl):
-                        x = vals[src, j, g, c0 + lane]
-                        mat[i, j, lane] = x
-                        dl[lane] += x * x
+                    if sym[i, j]:
+                        for lane in range(nl):
+                            x = vals[src, j, g, c0 + lane]
+                            mat[i, j, lane] = x
+                            dl[lane] += x * x
+                    else:
+                        for lane in range(nl):
+                            mat[i, j, lane] = 0.0
                 for lane in range(nl):
-                    dl[lane] = np.sqrt(dl[lane])
-                    if dl[lane] == 0.0:
-                        dl[lane] = 1.0
+                    x = np.sqrt(dl[lane])
+                    dl[lane] = 1.0 / x if x > 0.0 else 1.0
                 for j in range(wd):
-                    for lane in range(nl):
-                        x = mat[i, j, lane] / dl[lane]
-                        mat[i, j, lane] = x
-                        if j < p + s:
-                            sp[lane] += x * x
-                        else:
-                            sa[lane] += x * x
-            for j in range(p):                 # LU in the static order
+                    if sym[i, j]:
+                        for lane in range(nl):
+                            x = mat[i, j, lane] * dl[lane]
+                            mat[i, j, lane] = x
+                            if j < p + s:
+                                sp[lane] += x * x
+                            else:
+                                sa[lane] += x * x
+            # the symbolic LU (fill-in) of the structure: only its products are done
+            for j in range(p):
                 for i in range(j + 1, r):
+                    if sym[i, j]:
+                        for t in range(j + 1, wd):
+                            if sym[j, t]:
+                                sym[i, t] = True
+            for j in range(p):                 # LU in the static order
+                ncj = 0
+                for t in range(j + 1, wd):
+                    if sym[j, t]:
+                        cols[ncj] = t
+                        ncj += 1
+                for lane in range(nl):
+                    dl[lane] = 1.0 / mat[j, j, lane]
+                for i in range(j + 1, r):
+                    if not sym[i, j]:
+                        continue
                     for lane in range(nl):
-                        lij = mat[i, j, lane] / mat[j, j, lane]
+                        lij = mat[i, j, lane] * dl[lane]
                         mat[i, j, lane] = lij
                         lmax[lane] = max(lmax[lane], abs(lij))
-                    for t in range(j + 1, wd):
+                    for k in range(ncj):
+                        t = cols[k]
                         for lane in range(nl):
                             mat[i, t, lane] -= mat[i, j, lane] * mat[j, t, lane]
             for lane in range(nl):             # ‖L⁻¹‖_F
                 l2[lane] = 0.0
             for i in range(r):
-                for t in range(r):
+                for t in range(i):
                     for lane in range(nl):
-                        linv[i, t, lane] = 1.0 if i == t else 0.0
+                        linv[i, t, lane] = 0.0
                 for j in range(min(i, p)):
-                    for t in range(j + 1):
-                        for lane in range(nl):
-                            linv[i, t, lane] -= mat[i, j, lane] * linv[j, t, lane]
-                for t in range(i + 1):
+                    if sym[i, j]:
+                        for t in range(j + 1):
+                            for lane in range(nl):
+                                linv[i, t, lane] -= mat[i, j, lane] * linv[j, t, lane]
+                for t in range(i):
                     for lane in range(nl):
                         l2[lane] += linv[i, t, lane] * linv[i, t, lane]
+                for lane in range(nl):
+                    linv[i, i, lane] = 1.0
+                    l2[lane] += 1.0
             for lane in range(nl):
                 linv_max[lane] = max(linv_max[lane], np.sqrt(l2[lane]))
             if p:
-                for lane in range(nl):         # U⁻¹ and ‖U⁻¹‖_F
+                for lane in range(nl):         # U⁻¹ (upper triangular) and ‖U⁻¹‖_F
                     l2[lane] = 0.0
                 for i in range(p - 1, -1, -1):
-                    for t in range(p):
+                    for lane in range(nl):
+                        dl[lane] = 1.0 / mat[i, i, lane]
+                    for t in range(i):
+                        for lane in range(nl):
+                            uinv[i, t, lane] = 0.0
+                    for t in range(i, p):
                         for lane in range(nl):
                             uinv[i, t, lane] = 1.0 if i == t else 0.0
-                        for j in range(i + 1, p):
-                            for lane in range(nl):
-                                uinv[i, t, lane] -= mat[i, j, lane] * uinv[j, t, lane]
+                        for j in range(i + 1, t + 1):
+                            if sym[i, j]:
+                                for lane in range(nl):
+                                    uinv[i, t, lane] -= mat[i, j, lane] * uinv[j, t, lane]
                         for lane in range(nl):
-                            x = uinv[i, t, lane] / mat[i, i, lane]
+                            x = uinv[i, t, lane] * dl[lane]
                             uinv[i, t, lane] = x
                             l2[lane] += x * x
                 for lane in range(nl):
@@ -190,19 +228,23 @@ def _lanes_kernel(vals: Any, free: Any, act: Any, colj: Any, shj: Any, actj: Any
                                 vmat[qq, t, lane] += jtl[qq, col, c0 + lane] * uinv[j, t, lane]
                 for i in range(p):
                     for t in range(s):
-                        for lane in range(nl):
-                            yb2[lane] += mat[i, p + t, lane] * mat[i, p + t, lane]
+                        if sym[i, p + t]:
+                            for lane in range(nl):
+                                yb2[lane] += mat[i, p + t, lane] * mat[i, p + t, lane]
                 for qq in range(m):
                     for t in range(s):
                         for j in range(p):
-                            for lane in range(nl):
-                                acc_s[qq, t, lane] += vmat[qq, j, lane] * mat[j, p + t, lane]
+                            if sym[j, p + t]:
+                                for lane in range(nl):
+                                    acc_s[qq, t, lane] += vmat[qq, j, lane] * mat[j, p + t,
+                                                                                  lane]
                     for t in range(a):
                         col = act[g, t]
                         for j in range(p):
-                            for lane in range(nl):
-                                acc_a[qq, col, lane] += vmat[qq, j, lane] * mat[j, p + s + t,
-                                                                                 lane]
+                            if sym[j, p + s + t]:
+                                for lane in range(nl):
+                                    acc_a[qq, col, lane] += (vmat[qq, j, lane]
+                                                             * mat[j, p + s + t, lane])
             for t in range(r - p):             # the chain's rows of the Schur complement
                 for j in range(s):
                     for lane in range(nl):
@@ -245,19 +287,20 @@ def _lanes_kernel(vals: Any, free: Any, act: Any, colj: Any, shj: Any, actj: Any
                     aug[i, s + j, lane] = 1.0 if i == j else 0.0
         _permute_rows_c(aug, rhs, s, sord)
         for j in range(s):
-            for i in range(j + 1, s):
-                for lane in range(nl):
-                    lmax[lane] = max(lmax[lane], abs(aug[i, j, lane] / aug[j, j, lane]))
+            # row j's nonzeros: columns j … s − 1 and, of the identity's columns, s … s + j
             for lane in range(nl):
                 dl[lane] = 1.0 / aug[j, j, lane]
-            for t in range(2 * s):
+            for i in range(j + 1, s):
+                for lane in range(nl):
+                    lmax[lane] = max(lmax[lane], abs(aug[i, j, lane] * dl[lane]))
+            for t in range(j, s + j + 1):
                 for lane in range(nl):
                     aug[j, t, lane] *= dl[lane]
             for i in range(s):
                 if i != j:
                     for lane in range(nl):
                         dl[lane] = aug[i, j, lane]
-                    for t in range(2 * s):
+                    for t in range(j, s + j + 1):
                         for lane in range(nl):
                             aug[i, t, lane] -= dl[lane] * aug[j, t, lane]
         for lane in range(nl):
@@ -525,7 +568,7 @@ def block_regular(blocks: Any, jt: FloatArray, lower_inv_t: FloatArray, upper: F
             cls.act.astype(np.int64),
             blocks.passive[cls.cols].astype(np.int64), blocks.shared.astype(np.int64),
             blocks.active.astype(np.int64), np.ascontiguousarray(lower_inv_t),
-            np.ascontiguousarray(upper), weighted_a, weighted_t)
+            np.ascontiguousarray(upper), weighted_a, weighted_t, _blockelim._pattern(cls))
     redo = np.zeros(count, dtype=np.bool_)
     full = count // LANES * LANES
     if full:
