@@ -507,7 +507,9 @@ def check_decisions(res, one, i):
     engine's: the same rank; the same singular values, except where a fast path proved a
     full rank by bounds (``J_C``, ``J_Cp``): there the one value it reports is a lower
     bound of the smallest singular value, its scale an upper bound of ``σ_max(J_C)``, and
-    its margin at least the fast-path margin and at most the dense engine's."""
+    its margin at least the fast-path margin and at most the dense engine's; likewise
+    where the passive-internal-motion path (``J_Cp`` wide) proved ``J_Tp N(J_Cp)`` zero:
+    the one value it reports bounds the largest singular value from above."""
     fast = bool(res._engine.regular.reshape(-1)[i]) if res.batch_shape else False
     for key, dec in res.decisions.items():
         ref = one.decisions[key]
@@ -520,6 +522,14 @@ def check_decisions(res, one, i):
             assert dec.scale.reshape(-1)[i] >= ref.scale * (1 - 1e-12), key
             margin = dec.margin.reshape(-1)[i]
             assert _an.FAST_PATH_MARGIN <= margin <= ref.margin * (1 + 1e-9), key
+        elif fast and key == "unstable" and sv.size and res.shape["k"] < res.shape["n_p"]:
+            # the passive-internal-motion path proved rank 0 by a bound: the first value
+            # bounds the largest singular value (above the dense engine's round-off)
+            assert ref.rank == 0 and np.all(np.isnan(sv[1:])), key
+            assert sv[0] >= ref.singular_values[0], key
+            assert dec.scale.reshape(-1)[i] == pytest.approx(float(ref.scale), rel=1e-12), key
+            margin = dec.margin.reshape(-1)[i]
+            assert _an.FAST_PATH_MARGIN <= margin <= ref.margin, key
         else:
             np.testing.assert_allclose(sv, ref.singular_values, rtol=1e-7,
                                        atol=1e-12 * (1 + dec.scale.reshape(-1)[i]), err_msg=key)
@@ -727,7 +737,8 @@ def check_records_per_configuration(jc, jt, active, **kw):
     """Every field of every record of a batched analysis against the analyses of each
     configuration: batched fields lead with the batch shape and hold, at each index,
     exactly what the same engine gives that configuration alone (and, off the regular
-    fast path, exactly the unbatched oracle's value); single-configuration fields are
+    fast path, exactly the unbatched oracle's value; on the passive-internal-motion
+    path, the same ranks); single-configuration fields are
     absent; shared fields equal the oracle's."""
     res = mp.analyze(jc, jt, active, **kw)
     batch, nb = res.batch_shape, len(res.batch_shape)
@@ -736,6 +747,10 @@ def check_records_per_configuration(jc, jt, active, **kw):
         alone = mp.analyze(jc[idx][None], jt[idx][None], active, **kw)   # same engine path
         oracle = mp.analyze(jc[idx], jt[idx], active, **kw)              # the general engine
         regular = bool(res._engine.regular[idx])
+        # the passive-internal-motion path (J_Cp wide) chooses its internal columns on
+        # the batch's first configuration: its values are the same engine's up to that
+        # choice (compared with the dense engine by test_internal_path), its ranks exact
+        internal = regular and res.shape["k"] < res.shape["n_p"]
         for key, record in _records(res).items():
             rows = zip(_leaves(record), _leaves(_records(alone)[key]),
                        _leaves(_records(oracle)[key]), strict=True)
@@ -753,6 +768,8 @@ def check_records_per_configuration(jc, jt, active, **kw):
                     ref = _arrays(v_oracle)[name]
                     assert arr.shape[:nb] == batch, where
                     assert arr.shape[nb:] == np.shape(ref), where
+                    if internal and name != "rank":
+                        continue    # depends on the batch's choice of internal columns
                     np.testing.assert_array_equal(arr[idx], _arrays(v_alone)[name][0],
                                                   err_msg=where)
                     # off the fast path: the oracle's values; on it: the oracle's decisions

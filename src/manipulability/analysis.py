@@ -43,7 +43,7 @@ from typing import Any, TypeVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _blockelim, _compiled
+from . import _blockelim, _compiled, _internal
 from ._validation import (
     check_active,
     check_array_size,
@@ -486,7 +486,7 @@ class Analysis:
             self._blocks is not None and self._structure is self._blocks.structure) else None
         return _batched_engine(self._jc if blocks is not None else self._J_C, self._J_T,
                                self._active, self._passive, lower_inv_t, upper, self._rtol,
-                               self._structure, blocks)
+                               self._structure, blocks, detect=self._structure_arg is not None)
 
     @property
     def _jcp(self) -> _JcpFactors:
@@ -1229,7 +1229,7 @@ def _scaled_permuted(j_c: FloatArray, j_t: FloatArray, perm: NDArray[np.intp], n
 def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.intp],
                     passive: NDArray[np.intp], lower_inv_t: FloatArray, upper: FloatArray,
                     rtol: float, structure: ChainStructure | None,
-                    blocks: ChainBlocks | None = None) -> _Engine:
+                    blocks: ChainBlocks | None = None, *, detect: bool = True) -> _Engine:
     """The batched records: fast paths for *regular* configurations, the general engine
     for the others (per-configuration dispatch).
 
@@ -1246,7 +1246,12 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
       ``J_C``), each chain's passive joints eliminated by an LU of its block, then one
       system of the size of the shared columns (a Schur complement),
       :mod:`manipulability._blockelim` or its compiled twin;
-    * otherwise one batched inverse of ``J_Cp``.
+    * otherwise one batched inverse of ``J_Cp``;
+    * ``J_Cp`` wide (``k < n_p``, passive internal motions): the same machinery on the
+      square problem left when ``n_p − k`` internal columns are treated as active
+      (:mod:`manipulability._internal`, :func:`_internal_parts`), where it proves
+      ``J_Cp`` of full row rank and the internal motions invisible to the task
+      (``detect``: whether that square problem's chain structure may be detected).
 
     Configurations a fast path cannot prove regular go to the general engine, on the
     original matrices: their records are the oracle's, bit for bit.
@@ -1288,38 +1293,22 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
                                                 sub(d_p, idx), _take(jt_scale, idx), rtol, k,
                                                 n_p, (_take(w, idx), _take(v, idx)))))
     elif k == n_p and count:
-        unweighted = np.array_equal(lower_inv_t, np.eye(n_a)) and np.array_equal(upper, np.eye(m))
-        if structure is not None and n_p and unweighted:
-            jt_scale = _spectral_pair(jt2, jt2[..., :0])       # σ_max(J_T), no gathers
-        else:
-            jta = upper @ (jt2[..., active] @ lower_inv_t)
-            jtp = upper @ jt2[..., passive]
-            jt_scale = _spectral_pair(jta, jtp)
-        if structure is not None:           # (k == n_p == 0 returned above: serial)
-            # the block form: chain by chain, never the dense J_Cp (module _blockelim)
-            if blocks is None:
-                assert jc2 is not None
-                blocks = ChainBlocks.from_dense(jc2, active, passive, structure)
-            jbar0, inv_bound, sq_p, sq_a = _blockelim.regular_solve(blocks, jt2)
-            jbar = upper @ jbar0 @ lower_inv_t
-            # ‖D⁻¹ J_Ca L⁻ᵀ‖_F ≤ ‖D⁻¹ J_Ca‖_F ‖L⁻ᵀ‖₂ (equality without weights)
-            la = 1.0 if np.array_equal(lower_inv_t, np.eye(n_a)) else float(
-                np.linalg.norm(lower_inv_t, 2))
-            jc_fro = np.sqrt(sq_p + sq_a * la * la)
-            fast, d_c, d_p = _proved_regular(jbar, inv_bound, jc_fro, k, rtol)
-        else:
-            assert jc2 is not None
-            inv_d = 1.0 / row_norms(jc2)
-            jca = (jc2[..., active] * inv_d[..., None]) @ lower_inv_t
-            x, inv_fro, jc_fro = _dense_solve(jc2[..., passive] * inv_d[..., None], jca)
-            jbar = jta + jtp @ x
-            fast, d_c, d_p = _proved_regular(jbar, inv_fro, jc_fro, k, rtol)
+        jbar, inv_bound, jc_fro, jt_scale = _regular_solve(jc2, jt2, active, passive,
+                                                           lower_inv_t, upper, structure, blocks)
+        fast, d_c, d_p = _proved_regular(jbar, inv_bound, jc_fro, k, rtol)
         idx = np.flatnonzero(fast)
         if idx.size:
             sub = _take_decision
             parts.append((idx, _regular_records(_take(jbar, idx), sub(d_c, idx),
                                                 sub(d_p, idx), _take(jt_scale, idx), rtol, k,
                                                 n_p)))
+    elif 0 < k < n_p and count:
+        # J_Cp wide: passive internal motions (module _internal)
+        assert jc2 is not None
+        for idx, part in _internal_parts(jc2, jt2, active, passive, lower_inv_t, upper, rtol,
+                                         detect=detect):
+            fast[idx] = True
+            parts.append((idx, part))
     irr = np.flatnonzero(~fast)
     if irr.size or count == 0:
         perm = np.concatenate([active, passive])
@@ -1332,6 +1321,115 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
                                       row_norms(jci))
         parts.append((irr, _general_engine(jc_s, jt_s, n_a, rtol)))
     return _merge(parts, count, batch)
+
+
+def _regular_solve(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.intp],
+                   passive: NDArray[np.intp], lower_inv_t: FloatArray, upper: FloatArray,
+                   structure: ChainStructure | None, blocks: ChainBlocks | None
+                   ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """``(J̄_T, bound of ‖J̃_Cp⁻¹‖₂, ‖J̃_C‖_F, σ_max(J_T))`` of a flat batch with a
+    square ``J_Cp``, scaled (``R J̄_T L⁻ᵀ``; the bound ``inf`` or NaN where the
+    elimination broke down): chain by chain on the block form where a structure is
+    given (:mod:`manipulability._blockelim`), else one batched inverse."""
+    n_a = len(active)
+    m = jt2.shape[-2]
+    unweighted = np.array_equal(lower_inv_t, np.eye(n_a)) and np.array_equal(upper, np.eye(m))
+    if structure is not None and len(passive) and unweighted:
+        jt_scale = _spectral_pair(jt2, jt2[..., :0])       # σ_max(J_T), no gathers
+    else:
+        jta = upper @ (jt2[..., active] @ lower_inv_t)
+        jtp = upper @ jt2[..., passive]
+        jt_scale = _spectral_pair(jta, jtp)
+    if structure is not None:
+        # the block form: chain by chain, never the dense J_Cp (module _blockelim)
+        if blocks is None:
+            assert jc2 is not None
+            blocks = ChainBlocks.from_dense(jc2, active, passive, structure)
+        jbar0, inv_bound, sq_p, sq_a = _blockelim.regular_solve(blocks, jt2)
+        jbar = upper @ jbar0 @ lower_inv_t
+        # ‖D⁻¹ J_Ca L⁻ᵀ‖_F ≤ ‖D⁻¹ J_Ca‖_F ‖L⁻ᵀ‖₂ (equality without weights)
+        la = 1.0 if np.array_equal(lower_inv_t, np.eye(n_a)) else float(
+            np.linalg.norm(lower_inv_t, 2))
+        return jbar, inv_bound, np.sqrt(sq_p + sq_a * la * la), jt_scale
+    assert jc2 is not None
+    inv_d = 1.0 / row_norms(jc2)
+    jca = (jc2[..., active] * inv_d[..., None]) @ lower_inv_t
+    x, inv_fro, jc_fro = _dense_solve(jc2[..., passive] * inv_d[..., None], jca)
+    return jta + jtp @ x, inv_fro, jc_fro, jt_scale
+
+
+def _internal_parts(jc2: FloatArray, jt2: FloatArray, active: NDArray[np.intp],
+                    passive: NDArray[np.intp], lower_inv_t: FloatArray, upper: FloatArray,
+                    rtol: float, *, detect: bool, rounds: int = 3
+                    ) -> list[tuple[NDArray[np.intp], _Engine]]:
+    """The records of the configurations of a flat batch with a wide ``J_Cp``
+    (``k < n_p``) proved of full row rank with invisible internal motions
+    (:mod:`manipulability._internal`), with the flat indices they cover.
+
+    The internal columns ``C`` are chosen on the first configuration of the batch; with
+    ``C`` treated as active the passive block is square, :func:`_regular_solve` (chain
+    by chain where the square problem has a chain structure, then the dense inverse
+    for what that could not prove, then a new choice of ``C`` on the first
+    configuration left; ``rounds`` solves at most) gives ``[J̄_X | M]``
+    (``M = R J_Tp N``) and the bound of ``‖B̃⁻¹‖``, and a configuration is kept where :func:`_proved_regular`
+    proves ``B`` nonsingular and ``M`` (:func:`manipulability._internal.invisible_bound`)
+    and the ambiguity of eq. (24) are both below ``rtol · σ_max(J_T) /``
+    :data:`FAST_PATH_MARGIN`. Its records are the regular path's with the unstable
+    decision proved by ``u`` (its first singular value, the others NaN, so its margin
+    is a lower bound) and ``dim N(J_Cp) = n_p − k``."""
+    count, k, _ = jc2.shape
+    m = jt2.shape[-2]
+    n_a, n_p = len(active), len(passive)
+    d = n_p - k
+    lit = np.zeros((n_a + d, n_a + d))
+    lit[:n_a, :n_a] = lower_inv_t
+    lit[n_a:, n_a:] = np.eye(d)
+    out: list[tuple[NDArray[np.intp], _Engine]] = []
+    todo = np.arange(count)
+    choice: NDArray[np.intp] | None = None
+    structured = False
+    for r in range(rounds):
+        if not todo.size:
+            break
+        if r == 0 or not structured:
+            # a (new) choice of the internal columns, on the first configuration left
+            new = _internal.internal_columns(jc2[todo[0]][:, passive], k)
+            if new is None or (choice is not None and np.array_equal(new, choice)):
+                break
+            choice = new
+            cols = passive[choice]
+            act2 = np.concatenate([active, cols])
+            pas2 = np.setdiff1d(passive, cols)
+        jc_t, jt_t = _take(jc2, todo), _take(jt2, todo)
+        # the chain structure of the square problem first; then the dense inverse (a
+        # tighter bound of ‖B̃⁻¹‖) for what it could not prove, with the same choice
+        structure = (detect_chains(pattern_of(jc_t[..., pas2]))
+                     if detect and r == 0 and k >= MIN_CHAIN_ROWS else None)
+        structured = structure is not None
+        jbar2, inv_bound, jc_fro, jt_scale = _regular_solve(jc_t, jt_t, act2, pas2, lit, upper,
+                                                            structure, None)
+        ok, d_c, d_p = _proved_regular(jbar2, inv_bound, jc_fro, k, rtol)
+        m_hat = jbar2[..., n_a:]
+        u = _internal.invisible_bound(m_hat, jt_scale, inv_bound, k)
+        with np.errstate(invalid="ignore", over="ignore"):
+            limit = rtol * jt_scale / FAST_PATH_MARGIN
+            ambiguity = np.sqrt(_sq(m_hat, (-2, -1))) * inv_bound * jc_fro
+            ok &= (u <= limit) & (ambiguity <= limit)
+        idx = np.flatnonzero(ok)
+        if idx.size:
+            sv = np.full((idx.size, min(m, n_p)), np.nan)
+            sv[:, 0] = u[idx]
+            scale = np.array(jt_scale[idx])
+            d_u = RankDecision(_D_NAMES["d_u"], sv, scale, float(rtol), rtol * scale,
+                               np.zeros(idx.size, dtype=np.intp))
+            for a in (d_u.singular_values, d_u.scale, d_u.tol, d_u.rank):
+                a.setflags(write=False)
+            sub = _take_decision
+            rec = _regular_records(np.ascontiguousarray(jbar2[idx, :, :n_a]), sub(d_c, idx),
+                                   sub(d_p, idx), scale, rtol, k, n_p, d_u=d_u, dim_k=d)
+            out.append((todo[idx], rec))
+        todo = todo[~ok]
+    return out
 
 
 def _serial_engine(jt: FloatArray, active: NDArray[np.intp], lower_inv_t: FloatArray,
@@ -1471,13 +1569,18 @@ def _sq(a: FloatArray, axes: tuple[int, ...]) -> FloatArray:
 
 def _regular_records(jbar_s: FloatArray, d_c: RankDecision, d_p: RankDecision,
                      jt_scale: FloatArray, rtol: float, k: int, n_p: int,
-                     eig: tuple[FloatArray, FloatArray] | None = None) -> _Engine:
-    """The records of regular configurations, given ``J̄_T`` and the proved decisions."""
+                     eig: tuple[FloatArray, FloatArray] | None = None, *,
+                     d_u: RankDecision | None = None, dim_k: int = 0) -> _Engine:
+    """The records of regular configurations, given ``J̄_T`` and the proved decisions
+    (``d_u``, ``dim_k``: the proved unstable decision and ``dim N(J_Cp)`` of the
+    passive-internal-motion path; none and 0 where ``J_Cp`` is square)."""
     count, m, n_a = jbar_s.shape
     c = _JcpFactors(d_c=d_c, d_p=d_p, jbar_s=jbar_s,
                     y_m=np.broadcast_to(np.zeros((k, k)), (count, k, k)))
-    d_u = decide_rank(_D_NAMES["d_u"], np.zeros((count, min(m, n_p))), rtol, scale=jt_scale)
-    mo = _regular_motion(jbar_s, d_u, rtol, jt_scale, eig)
+    if d_u is None:
+        d_u = decide_rank(_D_NAMES["d_u"], np.zeros((count, min(m, n_p))), rtol,
+                          scale=jt_scale)
+    mo = _regular_motion(jbar_s, d_u, rtol, jt_scale, eig, dim_k=dim_k)
     p_z = min(k, n_a)
     d_z = decide_rank(_D_NAMES["d_z"], np.zeros((count, p_z)), rtol, scale=d_c.scale)
     fo = _ForceSide(uz=np.broadcast_to(np.eye(k), (count, k, k)),
@@ -1487,7 +1590,8 @@ def _regular_records(jbar_s: FloatArray, d_c: RankDecision, d_p: RankDecision,
 
 
 def _regular_motion(g: FloatArray, d_u: RankDecision, rtol: float, jt_scale: FloatArray,
-                    eig: tuple[FloatArray, FloatArray] | None = None) -> _MotionSide:
+                    eig: tuple[FloatArray, FloatArray] | None = None, *,
+                    dim_k: int = 0) -> _MotionSide:
     """The motion side of regular configurations (no unstable directions): the
     ellipsoid of ``J̄_T``, from the Gram matrix where that is accurate (see
     :data:`GRAM_MAX_COND`) and clear of the unmanipulable threshold by
@@ -1499,9 +1603,9 @@ def _regular_motion(g: FloatArray, d_u: RankDecision, rtol: float, jt_scale: Flo
     taken)."""
     count, m, n_a = g.shape
     zeros_mm = np.broadcast_to(np.zeros((m, m)), (count, m, m))
-    dim_k = np.broadcast_to(np.zeros((), dtype=np.intp), (count,))
+    dims = np.broadcast_to(np.full((), dim_k, dtype=np.intp), (count,))
     if not (0 < m <= min(n_a, GRAM_MAX_M)) or count == 0:
-        return _bounded_part(g, zeros_mm, d_u, rtol, jt_scale, dim_k)
+        return _bounded_part(g, zeros_mm, d_u, rtol, jt_scale, dims)
     w, v = _gram_eigh(g) if eig is None else eig
     s = np.sqrt(np.maximum(w, 0.0))
     floor = 100.0 * max(m, n_a) * np.finfo(float).eps
@@ -1531,7 +1635,7 @@ def _regular_motion(g: FloatArray, d_u: RankDecision, rtol: float, jt_scale: Flo
     for a in (d_m.singular_values, d_m.scale, d_m.tol, d_m.rank):
         a.setflags(write=False)
     return _MotionSide(d_u=d_u, d_m=d_m, u_inf=zeros_mm, gp=g, axes_s=axes, lengths=lengths,
-                       dim_k=dim_k)
+                       dim_k=dims)
 
 
 def _constraint_forces_per_task(jc: FloatArray, jt: FloatArray, n_a: int,
@@ -1539,7 +1643,7 @@ def _constraint_forces_per_task(jc: FloatArray, jt: FloatArray, n_a: int,
     """``(J_Cpᵀ)⁺ J_Tpᵀ``, shape (*batch, k, m): the constraint forces per task wrench
     (statics, eq. 16), computed only when statics are asked for, each configuration
     as the engine that analysed it would have: from ``J_Cp⁺`` (general engine) or by
-    an LU solve (regular fast path)."""
+    an LU solve (regular fast path, square ``J_Cp``)."""
     if engine.bases is not None:
         return _t(engine.bases.jcp_pinv) @ _t(jt[..., n_a:])
     batch = jc.shape[:-2]
@@ -1549,11 +1653,14 @@ def _constraint_forces_per_task(jc: FloatArray, jt: FloatArray, n_a: int,
     jc2 = jc.reshape(count, k, n)
     jt2 = jt.reshape(count, m, n)
     out = np.zeros((count, k, m))
-    reg = np.flatnonzero(engine.regular.reshape(count))
+    # J_Cp square: an LU solve on the regular path; wide (passive internal motions) or
+    # irregular: J_Cp⁺ as the general engine, with the rank its path decided
+    solved = engine.regular.reshape(count) & (k == n - n_a)
+    reg = np.flatnonzero(solved)
     if reg.size and n > n_a:
         jcr, jtr = jc2[reg], jt2[reg]
         out[reg] = np.linalg.solve(_t(jcr[..., n_a:]), _t(jtr[..., n_a:]))
-    irr = np.flatnonzero(~engine.regular.reshape(count))
+    irr = np.flatnonzero(~solved)
     if irr.size:
         jci, jti = jc2[irr], jt2[irr]
         up, sp, vhp = svd(jci[..., n_a:])

@@ -1,0 +1,170 @@
+"""The passive-internal-motion fast path (``J_Cp`` wide, of full row rank, its null
+space invisible to the task) against the dense reference engine.
+
+Configuration by configuration (``test_fast_paths.agree``): the same classification
+and rank counts, lengths to 1e-9 relative, the same infinite and zero axes, the same
+ellipsoid and ``J̄_T``, and statics — on the Delta robot and the octahedral truss of
+the registry at assembled configurations, and on random wide mechanisms whose
+internal motions the task does not see, with near-singular and singular samples,
+visible internal motions below, near and above the threshold, rescaled rows and
+weights.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import manipulability as mp
+from manipulability import _internal, models
+from manipulability import analysis as _an
+from test_core import SETTINGS
+from test_fast_paths import check_batch
+
+
+def _invisible(rng, k, n_p, n_a, m):
+    """(J_C, J_T) with ``J_Cp`` (k × n_p, k < n_p) of full row rank and
+    ``J_Tp = W J_Cp``: the ``n_p − k`` internal motions do not move the task."""
+    jc = rng.normal(size=(k, n_a + n_p))
+    jt = rng.normal(size=(m, n_a + n_p))
+    jt[:, n_a:] = rng.normal(size=(m, k)) @ jc[:, n_a:]
+    return jc, jt
+
+
+def _samples(rng, k, n_p, n_a, m, count=10):
+    """A batch mixing every kind of configuration the path must prove or refuse."""
+    jc = np.empty((count, k, n_a + n_p))
+    jt = np.empty((count, m, n_a + n_p))
+    for i in range(count):
+        jc[i], jt[i] = _invisible(rng, k, n_p, n_a, m)
+    null = [np.linalg.svd(jc[i, :, n_a:])[2][k:].T for i in range(count)]
+    # J_Cp badly conditioned (κ 1e2: proved; κ 1e7: the round-off bound is too large to
+    # prove invisibility, so the dense engine), and rank-deficient
+    for i, cond in ((1, 1e-2), (count - 1, 1e-7)):
+        u, s, vh = np.linalg.svd(jc[i, :, n_a:], full_matrices=False)
+        s[-1] = cond * s[0]
+        jc[i, :, n_a:] = (u * s) @ vh
+        jt[i, :, n_a:] = rng.normal(size=(m, k)) @ jc[i, :, n_a:]
+    if k >= 2:
+        jc[2, -1] = jc[2, 0] * 3.0                    # a redundant constraint (hyperstatic)
+    # internal motions the task sees: far below, near and above the threshold
+    for i, size in ((3, 1e-13), (4, 1e-10), (5, 3e-9), (6, 1e-3)):
+        jt[i, :, n_a:] += size * rng.normal(size=(m, 1)) @ null[i][:, :1].T
+    # rows in wildly different units
+    jc[7] *= 10.0 ** rng.uniform(-6, 6, size=(k, 1))
+    return jc, jt
+
+
+@pytest.mark.parametrize("name", ["delta", "octahedral-truss"])
+def test_registry_models_with_spinning_rods_take_the_path(name):
+    problem = models.get(name)
+    mech = problem.mechanism
+    q0 = np.asarray(problem.q)
+    act = mech.active_mask
+    rng = np.random.default_rng(3)
+    av = q0[act] + 0.02 * rng.standard_normal((6, int(act.sum())))
+    asm = mech.assemble(q0, active_values=av)
+    assert np.all(asm.converged)
+    system = mech.jacobians(np.asarray(asm.q))
+    jc, jt = np.array(system.J_C), np.array(system.J_T)
+    k, n = jc.shape[-2:]
+    assert k < n - int(act.sum())                     # J_Cp is wide: the rods spin
+    res = check_batch(jc, jt, system.active)
+    assert res._engine.regular.all()
+    assert np.all(res.n_passive_internal == n - int(act.sum()) - k)
+    # through the System (its own read-only arrays), rows rescaled, and weighted
+    assert system.analyze()._engine.regular.all()
+    scaled = jc * 10.0 ** rng.uniform(-6, 6, size=(1, k, 1))
+    assert check_batch(scaled, jt, system.active)._engine.regular.all()
+    m, n_a = jt.shape[-2], int(act.sum())
+    check_batch(jc, jt, system.active, active_weight=rng.uniform(0.5, 2.0, n_a),
+                task_weight=rng.uniform(0.5, 2.0, m))
+
+
+@pytest.mark.parametrize(("k", "n_p", "n_a", "m"),
+                         [(3, 5, 2, 2), (8, 11, 3, 3), (9, 12, 3, 6), (1, 3, 2, 1)])
+@pytest.mark.parametrize("weighted", [False, True])
+def test_mixed_batch_agrees_and_refuses_what_it_cannot_prove(k, n_p, n_a, m, weighted):
+    rng = np.random.default_rng(k * 100 + n_p)
+    jc, jt = _samples(rng, k, n_p, n_a, m)
+    kw = ({"active_weight": rng.uniform(0.5, 2.0, n_a), "task_weight": rng.uniform(0.5, 2, m)}
+          if weighted else {})
+    res = check_batch(jc, jt, np.arange(n_a), **kw)
+    fast = res._engine.regular
+    # proved: the plain ones, the moderately conditioned one, the rescaled rows, and a
+    # visible motion 1e-13 relative; refused: rank-deficient, near or above the
+    # threshold, and κ 1e7
+    for i in (0, 1, 3, 7, 8):
+        assert fast[i], i
+    for i in ((2,) if k >= 2 else ()) + (5, 6, 9):
+        assert not fast[i], i
+    assert res.n_unstable[6] >= 1 and res.n_unstable[0] == 0
+    # statics: the constraint forces and torques are the dense engine's
+    f = rng.normal(size=m)
+    st_b = res.statics(f)
+    for i in range(jc.shape[0]):
+        st_1 = mp.analyze(jc[i], jt[i], np.arange(n_a), **kw).statics(f)
+        np.testing.assert_allclose(st_b.tau[i], st_1.tau, rtol=1e-7,
+                                   atol=1e-9 * (1 + np.abs(st_1.tau).max()))
+        np.testing.assert_allclose(st_b.f_C[i], st_1.f_C, rtol=1e-7,
+                                   atol=1e-9 * (1 + np.abs(st_1.f_C).max()))
+
+
+@st.composite
+def wide_invisible(draw):
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    k = draw(st.integers(1, 9))
+    n_p = k + draw(st.integers(1, 4))
+    n_a = draw(st.integers(1, 4))
+    m = draw(st.integers(1, 6))
+    return _samples(rng, k, n_p, n_a, m, count=draw(st.integers(8, 10))), n_a
+
+
+@SETTINGS
+@given(wide_invisible())
+def test_random_wide_mechanisms_agree_with_the_dense_engine(sample):
+    (jc, jt), n_a = sample
+    res = check_batch(jc, jt, np.arange(n_a))
+    assert res._engine.regular[0]
+
+
+def test_the_proved_unstable_decision_reports_its_bound():
+    rng = np.random.default_rng(7)
+    jc, jt = _invisible(rng, 6, 9, 3, 3)
+    res = mp.analyze(np.stack([jc, jc]), np.stack([jt, jt]), [0, 1, 2])
+    assert res._engine.regular.all()
+    d = res.decisions["unstable"]
+    assert np.all(np.isnan(d.singular_values[:, 1:])) and np.all(d.rank == 0)
+    assert np.all(d.margin >= _an.FAST_PATH_MARGIN)
+    one = mp.analyze(jc, jt, [0, 1, 2]).decisions["unstable"]
+    assert np.all(d.singular_values[:, 0] >= one.singular_values[0])
+    assert np.all(d.margin <= one.margin)
+    np.testing.assert_array_equal(res.n_passive_internal, [3, 3])
+
+
+def test_internal_columns_leave_a_nonsingular_block():
+    rng = np.random.default_rng(2)
+    jcp = rng.normal(size=(5, 8))
+    jcp[:, 7] = 0.0                                   # never an internal column: not in N
+    jcp[:, 6] = 0.0
+    cols = _internal.internal_columns(jcp, 5)
+    assert cols is not None and len(cols) == 3
+    rest = np.setdiff1d(np.arange(8), cols)
+    assert np.linalg.cond(jcp[:, rest]) < 1e3
+    assert {6, 7} <= set(cols.tolist())
+    bad = jcp.copy()
+    bad[0, 0] = np.nan
+    assert _internal.internal_columns(bad, 5) is None
+
+
+@pytest.mark.parametrize("batch", [(10,), (5, 2)])
+def test_record_fields_match_per_configuration(batch):
+    from test_core import check_records_per_configuration
+
+    rng = np.random.default_rng(11)
+    jc, jt = _samples(rng, 4, 6, 2, 2)
+    res = check_records_per_configuration(jc.reshape(*batch, *jc.shape[1:]),
+                                          jt.reshape(*batch, *jt.shape[1:]), np.arange(2))
+    assert res._engine.regular.any() and not res._engine.regular.all()
