@@ -266,6 +266,12 @@ class CompiledMechanism:
         return [(bool(np.array_equal(o, eye)), bool(np.array_equal(c, eye)))
                 for o, c in zip(self.joint_origin, self.joint_child_origin_inv, strict=True)]
 
+    @functools.cached_property
+    def _pure_rotation(self) -> list[bool]:
+        """Per joint: whether its motion subspace is the constant ``[I; 0]`` (spherical),
+        so that its world columns are the joint frame's axes without a product."""
+        return [int(t) == JOINT_CODES["spherical"] for t in self.joint_type]
+
     @property
     def n_residual(self) -> int:
         """Rows of the spatial closure residual: loops' ``6 − dof``, then 6 per contact."""
@@ -306,8 +312,13 @@ class CompiledMechanism:
             c0, dof = int(self.joint_col[k]), int(self.joint_dof[k])
             rm, pm, s_loc = self._motion(k, q[:, c0:c0 + dof])
             if dof:
-                w = r_j @ s_loc[..., :3, :]
-                v = r_j @ s_loc[..., 3:, :] + skew(p_j, check=False) @ w
+                pure = self._pure_rotation[k]
+                if pure:   # S = [I; 0] (spherical): no products with constants
+                    w = r_j
+                    v = skew(p_j, check=False) @ w
+                else:
+                    w = r_j @ s_loc[..., :3, :]
+                    v = r_j @ s_loc[..., 3:, :] + skew(p_j, check=False) @ w
                 s_world[:, :3, c0:c0 + dof] = w
                 s_world[:, 3:, c0:c0 + dof] = v
             # T_child = T_joint M(q) inv(child_origin)
@@ -357,14 +368,21 @@ class CompiledMechanism:
         for i in range(len(self.loop_names)):
             ra, pa = self._frame(kin, int(self.loop_parent[i]), self.loop_origin[i])
             rb, pb = self._frame(kin, int(self.loop_child[i]), self.loop_child_origin[i])
-            r, w = self._cut_rows(i, ra, pa, rb, pb)
             sl = slice(int(self.loop_rows[i]), int(self.loop_rows[i + 1]))
+            rat = np.swapaxes(ra, -1, -2)
+            if int(self.loop_type[i]) == JOINT_CODES["spherical"] and not (jc and self.planar):
+                # a spherical cut joint: the residual is the offset of the two points in
+                # fa's axes and W = [0 | I], so the rows are Raᵀ [−skew(pb) | I]
+                r_all[:, sl] = (rat @ (pb - pa)[..., None])[..., 0]
+                wp = np.concatenate([-(rat @ skew(pb, check=False)), rat], axis=-1)
+                self._apply(wp, kin.S, self.loop_sign[i], out=d_all[:, sl])
+                continue
+            r, w = self._cut_rows(i, ra, pa, rb, pb)
             if r.shape[1] == 0:
                 continue
             r_all[:, sl] = r
             # W in world axes, and the shift of the relative twist to fb's origin:
             # rows [W_ω Raᵀ − W_v Raᵀ skew(pb), W_v Raᵀ] applied to S * sign
-            rat = np.swapaxes(ra, -1, -2)
             w_ang = w[:, :, :3] @ rat
             w_lin = w[:, :, 3:] @ rat
             wp = np.concatenate([w_ang - w_lin @ skew(pb, check=False), w_lin], axis=-1)
@@ -423,7 +441,11 @@ class CompiledMechanism:
         """``wp @ (S * sign)``, computed as ``(wp @ S) * sign`` (the column mask after
         the small product: cheaper than gathering the non-zero columns), into ``out``
         when given."""
-        return np.multiply(wp @ s_world, sign, out=out)
+        if out is None:
+            return np.multiply(wp @ s_world, sign)
+        np.matmul(wp, s_world, out=out)
+        out *= sign
+        return out
 
     def _planar_rows(self, w_world: FloatArray, kin: Kinematics, pb: FloatArray, i: int,
                      k: int) -> FloatArray:
