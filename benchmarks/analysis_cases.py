@@ -508,8 +508,8 @@ def general_builder_cases(n: int, repeat: int, rng: np.random.Generator,
                     "≤ 3x", us_g / us_c <= 3,
                     f"no dedicated Delta builder in the library: baseline the classical "
                     f"J_x⁻¹ J_θ + SVD, vectorised ({us_c:.2f} µs/conf, same lengths and flags); "
-                    f"general (24 rates, {share} fast path: J_Cp {k}x{n_p} is not square, the rods "
-                    f"spin) "
+                    f"general (24 rates, {share} on the passive-internal-motion fast path: J_Cp "
+                    f"{k}x{n_p}, the rods spin) "
                     f"{us_g:.1f} µs/conf"))
     return rows
 
