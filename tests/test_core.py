@@ -768,10 +768,18 @@ def check_records_per_configuration(jc, jt, active, **kw):
                     ref = _arrays(v_oracle)[name]
                     assert arr.shape[:nb] == batch, where
                     assert arr.shape[nb:] == np.shape(ref), where
-                    if internal and name != "rank":
-                        continue    # depends on the batch's choice of internal columns
-                    np.testing.assert_array_equal(arr[idx], _arrays(v_alone)[name][0],
-                                                  err_msg=where)
+                    decision = any(part.startswith("d_") for part in path.split("."))
+                    if internal and decision and name != "rank":
+                        # proved by bounds that depend on the batch's choice of internal
+                        # columns (check_decisions holds them against the dense engine)
+                        assert np.shape(arr[idx]) == np.shape(_arrays(v_alone)[name][0])
+                    elif internal and name != "rank":
+                        # the batch's choice of internal columns moves the last bits
+                        np.testing.assert_allclose(arr[idx], _arrays(v_alone)[name][0],
+                                                   rtol=1e-9, atol=1e-12, err_msg=where)
+                    else:
+                        np.testing.assert_array_equal(arr[idx], _arrays(v_alone)[name][0],
+                                                      err_msg=where)
                     # off the fast path: the oracle's values; on it: the oracle's decisions
                     if not regular or name == "rank":
                         np.testing.assert_array_equal(arr[idx], ref, err_msg=where)
