@@ -205,3 +205,17 @@ def test_zero_length_leg_in_a_batch_names_the_pose() -> None:
     pos[1, 2] = g.base_anchors[3] - g.platform_anchors[3]
     with pytest.raises(InputError, match=r"leg 3 length .* at batch index \(1, 2\)"):
         g.constrained_jacobians(pos, np.eye(3))
+
+
+def test_the_declared_block_pattern_covers_every_nonzero():
+    """The builder declares where its blocks may be nonzero (the elimination skips the
+    rest without scanning the values): no value outside it, on any platform or pose."""
+    rng = np.random.default_rng(11)
+    for g in _platforms():
+        pos, rot = _poses(rng, g, (300,))
+        (cls,) = g.constrained_jacobians(pos, rot).blocks.classes
+        assert cls.pattern is not None and cls.pattern.shape == cls.values.shape[:2]
+        outside = cls.values[~cls.pattern]
+        assert outside.size and not np.any(outside)
+        # and it is tight: each declared entry is nonzero somewhere
+        assert np.all(np.any(cls.values != 0, axis=(2, 3))[cls.pattern])

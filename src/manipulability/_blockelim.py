@@ -106,7 +106,11 @@ _PATTERNS: weakref.WeakKeyDictionary[BlockClass, NDArray[np.bool_]] = weakref.We
 
 
 def _pattern(c: BlockClass) -> NDArray[np.bool_]:
-    """The entries of ``[P | B | A]`` nonzero in some chain and configuration."""
+    """The entries of ``[P | B | A]`` nonzero in some chain and configuration: the
+    builder's :attr:`BlockClass.pattern` where it gave one, else found once from the
+    values."""
+    if c.pattern is not None:
+        return c.pattern
     pat = _PATTERNS.get(c)
     if pat is None:
         r, w = c.values.shape[:2]

@@ -1494,8 +1494,8 @@ def _proved_regular(jbar: FloatArray, inv_fro: FloatArray, jc_fro: FloatArray, k
         fast = (np.isfinite(inv_fro) & np.all(np.isfinite(jbar), axis=(-2, -1))
                 & (lower > FAST_PATH_MARGIN * rtol * jc_fro) & (lower > 0))
     d_c = _certified_full_rank(_D_NAMES["d_c"], k, lower, jc_fro, rtol)
-    d_p = _certified_full_rank(_D_NAMES["d_p"], k, lower, jc_fro, rtol)
-    return fast, d_c, d_p
+    # the same proved values (read-only arrays, shared)
+    return fast, d_c, dataclasses.replace(d_c, name=_D_NAMES["d_p"])
 
 
 def _take(a: Any, idx: NDArray[np.intp]) -> Any:

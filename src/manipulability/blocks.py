@@ -46,12 +46,16 @@ class BlockClass:
     ``rows`` (G, r): their rows of ``J_C``; ``cols`` (G, p): their private passive
     columns (indices into the passive joints); ``act`` (G, a): the active columns
     their rows touch (indices into the active joints, in the analysis' order);
-    ``values`` (r, p + s + a, G, count): ``[P | B | A]`` of each chain."""
+    ``values`` (r, p + s + a, G, count): ``[P | B | A]`` of each chain; ``pattern``
+    (r, p + s + a), optional: a builder's promise of where ``values`` may be nonzero
+    (in every chain and configuration), so that the elimination skips the structural
+    zeros without scanning the values for them (found from the values when absent)."""
 
     rows: IntArray
     cols: IntArray
     act: IntArray
     values: FloatArray
+    pattern: NDArray[np.bool_] | None = None
 
     @property
     def p(self) -> int:
@@ -143,5 +147,6 @@ class ChainBlocks:
             structure=self.structure, shape=self.shape, active=self.active,
             passive=self.passive,
             classes=tuple(BlockClass(rows=c.rows, cols=c.cols, act=c.act,
-                                     values=c.values[..., idx]) for c in self.classes),
+                                     values=c.values[..., idx], pattern=c.pattern)
+                          for c in self.classes),
             free=self.free[..., idx], batch_shape=(len(idx),))

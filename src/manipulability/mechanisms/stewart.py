@@ -942,13 +942,28 @@ def _closure_blocks(vals: FloatArray, free: FloatArray, lever: FloatArray, to_ba
     free[0, 0:3] = e[:, 0]                               # e_0ᵀ ω_0 = 0
 
 
+def _written_pattern() -> NDArray[np.bool_]:
+    """The entries :func:`_closure_blocks` writes (the others stay zero): its blocks for
+    unit levers and directions, where no written entry vanishes."""
+    vals, free = np.zeros((7, 14, 5, 1)), np.zeros((1, 12, 1))
+    one = np.ones((3, 6, 1))
+    _closure_blocks(vals, free, one, one, one)
+    pat = np.any(vals != 0, axis=(2, 3))
+    pat.setflags(write=False)
+    return pat
+
+
 def _paper_blocks(vals: FloatArray, free: FloatArray, batch: tuple[int, ...]) -> ChainBlocks:
     """The :class:`~manipulability.blocks.ChainBlocks` of :func:`_closure_blocks`."""
     return ChainBlocks(structure=_PAPER_STRUCTURE, shape=(36, 42), active=np.arange(6),
                        passive=np.arange(6, 42),
                        classes=(BlockClass(rows=_PAPER_ROWS, cols=_PAPER_COLS,
-                                           act=_PAPER_ACT, values=vals),),
+                                           act=_PAPER_ACT, values=vals,
+                                           pattern=_PAPER_PATTERN),),
                        free=free, batch_shape=tuple(batch))
+
+
+_PAPER_PATTERN = _written_pattern()
 
 
 def _loops_dense(out: FloatArray, vals: FloatArray) -> None:
