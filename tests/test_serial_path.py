@@ -82,6 +82,34 @@ def test_numpy_gram_eigh_matches_lapack() -> None:
         check_eigh(g, *_an._gram_eigh(g))
 
 
+def test_batch_last_jacobi_matches_lapack(monkeypatch) -> None:
+    """The numpy path's Jacobi solver for m ≤ 3, batch last (strided or contiguous):
+    repeated, zero and widely scaled eigenvalues; eigenvalues only; and the LAPACK
+    fallback for matrices it has not finished."""
+    from manipulability import linalg
+
+    rng = np.random.default_rng(2)
+    cases = [g for g in gram_cases(rng) if g.shape[1] <= 3]
+    q, _ = np.linalg.qr(rng.normal(size=(30, 3, 3)))
+    for s in ([2.0, 2.0, 1.0], [1.0] * 3, [1.0, 1e-9, 0.0], [0.0] * 3):
+        cases.append(q * np.asarray(s))
+    cases.append(np.concatenate([rng.normal(size=(5000, 3, 6)),
+                                 rng.normal(size=(5000, 3, 6)) * 1e-200]))
+    for g in cases:
+        gl = np.ascontiguousarray(g.transpose(1, 2, 0))
+        for layout in (gl, g.transpose(1, 2, 0)):
+            w, v = linalg.gram_eigh_batch_last(layout)
+            check_eigh(g, w.T, v.transpose(2, 0, 1))
+            w2, none = linalg.gram_eigh_batch_last(layout, vectors=False)
+            assert none is None
+            norm = np.maximum(np.abs(w).max(axis=0), np.finfo(float).tiny)
+            np.testing.assert_array_less(np.abs(w2 - w).max(axis=0), 8 * 3 * EPS * norm)
+    monkeypatch.setattr(linalg, "_EIG_SWEEPS", 1)       # none converges: all by LAPACK
+    g = rng.normal(size=(50, 3, 5))
+    w, v = linalg.gram_eigh_batch_last(g.transpose(1, 2, 0))
+    check_eigh(g, w.T, v.transpose(2, 0, 1))
+
+
 def test_compiled_gram_eigh_matches_lapack(monkeypatch) -> None:
     """The compiled Jacobi kernel: repeated and zero eigenvalues, the zero matrix,
     graded rows and entries near the overflow and underflow limits."""

@@ -62,6 +62,7 @@ from .linalg import (
     RankDecision,
     column_mask,
     decide_rank,
+    gram_eigh_batch_last,
     masked_pinv,
     orth,
     svd,
@@ -1186,6 +1187,10 @@ FAST_PATH_MARGIN = 100.0
 #: relative accuracy of about ``m ε κ²`` (≤ 1e-10 here); elsewhere ``J̄``'s SVD.
 GRAM_MAX_COND = 300.0
 GRAM_MAX_M = 6
+#: Gram matrices up to this size are decomposed by the batch-last Jacobi solver
+#: (:func:`manipulability.linalg.gram_eigh_batch_last`) on the numpy path, larger ones
+#: by one batched LAPACK call (``docs/theory.md``, "The serial path")
+JACOBI_MAX_M = 3
 
 
 def row_norms(j_c: FloatArray) -> FloatArray:
@@ -1300,8 +1305,10 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
             if blocks is None:
                 assert jc2 is not None
                 blocks = ChainBlocks.from_dense(jc2, active, passive, structure)
-            jbar0, inv_bound, sq_p, sq_a = _blockelim.regular_solve(blocks, jt2)
-            jbar = upper @ jbar0 @ lower_inv_t
+            jbar, inv_bound, sq_p, sq_a = _blockelim.regular_solve(blocks, jt2)
+            if not unweighted:      # (configurations it could not eliminate: not finite)
+                with np.errstate(invalid="ignore", over="ignore"):
+                    jbar = upper @ jbar @ lower_inv_t
             # ‖D⁻¹ J_Ca L⁻ᵀ‖_F ≤ ‖D⁻¹ J_Ca‖_F ‖L⁻ᵀ‖₂ (equality without weights)
             la = 1.0 if np.array_equal(lower_inv_t, np.eye(n_a)) else float(
                 np.linalg.norm(lower_inv_t, 2))
@@ -1366,6 +1373,10 @@ def _gram_eigh(g: FloatArray) -> tuple[FloatArray, FloatArray]:
     Both are backward stable: eigenvalue errors of order ``ε ‖g‖²``."""
     if _compiled.enabled():
         return _compiled.gram_eigh(g)
+    if g.shape[-2] <= JACOBI_MAX_M:
+        w, v = gram_eigh_batch_last(g.transpose(1, 2, 0))
+        assert v is not None
+        return w.T, v.transpose(2, 0, 1)
     w, v = np.linalg.eigh(g @ _t(g))
     return np.ascontiguousarray(w[..., ::-1]), np.ascontiguousarray(v[..., ::-1])
 
@@ -1437,6 +1448,10 @@ def _spectral_pair(a: FloatArray, b: FloatArray) -> FloatArray:
         return np.zeros(a.shape[:-2])
     if m > GRAM_MAX_M:
         return _spectral(np.concatenate([a, b], axis=-1))
+    if m <= JACOBI_MAX_M and not _compiled.enabled():
+        ab = a if b.shape[-1] == 0 else np.concatenate([a, b], axis=-1)
+        return np.sqrt(np.maximum(gram_eigh_batch_last(ab.transpose(1, 2, 0),
+                                                       vectors=False)[0][0], 0.0))
     gram = a @ _t(a) + b @ _t(b)
     return np.sqrt(np.maximum(np.linalg.eigvalsh(gram)[..., -1], 0.0))
 

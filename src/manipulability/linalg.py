@@ -247,3 +247,135 @@ def orth(a: FloatArray, *, rtol: float = DEFAULT_RTOL, scale: float | None = Non
     u, s, _ = svd(a)
     dec = decide_rank("rank", s, rtol, None if scale is None else np.asarray(scale))
     return np.ascontiguousarray(u[:, : int(dec.rank)])
+
+
+#: configurations per block of :func:`gram_eigh_batch_last`: the block's matrices stay
+#: in the cache through all the sweeps
+_EIG_BLOCK = 4096
+#: Jacobi sweeps of :func:`gram_eigh_batch_last` before a block's unconverged
+#: matrices go to LAPACK (a 3 × 3 matrix takes three to five)
+_EIG_SWEEPS = 12
+#: the sweeps before the first convergence test (a 3 × 3 matrix needs three or more)
+_EIG_FIRST_CHECK = 3
+#: a matrix, scaled by a power of two so that its largest entry lies in [0.5, 1), has
+#: converged when no off-diagonal entry exceeds this: its eigenvalues are then exact
+#: to well below one unit in the last place of the largest (Weyl)
+_EIG_OFF_TOL = 1e-18
+
+
+def gram_eigh_batch_last(g: FloatArray, *, vectors: bool = True
+                         ) -> tuple[FloatArray, FloatArray | None]:
+    """Eigenvalues (descending) and eigenvectors of the Gram matrices ``g gᵀ`` of a
+    stack stored batch last, for small ``m`` (the numpy path uses it for ``m ≤ 3``).
+
+    Parameters
+    ----------
+    g : ndarray, shape (m, n, count)
+        The matrices, the batch as the last axis (contiguous there for speed).
+    vectors : bool
+        Whether to compute the eigenvectors.
+
+    Returns
+    -------
+    w : ndarray, shape (m, count)
+        Eigenvalues, descending.
+    v : ndarray, shape (m, m, count), or None
+        Orthonormal eigenvectors, as columns (``v[:, i, c]`` belongs to ``w[i, c]``).
+
+    Notes
+    -----
+    Cyclic Jacobi rotations, every rotation one vector operation over a block of
+    :data:`_EIG_BLOCK` configurations (a LAPACK call per 3 × 3 matrix costs more
+    than the whole decomposition). Each Gram matrix is first scaled by a power of
+    two (exact) so that its largest entry lies in [0.5, 1); the sweeps stop when no
+    off-diagonal entry exceeds :data:`_EIG_OFF_TOL`. Jacobi's rotations are
+    orthogonal, so this is backward stable like LAPACK's ``syevd`` (eigenvalue
+    errors of a few units in the last place of the largest; eigenvectors orthonormal
+    to a few ε). The rotations are those of the compiled kernel
+    (:func:`manipulability._compiled.gram_eigh`). Any matrix that has not converged
+    after :data:`_EIG_SWEEPS` sweeps, or is not finite, is decomposed by LAPACK.
+    """
+    m, _, count = g.shape
+    w = np.empty((m, count))
+    v = np.empty((m, m, count)) if vectors else None
+    pairs = [(p, q) for p in range(m - 1) for q in range(p + 1, m)]
+    for s0 in range(0, count, _EIG_BLOCK):
+        sl = slice(s0, min(count, s0 + _EIG_BLOCK))
+        gb = g[..., sl]
+        a = np.einsum("ikc,jkc->ijc", gb, gb)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            big = np.max(np.abs(a), axis=(0, 1))
+            _, ex = np.frexp(big)
+            a *= np.ldexp(1.0, -ex)
+            vb = None
+            if vectors:
+                vb = np.zeros((m, m, a.shape[-1]))
+                for i in range(m):
+                    vb[i, i] = 1.0
+            ok = _jacobi_sweeps(a, vb, pairs)
+            wb = np.ldexp(np.einsum("iic->ic", a), ex)
+        order = np.argsort(-wb, axis=0)
+        w[:, sl] = np.take_along_axis(wb, order, axis=0)
+        if v is not None and vb is not None:
+            v[:, :, sl] = np.take_along_axis(vb, order[None], axis=1)
+        bad = np.flatnonzero(~ok)
+        if bad.size:                # LAPACK for the matrices Jacobi did not finish
+            gram = np.einsum("ikc,jkc->cij", gb[..., bad], gb[..., bad])
+            if v is not None:
+                wl, vl = np.linalg.eigh(gram)
+                v[:, :, s0 + bad] = vl[..., ::-1].transpose(1, 2, 0)
+            else:
+                wl = np.linalg.eigvalsh(gram)
+            w[:, s0 + bad] = wl[..., ::-1].T
+    return w, v
+
+
+def _jacobi_sweeps(a: FloatArray, v: FloatArray | None,
+                   pairs: list[tuple[int, int]]) -> NDArray[np.bool_]:
+    """Cyclic Jacobi sweeps on symmetric matrices ``a`` (m, m, c), batch last, scaled
+    to entries of order one; their upper triangles are read and overwritten (the
+    eigenvalues end on the diagonal) and the rotations accumulate into ``v`` (set by
+    the caller, the identity for the eigenvectors). Returns which matrices converged
+    (every off-diagonal entry at most :data:`_EIG_OFF_TOL`)."""
+    m = a.shape[0]
+    for sweep in range(_EIG_SWEEPS):
+        if sweep >= _EIG_FIRST_CHECK and not np.any(_off_diagonal(a, pairs) > _EIG_OFF_TOL):
+            break
+        for p, q in pairs:
+            app, aqq, apq = a[p, p], a[q, q], a[p, q]
+            h = aqq - app
+            two = 2.0 * apq
+            den = h + np.copysign(np.hypot(h, two), h)
+            den[den == 0] = 1.0                 # h = apq = 0: no rotation (t = 0)
+            t = two / den
+            c = 1.0 / np.sqrt(1.0 + t * t)
+            s = t * c
+            tp = t * apq
+            app -= tp
+            aqq += tp
+            apq[...] = 0.0
+            for r in range(m):                  # the upper triangle only
+                if r in (p, q):
+                    continue
+                x = a[min(r, p), max(r, p)]
+                y = a[min(r, q), max(r, q)]
+                x_new = c * x - s * y
+                y *= c
+                y += s * x
+                x[...] = x_new
+            if v is not None:
+                x = v[:, p]
+                y = v[:, q]
+                x_new = c * x - s * y
+                y *= c
+                y += s * x
+                x[...] = x_new
+    return ((_off_diagonal(a, pairs) <= _EIG_OFF_TOL)
+            & np.all(np.isfinite(np.einsum("iic->ic", a)), axis=0))
+
+
+def _off_diagonal(a: FloatArray, pairs: list[tuple[int, int]]) -> FloatArray:
+    """The largest off-diagonal magnitude of each matrix of ``a`` (m, m, c)."""
+    if not pairs:
+        return np.zeros(a.shape[-1])
+    return np.max(np.abs(np.stack([a[p, q] for p, q in pairs])), axis=0)
