@@ -111,9 +111,9 @@ def test_a_failed_static_pivot_order_is_refactorised_with_partial_pivoting(monke
     calls = []
     real = _blockelim._chunk
 
-    def spy(blocks, jt, sl, pivot, orders):
+    def spy(blocks, jt, sl, pivot, orders, *rest):
         calls.append((pivot, blocks.count))
-        return real(blocks, jt, sl, pivot, orders)
+        return real(blocks, jt, sl, pivot, orders, *rest)
 
     monkeypatch.setattr(_blockelim, "_chunk", spy)
     res = mp.analyze(jc, s.J_T, s.active_indices)

@@ -15,18 +15,33 @@ by chain, without forming — or reading — the dense matrices:
    where one does not is factorised again with partial pivoting of its own.
    Then the top rows ``U x_g + Y_B x_s + Y_A θ̇_a = 0`` give the chain's
    joints, the bottom rows ``Z_B x_s + Z_A θ̇_a = 0`` (and the free rows) form the
-   square Schur complement ``S x_s = −M θ̇_a`` on the shared columns, inverted by
-   Gauss–Jordan with partial pivoting;
-3. the task side by the adjoint: ``V_g = J_Tg U_g⁻¹`` and
-   ``J̄_T = J_Ta + (J_Ts − Σ V_g Y_B) x_s − Σ V_g Y_A``, so the chains' joint
-   rates are never formed.
+   square Schur complement ``S x_s = −M θ̇_a`` on the shared columns;
+3. the task side by the adjoint, so that the chains' joint rates are never
+   formed: the task rows ``[J_Tg | 0 | 0]`` ride along below the chain's rows as
+   rows that are eliminated but never pivot, and end as ``[0 | −V_g Y_B | −V_g Y_A]``
+   with ``V_g = J_Tg U_g⁻¹``. Summed over the chains they give the task rows
+   ``[T_s | T_a] = [J_Ts − Σ V_g Y_B | J_Ta − Σ V_g Y_A]`` of the bordered system
+   ``[[S, M], [T_s, T_a]]``, whose Schur complement is ``J̄_T = T_a − T_s S⁻¹ M``:
+   the LU of ``S`` (the same pivoting rule) with the task rows riding along again
+   leaves ``J̄_T`` in them, and ``S⁻¹`` follows from ``[S | I]`` by back
+   substitution.
+
+Each step of an elimination is one rectangular update ``rows −= multipliers ·
+pivot row`` over the chunk: with one static order per class it covers only the
+structural nonzeros of the class's blocks over the whole batch (fill-in
+included, :func:`_plan`); the rows and columns it takes in beyond them hold exact
+zeros in the multipliers or the pivot row and are left as they are.
 
 The bound: ``J_Cp = Πᵀ L T`` with ``L = diag(L_g, I)`` and ``T = [[U, Y_B], [0, S]]``
 (block upper triangular), hence ``‖J_Cp⁻¹‖₂ ≤ ‖L⁻¹‖₂ ‖T⁻¹‖₂ ≤ max_g ‖L_g⁻¹‖_F ·
 (ρ_U + ρ_S + ρ_U ‖Y_B‖_F ρ_S)`` with ``ρ_U = max_g ‖U_g⁻¹‖_F`` and
-``ρ_S = ‖S⁻¹‖_F`` (``T⁻¹ = [[U⁻¹, −U⁻¹ Y_B S⁻¹], [0, S⁻¹]]``). It is looser than
-``‖J_Cp⁻¹‖`` by a modest factor; it decides only which configurations the fast
-path may answer (the rest go to the dense engine), never a result.
+``ρ_S = ‖S⁻¹‖_F`` (``T⁻¹ = [[U⁻¹, −U⁻¹ Y_B S⁻¹], [0, S⁻¹]]``). ``L_g⁻¹`` and
+``U_g⁻¹`` are computed explicitly (``L_g⁻¹`` by the elimination's row operations
+on the identity: its rows above the first row with a multiplier, and its columns
+right of ``P``, are the identity's, one each to ``‖L_g⁻¹‖_F²``), ``S⁻¹`` as above.
+The bound is looser than ``‖J_Cp⁻¹‖`` by a modest factor; it decides only which
+configurations the fast path may answer (the rest go to the dense engine), never
+a result.
 
 The arrays are laid out with the batch as the last, contiguous axis, chunk by
 chunk, so that every step of the small factorisations is one vector operation
@@ -35,8 +50,9 @@ over thousands of configurations — no LAPACK call per tiny matrix.
 
 from __future__ import annotations
 
+import functools
 import weakref
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -118,190 +134,259 @@ def _pattern(c: BlockClass) -> NDArray[np.bool_]:
     return pat
 
 
-def _schedule(pattern: NDArray[np.bool_],
-              p: int) -> list[tuple[int, list[int], list[tuple[int, int]]]]:
-    """The symbolic LU of a pattern (rows in elimination order): per pivot column ``j``
-    the rows with a structurally nonzero multiplier and the column runs of the pivot
-    row's structural nonzeros right of ``j`` (fill-in included)."""
+class _Step(NamedTuple):
+    """Pivot ``j`` of an elimination plan: the rows ``lo …`` (the chain's rows below
+    ``r`` and every task row) take a multiplier of the pivot row, the columns ``cols``
+    cover the pivot row's nonzeros right of ``j`` (``None``: it has none there), and
+    the rows ``ulo … uhi − 1`` of ``U`` are those with a nonzero in column ``j``."""
+
+    j: int
+    lo: int
+    cols: slice | None
+    ulo: int
+    uhi: int
+
+
+def _cover(cols: NDArray[np.intp]) -> slice | None:
+    """One slice covering sorted column indices: the indices themselves where they are
+    equally spaced, else their span (the columns between are structural zeros of the
+    pivot row: updating them changes nothing)."""
+    if not len(cols):
+        return None
+    c0, c1 = int(cols[0]), int(cols[-1]) + 1
+    if len(cols) > 1:
+        step = np.diff(cols)
+        if np.all(step == step[0]):
+            return slice(c0, c1, int(step[0]))
+    return slice(c0, c1)
+
+
+def _plan(pattern: NDArray[np.bool_], p: int) -> tuple[_Step, ...]:
+    """The symbolic LU of a pattern (rows in elimination order, fill-in included), as
+    one rectangular update per pivot: the rows from the first with a structurally
+    nonzero multiplier, the columns :func:`_cover` of the pivot row. A row or column
+    the rectangle takes in beyond the schedule holds a structural zero — an exact
+    zero — in the multiplier or the pivot row, so the update leaves it as it is."""
     pat = np.array(pattern)
     r = pat.shape[0]
-    out = []
+    steps: list[tuple[int, int, slice | None]] = []
     for j in range(p):
-        rows = [i for i in range(j + 1, r) if pat[i, j]]
+        rows = np.flatnonzero(pat[j + 1:, j]) + j + 1
         cols = np.flatnonzero(pat[j, j + 1:]) + j + 1
-        runs: list[tuple[int, int]] = []
-        for t in cols:
-            if runs and runs[-1][1] == t:
-                runs[-1] = (runs[-1][0], int(t) + 1)
-            else:
-                runs.append((int(t), int(t) + 1))
-        for i in rows:
-            pat[i, cols] = True
-        out.append((j, rows, runs))
-    return out
+        pat[np.ix_(rows, cols)] = True
+        steps.append((j, int(rows[0]) if len(rows) else r, _cover(cols)))
+    out = []
+    for j, lo, cover in steps:
+        above = np.flatnonzero(pat[:j, j])
+        out.append(_Step(j, lo, cover, int(above[0]) if len(above) else 0,
+                         int(above[-1]) + 1 if len(above) else 0))
+    return tuple(out)
 
 
-def _lower_pattern(schedule: list[tuple[int, list[int], list[tuple[int, int]]]],
-                   r: int) -> NDArray[np.bool_]:
-    low = np.zeros((r, r), dtype=bool)
-    for j, rows, _ in schedule:
-        low[rows, j] = True
-    return low
+@functools.lru_cache(maxsize=64)
+def _dense_plan(r: int, width: int, p: int) -> tuple[_Step, ...]:
+    """The plan of a full pattern: every row below the pivot, every column right of it."""
+    return tuple(_Step(j, j + 1, slice(j + 1, width) if j + 1 < width else None, 0, j)
+                 for j in range(p))
+
+
+def _index(idx: NDArray[np.intp]) -> slice | NDArray[np.intp]:
+    """``idx`` as a slice where it is a run of consecutive indices (a view, no gather)."""
+    if len(idx) and np.all(np.diff(idx) == 1):
+        return slice(int(idx[0]), int(idx[-1]) + 1)
+    return idx
+
+
+def _buffer(work: dict[Any, FloatArray], name: Any, shape: tuple[int, ...],
+            zeroed: bool = False) -> FloatArray:
+    """A scratch array of ``shape`` kept in ``work`` from chunk to chunk: each chunk
+    writes what it reads, except, where ``zeroed``, the entries no chunk ever writes
+    (zero from the start)."""
+    buf = work.get(name)
+    if buf is None or buf.shape != shape:
+        buf = work[name] = np.zeros(shape) if zeroed else np.empty(shape)
+    return buf
+
+
+def _update(dst: FloatArray, a: FloatArray, b: FloatArray, scratch: FloatArray) -> None:
+    """``dst −= a · b`` (broadcast), the product in ``scratch`` (flat, large enough)."""
+    tmp = scratch[:dst.size].reshape(dst.shape)
+    np.multiply(a, b, out=tmp)
+    np.subtract(dst, tmp, out=dst)
 
 
 def regular_solve(blocks: ChainBlocks, jt: FloatArray,
                   chunk: int = CHUNK) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """``(jbar, inv_bound, sq_p, sq_a)`` for the flat batch of ``blocks``.
 
-    ``jt`` (count, m, n): the task Jacobian as given (no weights). ``jbar`` (count, m,
-    n_a): eq. (24), unweighted; ``inv_bound`` (count,): the bound of ``‖J̃_Cp⁻¹‖₂``
-    above (``inf`` where an elimination met a zero pivot or overflowed); ``sq_p``,
-    ``sq_a``: ``‖J̃_Cp‖_F²`` and ``‖J̃_Ca‖_F²`` of the equilibrated rows."""
+    ``jt`` (count, m, n): the task Jacobian as given (no weights); read batch last
+    without a copy where it is stored so (``jt.transpose(1, 2, 0)`` contiguous in its
+    last axis, as the Gough–Stewart builder writes it). ``jbar`` (count, m, n_a):
+    eq. (24), unweighted, a transposed view of an array stored batch last;
+    ``inv_bound`` (count,): the bound of ``‖J̃_Cp⁻¹‖₂`` above (``inf`` where an
+    elimination met a zero pivot or overflowed); ``sq_p``, ``sq_a``: ``‖J̃_Cp‖_F²``
+    and ``‖J̃_Ca‖_F²`` of the equilibrated rows."""
     count, m, _ = jt.shape
     n_a = len(blocks.active)
-    jbar = np.empty((count, m, n_a))
+    jtl = jt.transpose(1, 2, 0)
+    batch_last = jtl.strides[-1] == jtl.itemsize
+    jbar = np.empty((m, n_a, count))
     inv_bound = np.empty(count)
     sq_p = np.empty(count)
     sq_a = np.empty(count)
-    orders: dict[Any, Any] = {}     # the static row orders and schedules, kept across chunks
+    orders: dict[Any, Any] = {}     # the static row orders and plans, kept across chunks
+    work: dict[Any, FloatArray] = {}
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         for s0 in range(0, count, chunk):
             sl = slice(s0, min(count, s0 + chunk))
-            out = _chunk(blocks, jt[sl], sl, pivot=False, orders=orders)
+            jtc = jtl[..., sl] if batch_last else np.ascontiguousarray(jtl[..., sl])
+            out = _chunk(blocks, jtc, sl, False, orders, work)
             redo = np.flatnonzero(out[4])
             if 8 * redo.size > out[4].size:
                 orders.clear()      # the order no longer suits: the next chunk chooses again
             if redo.size:           # the static order failed: partial pivoting of their own
-                again = _chunk(blocks.take(np.arange(count)[sl][redo]), jt[sl][redo],
-                               slice(None), pivot=True, orders={})
-                for o, a in zip(out[:4], again[:4], strict=True):
+                again = _chunk(blocks.take(np.arange(count)[sl][redo]), jtc[..., redo],
+                               slice(None), True, {})
+                out[0][..., redo] = again[0]
+                for o, a in zip(out[1:4], again[1:4], strict=True):
                     o[redo] = a
-            jbar[sl], inv_bound[sl], sq_p[sl], sq_a[sl] = out[:4]
-    return jbar, inv_bound, sq_p, sq_a
+            jbar[..., sl], inv_bound[sl], sq_p[sl], sq_a[sl] = out[:4]
+    return jbar.transpose(2, 0, 1), inv_bound, sq_p, sq_a
 
 
 def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
-           orders: dict[Any, Any]) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray,
-                                             NDArray[np.bool_]]:
-    """One chunk: ``pivot`` partial pivoting, else the static row orders in ``orders``
-    (class index → (r,) or (r, G), ``-1`` → the Schur complement's (s,); and the
-    elimination schedules), chosen from the chunk's first configuration where
-    missing."""
-    cn, m, _ = jt.shape
+           orders: dict[Any, Any], work: dict[Any, FloatArray] | None = None
+           ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, NDArray[np.bool_]]:
+    """One chunk: ``jt`` (m, n, cn) its task Jacobian, batch last; ``pivot`` partial
+    pivoting, else the static row orders in ``orders`` (class index → (r,) or (r, G),
+    ``-1`` → the Schur complement's (s,); and the elimination plans), chosen from the
+    chunk's first configuration where missing; ``work``: scratch arrays kept from chunk
+    to chunk. Returns ``J̄_T`` (m, n_a, cn), batch last (a view of a scratch array),
+    the bound, the squared norms and which configurations broke the static order."""
+    work = {} if work is None else work
+    m, _, cn = jt.shape
     active, passive = blocks.active, blocks.passive
     n_a = len(active)
     sh = blocks.shared
     s = len(sh)
-    jta = np.ascontiguousarray(jt[:, :, active].transpose(1, 2, 0))       # (m, n_a, cn)
-    jts = np.ascontiguousarray(jt[:, :, sh].transpose(1, 2, 0))           # (m, s, cn)
-    acc_s = np.zeros((m, s, cn))                # Σ_g V_g Y_B
-    acc_a = np.zeros((m, n_a, cn))              # Σ_g V_g Y_A, in active columns
-    schur = np.zeros((s, s, cn))
-    rhs = np.zeros((s, n_a, cn))
+    e = s + n_a
+    # the Schur system [S | M | I] (s rows) over the task rows [T_s | T_a | 0] (m rows):
+    # Gauss–Jordan on S leaves S⁻¹ in the last block and J̄_T = T_a − T_s S⁻¹ M in the
+    # task rows
+    aug = _buffer(work, "aug", (s + m, e + s, cn))
+    aug.fill(0.0)
+    aug[s:, :s] = jt[:, _index(sh)]
+    aug[s:, s:e] = jt[:, _index(active)]
     sq_p = np.zeros(cn)
     sq_a = np.zeros(cn)
     linv_max = np.ones(cn)
     uinv_max = np.zeros(cn)
     yb2 = np.zeros(cn)
     redo = np.zeros(cn, dtype=bool)
+    # the Schur complement's row q goes to row spos[q] (its static pivoting order)
+    spos = orders[-2] if not pivot and -2 in orders else np.arange(s)
     q = 0
     for ci, c in enumerate(blocks.classes):
         r, width, g_n, _ = c.values.shape
         p = c.p
-        a = c.act.shape[1]
         mb = g_n * cn
         vals = c.values[..., sl]
-        schedule = None
+        order = None
+        plan = _dense_plan(r, width, p)
         if not pivot and p:     # a pivoting order, from a first configuration
             if ci not in orders:
                 orders[ci] = _class_order(vals[..., 0], p)
             order = orders[ci]
             if order.ndim == 1:             # one order for every chain of the class
-                loaded = np.empty((r, width, g_n, cn))
-                for i in range(r):          # row by row: plain copies, no gather
-                    loaded[i] = vals[order[i]]
-                key = ("schedule", ci, tuple(int(o) for o in order))
+                key = ("plan", ci, tuple(int(o) for o in order))
                 if key not in orders:
-                    orders[key] = _schedule(_pattern(c)[order], p)
-                schedule = orders[key]
-            else:
-                loaded = np.empty((r, width, g_n, cn))
-                for g in range(g_n):        # row by row: plain copies, no gather
-                    for i in range(r):
-                        loaded[i, :, g] = vals[order[i, g], :, g]
+                    orders[key] = _plan(_pattern(c)[order], p)
+                plan = orders[key]
+        # 1. the rows in the pivoting order, divided by their norms; below them the task
+        # rows [J_Tg | 0 | 0], which the elimination turns into [0 | −V_g Y_B | −V_g Y_A]
+        buf = _buffer(work, ("rows", ci), (r + m, width, g_n, cn))
+        if order is None:
+            buf[:r] = vals
+        elif order.ndim == 1:
+            for i, o in enumerate(order):   # row by row: plain copies, no gather
+                buf[i] = vals[o]
         else:
-            loaded = np.array(vals)
-        mat = loaded.reshape(r, width, mb)
-        scratch = np.empty(max(r - 1, 1) * max(width - 1, 1) * mb)
-        # 1. equilibrate the rows
-        d = np.sqrt(np.einsum("rwM,rwM->rM", mat, mat))
-        d[d == 0] = 1.0
-        mat /= d[:, None, :]
-        sa = np.einsum("rwM,rwM->M", mat[:, p + s:], mat[:, p + s:])
-        sq_a += sa.reshape(g_n, cn).sum(axis=0)
-        sq_p += (np.einsum("rwM,rwM->M", mat[:, :p + s], mat[:, :p + s])
-                 .reshape(g_n, cn).sum(axis=0))
-        # 2. LU on the private columns (multipliers stored below the diagonal)
+            for g in range(g_n):
+                for i in range(r):
+                    buf[i, :, g] = vals[order[i, g], :, g]
+        buf[r:, :p] = jt[:, passive[c.cols].T]
+        buf[r:, p:] = 0.0
+        mat = buf.reshape(r + m, width, mb)
+        rows = mat[:r]
+        d2 = np.einsum("rwM,rwM->rM", rows, rows)
+        da2 = np.einsum("rwM,rwM->rM", rows[:, p + s:], rows[:, p + s:])
+        rd = 1.0 / np.sqrt(d2)
+        rd[d2 == 0] = 1.0
+        rows *= rd[:, None]
+        rd *= rd
+        sq_a += np.einsum("rM,rM->M", da2, rd).reshape(g_n, cn).sum(axis=0)
+        sq_p += np.einsum("rM,rM->M", d2 - da2, rd).reshape(g_n, cn).sum(axis=0)
+        scratch = _buffer(work, ("scratch", ci), ((r + m) * width * mb,))
+        # 2. LU on the private columns (multipliers stored below the diagonal), one
+        # rectangle per pivot (module docstring); the task rows go along
+        rpiv = _buffer(work, ("rpiv", ci), (p, mb))
         lmax = np.zeros(mb)
-        if schedule is not None:    # only the products the structural zeros leave
-            for j, rows_j, runs in schedule:
-                piv = mat[j, j]
-                for i in rows_j:
-                    lij = mat[i, j] / piv
-                    mat[i, j] = lij
-                    np.maximum(lmax, np.abs(lij), out=lmax)
-                    for t0, t1 in runs:
-                        mat[i, t0:t1] -= lij * mat[j, t0:t1]
-        for j in range(p if schedule is None else 0):
+        for j, lo, cols, _, _ in plan:
             if pivot:
-                _swap_rows(mat, j, j + np.argmax(np.abs(mat[j:, j]), axis=0))
-            lj = mat[j + 1:, j] / mat[j, j]
-            mat[j + 1:, j] = lj
-            if not pivot and j + 1 < r:
-                np.maximum(lmax, np.max(np.abs(lj), axis=0), out=lmax)
-            if j + 1 < width:           # the update, through one preallocated buffer
-                tmp = scratch[:(r - j - 1) * (width - j - 1) * mb].reshape(
-                    r - j - 1, width - j - 1, mb)
-                np.multiply(lj[:, None, :], mat[j, None, j + 1:, :], out=tmp)
-                mat[j + 1:, j + 1:] -= tmp
+                _swap_rows(mat[:r], j, j + np.argmax(np.abs(mat[j:r, j]), axis=0))
+            np.divide(1.0, mat[j, j], out=rpiv[j])
+            mult = mat[lo:, j]
+            np.multiply(mult, rpiv[j], out=mult)
+            if not pivot and lo < r:
+                np.maximum(lmax, np.max(np.abs(mat[lo:r, j]), axis=0), out=lmax)
+            if cols is not None and lo < r + m:
+                _update(mat[lo:, cols], mult[:, None], mat[j, None, cols], scratch)
         if not pivot:
             redo |= ~(lmax <= MAX_MULTIPLIER).reshape(g_n, cn).all(axis=0)
-        # ‖L⁻¹‖_F: forward substitution on the identity (L unit lower, p columns)
-        linv = np.zeros((r, r, mb))
-        lower = None if schedule is None else _lower_pattern(schedule, r)
-        for i in range(r):
-            linv[i, i] = 1.0
-            for j in range(min(i, p)):
-                if lower is None or lower[i, j]:
-                    linv[i, :j + 1] -= mat[i, j] * linv[j, :j + 1]
-        l2 = np.einsum("ijM,ijM->M", linv, linv).reshape(g_n, cn)
-        linv_max = np.maximum(linv_max, np.sqrt(l2.max(axis=0)))
-        # U⁻¹ by back substitution, ‖U⁻¹‖_F, and V = J_Tg U⁻¹ (the adjoint)
+        # ‖L⁻¹‖_F: the rows of L⁻¹ from the first row t0 with a multiplier (those above
+        # are the identity's) in its first p columns (the others are the identity's),
+        # by the same row operations on [I; 0]
+        t0 = min((st.lo for st in plan), default=r)
+        linv = _buffer(work, ("linv", ci), (r - t0, p, mb))
+        linv.fill(0.0)
+        for i in range(t0, p):
+            linv[i - t0, i] = 1.0
+        for j, lo, _, _, _ in plan:
+            if lo >= r:
+                continue
+            if j < t0:              # row j of L⁻¹ is e_j
+                np.subtract(linv[lo - t0:, j], mat[lo:r, j], out=linv[lo - t0:, j])
+            else:
+                _update(linv[lo - t0:, :j + 1], mat[lo:r, j, None], linv[j - t0, None, :j + 1],
+                        scratch)
+        l2 = (np.einsum("ijM,ijM->M", linv, linv) + (t0 + r - max(p, t0))).reshape(g_n, cn)
+        np.maximum(linv_max, np.sqrt(l2.max(axis=0)), out=linv_max)
+        # ‖U⁻¹‖_F: U⁻¹ by back substitution, column by column from the last
         if p:
-            uinv = np.zeros((p, p, mb))
-            for i in range(p - 1, -1, -1):
-                row = (-np.einsum("jM,jkM->kM", mat[i, i + 1:p], uinv[i + 1:]) if i + 1 < p
-                       else np.zeros((p, mb)))
-                row[i] += 1.0
-                uinv[i] = row / mat[i, i]
+            uinv = _buffer(work, ("uinv", ci), (p, p, mb), zeroed=True)
+            for i in range(p):              # (its strictly lower part stays zero)
+                uinv[i, i + 1:] = 0.0
+                uinv[i, i] = 1.0
+            for j, _, _, ulo, uhi in reversed(plan):
+                np.multiply(uinv[j, j:], rpiv[j], out=uinv[j, j:])
+                if ulo < uhi:
+                    _update(uinv[ulo:uhi, j:], mat[ulo:uhi, j, None], uinv[j, None, j:],
+                            scratch)
             u2 = np.einsum("ijM,ijM->M", uinv, uinv).reshape(g_n, cn)
-            uinv_max = np.maximum(uinv_max, np.sqrt(u2.max(axis=0)))
-            jtg = np.ascontiguousarray(jt[:, :, passive[c.cols]].transpose(1, 3, 2, 0))
-            v = np.einsum("ikM,kjM->ijM", jtg.reshape(m, p, mb), uinv)          # (m, p, mb)
+            np.maximum(uinv_max, np.sqrt(u2.max(axis=0)), out=uinv_max)
             y_b = mat[:p, p:p + s]
-            y_a = mat[:p, p + s:]
             yb2 += np.einsum("ijM,ijM->M", y_b, y_b).reshape(g_n, cn).sum(axis=0)
-            acc_s += np.einsum("ikM,kjM->ijM", v, y_b).reshape(m, s, g_n, cn).sum(axis=2)
-            vy_a = np.einsum("ikM,kjM->ijM", v, y_a).reshape(m, a, g_n, cn)
-            for g in range(g_n):
-                acc_a[:, c.act[g]] += vy_a[:, :, g]
-        # the chain's reduced rows enter the Schur complement
-        z_b = mat[p:, p:p + s].reshape(r - p, s, g_n, cn)
-        z_a = mat[p:, p + s:].reshape(r - p, a, g_n, cn)
+        # 3. the task rows' remainders, and the chain's reduced rows, enter the system
+        res = buf[r:, p:]
+        aug[s:, :s] += res[:, :s].sum(axis=2)
         for g in range(g_n):
-            for t in range(r - p):
-                schur[q] = z_b[t, :, g]
-                rhs[q, c.act[g]] = z_a[t, :, g]
+            for k, col in enumerate(c.act[g]):  # column by column: no fancy indexing
+                aug[s:, s + col] += res[:, s + k, g]
+            for t in range(p, r):
+                dest = spos[q]
+                aug[dest, :s] = buf[t, p:p + s, g]
+                for k, col in enumerate(c.act[g]):
+                    aug[dest, s + col] = buf[t, p + s + k, g]
                 q += 1
     n_free = len(blocks.structure.free_rows)
     if n_free:
@@ -311,34 +396,44 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
         fr = fr / d[:, None, :]
         sq_p += np.einsum("fwc,fwc->c", fr[:, :s], fr[:, :s])
         sq_a += np.einsum("fwc,fwc->c", fr[:, s:], fr[:, s:])
-        schur[q:q + n_free] = fr[:, :s]
-        rhs[q:q + n_free] = fr[:, s:]
-        q += n_free
+        for f in range(n_free):
+            aug[spos[q], :e] = fr[f]
+            q += 1
     if q != s:
         raise AssertionError(f"Schur complement has {q} rows for {s} shared columns")
-    # 3. S⁻¹ by Gauss–Jordan: the first configuration's pivoting order with the same
-    # threshold on the multipliers below the diagonal, or partial pivoting
-    aug = np.concatenate([schur, np.broadcast_to(np.eye(s)[:, :, None], (s, s, cn))], axis=1)
-    if not pivot and s:
-        if -1 not in orders:
-            orders[-1] = _pivot_order(aug[:, :, 0], s)
-        aug = np.take(aug, orders[-1], axis=0)
-        lmax = np.zeros(cn)
+    # 4. LU of S, the task rows and M going along: the first configuration's pivoting
+    # order with the same threshold on the multipliers, or partial pivoting. Before
+    # pivot j, row j is nonzero in the columns j … e + j only (S's columns right of
+    # the eliminated ones, M, and the first j + 1 of the identity's). The task rows'
+    # M part ends as J̄_T = T_a − T_s S⁻¹ M; S⁻¹ follows by back substitution.
+    if not pivot and s and -1 not in orders:   # the order, from the first configuration
+        orders[-1] = perm = _pivot_order(aug[:s, :e, 0], s)
+        orders[-2] = np.argsort(perm)           # where the next chunks write row q
+        aug[:s, :e] = aug[perm, :e]
+    for i in range(s):
+        aug[i, e + i] = 1.0
+    lmax_s = np.zeros(cn)
+    rps = _buffer(work, "rps", (s, cn))
+    gj = _buffer(work, "gj", ((s + m) * e * cn,))
     for j in range(s):
         if pivot:
-            _swap_rows(aug, j, j + np.argmax(np.abs(aug[j:, j]), axis=0))
+            _swap_rows(aug[:s], j, j + np.argmax(np.abs(aug[j:s, j]), axis=0))
+        np.divide(1.0, aug[j, j], out=rps[j])
+        mult = aug[j + 1:, j]
+        np.multiply(mult, rps[j], out=mult)
         if not pivot and j + 1 < s:
-            np.maximum(lmax, np.max(np.abs(aug[j + 1:, j] / aug[j, j]), axis=0), out=lmax)
-        aug[j] /= aug[j, j]
-        f = aug[:, j].copy()
-        f[j] = 0.0
-        aug -= f[:, None, :] * aug[j][None]
+            np.maximum(lmax_s, np.max(np.abs(mult[:s - j - 1]), axis=0), out=lmax_s)
+        span = slice(j + 1, e + j + 1)
+        _update(aug[j + 1:, span], mult[:, None], aug[j, None, span], gj)
     if not pivot and s:
-        redo |= ~(lmax <= MAX_MULTIPLIER)
-    s_inv = aug[:, s:]
+        redo |= ~(lmax_s <= MAX_MULTIPLIER)
+    inv = aug[:s, e:]               # L_S⁻¹ Π → S⁻¹ = U_S⁻¹ L_S⁻¹ Π, row by row from the last
+    for j in range(s - 1, -1, -1):
+        np.multiply(inv[j], rps[j], out=inv[j])
+        if j:
+            _update(inv[:j], aug[:j, j, None], inv[j, None], gj)
+    s_inv = aug[:s, e:]
     rho_s = np.sqrt(np.einsum("ijc,ijc->c", s_inv, s_inv))
-    x_s = -np.einsum("ikc,kjc->ijc", s_inv, rhs)                               # (s, n_a, cn)
-    jbar = jta + np.einsum("ikc,kjc->ijc", jts - acc_s, x_s) - acc_a
     bound = linv_max * (uinv_max + rho_s + uinv_max * np.sqrt(yb2) * rho_s)
     bound = np.where(np.isfinite(bound), bound, np.inf)
-    return np.ascontiguousarray(jbar.transpose(2, 0, 1)), bound, sq_p, sq_a, redo
+    return aug[s:, s:e], bound, sq_p, sq_a, redo
