@@ -194,3 +194,24 @@ def test_chunks_keep_or_renew_their_row_orders():
         eq = jc / np.linalg.norm(jc, axis=-1, keepdims=True)
         true = 1.0 / np.linalg.svd(eq[..., s.passive_indices], compute_uv=False)[:, -1]
         assert np.all(out[1] >= true * (1 - 1e-12)) and np.all(out[1] < 1e3 * true)
+
+
+def test_the_symbolic_plan_changes_no_bit_of_the_elimination(paper_system, monkeypatch):
+    """The rectangles of the symbolic plan skip only updates by exact zeros: J̄_T is
+    the same, bit for bit, as with the dense plan (every row below the pivot, every
+    column right of it), and so are the squared norms; the bound (‖L⁻¹‖_F then sums
+    other zeros) to rounding. The Gough–Stewart plan covers 74 products a loop."""
+    s = paper_system
+    jt = np.asarray(s.J_T)
+    plan = _blockelim._plan(_blockelim._pattern(s.blocks.classes[0])[
+        _blockelim._class_order(s.blocks.classes[0].values[..., 0], 6)], 6)
+    assert sum(((st.cols.stop - st.cols.start - 1) // (st.cols.step or 1) + 1)
+               * (st.hi - st.lo) for st in plan if st.cols is not None) == 74
+    ref = _blockelim.regular_solve(s.blocks, jt)
+    monkeypatch.setattr(_blockelim, "_plan", lambda pattern, p: _blockelim._dense_plan(
+        pattern.shape[0], pattern.shape[1], p))
+    dense = _blockelim.regular_solve(s.blocks, jt)
+    np.testing.assert_array_equal(dense[0], ref[0])
+    np.testing.assert_array_equal(dense[2], ref[2])
+    np.testing.assert_array_equal(dense[3], ref[3])
+    np.testing.assert_allclose(dense[1], ref[1], rtol=1e-14)

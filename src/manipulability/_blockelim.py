@@ -17,9 +17,10 @@ by chain, without forming — or reading — the dense matrices:
    joints, the bottom rows ``Z_B x_s + Z_A θ̇_a = 0`` (and the free rows) form the
    square Schur complement ``S x_s = −M θ̇_a`` on the shared columns;
 3. the task side by the adjoint, so that the chains' joint rates are never
-   formed: the task rows ``[J_Tg | 0 | 0]`` ride along below the chain's rows as
-   rows that are eliminated but never pivot, and end as ``[0 | −V_g Y_B | −V_g Y_A]``
-   with ``V_g = J_Tg U_g⁻¹``. Summed over the chains they give the task rows
+   formed: the task rows ``J_Tg`` ride along below the chain's rows as rows that
+   are eliminated (in the private columns) but never pivot; their multipliers are
+   ``V_g = J_Tg U_g⁻¹``, and their remainders ``−V_g [Y_B | Y_A]`` one product
+   (``einsum``) after the elimination. Summed over the chains they give the task rows
    ``[T_s | T_a] = [J_Ts − Σ V_g Y_B | J_Ta − Σ V_g Y_A]`` of the bordered system
    ``[[S, M], [T_s, T_a]]``, whose Schur complement is ``J̄_T = T_a − T_s S⁻¹ M``:
    the LU of ``S`` (the same pivoting rule) with the task rows riding along again
@@ -135,14 +136,17 @@ def _pattern(c: BlockClass) -> NDArray[np.bool_]:
 
 
 class _Step(NamedTuple):
-    """Pivot ``j`` of an elimination plan: the rows ``lo …`` (the chain's rows below
-    ``r`` and every task row) take a multiplier of the pivot row, the columns ``cols``
-    cover the pivot row's nonzeros right of ``j`` (``None``: it has none there), and
-    the rows ``ulo … uhi − 1`` of ``U`` are those with a nonzero in column ``j``."""
+    """Pivot ``j`` of an elimination plan: the chain's rows ``lo … hi − 1`` (and every
+    task row) take a multiplier of the pivot row, the columns ``cols`` cover the pivot
+    row's nonzeros right of ``j`` (``None``: it has none there) and ``pcols`` those
+    among the private columns, and the rows ``ulo … uhi − 1`` of ``U`` are those with
+    a nonzero in column ``j``."""
 
     j: int
     lo: int
+    hi: int
     cols: slice | None
+    pcols: slice | None
     ulo: int
     uhi: int
 
@@ -169,16 +173,17 @@ def _plan(pattern: NDArray[np.bool_], p: int) -> tuple[_Step, ...]:
     zero — in the multiplier or the pivot row, so the update leaves it as it is."""
     pat = np.array(pattern)
     r = pat.shape[0]
-    steps: list[tuple[int, int, slice | None]] = []
+    steps: list[tuple[int, int, int, slice | None, slice | None]] = []
     for j in range(p):
         rows = np.flatnonzero(pat[j + 1:, j]) + j + 1
         cols = np.flatnonzero(pat[j, j + 1:]) + j + 1
         pat[np.ix_(rows, cols)] = True
-        steps.append((j, int(rows[0]) if len(rows) else r, _cover(cols)))
+        steps.append((j, int(rows[0]) if len(rows) else r, int(rows[-1]) + 1 if len(rows) else r,
+                      _cover(cols), _cover(cols[cols < p])))
     out = []
-    for j, lo, cover in steps:
+    for j, lo, hi, cover, pcover in steps:
         above = np.flatnonzero(pat[:j, j])
-        out.append(_Step(j, lo, cover, int(above[0]) if len(above) else 0,
+        out.append(_Step(j, lo, hi, cover, pcover, int(above[0]) if len(above) else 0,
                          int(above[-1]) + 1 if len(above) else 0))
     return tuple(out)
 
@@ -186,8 +191,8 @@ def _plan(pattern: NDArray[np.bool_], p: int) -> tuple[_Step, ...]:
 @functools.lru_cache(maxsize=64)
 def _dense_plan(r: int, width: int, p: int) -> tuple[_Step, ...]:
     """The plan of a full pattern: every row below the pivot, every column right of it."""
-    return tuple(_Step(j, j + 1, slice(j + 1, width) if j + 1 < width else None, 0, j)
-                 for j in range(p))
+    return tuple(_Step(j, j + 1, r, slice(j + 1, width) if j + 1 < width else None,
+                       slice(j + 1, p) if j + 1 < p else None, 0, j) for j in range(p))
 
 
 def _index(idx: NDArray[np.intp]) -> slice | NDArray[np.intp]:
@@ -315,7 +320,6 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
                 for i in range(r):
                     buf[i, :, g] = vals[order[i, g], :, g]
         buf[r:, :p] = jt[:, passive[c.cols].T]
-        buf[r:, p:] = 0.0
         mat = buf.reshape(r + m, width, mb)
         rows = mat[:r]
         d2 = np.einsum("rwM,rwM->rM", rows, rows)
@@ -331,16 +335,19 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
         # rectangle per pivot (module docstring); the task rows go along
         rpiv = _buffer(work, ("rpiv", ci), (p, mb))
         lmax = np.zeros(mb)
-        for j, lo, cols, _, _ in plan:
+        for j, lo, hi, cols, pcols, _, _ in plan:
             if pivot:
                 _swap_rows(mat[:r], j, j + np.argmax(np.abs(mat[j:r, j]), axis=0))
             np.divide(1.0, mat[j, j], out=rpiv[j])
-            mult = mat[lo:, j]
+            mult = mat[lo:, j]              # (rows hi … r − 1: exact zeros)
             np.multiply(mult, rpiv[j], out=mult)
-            if not pivot and lo < r:
-                np.maximum(lmax, np.max(np.abs(mat[lo:r, j]), axis=0), out=lmax)
-            if cols is not None and lo < r + m:
-                _update(mat[lo:, cols], mult[:, None], mat[j, None, cols], scratch)
+            if lo < hi:
+                if not pivot:
+                    np.maximum(lmax, np.max(np.abs(mat[lo:hi, j]), axis=0), out=lmax)
+                if cols is not None:
+                    _update(mat[lo:hi, cols], mat[lo:hi, j, None], mat[j, None, cols], scratch)
+            if pcols is not None:   # the task rows: their private columns now, the rest below
+                _update(mat[r:, pcols], mat[r:, j, None], mat[j, None, pcols], scratch)
         if not pivot:
             redo |= ~(lmax <= MAX_MULTIPLIER).reshape(g_n, cn).all(axis=0)
         # ‖L⁻¹‖_F: the rows of L⁻¹ from the first row t0 with a multiplier (those above
@@ -351,14 +358,14 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
         linv.fill(0.0)
         for i in range(t0, p):
             linv[i - t0, i] = 1.0
-        for j, lo, _, _, _ in plan:
-            if lo >= r:
+        for j, lo, hi, _, _, _, _ in plan:
+            if lo >= hi:
                 continue
             if j < t0:              # row j of L⁻¹ is e_j
-                np.subtract(linv[lo - t0:, j], mat[lo:r, j], out=linv[lo - t0:, j])
+                np.subtract(linv[lo - t0:hi - t0, j], mat[lo:hi, j], out=linv[lo - t0:hi - t0, j])
             else:
-                _update(linv[lo - t0:, :j + 1], mat[lo:r, j, None], linv[j - t0, None, :j + 1],
-                        scratch)
+                _update(linv[lo - t0:hi - t0, :j + 1], mat[lo:hi, j, None],
+                        linv[j - t0, None, :j + 1], scratch)
         l2 = (np.einsum("ijM,ijM->M", linv, linv) + (t0 + r - max(p, t0))).reshape(g_n, cn)
         np.maximum(linv_max, np.sqrt(l2.max(axis=0)), out=linv_max)
         # ‖U⁻¹‖_F: U⁻¹ by back substitution, column by column from the last
@@ -367,7 +374,7 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
             for i in range(p):              # (its strictly lower part stays zero)
                 uinv[i, i + 1:] = 0.0
                 uinv[i, i] = 1.0
-            for j, _, _, ulo, uhi in reversed(plan):
+            for j, _, _, _, _, ulo, uhi in reversed(plan):
                 np.multiply(uinv[j, j:], rpiv[j], out=uinv[j, j:])
                 if ulo < uhi:
                     _update(uinv[ulo:uhi, j:], mat[ulo:uhi, j, None], uinv[j, None, j:],
@@ -376,12 +383,13 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
             np.maximum(uinv_max, np.sqrt(u2.max(axis=0)), out=uinv_max)
             y_b = mat[:p, p:p + s]
             yb2 += np.einsum("ijM,ijM->M", y_b, y_b).reshape(g_n, cn).sum(axis=0)
-        # 3. the task rows' remainders, and the chain's reduced rows, enter the system
-        res = buf[r:, p:]
-        aug[s:, :s] += res[:, :s].sum(axis=2)
+        # 3. the task rows' remainders −V_g [Y_B | Y_A] (their multipliers are V_g), and
+        # the chain's reduced rows, enter the system
+        vy = np.einsum("ikM,kjM->ijM", mat[r:, :p], mat[:p, p:]).reshape(m, width - p, g_n, cn)
+        aug[s:, :s] -= vy[:, :s].sum(axis=2)
         for g in range(g_n):
             for k, col in enumerate(c.act[g]):  # column by column: no fancy indexing
-                aug[s:, s + col] += res[:, s + k, g]
+                aug[s:, s + col] -= vy[:, s + k, g]
             for t in range(p, r):
                 dest = spos[q]
                 aug[dest, :s] = buf[t, p:p + s, g]

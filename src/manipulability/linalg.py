@@ -302,10 +302,12 @@ def gram_eigh_batch_last(g: FloatArray, *, vectors: bool = True
     for s0 in range(0, count, _EIG_BLOCK):
         sl = slice(s0, min(count, s0 + _EIG_BLOCK))
         gb = g[..., sl]
-        a = np.einsum("ikc,jkc->ijc", gb, gb)
+        a = np.zeros((m, m, gb.shape[-1]))
+        for p, q in [(i, i) for i in range(m)] + pairs:    # the upper triangle
+            np.einsum("kc,kc->c", gb[p], gb[q], out=a[p, q])
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            big = np.max(np.abs(a), axis=(0, 1))
-            _, ex = np.frexp(big)
+            # a Gram matrix's largest entry is on its diagonal (to rounding)
+            _, ex = np.frexp(np.max(np.einsum("iic->ic", a), axis=0))
             a *= np.ldexp(1.0, -ex)
             vb = None
             if vectors:
@@ -314,10 +316,10 @@ def gram_eigh_batch_last(g: FloatArray, *, vectors: bool = True
                     vb[i, i] = 1.0
             ok = _jacobi_sweeps(a, vb, pairs)
             wb = np.ldexp(np.einsum("iic->ic", a), ex)
-        order = np.argsort(-wb, axis=0)
-        w[:, sl] = np.take_along_axis(wb, order, axis=0)
+        _sort_descending(wb, vb)
+        w[:, sl] = wb
         if v is not None and vb is not None:
-            v[:, :, sl] = np.take_along_axis(vb, order[None], axis=1)
+            v[:, :, sl] = vb
         bad = np.flatnonzero(~ok)
         if bad.size:                # LAPACK for the matrices Jacobi did not finish
             gram = np.einsum("ikc,jkc->cij", gb[..., bad], gb[..., bad])
@@ -328,6 +330,25 @@ def gram_eigh_batch_last(g: FloatArray, *, vectors: bool = True
                 wl = np.linalg.eigvalsh(gram)
             w[:, s0 + bad] = wl[..., ::-1].T
     return w, v
+
+
+def _sort_descending(w: FloatArray, v: FloatArray | None) -> None:
+    """Sort the eigenvalues ``w`` (m, c) of each column descending, in place, and the
+    eigenvectors ``v`` (m, m, c) with them: exchanges of neighbours (odd–even
+    transposition sort, ``m`` rounds), each one vector operation over the batch."""
+    m = w.shape[0]
+    for rnd in range(m):
+        for i in range(rnd % 2, m - 1, 2):
+            swap = w[i] < w[i + 1]
+            if not np.any(swap):
+                continue
+            hi = np.where(swap, w[i + 1], w[i])
+            w[i + 1] = np.where(swap, w[i], w[i + 1])
+            w[i] = hi
+            if v is not None:
+                hv = np.where(swap, v[:, i + 1], v[:, i])
+                v[:, i + 1] = np.where(swap, v[:, i], v[:, i + 1])
+                v[:, i] = hv
 
 
 def _jacobi_sweeps(a: FloatArray, v: FloatArray | None,
@@ -345,7 +366,9 @@ def _jacobi_sweeps(a: FloatArray, v: FloatArray | None,
             app, aqq, apq = a[p, p], a[q, q], a[p, q]
             h = aqq - app
             two = 2.0 * apq
-            den = h + np.copysign(np.hypot(h, two), h)
+            # (entries of order one: h² + two² neither overflows nor, where it matters,
+            # underflows)
+            den = h + np.copysign(np.sqrt(h * h + two * two), h)
             den[den == 0] = 1.0                 # h = apq = 0: no rotation (t = 0)
             t = two / den
             c = 1.0 / np.sqrt(1.0 + t * t)
