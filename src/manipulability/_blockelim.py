@@ -264,10 +264,11 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
            ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, NDArray[np.bool_]]:
     """One chunk: ``jt`` (m, n, cn) its task Jacobian, batch last; ``pivot`` partial
     pivoting, else the static row orders in ``orders`` (class index → (r,) or (r, G),
-    ``-1`` → the Schur complement's (s,); and the elimination plans), chosen from the
-    chunk's first configuration where missing; ``work``: scratch arrays kept from chunk
-    to chunk. Returns ``J̄_T`` (m, n_a, cn), batch last (a view of a scratch array),
-    the bound, the squared norms and which configurations broke the static order."""
+    ``-1`` → the Schur complement's (s,), ``-2`` → its inverse; and the elimination
+    plans), chosen from the chunk's first configuration where missing; ``work``:
+    scratch arrays kept from chunk to chunk. Returns ``J̄_T`` (m, n_a, cn), batch last
+    (a view of a scratch array), the bound, the squared norms and which configurations
+    broke the static order."""
     work = {} if work is None else work
     m, _, cn = jt.shape
     active, passive = blocks.active, blocks.passive
@@ -275,9 +276,9 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
     sh = blocks.shared
     s = len(sh)
     e = s + n_a
-    # the Schur system [S | M | I] (s rows) over the task rows [T_s | T_a | 0] (m rows):
-    # Gauss–Jordan on S leaves S⁻¹ in the last block and J̄_T = T_a − T_s S⁻¹ M in the
-    # task rows
+    # the Schur system [S | M | I] (s rows) over the task rows [T_s | T_a | ·] (m rows):
+    # the LU of S leaves J̄_T = T_a − T_s S⁻¹ M in the task rows, back substitution
+    # S⁻¹ in the last block
     aug = _buffer(work, "aug", (s + m, e + s, cn))
     aug.fill(0.0)
     aug[s:, :s] = jt[:, _index(sh)]
