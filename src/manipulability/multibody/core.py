@@ -86,6 +86,7 @@ from ..errors import AssemblyError, InputError, KeyPath, ModelError, format_key_
 from ..solvers import LeastSquaresResult, damped_gauss_newton
 from ..spatial import check_rotation, check_transform, exp_rotation, log_rotation
 from ..system import System
+from . import fast_jacobians
 from .compiled import CompiledMechanism, Kinematics, compile_mechanism, joint_motion
 
 FloatArray = NDArray[np.float64]
@@ -1018,13 +1019,21 @@ class Mechanism:
         ModelError
             A planar mechanism whose bodies move out of the plane.
         """
-        batch, kin = self._kinematics(q)
         cm = self.compile()
-        if self.planar:
-            cm.check_planar(kin)
-        r, _, jc = cm.closure(kin, jc=True)
-        assert jc is not None
-        jt = cm.task_jacobian(kin)
+        if fast_jacobians.supports(cm):
+            # batch last, chunk by chunk (multibody.fast_jacobians): the same values
+            qq = self.check_q(q)
+            batch = qq.shape[:-1]
+            flat_q = qq.reshape(int(np.prod(batch, dtype=int)), self.n)
+            jc, jt, residual = fast_jacobians.jacobians(cm, flat_q)
+        else:
+            batch, kin = self._kinematics(q)
+            flat_q = kin.q
+            if self.planar:
+                cm.check_planar(kin)
+            r, _, jc_ = cm.closure(kin, jc=True)
+            assert jc_ is not None
+            jc, jt, residual = jc_, cm.task_jacobian(kin), np.linalg.norm(r, axis=-1)
         rows: dict[str, slice] = {}
         kinds: dict[str, str] = {}
         for i, name in enumerate(cm.loop_names):
@@ -1044,8 +1053,8 @@ class Mechanism:
             np.ascontiguousarray(jt.reshape(*batch, *jt.shape[1:]), dtype=float),
             np.array(self.active_mask, dtype=bool), self.joint_labels,
             tuple(self.task.components), row_blocks=rows, column_blocks=columns,
-            block_kinds=kinds, residual=np.linalg.norm(r, axis=-1).reshape(batch),
-            q=np.array(kin.q.reshape(*batch, self.n)), name=self.name,
+            block_kinds=kinds, residual=residual.reshape(batch),
+            q=np.array(flat_q.reshape(*batch, self.n)), name=self.name,
             description=self.description, mechanism=self,
         )
 

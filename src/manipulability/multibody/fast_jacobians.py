@@ -1,0 +1,444 @@
+"""``J_C``, ``J_T`` and the closure residual of a compiled mechanism, evaluated batch
+last and chunk by chunk.
+
+:meth:`CompiledMechanism.kinematics` and :meth:`~CompiledMechanism.closure` keep
+the batch as the leading axis (``(B, 3, 3)`` rotations, ``(B, 6, n)`` motion
+subspaces): every step is a stack of tiny matrix products. Here the same formulas
+run with the batch as the *last* axis, on chunks of :data:`CHUNK` configurations
+so that the temporaries stay in cache:
+
+* a rotation is a ``(3, 3, C)`` array, a position ``(3, C)``, the world motion
+  subspace of the joint columns ``(6, n, C)``: each component is one contiguous
+  vector, and a product of a 3×3 rotation with a 3-vector is nine multiplications
+  of such vectors (:func:`_mv`, :func:`_mtv`), not ``C`` tiny matmuls;
+* products with constants (joint origins, child origins, constant motion
+  subspaces, the pose of a body fixed to the ground) are one BLAS product over the
+  whole chunk (:func:`_mm`), and a body whose pose is constant keeps a constant
+  ``(3, 3)`` rotation (the ground first of all), so that products with it are
+  skipped or folded;
+* each loop and the task only visit the joint columns on their paths (the
+  non-zero columns of their signed masks), gathered once with their signs; the
+  rows of a loop are ``W`` turned into world axes, applied to the columns' twists
+  shifted to the loop's child point, skipping the structurally zero halves of
+  ``W`` (a spherical cut joint is ``Raᵀ`` applied to the shifted linear parts).
+
+The formulas are those of :mod:`.compiled` (the batch-first path stays the
+reference and serves the assembly); the values agree with it to rounding (a few
+ulps: summation order, fused multiply-adds in BLAS). The chunk's rows are written
+into the batch-first ``(B, k, n)`` and ``(B, m, n)`` outputs, whose structural
+zeros (columns off a loop's path) are never touched.
+
+Planar mechanisms and mechanisms with contacts are not handled here
+(:func:`supports` is false); :meth:`Mechanism.jacobians` uses the batch-first path
+for them.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+if TYPE_CHECKING:
+    from .compiled import CompiledMechanism
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.intp]
+
+__all__ = ["CHUNK", "jacobians", "supports"]
+
+#: Configurations per chunk: the chunk's motion subspace ``(6, n, C)`` and the loop
+#: temporaries ``(3, n_path, C)`` stay within a core's L2 cache for typical ``n``.
+CHUNK = 1024
+
+_EYE = np.eye(3)
+_SPHERICAL, _FIXED, _FLOATING = 5, 6, 7
+
+
+def supports(cm: CompiledMechanism) -> bool:
+    """Whether :func:`jacobians` handles ``cm`` (spatial, no contacts)."""
+    return not cm.planar and not cm.contact_names
+
+
+# ------------------------------------------------------------------ small algebra
+# A rotation is (3, 3) (constant) or (3, 3, C); a vector (3,) or (3, C) / (3, d, C).
+
+def _mm(a: FloatArray, b: FloatArray) -> FloatArray:
+    """``a @ b`` of rotations, each constant ``(3, 3)`` or batch-last ``(3, 3, C)``."""
+    if a.ndim == 2 and b.ndim == 2:
+        return a @ b
+    if a.ndim == 2:  # out[i, j] = Σ_k a[i, k] b[k, j]: one BLAS product over the chunk
+        return np.tensordot(a, b, axes=(1, 0))
+    if b.ndim == 2:  # out[i, j] = Σ_k a[i, k] b[k, j] = (bᵀ @ a[i])[j]
+        return np.matmul(b.T, a)
+    out = a[:, 0, None] * b[0]
+    out += a[:, 1, None] * b[1]
+    out += a[:, 2, None] * b[2]
+    return out
+
+
+def _mv(a: FloatArray, v: FloatArray) -> FloatArray:
+    """``a @ v`` for a rotation ``a`` and vectors ``v`` of shape (3,) or (3, *tail)."""
+    if a.ndim == 2:
+        return np.tensordot(a, v, axes=(1, 0)) if v.ndim > 1 else a @ v
+    if v.ndim == 1:  # a constant vector: Σ_k a[:, k] v[k]
+        return np.matmul(v, a)
+    col = a.reshape(3, 3, *(1,) * (v.ndim - 2), a.shape[-1])   # a[:, k] against v[k]
+    out = col[:, 0] * v[0]
+    out += col[:, 1] * v[1]
+    out += col[:, 2] * v[2]
+    return out
+
+
+def _mtv(a: FloatArray, v: FloatArray) -> FloatArray:
+    """``aᵀ @ v`` for a rotation ``a`` and vectors ``v`` (3, *tail)."""
+    if a.ndim == 2:
+        return np.tensordot(a.T, v, axes=(1, 0)) if v.ndim > 1 else a.T @ v
+    if v.ndim == 1:
+        return np.tensordot(v, a, axes=(0, 0))
+    row = a.reshape(3, 3, *(1,) * (v.ndim - 2), a.shape[-1])   # a[k, :] against v[k]
+    out = row[0] * v[0]
+    out += row[1] * v[1]
+    out += row[2] * v[2]
+    return out
+
+
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    """``a × b`` along the first axis (broadcasting the others)."""
+    return np.stack([a[1] * b[2] - a[2] * b[1],
+                     a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
+def _exp(w: FloatArray) -> FloatArray:
+    """``exp(skew(w))`` of rotation vectors ``w`` (3, C), batch last: the coefficients
+    of :func:`manipulability.spatial.exp_rotation`, its ``k @ k`` written out."""
+    x, y, z = w
+    xx, yy, zz = x * x, y * y, z * z
+    a2 = xx + yy + zz
+    ang = np.sqrt(a2)
+    tiny = ang < 1e-8
+    safe = np.where(tiny, 1.0, ang)
+    c1 = np.where(tiny, 1.0 - a2 / 6.0, np.sin(safe) / safe)
+    half = np.sin(0.5 * safe) / safe
+    c2 = np.where(tiny, 0.5 - a2 / 24.0, 2.0 * half * half)
+    out = np.empty((3, 3, w.shape[1]))
+    out[0, 0] = 1.0 - c2 * (yy + zz)
+    out[1, 1] = 1.0 - c2 * (xx + zz)
+    out[2, 2] = 1.0 - c2 * (xx + yy)
+    cx, cy, cz = c1 * x, c1 * y, c1 * z
+    sxy, sxz, syz = c2 * (x * y), c2 * (x * z), c2 * (y * z)
+    out[0, 1] = sxy - cz
+    out[1, 0] = sxy + cz
+    out[0, 2] = sxz + cy
+    out[2, 0] = sxz - cy
+    out[1, 2] = syz - cx
+    out[2, 1] = syz + cx
+    return out
+
+
+def _exp_axis(axis: FloatArray, q: FloatArray) -> FloatArray:
+    """``exp(skew(q axis))`` for one unit axis and angles ``q`` (C,): Rodrigues'
+    ``I + sin q K + 2 sin²(q/2) K²`` with the constant ``K = skew(axis)``, its zero
+    entries skipped (the coefficients of :func:`_exp` at ``φ = q axis``)."""
+    k1 = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]],
+                   [-axis[1], axis[0], 0.0]])
+    k2 = k1 @ k1
+    sn = np.sin(q)
+    h = np.sin(0.5 * q)
+    c2 = 2.0 * h * h
+    out = np.empty((3, 3, q.shape[0]))
+    for i in range(3):
+        for j in range(3):
+            o = out[i, j]
+            a, b = k1[i, j], k2[i, j]
+            if b != 0.0:
+                np.multiply(c2, b, out=o)
+                if a != 0.0:
+                    o += a * sn
+            elif a != 0.0:
+                np.multiply(sn, a, out=o)
+            else:
+                o.fill(0.0)
+            if i == j:
+                o += 1.0
+    return out
+
+
+# ------------------------------------------------------------------------- plan
+@dataclass(frozen=True, eq=False)
+class _Plan:
+    """Per loop and for the task: the joint columns on the path, as runs of
+    consecutive columns of one sign ``(slice, sign)`` (the child's path counts
+    positively, the parent's negatively; shared joints cancel and are absent)."""
+
+    loops: tuple[tuple[tuple[slice, float], ...], ...]
+    task: tuple[tuple[slice, float], ...]
+
+
+def _runs(mask: FloatArray) -> tuple[tuple[slice, float], ...]:
+    runs: list[tuple[slice, float]] = []
+    start = None
+    for j in range(len(mask) + 1):
+        sgn = float(mask[j]) if j < len(mask) else 0.0
+        if start is not None and sgn != float(mask[start]):
+            runs.append((slice(start, j), float(mask[start])))
+            start = None
+        if start is None and sgn != 0.0:
+            start = j
+    return tuple(runs)
+
+
+@functools.lru_cache(maxsize=64)
+def _plan_of(cm: CompiledMechanism) -> _Plan:
+    return _Plan(tuple(_runs(sg) for sg in cm.loop_sign), _runs(cm.body_mask[cm.task_body]))
+
+
+# ------------------------------------------------------------------ kinematics
+def _kinematics(cm: CompiledMechanism, q: FloatArray
+                ) -> tuple[list[FloatArray], list[FloatArray], FloatArray]:
+    """Body rotations, positions and the world motion subspace ``(6, n, C)`` at a chunk
+    ``q`` of shape ``(n, C)`` (see :meth:`CompiledMechanism.kinematics`)."""
+    n, c = q.shape
+    nbod = len(cm.body_names)
+    rot: list[FloatArray] = [_EYE] * nbod
+    pos: list[FloatArray] = [np.zeros(3)] * nbod
+    s_world = np.empty((6, n, c))   # every column is a joint's (no contacts here)
+    for k in range(len(cm.joint_names)):
+        par, child = int(cm.joint_parent[k]), int(cm.joint_child[k])
+        org, ci = cm.joint_origin[k], cm.joint_child_origin_inv[k]
+        plain_o, plain_c = cm._plain[k]
+        r_j, p_j = rot[par], pos[par]
+        if not plain_o:
+            d = _mv(r_j, org[:3, 3])
+            p_j = (p_j[:, None] if p_j.ndim < d.ndim else p_j) + d
+            r_j = _mm(r_j, org[:3, :3])
+        c0, dof = int(cm.joint_col[k]), int(cm.joint_dof[k])
+        code = int(cm.joint_type[k])
+        axis, axis2 = cm.joint_axis[k], cm.joint_axis2[k]
+        qj = q[c0:c0 + dof]
+        rm: FloatArray | None = None
+        pm: FloatArray | None = None
+        # world columns [ω; v] (linear part at the world origin) of this joint
+        w: FloatArray | None = None
+        v_loc: FloatArray | None = None      # r_j @ (linear part of S) where non-zero
+        if code == _FIXED:
+            pass
+        elif code == _SPHERICAL:
+            rm = _exp(qj)
+            w = np.broadcast_to(r_j[:, :, None], (3, 3, c)) if r_j.ndim == 2 else r_j
+        elif code == _FLOATING:
+            rm = _exp(qj[:3])
+            pm = qj[3:]
+            w = np.broadcast_to(r_j[:, :, None], (3, 3, c)) if r_j.ndim == 2 else r_j
+            # linear columns: ω columns give skew(p) (twist at the joint origin), v: I
+            sk = np.zeros((3, 3, c))
+            px, py, pz = pm
+            sk[0, 1], sk[0, 2] = -pz, py
+            sk[1, 0], sk[1, 2] = pz, -px
+            sk[2, 0], sk[2, 1] = -py, px
+            v_loc = np.concatenate([_mm(r_j, sk), np.broadcast_to(
+                r_j[:, :, None], (3, 3, c)) if r_j.ndim == 2 else r_j], axis=1)
+            w = np.concatenate([w, np.zeros((3, 3, c))], axis=1)
+        elif code == 1:  # prismatic
+            pm = axis[:, None] * qj[0]
+            w = np.zeros((3, 1, c))
+            v_loc = _col(_mv(r_j, axis), c)
+        else:
+            rm = _exp_axis(axis, qj[0])
+            wa = _col(_mv(r_j, axis), c)
+            if code == 0:  # revolute
+                w = wa
+            elif code == 2:  # cylindrical
+                pm = axis[:, None] * qj[1]
+                w = np.concatenate([wa, np.zeros((3, 1, c))], axis=1)
+                v_loc = np.concatenate([np.zeros((3, 1, c)), wa], axis=1)
+            elif code == 3:  # universal
+                r2 = _exp_axis(axis2, qj[1])
+                w2 = _mv(r_j, _mv(rm, axis2))
+                w = np.concatenate([wa, w2[:, None]], axis=1)
+                rm = _mm(rm, r2)
+            else:  # planar: M = Trans(x u + y w) Rot(axis, angle)
+                from .compiled import _plane_basis
+
+                u, ww = _plane_basis(axis)
+                pm = u[:, None] * qj[1] + ww[:, None] * qj[2]
+                zc = np.zeros((3, 1, c))
+                w = np.concatenate([wa, zc, zc], axis=1)
+                lin0 = _mv(r_j, _cross(pm, axis[:, None]))[:, None]
+                v_loc = np.concatenate([lin0, _col(_mv(r_j, u), c), _col(_mv(r_j, ww), c)],
+                                       axis=1)
+        if dof:
+            assert w is not None
+            sw = s_world[:, c0:c0 + dof]
+            sw[:3] = w
+            # v = p_j × ω (+ the joint's own linear part), written in place
+            pc = p_j[:, None, None] if p_j.ndim == 1 else p_j[:, None]
+            tmp = np.empty(sw.shape[1:])
+            for i in range(3):
+                j, m = (i + 1) % 3, (i + 2) % 3
+                np.multiply(pc[j], sw[m], out=sw[3 + i])
+                np.multiply(pc[m], sw[j], out=tmp)
+                sw[3 + i] -= tmp
+                if v_loc is not None:
+                    sw[3 + i] += v_loc[i]
+        # T_child = T_joint M(q) inv(child_origin)
+        r_c = r_j if rm is None else _mm(r_j, rm)
+        local_p = pm
+        if not plain_c:
+            off = ci[:3, 3] if rm is None else _mv(rm, ci[:3, 3])
+            local_p = off if local_p is None else local_p + _batch(off, local_p.shape)
+            r_c = _mm(r_c, ci[:3, :3])
+        rot[child] = r_c
+        if local_p is None:
+            pos[child] = p_j
+        else:
+            d = _mv(r_j, local_p)
+            pos[child] = (p_j[:, None] if p_j.ndim == 1 and d.ndim > 1 else p_j) + d
+    return rot, pos, s_world
+
+
+def _frame(rot: list[FloatArray], pos: list[FloatArray], body: int, pose: FloatArray,
+           *, rotation: bool = True) -> tuple[FloatArray, FloatArray]:
+    """World rotation (the body's own when ``rotation`` is false: not needed) and
+    origin of a frame fixed on ``body`` at ``pose``."""
+    r = rot[body]
+    p = pos[body]
+    d = _mv(r, pose[:3, 3])
+    if p.ndim == 1 and d.ndim > 1:
+        p = p[:, None]
+    return (_mm(r, pose[:3, :3]) if rotation else r), p + d
+
+
+def _col(vec: FloatArray, c: int) -> FloatArray:
+    """One world column ``(3, 1, C)`` from a constant (3,) or a batch (3, C)."""
+    if vec.ndim == 1:
+        return np.broadcast_to(vec[:, None, None], (3, 1, c))
+    return vec[:, None]
+
+
+def _batch(a: FloatArray, shape: tuple[int, ...]) -> FloatArray:
+    """A constant (without the trailing batch axis) broadcast to ``shape``."""
+    if a.ndim == len(shape):
+        return a
+    return np.broadcast_to(a[..., None], shape)
+
+
+# ----------------------------------------------------------------------- entry
+def _shifted(om: FloatArray, v: FloatArray, point: FloatArray, tmp: FloatArray
+             ) -> FloatArray:
+    """``v − point × ω`` (3, L, C) of world twists (linear part at the origin) moved
+    to ``point`` (3, C); ``tmp`` a scratch (L, C)."""
+    u = np.empty(v.shape)
+    for i in range(3):
+        j, k = (i + 1) % 3, (i + 2) % 3
+        # (v − p × ω)_i = v_i + p_k ω_j − p_j ω_k
+        np.multiply(point[k], om[j], out=u[i])
+        np.multiply(point[j], om[k], out=tmp)
+        u[i] -= tmp
+        u[i] += v[i]
+    return u
+
+
+def _rows_t(a: FloatArray, vec: FloatArray, tmp: FloatArray, out: FloatArray) -> None:
+    """``out[i] = Σ_k a[k, i] vec[k]`` (``aᵀ vec``, a (3, 3, C), vec (3, L, C))."""
+    for i in range(3):
+        np.multiply(a[0, i], vec[0], out=out[i])
+        np.multiply(a[1, i], vec[1], out=tmp)
+        out[i] += tmp
+        np.multiply(a[2, i], vec[2], out=tmp)
+        out[i] += tmp
+
+
+def jacobians(cm: CompiledMechanism, q: FloatArray, *, chunk: int = CHUNK
+              ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``J_C (B, k, n)``, ``J_T (B, m, n)`` and the residual norm ``(B,)`` at ``q``.
+
+    The same values as :meth:`CompiledMechanism.closure` (``jc=True``) and
+    :meth:`CompiledMechanism.task_jacobian` on :meth:`CompiledMechanism.kinematics`,
+    to rounding; only for a mechanism that :func:`supports` accepts.
+
+    Parameters
+    ----------
+    cm : CompiledMechanism
+    q : ndarray, shape (B, n)
+    chunk : int, optional
+        Configurations per chunk.
+
+    Returns
+    -------
+    J_C, J_T, residual
+    """
+    from .compiled import JOINT_CODES
+
+    nb, n = q.shape
+    plan = _plan_of(cm)
+    want = [int(t) for t in cm.task_rows]
+    j_c = np.zeros((nb, cm.k, n))
+    j_t = np.zeros((nb, len(want), n))
+    res2 = np.zeros(nb)
+    for b0 in range(0, nb, chunk):
+        b1 = min(nb, b0 + chunk)
+        c = b1 - b0
+        qc = np.ascontiguousarray(q[b0:b1].T)
+        rot, pos, s_world = _kinematics(cm, qc)
+        sq = res2[b0:b1]
+        for i in range(len(cm.loop_names)):
+            r0, r1 = int(cm.loop_rows[i]), int(cm.loop_rows[i + 1])
+            if r1 == r0:
+                continue
+            spherical = int(cm.loop_type[i]) == JOINT_CODES["spherical"]
+            ra, pa = _frame(rot, pos, int(cm.loop_parent[i]), cm.loop_origin[i])
+            rb, pb = _frame(rot, pos, int(cm.loop_child[i]), cm.loop_child_origin[i],
+                            rotation=not spherical)
+            ra = _batch(ra, (3, 3, c))
+            pa, pb = _batch(pa, (3, c)), _batch(pb, (3, c))
+            w_rows: FloatArray | None = None
+            if spherical:
+                res = _mtv(ra, pb - pa)                                    # (3, C)
+            else:
+                # the residual rows and W (r, 6) in the parent cut-joint frame's axes
+                res_f, w_f = cm._cut_rows(i, ra.transpose(2, 0, 1), pa.T,
+                                          _batch(rb, (3, 3, c)).transpose(2, 0, 1), pb.T)
+                res = res_f.T
+                w_rows = w_f.transpose(1, 2, 0)                            # (r, 6, C)
+            for row in res:
+                sq += row * row
+            jr0 = int(cm.loop_jc_rows[i])
+            if w_rows is not None:
+                # each row of W in world axes, Ra wᵀ, per half (ω, v); halves that are
+                # structurally zero (the rows of one kind of constraint) are skipped
+                halves = [[None if not w_rows[r, h:h + 3].any() else _mv(ra, w_rows[r, h:h + 3])
+                           for h in (0, 3)] for r in range(w_rows.shape[0])]
+            for sl, sgn in plan.loops[i]:
+                om, v = s_world[:3, sl], s_world[3:, sl]
+                tmp = np.empty(om.shape[1:])
+                u = _shifted(om, v, pb, tmp)       # the twists at pb
+                if w_rows is None:  # spherical: W = [0 | I], the rows are Raᵀ u
+                    blk = np.empty(u.shape)
+                    _rows_t(ra if sgn > 0 else -ra, u, tmp, blk)
+                else:
+                    blk = np.zeros((w_rows.shape[0], *u.shape[1:]))
+                    for r, (h_w, h_v) in enumerate(halves):
+                        for ww, vec in ((h_w, om), (h_v, u)):
+                            if ww is None:
+                                continue
+                            for k in range(3):
+                                np.multiply(ww[k] if sgn > 0 else -ww[k], vec[k], out=tmp)
+                                blk[r] += tmp
+                j_c[b0:b1, jr0:jr0 + len(blk), sl] = blk.transpose(2, 0, 1)
+        # the task point's twist [ω; v − point × ω] over the task body's path
+        if want and plan.task:
+            r_t, p_t = rot[cm.task_body], pos[cm.task_body]
+            d = _mv(r_t, cm.task_point)
+            point = _batch(p_t, (3, c)) + (d if d.ndim > 1 else d[:, None])
+            for sl, _ in plan.task:
+                om, v = s_world[:3, sl], s_world[3:, sl]
+                lin = _shifted(om, v, point, np.empty(om.shape[1:])) \
+                    if any(t >= 3 for t in want) else v
+                blk = np.stack([om[t] if t < 3 else lin[t - 3] for t in want])
+                j_t[b0:b1, :, sl] = blk.transpose(2, 0, 1)
+    return j_c, j_t, np.sqrt(res2)
