@@ -158,3 +158,20 @@ def test_registry_systems_and_their_analyses_are_unchanged(name, shape, monkeypa
     cond = lo_f.max(axis=-1, keepdims=True) / np.where(fin, lo, np.inf).min(axis=-1,
                                                                             keepdims=True)
     assert np.all(np.abs(np.where(fin, ln, 0.0) - lo_f) <= 1e-13 * np.maximum(cond, 1) * lo_f)
+
+
+def test_no_loops_and_a_task_on_a_body_fixed_to_the_ground():
+    rng = np.random.default_rng(3)
+    joints = (Joint("f", "fixed", "ground", "base", _pose(rng)),
+              Joint("r", "revolute", "base", "arm", _pose(rng), rng.standard_normal(3)),
+              Joint("s", "spherical", "arm", "tip", _pose(rng), active=True))
+    for task_body in ("base", "tip"):
+        mech = Mechanism(("base", "arm", "tip"), joints, (), Task(task_body, (0.1, 0.2, 0.3)))
+        cm = mech.compile()
+        q = rng.uniform(-1, 1, (9, mech.n))
+        jc, jt, res = fj.jacobians(cm, q, chunk=4)
+        jc0, jt0, res0 = _batch_first(mech, q)
+        assert jc.shape == jc0.shape == (9, 0, 4) and res.shape == res0.shape
+        _agree(jt, jt0)
+        np.testing.assert_array_equal(res, 0.0)
+        assert (task_body == "base") == (not np.any(jt))

@@ -50,9 +50,13 @@ IntArray = NDArray[np.intp]
 
 __all__ = ["CHUNK", "jacobians", "supports"]
 
-#: Configurations per chunk: the chunk's motion subspace ``(6, n, C)`` and the loop
-#: temporaries ``(3, n_path, C)`` stay within a core's L2 cache for typical ``n``.
-CHUNK = 1024
+#: Configurations per chunk of the evaluation (measured: 2048 beats 1024 and 4096 on
+#: the Delta and the 6-6 Gough–Stewart; smaller chunks pay Python's per-call cost).
+CHUNK = 2048
+#: Configurations per write of a chunk's blocks into the batch-first outputs.
+FLUSH = 256
+
+_Block = tuple[slice, slice, FloatArray]
 
 _EYE = np.eye(3)
 _SPHERICAL, _FIXED, _FLOATING = 5, 6, 7
@@ -74,10 +78,7 @@ def _mm(a: FloatArray, b: FloatArray) -> FloatArray:
         return np.tensordot(a, b, axes=(1, 0))
     if b.ndim == 2:  # out[i, j] = Σ_k a[i, k] b[k, j] = (bᵀ @ a[i])[j]
         return np.matmul(b.T, a)
-    out = a[:, 0, None] * b[0]
-    out += a[:, 1, None] * b[1]
-    out += a[:, 2, None] * b[2]
-    return out
+    return np.einsum("ikc,kjc->ijc", a, b)
 
 
 def _mv(a: FloatArray, v: FloatArray) -> FloatArray:
@@ -86,11 +87,7 @@ def _mv(a: FloatArray, v: FloatArray) -> FloatArray:
         return np.tensordot(a, v, axes=(1, 0)) if v.ndim > 1 else a @ v
     if v.ndim == 1:  # a constant vector: Σ_k a[:, k] v[k]
         return np.matmul(v, a)
-    col = a.reshape(3, 3, *(1,) * (v.ndim - 2), a.shape[-1])   # a[:, k] against v[k]
-    out = col[:, 0] * v[0]
-    out += col[:, 1] * v[1]
-    out += col[:, 2] * v[2]
-    return out
+    return np.einsum("ikc,kc->ic" if v.ndim == 2 else "ikc,klc->ilc", a, v)
 
 
 def _mtv(a: FloatArray, v: FloatArray) -> FloatArray:
@@ -99,11 +96,7 @@ def _mtv(a: FloatArray, v: FloatArray) -> FloatArray:
         return np.tensordot(a.T, v, axes=(1, 0)) if v.ndim > 1 else a.T @ v
     if v.ndim == 1:
         return np.tensordot(v, a, axes=(0, 0))
-    row = a.reshape(3, 3, *(1,) * (v.ndim - 2), a.shape[-1])   # a[k, :] against v[k]
-    out = row[0] * v[0]
-    out += row[1] * v[1]
-    out += row[2] * v[2]
-    return out
+    return np.einsum("kic,kc->ic" if v.ndim == 2 else "kic,klc->ilc", a, v)
 
 
 def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
@@ -121,10 +114,15 @@ def _exp(w: FloatArray) -> FloatArray:
     a2 = xx + yy + zz
     ang = np.sqrt(a2)
     tiny = ang < 1e-8
-    safe = np.where(tiny, 1.0, ang)
-    c1 = np.where(tiny, 1.0 - a2 / 6.0, np.sin(safe) / safe)
-    half = np.sin(0.5 * safe) / safe
-    c2 = np.where(tiny, 0.5 - a2 / 24.0, 2.0 * half * half)
+    if tiny.any():
+        safe = np.where(tiny, 1.0, ang)
+        c1 = np.where(tiny, 1.0 - a2 / 6.0, np.sin(safe) / safe)
+        half = np.sin(0.5 * safe) / safe
+        c2 = np.where(tiny, 0.5 - a2 / 24.0, 2.0 * half * half)
+    else:  # the same values without the series branch
+        c1 = np.sin(ang) / ang
+        half = np.sin(0.5 * ang) / ang
+        c2 = 2.0 * half * half
     out = np.empty((3, 3, w.shape[1]))
     out[0, 0] = 1.0 - c2 * (yy + zz)
     out[1, 1] = 1.0 - c2 * (xx + zz)
@@ -328,6 +326,15 @@ def _batch(a: FloatArray, shape: tuple[int, ...]) -> FloatArray:
 
 
 # ----------------------------------------------------------------------- entry
+def _world_rows(w: FloatArray, ra: FloatArray) -> FloatArray | None:
+    """Rows ``w`` (r, 3, C) of one half of ``W`` (fa's axes) in world axes, laid out
+    ``[component, row, C]``: ``(Ra wᵀ)[i, r]``; None where the half is zero."""
+    if not w.any():
+        return None
+    out: FloatArray = np.einsum("rjc,ijc->irc", w, ra)
+    return out
+
+
 def _shifted(om: FloatArray, v: FloatArray, point: FloatArray, tmp: FloatArray
              ) -> FloatArray:
     """``v − point × ω`` (3, L, C) of world twists (linear part at the origin) moved
@@ -341,16 +348,6 @@ def _shifted(om: FloatArray, v: FloatArray, point: FloatArray, tmp: FloatArray
         u[i] -= tmp
         u[i] += v[i]
     return u
-
-
-def _rows_t(a: FloatArray, vec: FloatArray, tmp: FloatArray, out: FloatArray) -> None:
-    """``out[i] = Σ_k a[k, i] vec[k]`` (``aᵀ vec``, a (3, 3, C), vec (3, L, C))."""
-    for i in range(3):
-        np.multiply(a[0, i], vec[0], out=out[i])
-        np.multiply(a[1, i], vec[1], out=tmp)
-        out[i] += tmp
-        np.multiply(a[2, i], vec[2], out=tmp)
-        out[i] += tmp
 
 
 def jacobians(cm: CompiledMechanism, q: FloatArray, *, chunk: int = CHUNK
@@ -377,8 +374,11 @@ def jacobians(cm: CompiledMechanism, q: FloatArray, *, chunk: int = CHUNK
     nb, n = q.shape
     plan = _plan_of(cm)
     want = [int(t) for t in cm.task_rows]
-    j_c = np.zeros((nb, cm.k, n))
-    j_t = np.zeros((nb, len(want), n))
+    # every entry of the outputs is written by _flush (the structural zeros from a
+    # zeroed buffer), so they need no zeroing of their own
+    j_c = np.empty((nb, cm.k, n))
+    j_t = np.empty((nb, len(want), n))
+    bufs = (np.zeros((min(FLUSH, nb), cm.k, n)), np.zeros((min(FLUSH, nb), len(want), n)))
     res2 = np.zeros(nb)
     for b0 in range(0, nb, chunk):
         b1 = min(nb, b0 + chunk)
@@ -386,6 +386,7 @@ def jacobians(cm: CompiledMechanism, q: FloatArray, *, chunk: int = CHUNK
         qc = np.ascontiguousarray(q[b0:b1].T)
         rot, pos, s_world = _kinematics(cm, qc)
         sq = res2[b0:b1]
+        blocks: tuple[list[_Block], list[_Block]] = ([], [])
         for i in range(len(cm.loop_names)):
             r0, r1 = int(cm.loop_rows[i]), int(cm.loop_rows[i + 1])
             if r1 == r0:
@@ -396,40 +397,38 @@ def jacobians(cm: CompiledMechanism, q: FloatArray, *, chunk: int = CHUNK
                             rotation=not spherical)
             ra = _batch(ra, (3, 3, c))
             pa, pb = _batch(pa, (3, c)), _batch(pb, (3, c))
-            w_rows: FloatArray | None = None
+            w_ang: FloatArray | None = None
+            w_lin: FloatArray | None = ra
             if spherical:
                 res = _mtv(ra, pb - pa)                                    # (3, C)
+                # W = [0 | I] in fa's axes: in world axes its rows are Ra's columns
             else:
                 # the residual rows and W (r, 6) in the parent cut-joint frame's axes
                 res_f, w_f = cm._cut_rows(i, ra.transpose(2, 0, 1), pa.T,
                                           _batch(rb, (3, 3, c)).transpose(2, 0, 1), pb.T)
                 res = res_f.T
                 w_rows = w_f.transpose(1, 2, 0)                            # (r, 6, C)
+                # each half of W in world axes, (Ra wᵀ)[i, r]; a structurally zero half
+                # (the rows of one kind of constraint) stays None
+                w_ang, w_lin = (_world_rows(w_rows[:, h:h + 3], ra) for h in (0, 3))
             for row in res:
                 sq += row * row
+            if not plan.loops[i]:
+                continue
+            # rows = W_ω·ω + W_v·(v − pb × ω) = (W_ω − W_v × pb)·ω + W_v·v: one
+            # (6, r) coefficient array per configuration applied to the twists [ω; v]
+            nr = r1 - r0
+            coef = np.zeros((6, nr, c))
+            if w_lin is not None:
+                coef[3:] = w_lin
+                coef[:3] = _cross(pb[:, None], w_lin)
+            if w_ang is not None:
+                coef[:3] += w_ang
+            neg = -coef if any(sgn < 0 for _, sgn in plan.loops[i]) else coef
             jr0 = int(cm.loop_jc_rows[i])
-            if w_rows is not None:
-                # each row of W in world axes, Ra wᵀ, per half (ω, v); halves that are
-                # structurally zero (the rows of one kind of constraint) are skipped
-                halves = [[None if not w_rows[r, h:h + 3].any() else _mv(ra, w_rows[r, h:h + 3])
-                           for h in (0, 3)] for r in range(w_rows.shape[0])]
             for sl, sgn in plan.loops[i]:
-                om, v = s_world[:3, sl], s_world[3:, sl]
-                tmp = np.empty(om.shape[1:])
-                u = _shifted(om, v, pb, tmp)       # the twists at pb
-                if w_rows is None:  # spherical: W = [0 | I], the rows are Raᵀ u
-                    blk = np.empty(u.shape)
-                    _rows_t(ra if sgn > 0 else -ra, u, tmp, blk)
-                else:
-                    blk = np.zeros((w_rows.shape[0], *u.shape[1:]))
-                    for r, (h_w, h_v) in enumerate(halves):
-                        for ww, vec in ((h_w, om), (h_v, u)):
-                            if ww is None:
-                                continue
-                            for k in range(3):
-                                np.multiply(ww[k] if sgn > 0 else -ww[k], vec[k], out=tmp)
-                                blk[r] += tmp
-                j_c[b0:b1, jr0:jr0 + len(blk), sl] = blk.transpose(2, 0, 1)
+                blk = np.einsum("kic,klc->ilc", coef if sgn > 0 else neg, s_world[:, sl])
+                blocks[0].append((slice(jr0, jr0 + nr), sl, blk))
         # the task point's twist [ω; v − point × ω] over the task body's path
         if want and plan.task:
             r_t, p_t = rot[cm.task_body], pos[cm.task_body]
@@ -440,5 +439,25 @@ def jacobians(cm: CompiledMechanism, q: FloatArray, *, chunk: int = CHUNK
                 lin = _shifted(om, v, point, np.empty(om.shape[1:])) \
                     if any(t >= 3 for t in want) else v
                 blk = np.stack([om[t] if t < 3 else lin[t - 3] for t in want])
-                j_t[b0:b1, :, sl] = blk.transpose(2, 0, 1)
+                blocks[1].append((slice(0, len(want)), sl, blk))
+        _flush(j_c, bufs[0], b0, c, blocks[0])
+        _flush(j_t, bufs[1], b0, c, blocks[1])
     return j_c, j_t, np.sqrt(res2)
+
+
+def _flush(out: FloatArray, buf: FloatArray, b0: int, c: int, blocks: list[_Block]) -> None:
+    """Write a chunk's blocks ``(rows, cols, (r, L, C))`` into the batch-first ``out``
+    at configuration ``b0``: :data:`FLUSH` configurations at a time into ``buf`` (which
+    stays in cache and keeps zeros wherever no block writes), then one contiguous copy.
+    Strided writes straight into ``out`` would fetch each of its cache lines once per
+    block (``c`` configurations in the chunk)."""
+    if not blocks:
+        out[b0:b0 + c] = 0.0
+        return
+    f = buf.shape[0]
+    for s0 in range(0, c, f):
+        s1 = min(c, s0 + f)
+        part = buf[:s1 - s0]
+        for rows, cols, blk in blocks:
+            part[:, rows, cols] = blk[..., s0:s1].transpose(2, 0, 1)
+        out[b0 + s0:b0 + s1] = part
