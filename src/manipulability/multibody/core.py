@@ -1018,6 +1018,12 @@ class Mechanism:
             ``q`` has the wrong shape or non-finite entries.
         ModelError
             A planar mechanism whose bodies move out of the plane.
+
+        Notes
+        -----
+        A spatial mechanism without contacts is evaluated batch last, chunk by chunk
+        (:mod:`manipulability.multibody.fast_jacobians`); the others by the batch-first
+        compiled path. Both give the same values to rounding.
         """
         cm = self.compile()
         if fast_jacobians.supports(cm):

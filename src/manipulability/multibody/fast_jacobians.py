@@ -4,29 +4,35 @@ last and chunk by chunk.
 :meth:`CompiledMechanism.kinematics` and :meth:`~CompiledMechanism.closure` keep
 the batch as the leading axis (``(B, 3, 3)`` rotations, ``(B, 6, n)`` motion
 subspaces): every step is a stack of tiny matrix products. Here the same formulas
-run with the batch as the *last* axis, on chunks of :data:`CHUNK` configurations
-so that the temporaries stay in cache:
+run with the batch as the *last* axis, on chunks of :data:`CHUNK` configurations:
 
 * a rotation is a ``(3, 3, C)`` array, a position ``(3, C)``, the world motion
   subspace of the joint columns ``(6, n, C)``: each component is one contiguous
-  vector, and a product of a 3×3 rotation with a 3-vector is nine multiplications
-  of such vectors (:func:`_mv`, :func:`_mtv`), not ``C`` tiny matmuls;
+  vector, and a product of 3×3 rotations or of a rotation and vectors is one
+  ``einsum`` over them (:func:`_mm`, :func:`_mv`, :func:`_mtv`), not ``C`` tiny
+  matmuls; cross products are written out component by component;
 * products with constants (joint origins, child origins, constant motion
   subspaces, the pose of a body fixed to the ground) are one BLAS product over the
-  whole chunk (:func:`_mm`), and a body whose pose is constant keeps a constant
-  ``(3, 3)`` rotation (the ground first of all), so that products with it are
-  skipped or folded;
-* each loop and the task only visit the joint columns on their paths (the
-  non-zero columns of their signed masks), gathered once with their signs; the
-  rows of a loop are ``W`` turned into world axes, applied to the columns' twists
-  shifted to the loop's child point, skipping the structurally zero halves of
-  ``W`` (a spherical cut joint is ``Raᵀ`` applied to the shifted linear parts).
+  whole chunk, and a body whose pose is constant keeps a constant ``(3, 3)``
+  rotation (the ground first of all), so that products with it are folded;
+  revolute and universal rotations are Rodrigues' formula with the constant axis,
+  its zero entries skipped (:func:`_exp_axis`);
+* each loop and the task only visit the joint columns on their paths, as runs of
+  consecutive columns of one sign (no gather); a loop's rows are
+  ``W_ω·ω + W_v·(v − p_b × ω) = (W_ω − W_v × p_b)·ω + W_v·v``: one ``(6, r)``
+  coefficient array per configuration (``W`` in world axes; ``W = [0 | I]`` in
+  the cut-joint frame for a spherical cut joint, so ``W_v`` is ``Ra`` itself),
+  applied to the runs' twists ``[ω; v]`` by one ``einsum``; a half of ``W`` that
+  is zero (the rows of one kind of constraint) is skipped;
+* the chunk's blocks reach the batch-first ``(B, k, n)`` / ``(B, m, n)`` outputs
+  through a small buffer of :data:`FLUSH` configurations that stays in cache and
+  keeps zeros where no block writes (:func:`_flush`): one contiguous copy per
+  buffer instead of strided writes into memory.
 
 The formulas are those of :mod:`.compiled` (the batch-first path stays the
-reference and serves the assembly); the values agree with it to rounding (a few
-ulps: summation order, fused multiply-adds in BLAS). The chunk's rows are written
-into the batch-first ``(B, k, n)`` and ``(B, m, n)`` outputs, whose structural
-zeros (columns off a loop's path) are never touched.
+reference and serves the assembly, ``residual``, ``forward`` and
+``body_jacobian``); the values agree with it to rounding (a few ulps: summation
+order, fused multiply-adds in BLAS), with the same structural zeros.
 
 Planar mechanisms and mechanisms with contacts are not handled here
 (:func:`supports` is false); :meth:`Mechanism.jacobians` uses the batch-first path
