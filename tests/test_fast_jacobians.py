@@ -19,6 +19,7 @@ from manipulability.multibody import JOINT_DOF, Joint, LoopClosure, Mechanism, T
 from manipulability.multibody import fast_jacobians as fj
 from manipulability.spatial import make_transform, rotation_about
 from reference_multibody import ReferenceMechanism
+from test_multibody import CONTACT_CASES, CONTACT_IDS, _contact_pair
 
 LOOP_TYPES = [k for k in JOINT_DOF if k != "floating"]
 
@@ -101,7 +102,8 @@ def test_every_joint_and_cut_joint_type_equals_the_batch_first_path(chunk, plain
     np.testing.assert_array_equal(_nonzero(jt), _nonzero(jt0))
 
 
-def test_random_mechanisms_equal_the_per_configuration_reference():
+def test_random_mechanisms_equal_the_per_configuration_reference(monkeypatch):
+    monkeypatch.setattr(fj, "MIN_BATCH", 1)   # these small batches on the batch-last path
     rng = np.random.default_rng(5)
     for _ in range(3):
         mech = _random_mechanism(rng)
@@ -121,12 +123,14 @@ SPATIAL = [n for n in models.names()
 
 
 def test_the_registry_spatial_mechanisms_are_on_the_batch_last_path():
-    assert {"delta", "gough-stewart-6-6", "gough-stewart-3-3"} <= set(SPATIAL)
+    assert {"delta", "gough-stewart-6-6", "gough-stewart-3-3", "quadruped",
+            "three-finger-grasp", "two-arm-box"} <= set(SPATIAL)
 
 
 @pytest.mark.parametrize("shape", [(), (1,), (3, 2), (1500,)], ids=str)
 @pytest.mark.parametrize("name", SPATIAL)
 def test_registry_systems_and_their_analyses_are_unchanged(name, shape, monkeypatch):
+    monkeypatch.setattr(fj, "MIN_BATCH", 1)   # every shape on the batch-last path
     problem = models.get(name)
     mech = problem.mechanism
     rng = np.random.default_rng(len(name) + len(shape))
@@ -145,7 +149,11 @@ def test_registry_systems_and_their_analyses_are_unchanged(name, shape, monkeypa
     _agree(new.J_C, old.J_C)
     _agree(new.J_T, old.J_T)
     np.testing.assert_allclose(new.residual, old.residual, rtol=0, atol=1e-15)
-    np.testing.assert_array_equal(_nonzero(new.J_C), _nonzero(old.J_C))
+    if len(q.reshape(-1, mech.n)) >= 100:
+        # the structural pattern over a batch is the same; a single configuration
+        # may have an entry that cancels to exactly 0 in one path and to 1e-17 in
+        # the other (a contact's rows), which _agree already bounds
+        np.testing.assert_array_equal(_nonzero(new.J_C), _nonzero(old.J_C))
     a_new, a_old = new.analyze(), old.analyze()
     np.testing.assert_array_equal(a_new.is_singular, a_old.is_singular)
     # the lengths move with the rounding of J amplified by the conditioning: on the
@@ -175,3 +183,42 @@ def test_no_loops_and_a_task_on_a_body_fixed_to_the_ground():
         _agree(jt, jt0)
         np.testing.assert_array_equal(res, 0.0)
         assert (task_body == "base") == (not np.any(jt))
+
+
+def test_small_batches_take_the_batch_first_path_and_large_ones_the_batch_last(monkeypatch):
+    mech = models.get("delta").mechanism
+    calls = []
+    real = fj.jacobians
+    monkeypatch.setattr(fj, "jacobians", lambda cm, q: calls.append(len(q)) or real(cm, q))
+    q = np.asarray(models.get("delta").q)
+    mech.jacobians(np.broadcast_to(q, (fj.MIN_BATCH - 1, q.size)))
+    assert calls == []
+    mech.jacobians(np.broadcast_to(q, (fj.MIN_BATCH, q.size)))
+    assert calls == [fj.MIN_BATCH]
+
+
+SPATIAL_CONTACTS = [(k, e) for k, e in CONTACT_CASES if not k.startswith("planar")]
+
+
+@pytest.mark.parametrize(("kind", "extra"), SPATIAL_CONTACTS,
+                         ids=[i for i, (k, _) in zip(CONTACT_IDS, CONTACT_CASES, strict=True)
+                              if not k.startswith("planar")])
+def test_every_spatial_contact_type_equals_the_batch_first_path_and_the_reference(kind, extra):
+    rng = np.random.default_rng(21)
+    mech, q0, _ = _contact_pair(kind, extra, rng)
+    cm = mech.compile()
+    assert fj.supports(cm) and cm.contact_names
+    q = q0 + 0.3 * rng.standard_normal((40, mech.n))
+    q[0] = q0
+    q[1, mech.contact_columns["c"]] = 0.0         # W = 0: the exponentials' series branch
+    jc, jt, res = fj.jacobians(cm, q, chunk=16)
+    jc0, jt0, res0 = _batch_first(mech, q)
+    _agree(jc, jc0)
+    _agree(jt, jt0)
+    np.testing.assert_allclose(res, res0, rtol=1e-12, atol=1e-15)
+    np.testing.assert_array_equal(_nonzero(jc), _nonzero(jc0))
+    ref = ReferenceMechanism(mech)
+    for i in range(3):
+        r = ref.jacobians(q[i])
+        np.testing.assert_allclose(jc[i], r.J_C, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(res[i], r.residual, rtol=0, atol=1e-12)

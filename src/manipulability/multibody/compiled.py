@@ -27,7 +27,7 @@ Two facts make the batch cheap:
 The methods here take arrays that :class:`~manipulability.multibody.Mechanism`
 has already validated; they do not check their input again.
 
-:meth:`Mechanism.jacobians` of a spatial mechanism without contacts runs the same
+:meth:`Mechanism.jacobians` of a batch of a spatial mechanism runs the same
 formulas batch last instead (:mod:`.fast_jacobians`), tested against this path.
 """
 

@@ -1021,20 +1021,20 @@ class Mechanism:
 
         Notes
         -----
-        A spatial mechanism without contacts is evaluated batch last, chunk by chunk
-        (:mod:`manipulability.multibody.fast_jacobians`); the others by the batch-first
+        A batch of at least ``fast_jacobians.MIN_BATCH`` configurations of a spatial
+        (not planar) mechanism is evaluated batch last, chunk by chunk
+        (:mod:`manipulability.multibody.fast_jacobians`); the rest by the batch-first
         compiled path. Both give the same values to rounding.
         """
         cm = self.compile()
-        if fast_jacobians.supports(cm):
+        qq = self.check_q(q)
+        batch = qq.shape[:-1]
+        flat_q = qq.reshape(int(np.prod(batch, dtype=int)), self.n)
+        if fast_jacobians.supports(cm) and flat_q.shape[0] >= fast_jacobians.MIN_BATCH:
             # batch last, chunk by chunk (multibody.fast_jacobians): the same values
-            qq = self.check_q(q)
-            batch = qq.shape[:-1]
-            flat_q = qq.reshape(int(np.prod(batch, dtype=int)), self.n)
             jc, jt, residual = fast_jacobians.jacobians(cm, flat_q)
         else:
-            batch, kin = self._kinematics(q)
-            flat_q = kin.q
+            kin = cm.kinematics(flat_q)
             if self.planar:
                 cm.check_planar(kin)
             r, _, jc_ = cm.closure(kin, jc=True)

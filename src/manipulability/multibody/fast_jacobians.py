@@ -34,9 +34,13 @@ reference and serves the assembly, ``residual``, ``forward`` and
 ``body_jacobian``); the values agree with it to rounding (a few ulps: summation
 order, fused multiply-adds in BLAS), with the same structural zeros.
 
-Planar mechanisms and mechanisms with contacts are not handled here
-(:func:`supports` is false); :meth:`Mechanism.jacobians` uses the batch-first path
-for them.
+A contact's rows are the same coefficient form (``Rbᵀ`` on both halves, shifted
+to ``fb``'s origin); its residual ``log(G(W)⁻¹ F_a⁻¹ F_b)`` and the body twist of
+``G(W)`` in its own columns use the batched :func:`~manipulability.spatial.log_transform`
+and :func:`~manipulability.spatial.right_jacobian` on the chunk, as the batch-first
+path does. Planar mechanisms (their rows come from an SVD of each loop's planar
+``W``) are not handled here (:func:`supports` is false); :meth:`Mechanism.jacobians`
+uses the batch-first path for them, and for batches smaller than :data:`MIN_BATCH`.
 """
 
 from __future__ import annotations
@@ -48,19 +52,26 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from ..spatial import log_transform, right_jacobian
+
 if TYPE_CHECKING:
     from .compiled import CompiledMechanism
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 
-__all__ = ["CHUNK", "jacobians", "supports"]
+__all__ = ["CHUNK", "FLUSH", "MIN_BATCH", "jacobians", "supports"]
 
 #: Configurations per chunk of the evaluation (measured: 2048 beats 1024 and 4096 on
 #: the Delta and the 6-6 Gough–Stewart; smaller chunks pay Python's per-call cost).
 CHUNK = 2048
 #: Configurations per write of a chunk's blocks into the batch-first outputs.
 FLUSH = 256
+#: Smallest batch :meth:`Mechanism.jacobians` evaluates here: below it the fixed cost
+#: of this path's many small numpy calls exceeds the batch-first path's (measured:
+#: the two cross between 10 and 100 configurations on the Delta and the 6-6
+#: Gough–Stewart; one configuration takes about 1.3× as long here).
+MIN_BATCH = 64
 
 _Block = tuple[slice, slice, FloatArray]
 
@@ -69,8 +80,8 @@ _SPHERICAL, _FIXED, _FLOATING = 5, 6, 7
 
 
 def supports(cm: CompiledMechanism) -> bool:
-    """Whether :func:`jacobians` handles ``cm`` (spatial, no contacts)."""
-    return not cm.planar and not cm.contact_names
+    """Whether :func:`jacobians` handles ``cm`` (a spatial mechanism)."""
+    return not cm.planar
 
 
 # ------------------------------------------------------------------ small algebra
@@ -181,6 +192,7 @@ class _Plan:
 
     loops: tuple[tuple[tuple[slice, float], ...], ...]
     task: tuple[tuple[slice, float], ...]
+    contacts: tuple[tuple[tuple[slice, float], ...], ...]
 
 
 def _runs(mask: FloatArray) -> tuple[tuple[slice, float], ...]:
@@ -198,7 +210,8 @@ def _runs(mask: FloatArray) -> tuple[tuple[slice, float], ...]:
 
 @functools.lru_cache(maxsize=64)
 def _plan_of(cm: CompiledMechanism) -> _Plan:
-    return _Plan(tuple(_runs(sg) for sg in cm.loop_sign), _runs(cm.body_mask[cm.task_body]))
+    return _Plan(tuple(_runs(sg) for sg in cm.loop_sign), _runs(cm.body_mask[cm.task_body]),
+                 tuple(_runs(sg) for sg in cm.contact_sign))
 
 
 # ------------------------------------------------------------------ kinematics
@@ -210,7 +223,8 @@ def _kinematics(cm: CompiledMechanism, q: FloatArray
     nbod = len(cm.body_names)
     rot: list[FloatArray] = [_EYE] * nbod
     pos: list[FloatArray] = [np.zeros(3)] * nbod
-    s_world = np.empty((6, n, c))   # every column is a joint's (no contacts here)
+    s_world = np.empty((6, n, c))
+    s_world[:, int(cm.contact_col[0]):] = 0.0   # contact coordinates move no joint
     for k in range(len(cm.joint_names)):
         par, child = int(cm.joint_parent[k]), int(cm.joint_child[k])
         org, ci = cm.joint_origin[k], cm.joint_child_origin_inv[k]
@@ -435,6 +449,8 @@ def jacobians(cm: CompiledMechanism, q: FloatArray, *, chunk: int = CHUNK
             for sl, sgn in plan.loops[i]:
                 blk = np.einsum("kic,klc->ilc", coef if sgn > 0 else neg, s_world[:, sl])
                 blocks[0].append((slice(jr0, jr0 + nr), sl, blk))
+        for i in range(len(cm.contact_names)):
+            _contact(cm, i, rot, pos, s_world, qc, sq, plan.contacts[i], blocks[0])
         # the task point's twist [ω; v − point × ω] over the task body's path
         if want and plan.task:
             r_t, p_t = rot[cm.task_body], pos[cm.task_body]
@@ -449,6 +465,50 @@ def jacobians(cm: CompiledMechanism, q: FloatArray, *, chunk: int = CHUNK
         _flush(j_c, bufs[0], b0, c, blocks[0])
         _flush(j_t, bufs[1], b0, c, blocks[1])
     return j_c, j_t, np.sqrt(res2)
+
+
+def _contact(cm: CompiledMechanism, i: int, rot: list[FloatArray], pos: list[FloatArray],
+             s_world: FloatArray, qc: FloatArray, sq: FloatArray,
+             runs: tuple[tuple[slice, float], ...], blocks: list[_Block]) -> None:
+    """Contact ``i`` (see :meth:`CompiledMechanism.closure`): its residual
+    ``log(G(W)⁻¹ F_a⁻¹ F_b)`` added to ``sq`` (squared), and its six rows of ``J_C``
+    appended to ``blocks``: the relative twist at ``fb``'s origin in ``fb``'s axes,
+    ``[Rbᵀ ω; Rbᵀ (v − p_b × ω)]`` over the path, minus the body twist of
+    ``G(W) = Trans(V W) Rot(exp(Ω W))``, ``[J_r(Ω W) Ω; Rot(Ω W)ᵀ V]``, in the
+    contact's own columns."""
+    c = qc.shape[1]
+    ra, pa = _frame(rot, pos, int(cm.contact_parent[i]), cm.contact_origin[i])
+    rb, pb = _frame(rot, pos, int(cm.contact_child[i]), cm.contact_child_origin[i])
+    ra, rb = _batch(ra, (3, 3, c)), _batch(rb, (3, 3, c))
+    pa, pb = _batch(pa, (3, c)), _batch(pb, (3, c))
+    basis = cm.contact_basis[i]                   # Hᵀ = [Ω; V], (6, r)
+    cs = slice(int(cm.contact_col[i]), int(cm.contact_col[i + 1]))
+    w = qc[cs]                                    # (r, C)
+    phi = basis[:3] @ w                           # (3, C)
+    rg = _exp(phi)
+    t = np.zeros((c, 4, 4))
+    t[:, :3, :3] = np.einsum("kic,kjc->cij", rg, np.einsum("kic,kjc->ijc", ra, rb))
+    t[:, :3, 3] = _mtv(rg, _mtv(ra, pb - pa) - basis[3:] @ w).T
+    t[:, 3, 3] = 1.0
+    res = log_transform(t, check=False)           # (C, 6)
+    sq += np.einsum("cr,cr->c", res, res)
+    row0 = int(cm.loop_jc_rows[-1]) + 6 * i
+    if runs:
+        coef = np.zeros((6, 6, c))                # [component, row, C]
+        coef[:3, :3] = rb                         # angular rows: Rbᵀ ω
+        coef[3:, 3:] = rb                         # linear rows: Rbᵀ (v − p_b × ω)
+        coef[:3, 3:] = _cross(pb[:, None], rb)
+        neg = -coef if any(sgn < 0 for _, sgn in runs) else coef
+        for sl, sgn in runs:
+            blk = np.einsum("kic,klc->ilc", coef if sgn > 0 else neg, s_world[:, sl])
+            blocks.append((slice(row0, row0 + 6), sl, blk))
+    if cs.stop > cs.start:
+        jr = right_jacobian(np.concatenate([phi.T, np.zeros((c, 3))], axis=-1),
+                            check=False)[:, :3, :3]
+        own = np.empty((6, cs.stop - cs.start, c))
+        own[:3] = -np.einsum("cij,jr->irc", jr, basis[:3])
+        own[3:] = -np.einsum("jic,jr->irc", rg, basis[3:])
+        blocks.append((slice(row0, row0 + 6), cs, own))
 
 
 def _flush(out: FloatArray, buf: FloatArray, b0: int, c: int, blocks: list[_Block]) -> None:
