@@ -45,7 +45,6 @@ uses the batch-first path for them, and for batches smaller than :data:`MIN_BATC
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -62,8 +61,9 @@ IntArray = NDArray[np.intp]
 
 __all__ = ["CHUNK", "FLUSH", "MIN_BATCH", "jacobians", "supports"]
 
-#: Configurations per chunk of the evaluation (measured: 2048 beats 1024 and 4096 on
-#: the Delta and the 6-6 Gough–Stewart; smaller chunks pay Python's per-call cost).
+#: Configurations per chunk of the evaluation (measured on the Delta and the 6-6
+#: Gough–Stewart: 1024 and 2048 about equal and best, 4096 slower as the temporaries
+#: leave the cache, 512 and less slower from Python's cost per numpy call).
 CHUNK = 2048
 #: Configurations per write of a chunk's blocks into the batch-first outputs.
 FLUSH = 256
@@ -208,10 +208,16 @@ def _runs(mask: FloatArray) -> tuple[tuple[slice, float], ...]:
     return tuple(runs)
 
 
-@functools.lru_cache(maxsize=64)
 def _plan_of(cm: CompiledMechanism) -> _Plan:
-    return _Plan(tuple(_runs(sg) for sg in cm.loop_sign), _runs(cm.body_mask[cm.task_body]),
-                 tuple(_runs(sg) for sg in cm.contact_sign))
+    """The plan of ``cm``, built once and kept on it (as :meth:`Mechanism.compile`
+    keeps the compiled model: no global cache holding mechanisms alive)."""
+    plan = cm.__dict__.get("_fast_plan")
+    if plan is None:
+        plan = _Plan(tuple(_runs(sg) for sg in cm.loop_sign),
+                     _runs(cm.body_mask[cm.task_body]),
+                     tuple(_runs(sg) for sg in cm.contact_sign))
+        object.__setattr__(cm, "_fast_plan", plan)
+    return plan
 
 
 # ------------------------------------------------------------------ kinematics
