@@ -343,3 +343,17 @@ def test_quaternion_conversions_closed_form_and_round_trip() -> None:
     np.testing.assert_allclose(sp.rotation_from_quaternion([2.0, 0, 0, 0]), np.eye(3))
     with pytest.raises(InputError, match="must not be zero"):
         sp.rotation_from_quaternion([0.0, 0, 0, 0])
+
+
+def test_exp_rotation_batch_last_is_exp_rotation():
+    """The batch-last Rodrigues (the general builder's kinematics) against the batch-first
+    one: general, tiny (Taylor branch) and zero rotation vectors, mixed in one batch."""
+    from manipulability.spatial import exp_rotation, exp_rotation_batch_last
+
+    rng = np.random.default_rng(4)
+    w = np.concatenate([rng.normal(size=(200, 3)) * 2.0, rng.normal(size=(20, 3)) * 1e-10,
+                        np.zeros((1, 3))])
+    got = exp_rotation_batch_last(np.ascontiguousarray(w.T)).transpose(2, 0, 1)
+    np.testing.assert_allclose(got, exp_rotation(w), rtol=0, atol=4 * np.finfo(float).eps)
+    big = exp_rotation_batch_last(np.ascontiguousarray(w[:200].T))      # no tiny angle
+    np.testing.assert_array_equal(big, exp_rotation_batch_last(np.ascontiguousarray(w.T))[..., :200])

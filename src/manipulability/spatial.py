@@ -23,6 +23,7 @@ __all__ = [
     "check_transform",
     "compose",
     "exp_rotation",
+    "exp_rotation_batch_last",
     "exp_twist",
     "invert_transform",
     "log_rotation",
@@ -714,14 +715,46 @@ def exp_rotation(rotvec: ArrayLike, *, check: bool = True) -> FloatArray:
     """
     w = check_vector(rotvec, "rotvec", size=3) if check else np.asarray(rotvec, dtype=float)
     ang = np.linalg.norm(w, axis=-1)
-    tiny = ang < 1e-8
-    safe = np.where(tiny, 1.0, ang)
-    a2 = ang * ang
-    c1 = np.where(tiny, 1.0 - a2 / 6.0, np.sin(safe) / safe)
-    half = np.sin(0.5 * safe) / safe
-    c2 = np.where(tiny, 0.5 - a2 / 24.0, 2.0 * half * half)
+    c1, c2 = _rodrigues(ang, ang * ang)
     k = skew(w, check=False)
     return np.eye(3) + c1[..., None, None] * k + c2[..., None, None] * (k @ k)
+
+
+def _rodrigues(ang: FloatArray, a2: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The coefficients ``sin θ / θ`` and ``(1 − cos θ) / θ²`` of ``skew(φ)`` and
+    ``skew(φ)²`` in ``exp(skew(φ))`` (``ang = θ = ‖φ‖``, ``a2 = θ²``), free of
+    cancellation, by their Taylor series below 1e-8."""
+    tiny = ang < 1e-8
+    if not np.any(tiny):            # the same values without the series branch
+        half = np.sin(0.5 * ang) / ang
+        return np.sin(ang) / ang, 2.0 * half * half
+    safe = np.where(tiny, 1.0, ang)
+    half = np.sin(0.5 * safe) / safe
+    return (np.where(tiny, 1.0 - a2 / 6.0, np.sin(safe) / safe),
+            np.where(tiny, 0.5 - a2 / 24.0, 2.0 * half * half))
+
+
+def exp_rotation_batch_last(rotvec: FloatArray) -> FloatArray:
+    """:func:`exp_rotation` of rotation vectors stored batch last, ``(3, C)`` →
+    ``(3, 3, C)`` (no validation): the same coefficients, ``skew(φ)²`` written out
+    entry by entry, each one vector operation over the batch."""
+    x, y, z = rotvec
+    xx, yy, zz = x * x, y * y, z * z
+    a2 = xx + yy + zz
+    c1, c2 = _rodrigues(np.sqrt(a2), a2)
+    out = np.empty((3, 3, rotvec.shape[1]))
+    out[0, 0] = 1.0 - c2 * (yy + zz)
+    out[1, 1] = 1.0 - c2 * (xx + zz)
+    out[2, 2] = 1.0 - c2 * (xx + yy)
+    cx, cy, cz = c1 * x, c1 * y, c1 * z
+    sxy, sxz, syz = c2 * (x * y), c2 * (x * z), c2 * (y * z)
+    out[0, 1] = sxy - cz
+    out[1, 0] = sxy + cz
+    out[0, 2] = sxz + cy
+    out[2, 0] = sxz - cy
+    out[1, 2] = syz - cx
+    out[2, 1] = syz + cx
+    return out
 
 
 def right_jacobian(twist: ArrayLike, *, check: bool = True) -> FloatArray:

@@ -51,6 +51,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from ..spatial import exp_rotation_batch_last as _exp
 from ..spatial import log_transform, right_jacobian
 
 if TYPE_CHECKING:
@@ -123,42 +124,11 @@ def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
                      a[0] * b[1] - a[1] * b[0]])
 
 
-def _exp(w: FloatArray) -> FloatArray:
-    """``exp(skew(w))`` of rotation vectors ``w`` (3, C), batch last: the coefficients
-    of :func:`manipulability.spatial.exp_rotation`, its ``k @ k`` written out."""
-    x, y, z = w
-    xx, yy, zz = x * x, y * y, z * z
-    a2 = xx + yy + zz
-    ang = np.sqrt(a2)
-    tiny = ang < 1e-8
-    if tiny.any():
-        safe = np.where(tiny, 1.0, ang)
-        c1 = np.where(tiny, 1.0 - a2 / 6.0, np.sin(safe) / safe)
-        half = np.sin(0.5 * safe) / safe
-        c2 = np.where(tiny, 0.5 - a2 / 24.0, 2.0 * half * half)
-    else:  # the same values without the series branch
-        c1 = np.sin(ang) / ang
-        half = np.sin(0.5 * ang) / ang
-        c2 = 2.0 * half * half
-    out = np.empty((3, 3, w.shape[1]))
-    out[0, 0] = 1.0 - c2 * (yy + zz)
-    out[1, 1] = 1.0 - c2 * (xx + zz)
-    out[2, 2] = 1.0 - c2 * (xx + yy)
-    cx, cy, cz = c1 * x, c1 * y, c1 * z
-    sxy, sxz, syz = c2 * (x * y), c2 * (x * z), c2 * (y * z)
-    out[0, 1] = sxy - cz
-    out[1, 0] = sxy + cz
-    out[0, 2] = sxz + cy
-    out[2, 0] = sxz - cy
-    out[1, 2] = syz - cx
-    out[2, 1] = syz + cx
-    return out
-
-
 def _exp_axis(axis: FloatArray, q: FloatArray) -> FloatArray:
     """``exp(skew(q axis))`` for one unit axis and angles ``q`` (C,): Rodrigues'
     ``I + sin q K + 2 sin²(q/2) K²`` with the constant ``K = skew(axis)``, its zero
-    entries skipped (the coefficients of :func:`_exp` at ``φ = q axis``)."""
+    entries skipped (the coefficients of
+    :func:`manipulability.spatial.exp_rotation` at ``φ = q axis``)."""
     k1 = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]],
                    [-axis[1], axis[0], 0.0]])
     k2 = k1 @ k1
