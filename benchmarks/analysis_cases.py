@@ -587,7 +587,10 @@ def dask_cases(n: int, repeat: int, quick: bool) -> list[Row]:
     """A Gough–Stewart sweep (the dedicated 42-rate builder, as ``_SWEEP_CHILD``) on a
     local cluster of 2 worker processes of 1 thread against one process, timed
     interleaved in a fresh process whose BLAS / OpenMP pools are 1 thread, like the
-    workers'; the Dask values are checked bit-identical to the sync ones."""
+    workers'; the Dask values are checked bit-identical to the sync ones. ``n`` is
+    2·10⁵ poses, about 3 s of work in one process: Dask is for sweeps of seconds and
+    more (a 6·10⁴-pose sweep now takes under one second, where the first one-chunk
+    tasks, which measure the chunk time, weigh as much as the rest)."""
     target = "Dask, 2 workers vs 1 process (GS sweep)"
     if importlib.util.find_spec("dask") is None or importlib.util.find_spec("distributed") is None:
         return [Row(target, "—", "≥ 1.6x", None,
@@ -616,7 +619,7 @@ def dask_cases(n: int, repeat: int, quick: bool) -> list[Row]:
 
 
 def run_cases(*, n: int, n_panda: int, n_sweep: int, repeat: int, quick: bool,
-              n_builder: int = 10_000, n_dask: int = 60_000) -> list[Row]:
+              n_builder: int = 10_000, n_dask: int = 200_000) -> list[Row]:
     rng = np.random.default_rng(0)
     rows = gough_stewart_cases(n, repeat, rng, quick)
     rows += panda_cases(n_panda, repeat, rng, quick)
@@ -645,6 +648,6 @@ def main(argv: list[str] | None = None, *, quick: bool = False, n: int | None = 
                          n_builder=64, n_dask=2048)
     else:
         rows = run_cases(n=n or 10_000, n_panda=n or 10_000, n_sweep=200_000, repeat=repeat,
-                         quick=False, n_builder=10_000, n_dask=60_000)
+                         quick=False, n_builder=10_000, n_dask=200_000)
     print_table(rows, before, _load())
     return rows
