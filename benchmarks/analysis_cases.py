@@ -382,11 +382,13 @@ print(json.dumps({{"rss_mib": peak_mib(), "points": n, "singular": int(np.sum(r[
 
 
 def sweep_memory_cases(n: int) -> list[Row]:
-    """Peak resident memory of a Gough–Stewart sweep in a fresh process, at two sizes:
-    memory bounded by the chunk means the two peaks differ by the result arrays only."""
+    """Peak resident memory of a Gough–Stewart sweep in a fresh process, at two sizes
+    (``n`` and ``5 n``): memory bounded by the chunk means the two peaks differ by the
+    points and result arrays only. (From ``n / 10`` to ``n`` the start-up's share of the
+    smaller peak made the slope per point about 1.6 times too large.)"""
     here = os.path.dirname(os.path.abspath(__file__))
     peaks = {}
-    for size in (max(n // 10, 2048), n):
+    for size in (n, 5 * n):
         out = subprocess.run([sys.executable, "-c", _SWEEP_CHILD.format(bench=here, n=size)],
                              capture_output=True, text=True, check=True, env=dict(os.environ))
         peaks[size] = json.loads(out.stdout.strip().splitlines()[-1])["rss_mib"]
