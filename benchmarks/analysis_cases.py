@@ -406,9 +406,11 @@ def _fast_share(res: mp.Analysis) -> str:
     return "?" if regular is None else f"{100 * float(np.mean(regular)):.0f}%"
 
 
-def _assembled(name: str, n: int, rng: np.random.Generator) -> tuple[object, np.ndarray]:
-    """A registry model's general-builder mechanism and ``n`` assembled configurations
-    near its own (active values ± 0.02, batched assembly; as ``run.py``'s builder cases)."""
+def assembled_batch(name: str, n: int, rng: np.random.Generator
+                    ) -> tuple[object, np.ndarray, np.ndarray, object]:
+    """A registry model's general-builder mechanism, its configuration ``q0``, ``n``
+    active values near its own (± 0.02) and their batched assembly ``(mech, q0, av,
+    asm)``; every configuration must assemble."""
     from manipulability import models
 
     problem = models.get(name)
@@ -420,6 +422,12 @@ def _assembled(name: str, n: int, rng: np.random.Generator) -> tuple[object, np.
     if not np.all(asm.converged):
         raise RuntimeError(f"{name}: {int(np.sum(~asm.converged))} configurations did not "
                            "assemble")
+    return mech, q0, av, asm
+
+
+def _assembled(name: str, n: int, rng: np.random.Generator) -> tuple[object, np.ndarray]:
+    """The mechanism and ``n`` assembled configurations of :func:`assembled_batch`."""
+    mech, _, _, asm = assembled_batch(name, n, rng)
     return mech, np.asarray(asm.q)
 
 

@@ -83,24 +83,13 @@ def _reference() -> type:
 
 def builder_workloads(n: int, ref_n: int, repeat: int, rng: np.random.Generator) -> None:
     """Time the compiled general builder against the per-configuration reference."""
-    from manipulability import models
-
     reference = _reference()
     print()
     print(f"general builder, N = {n} configurations; reference loop over {ref_n} of them, "
           "scaled")
     print(f"{'workload':34s} {'us/config':>10s} {'reference':>11s} {'ratio':>8s}")
     for name in ("gough-stewart-6-6", "delta"):
-        problem = models.get(name)
-        mech = problem.mechanism
-        q0 = np.asarray(getattr(problem, "q", None) if getattr(problem, "q", None) is not None
-                        else problem.configuration)
-        act = mech.active_mask
-        av = q0[act] + 0.02 * rng.standard_normal((n, int(act.sum())))
-        asm = mech.assemble(q0, active_values=av)
-        if not np.all(asm.converged):
-            raise SystemExit(f"{name}: {int(np.sum(~asm.converged))} configurations did not "
-                             "assemble")
+        mech, q0, av, asm = analysis_cases.assembled_batch(name, n, rng)
         q = np.asarray(asm.q)
         ref = reference(mech)
         # same answers before timing anything

@@ -117,13 +117,6 @@ def _mtv(a: FloatArray, v: FloatArray) -> FloatArray:
     return np.einsum("kic,kc->ic" if v.ndim == 2 else "kic,klc->ilc", a, v)
 
 
-def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
-    """``a × b`` along the first axis (broadcasting the others)."""
-    return np.stack([a[1] * b[2] - a[2] * b[1],
-                     a[2] * b[0] - a[0] * b[2],
-                     a[0] * b[1] - a[1] * b[0]])
-
-
 def _exp_axis(axis: FloatArray, q: FloatArray) -> FloatArray:
     """``exp(skew(q axis))`` for one unit axis and angles ``q`` (C,): Rodrigues'
     ``I + sin q K + 2 sin²(q/2) K²`` with the constant ``K = skew(axis)``, its zero
@@ -262,7 +255,7 @@ def _kinematics(cm: CompiledMechanism, q: FloatArray
                 pm = u[:, None] * qj[1] + ww[:, None] * qj[2]
                 zc = np.zeros((3, 1, c))
                 w = np.concatenate([wa, zc, zc], axis=1)
-                lin0 = _mv(r_j, _cross(pm, axis[:, None]))[:, None]
+                lin0 = _mv(r_j, np.cross(pm, axis[:, None], axis=0))[:, None]
                 v_loc = np.concatenate([lin0, _col(_mv(r_j, u), c), _col(_mv(r_j, ww), c)],
                                        axis=1)
         if dof:
@@ -417,7 +410,7 @@ def jacobians(cm: CompiledMechanism, q: FloatArray, *, chunk: int = CHUNK
             coef = np.zeros((6, nr, c))
             if w_lin is not None:
                 coef[3:] = w_lin
-                coef[:3] = _cross(pb[:, None], w_lin)
+                coef[:3] = np.cross(pb[:, None], w_lin, axis=0)
             if w_ang is not None:
                 coef[:3] += w_ang
             neg = -coef if any(sgn < 0 for _, sgn in plan.loops[i]) else coef
@@ -473,7 +466,7 @@ def _contact(cm: CompiledMechanism, i: int, rot: list[FloatArray], pos: list[Flo
         coef = np.zeros((6, 6, c))                # [component, row, C]
         coef[:3, :3] = rb                         # angular rows: Rbᵀ ω
         coef[3:, 3:] = rb                         # linear rows: Rbᵀ (v − p_b × ω)
-        coef[:3, 3:] = _cross(pb[:, None], rb)
+        coef[:3, 3:] = np.cross(pb[:, None], rb, axis=0)
         neg = -coef if any(sgn < 0 for _, sgn in runs) else coef
         for sl, sgn in runs:
             blk = np.einsum("kic,klc->ilc", coef if sgn > 0 else neg, s_world[:, sl])
