@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import manipulability as mp
 from manipulability import models
 from manipulability.multibody import JOINT_DOF, Joint, LoopClosure, Mechanism, Task
 from manipulability.multibody import fast_jacobians as fj
@@ -144,7 +145,11 @@ def test_registry_systems_and_their_analyses_are_unchanged(name, shape, monkeypa
     assert (new.row_blocks, new.column_blocks, dict(new.block_kinds)) == (
         old.row_blocks, old.column_blocks, dict(old.block_kinds))
     assert new.joint_labels == old.joint_labels and new.task_labels == old.task_labels
-    assert new.blocks is None and old.blocks is None
+    assert old.blocks is None
+    # the block form where the structural pattern has chains (the dense J_C compared
+    # below is scattered from it)
+    layout = fj.block_layout(mech.compile(), mech.active_mask)
+    assert (new.blocks is not None) == (layout is not None)
     np.testing.assert_array_equal(new.q, old.q)
     _agree(new.J_C, old.J_C)
     _agree(new.J_T, old.J_T)
@@ -188,8 +193,9 @@ def test_no_loops_and_a_task_on_a_body_fixed_to_the_ground():
 def test_small_batches_take_the_batch_first_path_and_large_ones_the_batch_last(monkeypatch):
     mech = models.get("delta").mechanism
     calls = []
-    real = fj.jacobians
-    monkeypatch.setattr(fj, "jacobians", lambda cm, q: calls.append(len(q)) or real(cm, q))
+    real = fj._chunks              # the batch-last evaluation, dense or block form
+    monkeypatch.setattr(fj, "_chunks", lambda cm, q, chunk, res2:
+                        calls.append(len(q)) or real(cm, q, chunk, res2))
     q = np.asarray(models.get("delta").q)
     mech.jacobians(np.broadcast_to(q, (fj.MIN_BATCH - 1, q.size)))
     assert calls == []
@@ -222,3 +228,51 @@ def test_every_spatial_contact_type_equals_the_batch_first_path_and_the_referenc
         r = ref.jacobians(q[i])
         np.testing.assert_allclose(jc[i], r.J_C, rtol=0, atol=1e-12)
         np.testing.assert_allclose(res[i], r.residual, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", SPATIAL)
+def test_block_form_is_the_dense_jacobians_bit_for_bit(name):
+    problem = models.get(name)
+    mech = problem.mechanism
+    cm = mech.compile()
+    rng = np.random.default_rng(len(name))
+    q = np.asarray(problem.q) + 0.02 * rng.standard_normal((300, mech.n))
+    out = fj.block_jacobians(cm, q, mech.active_mask, chunk=128)
+    layout = fj.block_layout(cm, mech.active_mask)
+    if layout is None:
+        assert out is None
+        return
+    assert out is not None
+    blocks, jt_l, res = out
+    jc, jt, res0 = fj.jacobians(cm, q, chunk=128)
+    np.testing.assert_array_equal(blocks.dense(), jc)
+    np.testing.assert_array_equal(jt_l.transpose(2, 0, 1), jt)
+    np.testing.assert_array_equal(res, res0)
+    # the declared pattern covers every value written, in every chain
+    for c in blocks.classes:
+        assert c.pattern is not None
+        assert not np.any(c.values[~c.pattern])
+    # the structure is that of the builder's pattern, and every nonzero of J_Cp is in it
+    pat = fj.structural_pattern(cm, mech.n)
+    assert not np.any(jc[:, ~pat])
+    system = mech.jacobians(q)
+    assert system.blocks is not None and system.chains is system.blocks.structure
+    np.testing.assert_array_equal(system.J_C, jc)
+
+
+def test_delta_blocks_feed_the_internal_motion_path_without_the_dense_matrix():
+    problem = models.get("delta")
+    mech = problem.mechanism
+    rng = np.random.default_rng(2)
+    q = mech.assemble(problem.q, active_values=np.asarray(problem.q)[mech.active_mask]
+                      + 0.02 * rng.standard_normal((200, 3))).q
+    system = mech.jacobians(q)
+    assert system.blocks is not None and not system._dense_built
+    res = system.analyze()
+    lengths = res.velocity_ellipsoid.lengths
+    assert not system._dense_built               # the fast path never scattered J_C
+    assert bool(np.all(res._engine.regular))
+    for i in range(0, 200, 37):
+        one = mp.analyze(system.J_C[i], system.J_T[i], system.active)
+        np.testing.assert_allclose(lengths[i], one.velocity_ellipsoid.lengths, rtol=1e-9)
+        assert bool(res.is_singular[i]) == bool(one.is_singular)

@@ -168,3 +168,104 @@ def test_record_fields_match_per_configuration(batch):
     res = check_records_per_configuration(jc.reshape(*batch, *jc.shape[1:]),
                                           jt.reshape(*batch, *jt.shape[1:]), np.arange(2))
     assert res._engine.regular.any() and not res._engine.regular.all()
+
+
+# ------------------------------------------------- the block form of a wide J_Cp
+def _chained_wide(rng, sizes, s, f, n_a, m, count):
+    """A batch of chain-structured wide ``J_C`` (chains of ``(rows, private)`` sizes,
+    ``s`` shared columns, ``f`` free rows) with invisible internal motions, its
+    structure, and the configurations varied as in :func:`_samples`: a chain whose
+    private block loses rank (a rod's spin inside the chain), rows rescaled, a visible
+    internal motion, a redundant row."""
+    from manipulability.structure import ChainStructure
+
+    k = sum(r for r, _ in sizes) + f
+    n_p = sum(p for _, p in sizes) + s
+    rows, cols, r0, c0 = [], [], 0, 0
+    for r, p in sizes:
+        rows.append(np.arange(r0, r0 + r))
+        cols.append(np.arange(c0, c0 + p))
+        r0, c0 = r0 + r, c0 + p
+    structure = ChainStructure(tuple(rows), tuple(cols), np.arange(c0, c0 + s),
+                               np.arange(r0, r0 + f))
+    pat = np.zeros((k, n_p), dtype=bool)
+    for rr, cc in zip(rows, cols, strict=True):
+        pat[np.ix_(rr, cc)] = True
+    pat[:, c0:] = True
+    jc = np.zeros((count, k, n_a + n_p))
+    jc[:, :, :n_a] = rng.normal(size=(count, k, n_a))
+    jc[:, :, n_a:] = rng.normal(size=(count, k, n_p)) * pat
+    # the first chain's private block of rank one less (an internal motion inside it)
+    rr, cc = rows[0], cols[0]
+    if len(cc) >= 2:
+        jc[:, rr[:, None], n_a + cc[-1]] = jc[:, rr[:, None], n_a + cc[0]] * 0.5
+    jt = np.einsum("cmk,ckp->cmp", rng.normal(size=(count, m, k)), jc)
+    jt[:, :, :n_a] = rng.normal(size=(count, m, n_a))
+    null = np.linalg.svd(jc[1, :, n_a:])[2][-1]
+    jt[1, :, n_a:] += 1e-3 * rng.normal(size=(m, 1)) * null      # a visible motion
+    jc[2] *= 10.0 ** rng.uniform(-6, 6, size=(k, 1))               # rows in other units
+    return jc, jt, structure
+
+
+@st.composite
+def chained_wide(draw):
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    g = draw(st.integers(2, 4))
+    sizes = []
+    for _ in range(g):
+        r = draw(st.integers(1, 4))
+        sizes.append((r, draw(st.integers(1, r))))
+    k = sum(r for r, _ in sizes)
+    f = draw(st.integers(0, 2))
+    priv = sum(p for _, p in sizes)
+    s = draw(st.integers(max(1, k + f - priv + 1), k + f - priv + 4))
+    return _chained_wide(rng, sizes, s, f, draw(st.integers(1, 3)), draw(st.integers(1, 4)),
+                         count=6), sizes
+
+
+@SETTINGS
+@given(chained_wide())
+def test_block_form_of_wide_mechanisms_agrees_with_the_dense_engine(sample):
+    from manipulability.blocks import ChainBlocks
+    from manipulability.system import System
+    from test_fast_paths import agree
+
+    (jc, jt, structure), _ = sample
+    n = jc.shape[-1]
+    n_a = n - sum(len(c) for c in structure.columns) - len(structure.shared)
+    active = np.arange(n_a)
+    blocks = ChainBlocks.from_dense(jc, active, np.arange(n_a, n), structure)
+    mask = np.zeros(n, dtype=bool)
+    mask[:n_a] = True
+    system = System(J_C=jc, J_T=jt, active=mask, blocks=blocks)
+    res = system.analyze()
+    for i in range(jc.shape[0]):
+        agree(res, i, mp.analyze(jc[i], jt[i], active))
+    # the block form proves what the dense matrices' path proves, no less
+    np.testing.assert_array_equal(res._engine.regular,
+                                  mp.analyze(jc, jt, active)._engine.regular)
+
+
+def test_square_blocks_move_shared_and_private_internal_columns():
+    from manipulability.blocks import ChainBlocks
+
+    rng = np.random.default_rng(11)
+    jc, _, structure = _chained_wide(rng, [(3, 3), (3, 2), (2, 2)], 3, 1, 2, 2, 4)
+    n_a = 2
+    n = jc.shape[-1]
+    blocks = ChainBlocks.from_dense(jc, np.arange(n_a), np.arange(n_a, n), structure)
+    for cols in (np.array([2]), np.array([7, 8]), np.array([0, 8, 9]), np.array([1, 4, 9]),
+                 np.array([5, 6]), np.array([3, 4, 8])):
+        sq = _internal.square_blocks(blocks, cols)
+        assert sq is not None
+        assert np.array_equal(sq.active, np.concatenate([np.arange(n_a), n_a + cols]))
+        # the same matrix, its columns now split differently
+        np.testing.assert_array_equal(sq.dense(), jc)
+        for c in sq.classes:
+            assert c.cols.shape[1] <= c.rows.shape[1]
+    # a chain that loses every private column becomes free rows
+    sq = _internal.square_blocks(blocks, np.array([5, 6]))
+    assert sq is not None and sq.structure.n_chains == 2
+    np.testing.assert_array_equal(sq.structure.free_rows, [8, 6, 7])
+    # every chain losing them: no block form of the square problem
+    assert _internal.square_blocks(blocks, np.arange(7)) is None

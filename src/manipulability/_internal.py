@@ -53,14 +53,19 @@ answer, never a result.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
+if TYPE_CHECKING:
+    from .blocks import ChainBlocks
+
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 
-__all__ = ["internal_columns", "invisible_bound"]
+__all__ = ["internal_columns", "invisible_bound", "square_blocks"]
 
 
 def internal_columns(jcp: FloatArray, k: int) -> IntArray | None:
@@ -87,6 +92,113 @@ def internal_columns(jcp: FloatArray, k: int) -> IntArray | None:
     null = vh[k:]                                    # (d, n_p), orthonormal rows
     _, piv = scipy.linalg.qr(null, mode="r", pivoting=True)
     return np.sort(np.asarray(piv[: null.shape[0]], dtype=np.intp))
+
+
+def square_blocks(blocks: ChainBlocks, cols: IntArray) -> ChainBlocks | None:
+    """The block form of the square problem: the internal columns ``cols`` (indices
+    into the passive columns, ascending) moved to the active ones, after them, in
+    that order; ``None`` where no chain would be left.
+
+    Each chain keeps its rows; its private and shared blocks lose the internal
+    columns, which join its active block in front of the columns it touched (an
+    internal column private to another chain is not among them). A chain that loses
+    every private column becomes free rows. The structure stays valid: no chain
+    gains columns, every column left is still touched. Chains are grouped by their
+    old class and the number of columns they lose; where nothing moves within a
+    class's blocks (every internal column a last shared one) its values are the same
+    array, no copy."""
+    from .blocks import BlockClass
+    from .blocks import ChainBlocks as _Blocks
+    from .structure import ChainStructure
+
+    st = blocks.structure
+    sh = st.shared
+    s, n_a, n_p = len(sh), len(blocks.active), len(blocks.passive)
+    cols = np.asarray(cols, dtype=np.intp)
+    internal = np.zeros(n_p, dtype=bool)
+    internal[cols] = True
+    slot = np.full(n_p, -1, dtype=np.intp)          # column → its index in the new active
+    slot[cols] = n_a + np.arange(len(cols))
+    remaining = np.flatnonzero(~internal)
+    remap = np.full(n_p, -1, dtype=np.intp)
+    remap[remaining] = np.arange(len(remaining))
+    keep = np.flatnonzero(~internal[sh])
+    cpos = np.flatnonzero(internal[sh])                  # shared internal columns
+    rows_of: dict[int, IntArray] = {}
+    cols_of: dict[int, IntArray] = {}
+    chain_of_row = {int(rr[0]): g for g, rr in enumerate(st.rows)}
+    classes = []
+    d = len(cols)
+    s2 = len(keep)
+    count = blocks.free.shape[-1]
+    freed_rows: list[IntArray] = []
+    freed: list[FloatArray] = []
+    for c in blocks.classes:
+        p, a = c.p, c.act.shape[1]
+        n_g = c.rows.shape[0]
+        lost = internal[c.cols]                               # (G, p)
+        for d_g in np.unique(lost.sum(axis=1)):
+            members = np.flatnonzero(lost.sum(axis=1) == d_g)
+            if d_g == p:
+                # no private column left: the rows are free, [shared' | active']
+                for g in members:
+                    v = c.values[:, :, g]                     # (r, w, count)
+                    fr = np.zeros((v.shape[0], s2 + n_a + d, count))
+                    fr[:, :s2] = v[:, p + keep]
+                    fr[:, s2 + c.act[g]] = v[:, p + s:]
+                    fr[:, s2 + slot[sh[cpos]]] = v[:, p + cpos]
+                    fr[:, s2 + slot[c.cols[g]]] = v[:, :p]
+                    freed_rows.append(c.rows[g])
+                    freed.append(fr)
+                continue
+            orders, acts = [], []
+            for g in members:
+                pk = np.flatnonzero(~lost[g])
+                pc = np.flatnonzero(lost[g])
+                moved = np.concatenate([sh[cpos], c.cols[g][pc]])
+                mpos = np.concatenate([p + cpos, pc])
+                srt = np.argsort(slot[moved], kind="stable")
+                orders.append(np.concatenate([pk, p + keep, mpos[srt], p + s + np.arange(a)]))
+                acts.append(np.concatenate([slot[moved][srt], c.act[g]]))
+            order = np.stack(orders)                          # (G', w')
+            whole = len(members) == n_g
+            if whole and (order == np.arange(order.shape[1])).all():
+                vals = c.values
+            elif (order == order[0]).all():
+                vals = np.take(c.values[:, :, members] if not whole else c.values, order[0],
+                               axis=1)
+            else:
+                vals = np.stack([np.take(c.values[:, :, g], o, axis=1)
+                                 for g, o in zip(members, order, strict=True)], axis=2)
+            pattern = None
+            if c.pattern is not None and (order == order[0]).all():
+                pattern = c.pattern[:, order[0]]
+            ccols = np.stack([remap[c.cols[g][~lost[g]]] for g in members])
+            for g, cc in zip(members, ccols, strict=True):
+                key = chain_of_row[int(c.rows[g][0])]
+                rows_of[key], cols_of[key] = c.rows[g], cc
+            classes.append(BlockClass(rows=c.rows[members], cols=ccols,
+                                      act=np.stack(acts), values=vals, pattern=pattern))
+    if not rows_of:
+        return None
+    order_ch = sorted(rows_of)
+    free = blocks.free
+    f = free.shape[0]
+    if f and d:
+        moved = np.zeros((f, d, count))
+        moved[:, slot[sh[cpos]] - n_a] = free[:, cpos]
+        free = np.concatenate([free[:, keep], free[:, s:], moved], axis=1)
+    elif not f:
+        free = np.zeros((0, s2 + n_a + d, count))
+    if freed:
+        free = np.concatenate([free, *freed], axis=0)
+    structure = ChainStructure(tuple(rows_of[g] for g in order_ch),
+                               tuple(cols_of[g] for g in order_ch), remap[sh[keep]],
+                               np.concatenate([st.free_rows, *freed_rows]).astype(np.intp))
+    return _Blocks(structure=structure, shape=blocks.shape,
+                   active=np.concatenate([blocks.active, blocks.passive[cols]]),
+                   passive=blocks.passive[remaining], classes=tuple(classes), free=free,
+                   batch_shape=blocks.batch_shape)
 
 
 def invisible_bound(m_hat: FloatArray, jt_scale: FloatArray, inv_bound: FloatArray, k: int

@@ -1309,9 +1309,8 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
                                                 n_p)))
     elif 0 < k < n_p and count:
         # J_Cp wide: passive internal motions (module _internal)
-        assert jc2 is not None
         for idx, part in _internal_parts(jc2, jt2, active, passive, lower_inv_t, upper, rtol,
-                                         detect=detect):
+                                         detect=detect, blocks=blocks):
             fast[idx] = True
             parts.append((idx, part))
     irr = np.flatnonzero(~fast)
@@ -1365,9 +1364,10 @@ def _regular_solve(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.i
     return jta + jtp @ x, inv_fro, jc_fro, jt_scale
 
 
-def _internal_parts(jc2: FloatArray, jt2: FloatArray, active: NDArray[np.intp],
+def _internal_parts(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.intp],
                     passive: NDArray[np.intp], lower_inv_t: FloatArray, upper: FloatArray,
-                    rtol: float, *, detect: bool, rounds: int = 3
+                    rtol: float, *, detect: bool, rounds: int = 3,
+                    blocks: ChainBlocks | None = None
                     ) -> list[tuple[NDArray[np.intp], _Engine]]:
     """The records of the configurations of a flat batch with a wide ``J_Cp``
     (``k < n_p``) proved of full row rank with invisible internal motions
@@ -1384,37 +1384,61 @@ def _internal_parts(jc2: FloatArray, jt2: FloatArray, active: NDArray[np.intp],
     :data:`FAST_PATH_MARGIN`. Its records are the regular path's with the unstable
     decision proved by ``u`` (its first singular value, the others NaN, so its margin
     is a lower bound) and ``dim N(J_Cp) = n_p − k``."""
-    count, k, _ = jc2.shape
-    m = jt2.shape[-2]
+    count, m, _ = jt2.shape
+    if jc2 is None:
+        assert blocks is not None, "the internal path needs J_C or its blocks"
+        k = blocks.shape[0]
+    else:
+        k = jc2.shape[-2]
     n_a, n_p = len(active), len(passive)
     d = n_p - k
+
+    def dense(idx: NDArray[np.intp]) -> FloatArray:
+        if jc2 is not None:
+            return _take(jc2, idx)
+        assert blocks is not None
+        return blocks.take(idx).dense()
+
     lit = np.zeros((n_a + d, n_a + d))
     lit[:n_a, :n_a] = lower_inv_t
     lit[n_a:, n_a:] = np.eye(d)
     out: list[tuple[NDArray[np.intp], _Engine]] = []
     todo = np.arange(count)
     choice: NDArray[np.intp] | None = None
+    structure: ChainStructure | None
     structured = False
     for r in range(rounds):
         if not todo.size:
             break
+        sq_blocks = None
         if r == 0 or not structured:
-            # a (new) choice of the internal columns, on the first configuration left
-            new = _internal.internal_columns(jc2[todo[0]][:, passive], k)
+            # a (new) choice of the internal columns, on the first configuration left;
+            # with the block form, the square problem keeps the chains' blocks
+            # (_internal.square_blocks: no detection, no gathering)
+            new = _internal.internal_columns(dense(todo[:1])[0][:, passive], k)
             if new is None or (choice is not None and np.array_equal(new, choice)):
                 break
+            if r == 0 and blocks is not None:
+                sq_blocks = _internal.square_blocks(blocks, new)
             choice = new
             cols = passive[choice]
             act2 = np.concatenate([active, cols])
             pas2 = np.setdiff1d(passive, cols)
-        jc_t, jt_t = _take(jc2, todo), _take(jt2, todo)
+        jt_t = _take(jt2, todo)
         # the chain structure of the square problem first; then the dense inverse (a
         # tighter bound of ‖B̃⁻¹‖) for what it could not prove, with the same choice
-        structure = (detect_chains(pattern_of(jc_t[..., pas2]))
-                     if detect and r == 0 and k >= MIN_CHAIN_ROWS else None)
+        if sq_blocks is not None:
+            structure = sq_blocks.structure
+            jc_t = None
+            if todo.shape[0] != count:
+                sq_blocks = sq_blocks.take(todo)
+        else:
+            jc_t = dense(todo)
+            structure = (detect_chains(pattern_of(jc_t[..., pas2]))
+                         if detect and r == 0 and k >= MIN_CHAIN_ROWS else None)
         structured = structure is not None
         jbar2, inv_bound, jc_fro, jt_scale = _regular_solve(jc_t, jt_t, act2, pas2, lit, upper,
-                                                            structure, None)
+                                                            structure, sq_blocks)
         ok, d_c, d_p = _proved_regular(jbar2, inv_bound, jc_fro, k, rtol)
         m_hat = jbar2[..., n_a:]
         u = _internal.invisible_bound(m_hat, jt_scale, inv_bound, k)

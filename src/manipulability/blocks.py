@@ -36,7 +36,21 @@ from .structure import ChainStructure
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 
-__all__ = ["BlockClass", "ChainBlocks"]
+__all__ = ["BlockClass", "ChainBlocks", "touched_active"]
+
+
+def touched_active(pat_a: NDArray[np.bool_], rows: IntArray) -> IntArray:
+    """The active columns each chain of a class touches, ``(G, a)`` indices into the
+    active joints, ascending: ``pat_a`` (k, n_a) the structural nonzeros of ``J_Ca``,
+    ``rows`` (G, r) the chains' rows; a chain touching fewer than the most is padded
+    with columns it does not touch (zeros in its block)."""
+    touched = [np.flatnonzero(pat_a[rr].any(axis=0)) for rr in rows]
+    a = max((len(t) for t in touched), default=0)
+    act = np.zeros((rows.shape[0], a), dtype=np.intp)
+    for i, t in enumerate(touched):
+        rest = np.setdiff1d(np.arange(pat_a.shape[1]), t)[:a - len(t)]
+        act[i] = np.sort(np.concatenate([t, rest]))
+    return act
 
 
 @dataclass(frozen=True, eq=False)
@@ -107,12 +121,7 @@ class ChainBlocks:
         classes = []
         for rows, cols in structure.classes():
             g = rows.shape[0]
-            touched = [np.flatnonzero(pat_a[rr].any(axis=0)) for rr in rows]
-            a = max((len(t) for t in touched), default=0)
-            act = np.zeros((g, a), dtype=np.intp)
-            for i, t in enumerate(touched):       # pad with columns the chain does not touch
-                rest = np.setdiff1d(np.arange(len(active)), t)[:a - len(t)]
-                act[i] = np.sort(np.concatenate([t, rest]))
+            act = touched_active(pat_a, rows)
             colidx = np.concatenate([passive[cols], np.broadcast_to(sh, (g, len(sh))),
                                      active[act]], axis=1)                      # (G, w)
             idx = rows[:, :, None] * n + colidx[:, None, :]                     # (G, r, w)

@@ -61,6 +61,7 @@ Conventions
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -1030,9 +1031,19 @@ class Mechanism:
         qq = self.check_q(q)
         batch = qq.shape[:-1]
         flat_q = qq.reshape(int(np.prod(batch, dtype=int)), self.n)
+        blocks = None
+        jc: FloatArray | None
         if fast_jacobians.supports(cm) and flat_q.shape[0] >= fast_jacobians.MIN_BATCH:
-            # batch last, chunk by chunk (multibody.fast_jacobians): the same values
-            jc, jt, residual = fast_jacobians.jacobians(cm, flat_q)
+            # batch last, chunk by chunk (multibody.fast_jacobians): the same values;
+            # where J_Cp has a chain structure, straight into its block form (the
+            # dense J_C is scattered from it only if something asks for it)
+            out = fast_jacobians.block_jacobians(cm, flat_q, self.active_mask)
+            if out is None:
+                jc, jt, residual = fast_jacobians.jacobians(cm, flat_q)
+            else:
+                flat_blocks, jt_l, residual = out
+                blocks = dataclasses.replace(flat_blocks, batch_shape=batch)
+                jc, jt = None, jt_l.transpose(2, 0, 1)
         else:
             kin = cm.kinematics(flat_q)
             if self.planar:
@@ -1055,13 +1066,14 @@ class Mechanism:
         kinds.update({name: "contact" for name in self.contact_columns})
         # the builder's own fresh arrays: no re-validation, no copies (checked q above)
         return System._from_builder(
-            np.ascontiguousarray(jc.reshape(*batch, *jc.shape[1:]), dtype=float),
-            np.ascontiguousarray(jt.reshape(*batch, *jt.shape[1:]), dtype=float),
+            None if jc is None else np.ascontiguousarray(jc.reshape(*batch, *jc.shape[1:])),
+            jt.reshape(*batch, *jt.shape[1:]) if blocks is not None
+            else np.ascontiguousarray(jt.reshape(*batch, *jt.shape[1:])),
             np.array(self.active_mask, dtype=bool), self.joint_labels,
             tuple(self.task.components), row_blocks=rows, column_blocks=columns,
             block_kinds=kinds, residual=residual.reshape(batch),
             q=np.array(flat_q.reshape(*batch, self.n)), name=self.name,
-            description=self.description, mechanism=self,
+            description=self.description, mechanism=self, blocks=blocks,
         )
 
     def analyze(self, q: ArrayLike, **kwargs: Any) -> Analysis:

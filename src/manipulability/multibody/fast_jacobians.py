@@ -45,14 +45,17 @@ uses the batch-first path for them, and for batches smaller than :data:`MIN_BATC
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..blocks import BlockClass, ChainBlocks, touched_active
 from ..spatial import exp_rotation_batch_last as _exp
 from ..spatial import log_transform, right_jacobian
+from ..structure import ChainStructure, detect_chains
 
 if TYPE_CHECKING:
     from .compiled import CompiledMechanism
@@ -60,7 +63,8 @@ if TYPE_CHECKING:
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.intp]
 
-__all__ = ["CHUNK", "FLUSH", "MIN_BATCH", "jacobians", "supports"]
+__all__ = ["CHUNK", "FLUSH", "MIN_BATCH", "block_jacobians", "block_layout", "jacobians",
+           "structural_pattern", "supports"]
 
 #: Configurations per chunk of the evaluation (measured on the Delta and the 6-6
 #: Gough–Stewart: 1024 and 2048 about equal and best, 4096 slower as the temporaries
@@ -358,17 +362,175 @@ def jacobians(cm: CompiledMechanism, q: FloatArray, *, chunk: int = CHUNK
     -------
     J_C, J_T, residual
     """
-    from .compiled import JOINT_CODES
-
     nb, n = q.shape
-    plan = _plan_of(cm)
-    want = [int(t) for t in cm.task_rows]
+    m = len(cm.task_rows)
     # every entry of the outputs is written by _flush (the structural zeros from a
     # zeroed buffer), so they need no zeroing of their own
     j_c = np.empty((nb, cm.k, n))
-    j_t = np.empty((nb, len(want), n))
-    bufs = (np.zeros((min(FLUSH, nb), cm.k, n)), np.zeros((min(FLUSH, nb), len(want), n)))
+    j_t = np.empty((nb, m, n))
+    bufs = (np.zeros((min(FLUSH, nb), cm.k, n)), np.zeros((min(FLUSH, nb), m, n)))
     res2 = np.zeros(nb)
+    for b0, c, jc_blocks, jt_blocks in _chunks(cm, q, chunk, res2):
+        _flush(j_c, bufs[0], b0, c, jc_blocks)
+        _flush(j_t, bufs[1], b0, c, jt_blocks)
+    return j_c, j_t, np.sqrt(res2)
+
+
+def block_jacobians(cm: CompiledMechanism, q: FloatArray, active: NDArray[np.bool_], *,
+                    chunk: int = CHUNK) -> tuple[ChainBlocks, FloatArray, FloatArray] | None:
+    """The block form of ``J_C`` (:class:`~manipulability.blocks.ChainBlocks`, flat
+    batch ``(B,)``), ``J_T`` batch last ``(m, n, B)`` and the residual norm ``(B,)``:
+    the values of :func:`jacobians`, bit for bit, written straight into the chains'
+    blocks; ``None`` where the structural pattern of ``J_Cp`` has no chain structure
+    (:func:`block_layout`). The dense ``J_C`` is never formed."""
+    layout = block_layout(cm, active)
+    if layout is None:
+        return None
+    nb, n = q.shape
+    m = len(cm.task_rows)
+    vals = [np.zeros((cl.rows.shape[1], cl.width, cl.rows.shape[0], nb))
+            for cl in layout.classes]
+    free = np.zeros((len(layout.structure.free_rows), layout.free_width, nb))
+    j_t = np.zeros((m, n, nb))
+    res2 = np.zeros(nb)
+    for b0, c, jc_blocks, jt_blocks in _chunks(cm, q, chunk, res2):
+        b1 = b0 + c
+        for rows, cols, blk in jc_blocks:
+            ci, g, rp, cp = layout.destination(rows, cols)
+            if ci < 0:
+                free[rp[:, None], cp[None, :], b0:b1] = blk
+            else:
+                vals[ci][rp[:, None], cp[None, :], g, b0:b1] = blk
+        for _, cols, blk in jt_blocks:
+            j_t[:, cols, b0:b1] = blk
+    classes = tuple(BlockClass(rows=cl.rows, cols=cl.cols, act=cl.act, values=v,
+                               pattern=cl.pattern)
+                    for cl, v in zip(layout.classes, vals, strict=True))
+    blocks = ChainBlocks(structure=layout.structure, shape=(cm.k, n), active=layout.active,
+                         passive=layout.passive, classes=classes, free=free,
+                         batch_shape=(nb,))
+    return blocks, j_t, np.sqrt(res2)
+
+
+@dataclass(frozen=True, eq=False)
+class _ClassLayout:
+    rows: IntArray          # (G, r) rows of J_C
+    cols: IntArray          # (G, p) private columns (indices into the passive joints)
+    act: IntArray           # (G, a) active columns touched (indices into the active joints)
+    pattern: NDArray[np.bool_]   # (r, p + s + a) structural nonzeros, every chain
+    width: int
+
+
+@dataclass(frozen=True, eq=False)
+class _Layout:
+    """Where each entry of ``J_C`` goes in the block form (:func:`block_layout`)."""
+
+    structure: ChainStructure
+    active: IntArray
+    passive: IntArray
+    classes: tuple[_ClassLayout, ...]
+    free_width: int
+    row_dest: IntArray      # (k, 3): class (−1: a free row), chain in the class, row in it
+    col_pos: tuple[tuple[dict[int, int], ...], ...]   # per class, chain: column → position
+    free_pos: dict[int, int]
+    cache: dict[tuple[int, int, int, int], tuple[int, int, IntArray, IntArray]]
+
+    def destination(self, rows: slice, cols: slice
+                    ) -> tuple[int, int, IntArray, IntArray]:
+        """``(class, chain, row positions, column positions)`` of a builder block; class
+        −1: the free rows (chain unused)."""
+        key = (rows.start, rows.stop, cols.start, cols.stop)
+        hit = self.cache.get(key)
+        if hit is None:
+            d = self.row_dest[rows]
+            ci, g = int(d[0, 0]), int(d[0, 1])
+            if not ((d[:, 0] == ci).all() and (d[:, 1] == g).all()):
+                raise AssertionError("a builder block spans two chains")   # pragma: no cover
+            pos = self.free_pos if ci < 0 else self.col_pos[ci][g]
+            cp = np.array([pos[j] for j in range(cols.start, cols.stop)], dtype=np.intp)
+            hit = (ci, g, np.asarray(d[:, 2], dtype=np.intp), cp)
+            self.cache[key] = hit
+        return hit
+
+
+def structural_pattern(cm: CompiledMechanism, n: int) -> NDArray[np.bool_]:
+    """The entries of ``J_C`` (k, n) the builder may write: each loop's and contact's
+    rows over the joint columns on its path (and a contact's own columns); ``n``
+    columns."""
+    plan = _plan_of(cm)
+    pat = np.zeros((cm.k, n), dtype=bool)
+    for i, runs in enumerate(plan.loops):
+        rows = slice(int(cm.loop_jc_rows[i]), int(cm.loop_jc_rows[i + 1]))
+        for sl, _ in runs:
+            pat[rows, sl] = True
+    c0 = int(cm.loop_jc_rows[-1])
+    for i, runs in enumerate(plan.contacts):
+        rows = slice(c0 + 6 * i, c0 + 6 * (i + 1))
+        for sl, _ in runs:
+            pat[rows, sl] = True
+        pat[rows, int(cm.contact_col[i]):int(cm.contact_col[i + 1])] = True
+    return pat
+
+
+def block_layout(cm: CompiledMechanism, active: NDArray[np.bool_]) -> _Layout | None:
+    """The chain structure of the builder's structural pattern of ``J_Cp``
+    (:func:`structural_pattern`, :func:`manipulability.structure.detect_chains`) and
+    where each entry goes in the block form; ``None`` without one. Built once per
+    active mask and kept on ``cm``."""
+    cache = cm.__dict__.setdefault("_block_layouts", {})
+    key = np.asarray(active, dtype=bool).tobytes()
+    if key in cache:
+        return cache[key]
+    act_j = np.flatnonzero(active).astype(np.intp)
+    pas_j = np.flatnonzero(~np.asarray(active, dtype=bool)).astype(np.intp)
+    pat = structural_pattern(cm, len(active))
+    structure = detect_chains(pat[:, pas_j])
+    layout = None if structure is None else _make_layout(pat, structure, act_j, pas_j)
+    cache[key] = layout
+    return layout
+
+
+def _make_layout(pat: NDArray[np.bool_], structure: ChainStructure, act_j: IntArray,
+                 pas_j: IntArray) -> _Layout:
+    k = pat.shape[0]
+    sh_j = pas_j[structure.shared]
+    pat_a = pat[:, act_j]
+    row_dest = np.full((k, 3), -1, dtype=np.intp)
+    classes: list[_ClassLayout] = []
+    col_pos: list[tuple[dict[int, int], ...]] = []
+    for ci, (rows, cols) in enumerate(structure.classes()):
+        g_n = rows.shape[0]
+        act = touched_active(pat_a, rows)
+        a = act.shape[1]
+        pos = []
+        pattern = np.zeros((rows.shape[1], cols.shape[1] + len(sh_j) + a), dtype=bool)
+        for g in range(g_n):
+            colidx = np.concatenate([pas_j[cols[g]], sh_j, act_j[act[g]]])
+            pos.append({int(j): i for i, j in enumerate(colidx)})
+            row_dest[rows[g], 0], row_dest[rows[g], 1] = ci, g
+            row_dest[rows[g], 2] = np.arange(rows.shape[1])
+            pattern |= pat[np.ix_(rows[g], colidx)]
+        col_pos.append(tuple(pos))
+        classes.append(_ClassLayout(rows=rows, cols=cols, act=act, pattern=pattern,
+                                    width=pattern.shape[1]))
+    free = structure.free_rows
+    row_dest[free, 2] = np.arange(len(free))
+    fcols = np.concatenate([sh_j, act_j])
+    return _Layout(structure=structure, active=act_j, passive=pas_j, classes=tuple(classes),
+                   free_width=len(fcols), row_dest=row_dest, col_pos=tuple(col_pos),
+                   free_pos={int(j): i for i, j in enumerate(fcols)}, cache={})
+
+
+def _chunks(cm: CompiledMechanism, q: FloatArray, chunk: int, res2: FloatArray
+            ) -> Iterator[tuple[int, int, list[_Block], list[_Block]]]:
+    """Per chunk of ``chunk`` configurations: ``(b0, c, J_C blocks, J_T blocks)``, each
+    block ``(rows, cols, (r, L, c))`` batch last; the squared closure residual added
+    to ``res2``."""
+    from .compiled import JOINT_CODES
+
+    nb = q.shape[0]
+    plan = _plan_of(cm)
+    want = [int(t) for t in cm.task_rows]
     for b0 in range(0, nb, chunk):
         b1 = min(nb, b0 + chunk)
         c = b1 - b0
@@ -431,9 +593,7 @@ def jacobians(cm: CompiledMechanism, q: FloatArray, *, chunk: int = CHUNK
                     if any(t >= 3 for t in want) else v
                 blk = np.stack([om[t] if t < 3 else lin[t - 3] for t in want])
                 blocks[1].append((slice(0, len(want)), sl, blk))
-        _flush(j_c, bufs[0], b0, c, blocks[0])
-        _flush(j_t, bufs[1], b0, c, blocks[1])
-    return j_c, j_t, np.sqrt(res2)
+        yield b0, c, blocks[0], blocks[1]
 
 
 def _contact(cm: CompiledMechanism, i: int, rot: list[FloatArray], pos: list[FloatArray],
