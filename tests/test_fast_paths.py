@@ -161,6 +161,8 @@ def chain_mechanisms(draw):
     elif case == "scaled":
         jcp[0] *= 1e6
         jca[0] *= 1e6
+    if draw(st.booleans()):                 # a task on the shared joints only
+        jt[:, n_a:n_a + c0] = 0.0
     jc = np.concatenate([jca, jcp], axis=1)
     perm = rng.permutation(n_a + n_p)
     return jc[:, perm], jt[:, perm], np.argsort(perm)[:n_a], rng
@@ -171,7 +173,7 @@ def chain_mechanisms(draw):
 def test_random_chain_mechanisms(mech):
     jc, jt, active, rng = mech
     jcb = np.stack([jc, jc * (1 + 1e-2 * rng.normal(size=jc.shape)), jc])
-    jtb = np.stack([jt, jt, jt + 0.1 * rng.normal(size=jt.shape)])
+    jtb = np.stack([jt, jt, jt + 0.1 * rng.normal(size=jt.shape) * (jt != 0)])
     passive = np.setdiff1d(np.arange(jc.shape[1]), active)
     pat = pattern_of(jcb)[:, passive]
     chains = detect_chains(pat, min_rows=0)

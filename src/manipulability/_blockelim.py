@@ -25,7 +25,9 @@ by chain, without forming — or reading — the dense matrices:
    ``[[S, M], [T_s, T_a]]``, whose Schur complement is ``J̄_T = T_a − T_s S⁻¹ M``:
    the LU of ``S`` (the same pivoting rule) with the task rows riding along again
    leaves ``J̄_T`` in them, and ``S⁻¹`` follows from ``[S | I]`` by back
-   substitution.
+   substitution. Where a class's task rows are zero in its private columns over
+   the whole chunk (a task on the shared joints only: the Delta robot's platform)
+   ``V_g = 0`` and they do not ride along at all.
 
 Each step of an elimination is one rectangular update ``rows −= multipliers ·
 pivot row`` over the chunk: with one static order per class it covers only the
@@ -314,7 +316,11 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
                 plan = orders[key]
         # 1. the rows in the pivoting order, divided by their norms; below them the task
         # rows [J_Tg | 0 | 0], which the elimination turns into [0 | −V_g Y_B | −V_g Y_A]
-        buf = _buffer(work, ("rows", ci), (r + m, width, g_n, cn))
+        # task rows whose private columns are all zero in the chunk (a task on the
+        # shared joints only, as the Delta's platform) have V_g = 0: they stay out
+        jtp = jt[:, passive[c.cols].T]
+        mt = m if jtp.any() else 0
+        buf = _buffer(work, ("rows", ci, mt), (r + mt, width, g_n, cn))
         if order is None:
             buf[:r] = vals
         elif order.ndim == 1:
@@ -324,8 +330,9 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
             for g in range(g_n):
                 for i in range(r):
                     buf[i, :, g] = vals[order[i, g], :, g]
-        buf[r:, :p] = jt[:, passive[c.cols].T]
-        mat = buf.reshape(r + m, width, mb)
+        if mt:
+            buf[r:, :p] = jtp
+        mat = buf.reshape(r + mt, width, mb)
         rows = mat[:r]
         d2 = np.einsum("rwM,rwM->rM", rows, rows)
         da2 = np.einsum("rwM,rwM->rM", rows[:, p + s:], rows[:, p + s:])
@@ -351,7 +358,7 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
                     np.maximum(lmax, np.max(np.abs(mat[lo:hi, j]), axis=0), out=lmax)
                 if cols is not None:
                     _update(mat[lo:hi, cols], mat[lo:hi, j, None], mat[j, None, cols], scratch)
-            if pcols is not None:   # the task rows: their private columns now, the rest below
+            if pcols is not None and mt:   # the task rows: their private columns now, the rest below
                 _update(mat[r:, pcols], mat[r:, j, None], mat[j, None, pcols], scratch)
         if not pivot:
             redo |= ~(lmax <= MAX_MULTIPLIER).reshape(g_n, cn).all(axis=0)
@@ -390,11 +397,14 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
             yb2 += np.einsum("ijM,ijM->M", y_b, y_b).reshape(g_n, cn).sum(axis=0)
         # 3. the task rows' remainders −V_g [Y_B | Y_A] (their multipliers are V_g), and
         # the chain's reduced rows, enter the system
-        vy = np.einsum("ikM,kjM->ijM", mat[r:, :p], mat[:p, p:]).reshape(m, width - p, g_n, cn)
-        aug[s:, :s] -= vy[:, :s].sum(axis=2)
+        if mt:
+            vy = np.einsum("ikM,kjM->ijM", mat[r:, :p], mat[:p, p:]).reshape(
+                m, width - p, g_n, cn)
+            aug[s:, :s] -= vy[:, :s].sum(axis=2)
         for g in range(g_n):
-            for k, col in enumerate(c.act[g]):  # column by column: no fancy indexing
-                aug[s:, s + col] -= vy[:, s + k, g]
+            if mt:
+                for k, col in enumerate(c.act[g]):  # column by column: no fancy indexing
+                    aug[s:, s + col] -= vy[:, s + k, g]
             for t in range(p, r):
                 dest = spos[q]
                 aug[dest, :s] = buf[t, p:p + s, g]
