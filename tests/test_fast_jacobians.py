@@ -194,8 +194,8 @@ def test_small_batches_take_the_batch_first_path_and_large_ones_the_batch_last(m
     mech = models.get("delta").mechanism
     calls = []
     real = fj._chunks              # the batch-last evaluation, dense or block form
-    monkeypatch.setattr(fj, "_chunks", lambda cm, q, chunk, res2:
-                        calls.append(len(q)) or real(cm, q, chunk, res2))
+    monkeypatch.setattr(fj, "_chunks", lambda cm, q, *args:
+                        calls.append(len(q)) or real(cm, q, *args))
     q = np.asarray(models.get("delta").q)
     mech.jacobians(np.broadcast_to(q, (fj.MIN_BATCH - 1, q.size)))
     assert calls == []

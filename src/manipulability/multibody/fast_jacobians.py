@@ -45,7 +45,7 @@ uses the batch-first path for them, and for batches smaller than :data:`MIN_BATC
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -393,7 +393,17 @@ def block_jacobians(cm: CompiledMechanism, q: FloatArray, active: NDArray[np.boo
     free = np.zeros((len(layout.structure.free_rows), layout.free_width, nb))
     j_t = np.zeros((m, n, nb))
     res2 = np.zeros(nb)
-    for b0, c, jc_blocks, jt_blocks in _chunks(cm, q, chunk, res2):
+
+    def into(rows: slice, cols: slice, b0: int, c: int) -> FloatArray | None:
+        ci, g, rp, cp = layout.destination(rows, cols)
+        rs, cs = _run(rp), _run(cp)
+        if rs is None or cs is None:
+            return None
+        out: FloatArray = (free[rs, cs, b0:b0 + c] if ci < 0
+                           else vals[ci][rs, cs, g, b0:b0 + c])
+        return out
+
+    for b0, c, jc_blocks, jt_blocks in _chunks(cm, q, chunk, res2, into):
         b1 = b0 + c
         for rows, cols, blk in jc_blocks:
             ci, g, rp, cp = layout.destination(rows, cols)
@@ -410,6 +420,13 @@ def block_jacobians(cm: CompiledMechanism, q: FloatArray, active: NDArray[np.boo
                          passive=layout.passive, classes=classes, free=free,
                          batch_shape=(nb,))
     return blocks, j_t, np.sqrt(res2)
+
+
+def _run(idx: IntArray) -> slice | None:
+    """``idx`` as a slice where it is a run of consecutive indices, else ``None``."""
+    if len(idx) and int(idx[-1]) - int(idx[0]) == len(idx) - 1 and np.all(np.diff(idx) == 1):
+        return slice(int(idx[0]), int(idx[-1]) + 1)
+    return None
 
 
 @dataclass(frozen=True, eq=False)
@@ -521,11 +538,14 @@ def _make_layout(pat: NDArray[np.bool_], structure: ChainStructure, act_j: IntAr
                    free_pos={int(j): i for i, j in enumerate(fcols)}, cache={})
 
 
-def _chunks(cm: CompiledMechanism, q: FloatArray, chunk: int, res2: FloatArray
+def _chunks(cm: CompiledMechanism, q: FloatArray, chunk: int, res2: FloatArray,
+            into: Callable[[slice, slice, int, int], FloatArray | None] | None = None
             ) -> Iterator[tuple[int, int, list[_Block], list[_Block]]]:
     """Per chunk of ``chunk`` configurations: ``(b0, c, J_C blocks, J_T blocks)``, each
     block ``(rows, cols, (r, L, c))`` batch last; the squared closure residual added
-    to ``res2``."""
+    to ``res2``. ``into(rows, cols, b0, c)``, where given, may return a view
+    ``(r, L, c)`` of the caller's output for a loop's block: the block is written
+    there and not listed."""
     from .compiled import JOINT_CODES
 
     nb = q.shape[0]
@@ -577,9 +597,15 @@ def _chunks(cm: CompiledMechanism, q: FloatArray, chunk: int, res2: FloatArray
                 coef[:3] += w_ang
             neg = -coef if any(sgn < 0 for _, sgn in plan.loops[i]) else coef
             jr0 = int(cm.loop_jc_rows[i])
+            rows = slice(jr0, jr0 + nr)
             for sl, sgn in plan.loops[i]:
-                blk = np.einsum("kic,klc->ilc", coef if sgn > 0 else neg, s_world[:, sl])
-                blocks[0].append((slice(jr0, jr0 + nr), sl, blk))
+                view = None if into is None else into(rows, sl, b0, c)
+                blk = np.empty((nr, sl.stop - sl.start, c)) if view is None else view
+                cf = coef if sgn > 0 else neg
+                for r in range(nr):     # row by row: faster than one 3-d einsum
+                    np.einsum("kc,klc->lc", cf[:, r], s_world[:, sl], out=blk[r])
+                if view is None:
+                    blocks[0].append((rows, sl, blk))
         for i in range(len(cm.contact_names)):
             _contact(cm, i, rot, pos, s_world, qc, sq, plan.contacts[i], blocks[0])
         # the task point's twist [ω; v − point × ω] over the task body's path
