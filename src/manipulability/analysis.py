@@ -1456,7 +1456,8 @@ def _internal_parts(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.
             for a in (d_u.singular_values, d_u.scale, d_u.tol, d_u.rank):
                 a.setflags(write=False)
             sub = _take_decision
-            rec = _regular_records(np.ascontiguousarray(jbar2[idx, :, :n_a]), sub(d_c, idx),
+            jbar_x = np.ascontiguousarray(_take(jbar2, idx)[:, :, :n_a])
+            rec = _regular_records(jbar_x, sub(d_c, idx),
                                    sub(d_p, idx), scale, rtol, k, n_p, d_u=d_u, dim_k=d)
             out.append((todo[idx], rec))
         todo = todo[~ok]
