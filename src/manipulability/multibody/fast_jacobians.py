@@ -47,7 +47,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -394,14 +394,14 @@ def block_jacobians(cm: CompiledMechanism, q: FloatArray, active: NDArray[np.boo
     j_t = np.zeros((m, n, nb))
     res2 = np.zeros(nb)
 
-    def into(rows: slice, cols: slice, b0: int, c: int) -> FloatArray | None:
-        ci, g, rp, cp = layout.destination(rows, cols)
-        rs, cs = _run(rp), _run(cp)
-        if rs is None or cs is None:
+    def into(rows: slice, cols: slice, b0: int, c: int
+             ) -> list[tuple[slice, FloatArray]] | None:
+        pieces = layout.pieces(rows, cols)
+        if pieces is None:
             return None
-        out: FloatArray = (free[rs, cs, b0:b0 + c] if ci < 0
-                           else vals[ci][rs, cs, g, b0:b0 + c])
-        return out
+        ci, g = layout.destination(rows, cols)[:2]
+        return [(sub, free[rs, cs, b0:b0 + c] if ci < 0 else vals[ci][rs, cs, g, b0:b0 + c])
+                for sub, rs, cs in pieces]
 
     for b0, c, jc_blocks, jt_blocks in _chunks(cm, q, chunk, res2, into):
         b1 = b0 + c
@@ -450,7 +450,28 @@ class _Layout:
     row_dest: IntArray      # (k, 3): class (−1: a free row), chain in the class, row in it
     col_pos: tuple[tuple[dict[int, int], ...], ...]   # per class, chain: column → position
     free_pos: dict[int, int]
-    cache: dict[tuple[int, int, int, int], tuple[int, int, IntArray, IntArray]]
+    cache: dict[Any, Any]
+
+    def pieces(self, rows: slice, cols: slice) -> list[tuple[slice, slice, slice]] | None:
+        """The block of ``rows × cols`` as runs of columns whose destinations are runs:
+        ``(joint columns, rows, columns in the block form)``; ``None`` where the rows
+        are not a run."""
+        key = ("pieces", rows.start, rows.stop, cols.start, cols.stop)
+        hit = self.cache.get(key)
+        if hit is None:
+            _, _, rp, cp = self.destination(rows, cols)
+            rs = _run(rp)
+            out: list[tuple[slice, slice, slice]] | None = None
+            if rs is not None:
+                out = []
+                start = 0
+                for j in range(1, len(cp) + 1):
+                    if j == len(cp) or cp[j] != cp[j - 1] + 1:
+                        out.append((slice(cols.start + start, cols.start + j), rs,
+                                    slice(int(cp[start]), int(cp[j - 1]) + 1)))
+                        start = j
+            self.cache[key] = hit = (out,)
+        return hit[0]
 
     def destination(self, rows: slice, cols: slice
                     ) -> tuple[int, int, IntArray, IntArray]:
@@ -539,13 +560,14 @@ def _make_layout(pat: NDArray[np.bool_], structure: ChainStructure, act_j: IntAr
 
 
 def _chunks(cm: CompiledMechanism, q: FloatArray, chunk: int, res2: FloatArray,
-            into: Callable[[slice, slice, int, int], FloatArray | None] | None = None
+            into: Callable[[slice, slice, int, int],
+                           list[tuple[slice, FloatArray]] | None] | None = None
             ) -> Iterator[tuple[int, int, list[_Block], list[_Block]]]:
     """Per chunk of ``chunk`` configurations: ``(b0, c, J_C blocks, J_T blocks)``, each
     block ``(rows, cols, (r, L, c))`` batch last; the squared closure residual added
-    to ``res2``. ``into(rows, cols, b0, c)``, where given, may return a view
-    ``(r, L, c)`` of the caller's output for a loop's block: the block is written
-    there and not listed."""
+    to ``res2``. ``into(rows, cols, b0, c)``, where given, may return views of the
+    caller's output for a loop's block, ``(sub-columns, (r, L', c))`` covering
+    ``cols``: the block is written there and not listed."""
     from .compiled import JOINT_CODES
 
     nb = q.shape[0]
@@ -599,13 +621,15 @@ def _chunks(cm: CompiledMechanism, q: FloatArray, chunk: int, res2: FloatArray,
             jr0 = int(cm.loop_jc_rows[i])
             rows = slice(jr0, jr0 + nr)
             for sl, sgn in plan.loops[i]:
-                view = None if into is None else into(rows, sl, b0, c)
-                blk = np.empty((nr, sl.stop - sl.start, c)) if view is None else view
                 cf = coef if sgn > 0 else neg
-                for r in range(nr):     # row by row: faster than one 3-d einsum
-                    np.einsum("kc,klc->lc", cf[:, r], s_world[:, sl], out=blk[r])
-                if view is None:
+                pieces = None if into is None else into(rows, sl, b0, c)
+                if pieces is None:
+                    blk = np.empty((nr, sl.stop - sl.start, c))
+                    pieces = [(sl, blk)]
                     blocks[0].append((rows, sl, blk))
+                for sub, out in pieces:
+                    for r in range(nr):     # row by row: faster than one 3-d einsum
+                        np.einsum("kc,klc->lc", cf[:, r], s_world[:, sub], out=out[r])
         for i in range(len(cm.contact_names)):
             _contact(cm, i, rot, pos, s_world, qc, sq, plan.contacts[i], blocks[0])
         # the task point's twist [ω; v − point × ω] over the task body's path
