@@ -272,6 +272,8 @@ def test_delta_blocks_feed_the_internal_motion_path_without_the_dense_matrix():
     lengths = res.velocity_ellipsoid.lengths
     assert not system._dense_built               # the fast path never scattered J_C
     assert bool(np.all(res._engine.regular))
+    weighted = system.analyze(active_weight=[1.0, 2.0, 0.5], task_weight=[2.0, 1.0, 1.0])
+    assert bool(np.all(weighted._engine.regular)) and not system._dense_built
     for i in range(0, 200, 37):
         one = mp.analyze(system.J_C[i], system.J_T[i], system.active)
         np.testing.assert_allclose(lengths[i], one.velocity_ellipsoid.lengths, rtol=1e-9)

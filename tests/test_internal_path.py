@@ -244,6 +244,13 @@ def test_block_form_of_wide_mechanisms_agrees_with_the_dense_engine(sample):
     # the block form proves what the dense matrices' path proves, no less
     np.testing.assert_array_equal(res._engine.regular,
                                   mp.analyze(jc, jt, active)._engine.regular)
+    # and with weights
+    rng = np.random.default_rng(n)
+    kw = {"active_weight": rng.uniform(0.5, 2.0, n_a),
+          "task_weight": rng.uniform(0.5, 2.0, jt.shape[-2])}
+    res = system.analyze(**kw)
+    for i in range(jc.shape[0]):
+        agree(res, i, mp.analyze(jc[i], jt[i], active, **kw))
 
 
 def test_square_blocks_move_shared_and_private_internal_columns():
