@@ -303,17 +303,50 @@ def _one_line(text: str) -> str:
     return " ".join(text.split())
 
 
+#: Matrices per pass of :func:`check_matrix_stack` on a stack (a few MB at most)
+CHECK_CHUNK = 256
+
+
+def _stack_tops(x: Any, name: str) -> FloatArray | None:
+    """The largest magnitude of each matrix of a float64 stack ``(*batch, r, c)``
+    (``batch`` not empty, C-contiguous), chunk by chunk, where every one is at most
+    :data:`MAX_ABS_ENTRY`; ``None`` for anything else (the general checks then run)."""
+    if not (type(x) is np.ndarray and x.dtype == np.float64 and x.ndim >= 3 and x.size
+            and x.flags.c_contiguous):
+        return None
+    _check_size(x.shape, name)
+    r, c = x.shape[-2:]
+    flat = x.reshape(-1, r, c)
+    count = flat.shape[0]
+    tops = np.empty(count)
+    buf = np.empty((min(count, CHECK_CHUNK), r, c))
+    for s in range(0, count, CHECK_CHUNK):
+        e = min(count, s + CHECK_CHUNK)
+        part = buf[:e - s]
+        np.abs(flat[s:e], out=part)
+        np.max(part, axis=(-2, -1), out=tops[s:e])     # NaN where an entry is NaN
+    if not bool((tops <= min(MAX_ABS_ENTRY, _FLOAT_MAX)).all()):
+        return None
+    return tops.reshape(x.shape[:-2])
+
+
 def check_matrix_stack(x: ArrayLike, name: str, *, rows: int | None = None,
                        cols: int | None = None) -> FloatArray:
-    """A finite float array of shape ``(*batch, rows, cols)``."""
-    arr = check_finite_array(x, name)
+    """A finite float array of shape ``(*batch, rows, cols)``.
+
+    A stack of float64 matrices is checked in one pass, :data:`CHECK_CHUNK` matrices at
+    a time (each matrix's largest magnitude, which is NaN or infinite exactly where an
+    entry is): no temporary of the batch's size. Anything else, and any stack that
+    fails, takes :func:`check_finite_array`, whose message names the bad entry."""
+    tops = _stack_tops(x, name)
+    arr = check_finite_array(x, name) if tops is None else np.asarray(x)
     if arr.ndim < 2:
         raise InputError(
             f"{name} must have shape (*batch, rows, cols) with at least 2 dimensions; "
             f"got shape {_describe_shape(arr.shape)}"
         )
     if arr.size:
-        top = np.max(np.abs(arr), axis=(-2, -1))
+        top = tops if tops is not None else np.max(np.abs(arr), axis=(-2, -1))
         tiny = (top > 0.0) & (top < MIN_MATRIX_SCALE)
         if np.any(tiny):
             where = tuple(int(i) for i in np.argwhere(np.atleast_1d(tiny))[0]) \

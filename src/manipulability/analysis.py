@@ -1187,6 +1187,10 @@ FAST_PATH_MARGIN = 100.0
 #: relative accuracy of about ``m ε κ²`` (≤ 1e-10 here); elsewhere ``J̄``'s SVD.
 GRAM_MAX_COND = 300.0
 GRAM_MAX_M = 6
+#: The dense regular path works on this many configurations at a time
+#: (:func:`_dense_regular`): a chunk of the paper's 36 × 42 ``J_C`` is 3 MB, so the
+#: chunk's copies and its inverses stay in the cache
+DENSE_CHUNK = 256
 #: Gram matrices up to this size are decomposed by the batch-last Jacobi solver
 #: (:func:`manipulability.linalg.gram_eigh_batch_last`) on the numpy path, larger ones
 #: by one batched LAPACK call (``docs/theory.md``, "The serial path")
@@ -1359,10 +1363,51 @@ def _regular_solve(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.i
             np.linalg.norm(lower_inv_t, 2))
         return jbar, inv_bound, np.sqrt(sq_p + sq_a * la * la), jt_scale
     assert jc2 is not None
-    inv_d = 1.0 / row_norms(jc2)
-    jca = (jc2[..., active] * inv_d[..., None]) @ lower_inv_t
-    x, inv_fro, jc_fro = _dense_solve(jc2[..., passive] * inv_d[..., None], jca)
-    return jta + jtp @ x, inv_fro, jc_fro, jt_scale
+    jbar, inv_fro, jc_fro = _dense_regular(jc2, jt2, active, passive, lower_inv_t, upper)
+    return jbar, inv_fro, jc_fro, jt_scale
+
+
+def _columns(idx: NDArray[np.intp]) -> slice | NDArray[np.intp]:
+    """``idx`` as a slice where it is a run of consecutive columns (a view, no gather)."""
+    if idx.size and np.array_equal(idx, np.arange(idx[0], idx[0] + idx.size)):
+        return slice(int(idx[0]), int(idx[0]) + idx.size)
+    return idx
+
+
+def _dense_regular(jc2: FloatArray, jt2: FloatArray, active: NDArray[np.intp],
+                   passive: NDArray[np.intp], lower_inv_t: FloatArray, upper: FloatArray, *,
+                   chunk: int | None = None) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``(J̄_T, ‖J̃_Cp⁻¹‖_F, ‖J̃_C‖_F)`` of a flat batch with a square dense ``J_Cp``
+    (scaled: ``R J̄_T L⁻ᵀ``), :data:`DENSE_CHUNK` configurations at a time: the row
+    norms, the gathers, the scaled copies and the inverse of one chunk stay in the
+    cache, and the memory taken is the chunk's, not the batch's. Every configuration
+    is computed on its own (row norms row by row, one LAPACK inverse per matrix), so
+    the results are those of the whole batch at once, bit for bit, whatever
+    ``chunk``."""
+    count = jc2.shape[0]
+    m, n_a = jt2.shape[-2], len(active)
+    step = DENSE_CHUNK if chunk is None else max(1, int(chunk))
+    cols_a, cols_p = _columns(active), _columns(passive)
+    weighted_a = not np.array_equal(lower_inv_t, np.eye(n_a))
+    weighted_t = not np.array_equal(upper, np.eye(m))
+    jbar = np.empty((count, m, n_a))
+    inv_fro = np.empty(count)
+    jc_fro = np.empty(count)
+    for s in range(0, count, step):
+        e = min(count, s + step)
+        c, t = jc2[s:e], jt2[s:e]
+        inv_d = (1.0 / row_norms(c))[..., None]
+        jcp = np.multiply(c[..., cols_p], inv_d)
+        jca = np.multiply(c[..., cols_a], inv_d)
+        if weighted_a:
+            jca = jca @ lower_inv_t
+        x, inv_fro[s:e], jc_fro[s:e] = _dense_solve(jcp, jca)
+        jta = t[..., cols_a] @ lower_inv_t if weighted_a else t[..., cols_a]
+        jtp = t[..., cols_p]
+        if weighted_t:
+            jta, jtp = upper @ jta, upper @ jtp
+        np.add(jta, jtp @ x, out=jbar[s:e])
+    return jbar, inv_fro, jc_fro
 
 
 def _internal_parts(jc2: FloatArray, jt2: FloatArray, active: NDArray[np.intp],
