@@ -391,3 +391,90 @@ def test_importing_the_library_does_not_import_numba():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "False"
+
+
+# ------------------------------------------------------- the dense path in chunks
+def _fields(res):
+    """Everything a batched analysis reports, as arrays (for bit-for-bit comparisons)."""
+    out = [res._engine.regular, res.jbar, res.velocity_ellipsoid.lengths,
+           res.velocity_ellipsoid.axes]
+    out += [np.asarray(getattr(res, name)) for name in COUNTS]
+    for dec in res.decisions.values():
+        out += [dec.singular_values, dec.scale, dec.tol, dec.rank]
+    return out
+
+
+def _mixed_dense_batch(rng, count, k, n, active):
+    """Random dense ``J_C`` (no chain structure), with runs of singular and of
+    near-singular ``J_Cp`` so that some chunks fall back to the dense engine entirely,
+    others in part, and rows rescaled by large and small factors."""
+    jc = rng.normal(size=(count, k, n))
+    jt = rng.normal(size=(count, 3, n))
+    passive = np.setdiff1d(np.arange(n), active)
+    jc[5:10, :, passive[0]] = 0.0                            # a whole chunk of 5 singular
+    jc[12, :, passive] = jc[12, :, passive] * 1e-8 * 3       # at the fast path's margin
+    jc[13, 1] = jc[13, 0]                                    # J_C of deficient row rank
+    jc[17, :, passive[-1]] = jc[17, :, passive[0]]           # singular, in a mixed chunk
+    jc[20:24, 2] *= 1e9
+    jc[24:27, 0] *= 1e-9
+    return jc, jt
+
+
+@pytest.mark.parametrize("active", [[0, 1, 2], [1, 4, 6]])
+@pytest.mark.parametrize("weighted", [False, True])
+def test_dense_chunks_give_the_unchunked_results_bit_for_bit(monkeypatch, active, weighted):
+    """The dense regular path works chunk by chunk (:data:`DENSE_CHUNK`): any chunk size
+    gives the same bits, chunk boundaries inside runs of irregular configurations
+    included, and every configuration agrees with the dense engine."""
+    rng = np.random.default_rng(11)
+    k, n = 5, 8
+    jc, jt = _mixed_dense_batch(rng, 29, k, n, active)
+    kw = {"active_weight": rng.uniform(0.5, 2.0, 3), "task_weight": rng.uniform(0.5, 2, 3)} \
+        if weighted else {}
+    results = {}
+    for chunk in (1, 5, 7, 10**6):
+        monkeypatch.setattr(_an, "DENSE_CHUNK", chunk)
+        results[chunk] = mp.analyze(jc, jt, active, structure=None, **kw)
+    ref = results[10**6]
+    regular = ref._engine.regular
+    assert regular[:5].all() and not regular[5:10].any() and not regular[12:14].any()
+    assert not regular[17] and regular[20:27].all()
+    for chunk, res in results.items():
+        for a, b in zip(_fields(res), _fields(ref), strict=True):
+            np.testing.assert_array_equal(a, b, err_msg=f"chunk {chunk}")
+    res = results[5]
+    for i in range(jc.shape[0]):
+        agree(res, i, mp.analyze(jc[i], jt[i], active, **kw))
+
+
+def test_dense_chunks_with_rescaled_rows_keep_every_decision(monkeypatch):
+    """Rows rescaled by 1e±9 on the chunked dense path: the same decisions and lengths
+    as the unscaled rows, and the fast path keeps the configurations regular."""
+    monkeypatch.setattr(_an, "DENSE_CHUNK", 4)
+    rng = np.random.default_rng(12)
+    jc, jt = rng.normal(size=(10, 4, 7)), rng.normal(size=(10, 3, 7))
+    d = np.exp(rng.uniform(-9, 9, size=(10, 4, 1)) * np.log(10))
+    base = mp.analyze(jc, jt, [0, 2, 5], structure=None)
+    scaled = mp.analyze(d * jc, jt, [0, 2, 5], structure=None)
+    assert base._engine.regular.all() and scaled._engine.regular.all()
+    for name in COUNTS:
+        np.testing.assert_array_equal(getattr(scaled, name), getattr(base, name))
+    np.testing.assert_allclose(scaled.velocity_ellipsoid.lengths, base.velocity_ellipsoid.lengths,
+                               rtol=1e-9)
+    for key in ("J_C", "J_Cp"):
+        np.testing.assert_allclose(scaled.decisions[key].singular_values[:, -1],
+                                   base.decisions[key].singular_values[:, -1], rtol=1e-9)
+
+
+def test_dense_regular_solve_in_chunks_is_the_unchunked_solve():
+    rng = np.random.default_rng(13)
+    jc, jt = rng.normal(size=(9, 6, 9)), rng.normal(size=(9, 2, 9))
+    jc[3, :, 4] = 0.0                       # an exactly singular J_Cp: not finite
+    active, passive = np.array([0, 1, 2]), np.arange(3, 9)
+    lit, up = np.diag([1.0, 2.0, 0.5]), np.array([[1.0, 0.0], [0.3, 2.0]])
+    whole = _an._dense_regular(jc, jt, active, passive, lit, up, chunk=100)
+    assert not np.isfinite(whole[1][3]) or not np.isfinite(whole[0][3]).all()
+    for chunk in (1, 2, 4):
+        part = _an._dense_regular(jc, jt, active, passive, lit, up, chunk=chunk)
+        for a, b in zip(part, whole, strict=True):
+            np.testing.assert_array_equal(a, b)

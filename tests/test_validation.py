@@ -118,3 +118,31 @@ def test_two_batches_that_broadcast_too_large_give_the_library_error():
     jt = np.broadcast_to(np.eye(2), (1, 10**6, 2, 2))
     with pytest.raises(mp.InputError, match="too large"):
         mp.analyze(jc, jt, [0, 1])
+
+
+@pytest.mark.parametrize("where", [(0, 0, 0), (4, 1, 2), (9, 2, 1)])
+@pytest.mark.parametrize("value", [np.nan, np.inf, -np.inf, 2e300])
+def test_a_stack_checked_in_chunks_names_the_bad_entry_as_before(monkeypatch, where, value):
+    """A float64 stack is checked chunk by chunk (:data:`CHECK_CHUNK` matrices); a bad
+    entry anywhere, in the first chunk or the last, gets the message of the general
+    check."""
+    monkeypatch.setattr(v, "CHECK_CHUNK", 3)
+    stack = np.random.default_rng(0).normal(size=(10, 3, 4))
+    stack[where] = value
+    with pytest.raises(mp.InputError) as chunked:
+        v.check_matrix_stack(stack, "J_C")
+    with pytest.raises(mp.InputError) as general:
+        v.check_finite_array(stack, "J_C")
+    assert str(chunked.value) == str(general.value)
+    assert str(list(where)) in str(chunked.value)
+
+
+def test_a_stack_checked_in_chunks_refuses_a_tiny_matrix_and_keeps_the_array(monkeypatch):
+    monkeypatch.setattr(v, "CHECK_CHUNK", 2)
+    stack = np.random.default_rng(1).normal(size=(2, 5, 3, 4))
+    assert v.check_matrix_stack(stack, "J_C") is stack         # no copy
+    strided = stack[:, ::2]                                     # not contiguous: general path
+    np.testing.assert_array_equal(v.check_matrix_stack(strided, "J_C"), strided)
+    stack[1, 3] *= 1e-305
+    with pytest.raises(mp.InputError, match=r"too small to compute with \(batch index \[1, 3\]\)"):
+        v.check_matrix_stack(stack, "J_C")
