@@ -146,3 +146,21 @@ def test_a_stack_checked_in_chunks_refuses_a_tiny_matrix_and_keeps_the_array(mon
     stack[1, 3] *= 1e-305
     with pytest.raises(mp.InputError, match=r"too small to compute with \(batch index \[1, 3\]\)"):
         v.check_matrix_stack(stack, "J_C")
+
+
+@pytest.mark.parametrize("batch_t", [(4,), (1,), ()])
+def test_analyze_keeps_its_own_copies_made_while_checking(batch_t):
+    """The copies :func:`analyze` keeps are made in the checking pass: changing the
+    arrays passed in afterwards changes nothing, broadcast batches included."""
+    rng = np.random.default_rng(2)
+    jc = rng.normal(size=(4, 3, 6))
+    jt = rng.normal(size=(*batch_t, 2, 6))
+    res = mp.analyze(jc, jt, [0, 1, 2], structure=None)
+    before = mp.analyze(jc.copy(), jt.copy(), [0, 1, 2], structure=None).velocity_ellipsoid.lengths
+    assert not np.shares_memory(res.J_C, jc) and not np.shares_memory(res.J_T, jt)
+    assert not res.J_C.flags.writeable and not res.J_T.flags.writeable
+    np.testing.assert_array_equal(res.J_C, jc)
+    jc[...] = 0.0
+    jt[...] = 0.0
+    np.testing.assert_array_equal(res.velocity_ellipsoid.lengths, before)
+    assert res.J_C.any() and res.J_T.any()

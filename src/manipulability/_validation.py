@@ -307,39 +307,58 @@ def _one_line(text: str) -> str:
 CHECK_CHUNK = 256
 
 
-def _stack_tops(x: Any, name: str) -> FloatArray | None:
+def _stack_tops(x: Any, name: str, copy: FloatArray | None = None) -> FloatArray | None:
     """The largest magnitude of each matrix of a float64 stack ``(*batch, r, c)``
     (``batch`` not empty, C-contiguous), chunk by chunk, where every one is at most
-    :data:`MAX_ABS_ENTRY`; ``None`` for anything else (the general checks then run)."""
-    if not (type(x) is np.ndarray and x.dtype == np.float64 and x.ndim >= 3 and x.size
-            and x.flags.c_contiguous):
+    :data:`MAX_ABS_ENTRY`; ``None`` for anything else (the general checks then run).
+    ``copy``: an array of ``x``'s shape to copy ``x`` into on the way (each chunk is
+    then checked in the cache, where it was just written)."""
+    if not _plain_stack(x):
         return None
     _check_size(x.shape, name)
     r, c = x.shape[-2:]
     flat = x.reshape(-1, r, c)
+    dest = None if copy is None else copy.reshape(-1, r, c)
     count = flat.shape[0]
     tops = np.empty(count)
     buf = np.empty((min(count, CHECK_CHUNK), r, c))
     for s in range(0, count, CHECK_CHUNK):
         e = min(count, s + CHECK_CHUNK)
         part = buf[:e - s]
-        np.abs(flat[s:e], out=part)
+        src = flat[s:e]
+        if dest is not None:
+            dest[s:e] = src
+            src = dest[s:e]
+        np.abs(src, out=part)
         np.max(part, axis=(-2, -1), out=tops[s:e])     # NaN where an entry is NaN
     if not bool((tops <= min(MAX_ABS_ENTRY, _FLOAT_MAX)).all()):
         return None
     return tops.reshape(x.shape[:-2])
 
 
+def _plain_stack(x: Any) -> bool:
+    return bool(type(x) is np.ndarray and x.dtype == np.float64 and x.ndim >= 3 and x.size
+                and x.flags.c_contiguous)
+
+
 def check_matrix_stack(x: ArrayLike, name: str, *, rows: int | None = None,
-                       cols: int | None = None) -> FloatArray:
-    """A finite float array of shape ``(*batch, rows, cols)``.
+                       cols: int | None = None, copy: bool = False) -> FloatArray:
+    """A finite float array of shape ``(*batch, rows, cols)`` (``copy``: always a fresh
+    array, never ``x`` itself).
 
     A stack of float64 matrices is checked in one pass, :data:`CHECK_CHUNK` matrices at
     a time (each matrix's largest magnitude, which is NaN or infinite exactly where an
-    entry is): no temporary of the batch's size. Anything else, and any stack that
-    fails, takes :func:`check_finite_array`, whose message names the bad entry."""
-    tops = _stack_tops(x, name)
-    arr = check_finite_array(x, name) if tops is None else np.asarray(x)
+    entry is): no temporary of the batch's size, and the copy, where one is asked for,
+    made in the same pass. Anything else, and any stack that fails, takes
+    :func:`check_finite_array`, whose message names the bad entry."""
+    fresh = np.empty(np.shape(x)) if copy and _plain_stack(x) else None
+    tops = _stack_tops(x, name, fresh)
+    if tops is None:
+        arr = check_finite_array(x, name)
+        if copy and arr is x:
+            arr = np.array(arr)
+    else:
+        arr = np.asarray(x) if fresh is None else fresh
     if arr.ndim < 2:
         raise InputError(
             f"{name} must have shape (*batch, rows, cols) with at least 2 dimensions; "

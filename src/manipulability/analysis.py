@@ -1844,9 +1844,10 @@ def analyze(
         On mismatched shapes, non-finite entries, bad active indices, weights that
         are not SPD, or a tolerance outside ``[0, 1)``.
     """
-    j_c = check_matrix_stack(J_C, "J_C")
-    j_t = check_matrix_stack(J_T, "J_T")
-    j_c, j_t = _broadcast_inputs(j_c, j_t)
+    # the analysis's own copies, made while the entries are checked
+    own_c = check_matrix_stack(J_C, "J_C", copy=True)
+    own_t = check_matrix_stack(J_T, "J_T", copy=True)
+    j_c, j_t = _broadcast_inputs(own_c, own_t)
     n = j_c.shape[-1]
     idx = check_active(active, n)
     wa = check_spd(active_weight, len(idx), "active_weight")
@@ -1855,7 +1856,9 @@ def analyze(
     labels = check_labels(task_labels, j_t.shape[-2], "task_labels")
     if not (structure is None or structure == "auto" or isinstance(structure, ChainStructure)):
         raise InputError(f"structure must be a ChainStructure, 'auto' or None; got {structure!r}")
-    return Analysis(_frozen(np.array(j_c)), _frozen(np.array(j_t)), idx, active_weight=wa,
+    j_c = own_c if j_c.shape == own_c.shape else np.array(j_c)
+    j_t = own_t if j_t.shape == own_t.shape else np.array(j_t)
+    return Analysis(_frozen(j_c), _frozen(j_t), idx, active_weight=wa,
                     task_weight=wt, rtol=tol, task_labels=labels, structure=structure)
 
 
