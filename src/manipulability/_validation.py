@@ -351,7 +351,10 @@ def check_matrix_stack(x: ArrayLike, name: str, *, rows: int | None = None,
     entry is): no temporary of the batch's size, and the copy, where one is asked for,
     made in the same pass. Anything else, and any stack that fails, takes
     :func:`check_finite_array`, whose message names the bad entry."""
-    fresh = np.empty(np.shape(x)) if copy and _plain_stack(x) else None
+    fresh = None
+    if copy and _plain_stack(x):
+        _check_size(np.shape(x), name)          # before anything is allocated
+        fresh = np.empty(np.shape(x))
     tops = _stack_tops(x, name, fresh)
     if tops is None:
         arr = check_finite_array(x, name)
