@@ -58,6 +58,7 @@ from .blocks import ChainBlocks
 from .ellipsoid import Ellipsoid, _stacked_axes
 from .errors import InputError
 from .linalg import (
+    _EIG_BLOCK,
     DEFAULT_RTOL,
     RankDecision,
     column_mask,
@@ -1339,32 +1340,43 @@ def _regular_solve(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.i
     """``(J̄_T, bound of ‖J̃_Cp⁻¹‖₂, ‖J̃_C‖_F, σ_max(J_T))`` of a flat batch with a
     square ``J_Cp``, scaled (``R J̄_T L⁻ᵀ``; the bound ``inf`` or NaN where the
     elimination broke down): chain by chain on the block form where a structure is
-    given (:mod:`manipulability._blockelim`), else one batched inverse."""
+    given (:mod:`manipulability._blockelim`), else :func:`_dense_regular`."""
     n_a = len(active)
     m = jt2.shape[-2]
+    if structure is None:
+        assert jc2 is not None
+        return _dense_regular(jc2, jt2, active, passive, lower_inv_t, upper)
     unweighted = np.array_equal(lower_inv_t, np.eye(n_a)) and np.array_equal(upper, np.eye(m))
-    if structure is not None and len(passive) and unweighted:
+    if len(passive) and unweighted:
         jt_scale = _spectral_pair(jt2, jt2[..., :0])       # σ_max(J_T), no gathers
     else:
-        jta = upper @ (jt2[..., active] @ lower_inv_t)
-        jtp = upper @ jt2[..., passive]
-        jt_scale = _spectral_pair(jta, jtp)
-    if structure is not None:
-        # the block form: chain by chain, never the dense J_Cp (module _blockelim)
-        if blocks is None:
-            assert jc2 is not None
-            blocks = ChainBlocks.from_dense(jc2, active, passive, structure)
-        jbar, inv_bound, sq_p, sq_a = _blockelim.regular_solve(blocks, jt2)
-        if not unweighted:      # (configurations it could not eliminate: not finite)
-            with np.errstate(invalid="ignore", over="ignore"):
-                jbar = upper @ jbar @ lower_inv_t
-        # ‖D⁻¹ J_Ca L⁻ᵀ‖_F ≤ ‖D⁻¹ J_Ca‖_F ‖L⁻ᵀ‖₂ (equality without weights)
-        la = 1.0 if np.array_equal(lower_inv_t, np.eye(n_a)) else float(
-            np.linalg.norm(lower_inv_t, 2))
-        return jbar, inv_bound, np.sqrt(sq_p + sq_a * la * la), jt_scale
-    assert jc2 is not None
-    jbar, inv_fro, jc_fro = _dense_regular(jc2, jt2, active, passive, lower_inv_t, upper)
-    return jbar, inv_fro, jc_fro, jt_scale
+        jt_scale = _task_scale(jt2, active, passive, lower_inv_t, upper)
+    # the block form: chain by chain, never the dense J_Cp (module _blockelim)
+    if blocks is None:
+        assert jc2 is not None
+        blocks = ChainBlocks.from_dense(jc2, active, passive, structure)
+    jbar, inv_bound, sq_p, sq_a = _blockelim.regular_solve(blocks, jt2)
+    if not unweighted:      # (configurations it could not eliminate: not finite)
+        with np.errstate(invalid="ignore", over="ignore"):
+            jbar = upper @ jbar @ lower_inv_t
+    # ‖D⁻¹ J_Ca L⁻ᵀ‖_F ≤ ‖D⁻¹ J_Ca‖_F ‖L⁻ᵀ‖₂ (equality without weights)
+    la = 1.0 if np.array_equal(lower_inv_t, np.eye(n_a)) else float(
+        np.linalg.norm(lower_inv_t, 2))
+    return jbar, inv_bound, np.sqrt(sq_p + sq_a * la * la), jt_scale
+
+
+def _task_scale(jt2: FloatArray, active: NDArray[np.intp], passive: NDArray[np.intp],
+                lower_inv_t: FloatArray, upper: FloatArray) -> FloatArray:
+    """``σ_max(R [J_Ta L⁻ᵀ | J_Tp])`` of a flat batch, in blocks of the batch-last
+    Jacobi solver's size (:data:`manipulability.linalg._EIG_BLOCK`): the same bits as
+    the whole batch at once, without its gathered copies."""
+    count = jt2.shape[0]
+    out = np.empty(count)
+    for s in range(0, count, _EIG_BLOCK):
+        t = jt2[s:s + _EIG_BLOCK]
+        out[s:s + _EIG_BLOCK] = _spectral_pair(upper @ (t[..., active] @ lower_inv_t),
+                                               upper @ t[..., passive])
+    return out
 
 
 def _columns(idx: NDArray[np.intp]) -> slice | NDArray[np.intp]:
@@ -1376,8 +1388,10 @@ def _columns(idx: NDArray[np.intp]) -> slice | NDArray[np.intp]:
 
 def _dense_regular(jc2: FloatArray, jt2: FloatArray, active: NDArray[np.intp],
                    passive: NDArray[np.intp], lower_inv_t: FloatArray, upper: FloatArray, *,
-                   chunk: int | None = None) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """``(J̄_T, ‖J̃_Cp⁻¹‖_F, ‖J̃_C‖_F)`` of a flat batch with a square dense ``J_Cp``
+                   chunk: int | None = None
+                   ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """``(J̄_T, ‖J̃_Cp⁻¹‖_F, ‖J̃_C‖_F, σ_max(J_T))`` of a flat batch with a square dense
+    ``J_Cp``
     (scaled: ``R J̄_T L⁻ᵀ``), :data:`DENSE_CHUNK` configurations at a time: the row
     norms, the gathers, the scaled copies and the inverse of one chunk stay in the
     cache, and the memory taken is the chunk's, not the batch's. Every configuration
@@ -1407,7 +1421,7 @@ def _dense_regular(jc2: FloatArray, jt2: FloatArray, active: NDArray[np.intp],
         if weighted_t:
             jta, jtp = upper @ jta, upper @ jtp
         np.add(jta, jtp @ x, out=jbar[s:e])
-    return jbar, inv_fro, jc_fro
+    return jbar, inv_fro, jc_fro, _task_scale(jt2, active, passive, lower_inv_t, upper)
 
 
 def _internal_parts(jc2: FloatArray, jt2: FloatArray, active: NDArray[np.intp],
