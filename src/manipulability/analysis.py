@@ -1412,7 +1412,7 @@ def _dense_regular(jc2: FloatArray, jt2: FloatArray, active: NDArray[np.intp],
         c, t = jc2[s:e], jt2[s:e]
         inv_d = (1.0 / row_norms(c))[..., None]
         jcp = np.multiply(c[..., cols_p], inv_d)
-        jca = np.multiply(c[..., cols_a], inv_d)
+        jca = np.multiply(c[..., cols_a], inv_d, order="C")
         if weighted_a:
             jca = jca @ lower_inv_t
         x, inv_fro[s:e], jc_fro[s:e] = _dense_solve(jcp, jca)
