@@ -1256,7 +1256,8 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
       ``J_C``), each chain's passive joints eliminated by an LU of its block, then one
       system of the size of the shared columns (a Schur complement),
       :mod:`manipulability._blockelim` or its compiled twin;
-    * otherwise one batched inverse of ``J_Cp``;
+    * otherwise one LAPACK inverse of ``J_Cp`` per configuration, the batch in
+      chunks (:func:`_dense_regular`);
     * ``J_Cp`` wide (``k < n_p``, passive internal motions): the same machinery on the
       square problem left when ``n_p − k`` internal columns are treated as active
       (:mod:`manipulability._internal`, :func:`_internal_parts`), where it proves
