@@ -58,6 +58,7 @@ from .blocks import ChainBlocks
 from .ellipsoid import Ellipsoid, _stacked_axes
 from .errors import InputError
 from .linalg import (
+    _EIG_BLOCK,
     DEFAULT_RTOL,
     RankDecision,
     column_mask,
@@ -1187,6 +1188,10 @@ FAST_PATH_MARGIN = 100.0
 #: relative accuracy of about ``m ε κ²`` (≤ 1e-10 here); elsewhere ``J̄``'s SVD.
 GRAM_MAX_COND = 300.0
 GRAM_MAX_M = 6
+#: The dense regular path works on this many configurations at a time
+#: (:func:`_dense_regular`): a chunk of the paper's 36 × 42 ``J_C`` is 3 MB, so the
+#: chunk's copies and its inverses stay in the cache
+DENSE_CHUNK = 256
 #: Gram matrices up to this size are decomposed by the batch-last Jacobi solver
 #: (:func:`manipulability.linalg.gram_eigh_batch_last`) on the numpy path, larger ones
 #: by one batched LAPACK call (``docs/theory.md``, "The serial path")
@@ -1251,7 +1256,8 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
       ``J_C``), each chain's passive joints eliminated by an LU of its block, then one
       system of the size of the shared columns (a Schur complement),
       :mod:`manipulability._blockelim` or its compiled twin;
-    * otherwise one batched inverse of ``J_Cp``;
+    * otherwise one LAPACK inverse of ``J_Cp`` per configuration, the batch in
+      chunks (:func:`_dense_regular`);
     * ``J_Cp`` wide (``k < n_p``, passive internal motions): the same machinery on the
       square problem left when ``n_p − k`` internal columns are treated as active
       (:mod:`manipulability._internal`, :func:`_internal_parts`), where it proves
@@ -1334,34 +1340,88 @@ def _regular_solve(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.i
     """``(J̄_T, bound of ‖J̃_Cp⁻¹‖₂, ‖J̃_C‖_F, σ_max(J_T))`` of a flat batch with a
     square ``J_Cp``, scaled (``R J̄_T L⁻ᵀ``; the bound ``inf`` or NaN where the
     elimination broke down): chain by chain on the block form where a structure is
-    given (:mod:`manipulability._blockelim`), else one batched inverse."""
+    given (:mod:`manipulability._blockelim`), else :func:`_dense_regular`."""
     n_a = len(active)
     m = jt2.shape[-2]
+    if structure is None:
+        assert jc2 is not None
+        return _dense_regular(jc2, jt2, active, passive, lower_inv_t, upper)
     unweighted = np.array_equal(lower_inv_t, np.eye(n_a)) and np.array_equal(upper, np.eye(m))
-    if structure is not None and len(passive) and unweighted:
+    if len(passive) and unweighted:
         jt_scale = _spectral_pair(jt2, jt2[..., :0])       # σ_max(J_T), no gathers
     else:
-        jta = upper @ (jt2[..., active] @ lower_inv_t)
-        jtp = upper @ jt2[..., passive]
-        jt_scale = _spectral_pair(jta, jtp)
-    if structure is not None:
-        # the block form: chain by chain, never the dense J_Cp (module _blockelim)
-        if blocks is None:
-            assert jc2 is not None
-            blocks = ChainBlocks.from_dense(jc2, active, passive, structure)
-        jbar, inv_bound, sq_p, sq_a = _blockelim.regular_solve(blocks, jt2)
-        if not unweighted:      # (configurations it could not eliminate: not finite)
-            with np.errstate(invalid="ignore", over="ignore"):
-                jbar = upper @ jbar @ lower_inv_t
-        # ‖D⁻¹ J_Ca L⁻ᵀ‖_F ≤ ‖D⁻¹ J_Ca‖_F ‖L⁻ᵀ‖₂ (equality without weights)
-        la = 1.0 if np.array_equal(lower_inv_t, np.eye(n_a)) else float(
-            np.linalg.norm(lower_inv_t, 2))
-        return jbar, inv_bound, np.sqrt(sq_p + sq_a * la * la), jt_scale
-    assert jc2 is not None
-    inv_d = 1.0 / row_norms(jc2)
-    jca = (jc2[..., active] * inv_d[..., None]) @ lower_inv_t
-    x, inv_fro, jc_fro = _dense_solve(jc2[..., passive] * inv_d[..., None], jca)
-    return jta + jtp @ x, inv_fro, jc_fro, jt_scale
+        jt_scale = _task_scale(jt2, active, passive, lower_inv_t, upper)
+    # the block form: chain by chain, never the dense J_Cp (module _blockelim)
+    if blocks is None:
+        assert jc2 is not None
+        blocks = ChainBlocks.from_dense(jc2, active, passive, structure)
+    jbar, inv_bound, sq_p, sq_a = _blockelim.regular_solve(blocks, jt2)
+    if not unweighted:      # (configurations it could not eliminate: not finite)
+        with np.errstate(invalid="ignore", over="ignore"):
+            jbar = upper @ jbar @ lower_inv_t
+    # ‖D⁻¹ J_Ca L⁻ᵀ‖_F ≤ ‖D⁻¹ J_Ca‖_F ‖L⁻ᵀ‖₂ (equality without weights)
+    la = 1.0 if np.array_equal(lower_inv_t, np.eye(n_a)) else float(
+        np.linalg.norm(lower_inv_t, 2))
+    return jbar, inv_bound, np.sqrt(sq_p + sq_a * la * la), jt_scale
+
+
+def _task_scale(jt2: FloatArray, active: NDArray[np.intp], passive: NDArray[np.intp],
+                lower_inv_t: FloatArray, upper: FloatArray) -> FloatArray:
+    """``σ_max(R [J_Ta L⁻ᵀ | J_Tp])`` of a flat batch, in blocks of the batch-last
+    Jacobi solver's size (:data:`manipulability.linalg._EIG_BLOCK`): the same bits as
+    the whole batch at once, without its gathered copies."""
+    count = jt2.shape[0]
+    out = np.empty(count)
+    for s in range(0, count, _EIG_BLOCK):
+        t = jt2[s:s + _EIG_BLOCK]
+        out[s:s + _EIG_BLOCK] = _spectral_pair(upper @ (t[..., active] @ lower_inv_t),
+                                               upper @ t[..., passive])
+    return out
+
+
+def _columns(idx: NDArray[np.intp]) -> slice | NDArray[np.intp]:
+    """``idx`` as a slice where it is a run of consecutive columns (a view, no gather)."""
+    if idx.size and np.array_equal(idx, np.arange(idx[0], idx[0] + idx.size)):
+        return slice(int(idx[0]), int(idx[0]) + idx.size)
+    return idx
+
+
+def _dense_regular(jc2: FloatArray, jt2: FloatArray, active: NDArray[np.intp],
+                   passive: NDArray[np.intp], lower_inv_t: FloatArray, upper: FloatArray, *,
+                   chunk: int | None = None
+                   ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """``(J̄_T, ‖J̃_Cp⁻¹‖_F, ‖J̃_C‖_F, σ_max(J_T))`` of a flat batch with a square dense
+    ``J_Cp``
+    (scaled: ``R J̄_T L⁻ᵀ``), :data:`DENSE_CHUNK` configurations at a time: the row
+    norms, the gathers, the scaled copies and the inverse of one chunk stay in the
+    cache, and the memory taken is the chunk's, not the batch's. Every configuration
+    is computed on its own (row norms row by row, one LAPACK inverse per matrix), so
+    the results are those of the whole batch at once, bit for bit, whatever
+    ``chunk``."""
+    count = jc2.shape[0]
+    m, n_a = jt2.shape[-2], len(active)
+    step = DENSE_CHUNK if chunk is None else max(1, int(chunk))
+    cols_a, cols_p = _columns(active), _columns(passive)
+    weighted_a = not np.array_equal(lower_inv_t, np.eye(n_a))
+    weighted_t = not np.array_equal(upper, np.eye(m))
+    jbar = np.empty((count, m, n_a))
+    inv_fro = np.empty(count)
+    jc_fro = np.empty(count)
+    for s in range(0, count, step):
+        e = min(count, s + step)
+        c, t = jc2[s:e], jt2[s:e]
+        inv_d = (1.0 / row_norms(c))[..., None]
+        jcp = np.multiply(c[..., cols_p], inv_d)
+        jca = np.multiply(c[..., cols_a], inv_d, order="C")
+        if weighted_a:
+            jca = jca @ lower_inv_t
+        x, inv_fro[s:e], jc_fro[s:e] = _dense_solve(jcp, jca)
+        jta = t[..., cols_a] @ lower_inv_t if weighted_a else t[..., cols_a]
+        jtp = t[..., cols_p]
+        if weighted_t:
+            jta, jtp = upper @ jta, upper @ jtp
+        np.add(jta, jtp @ x, out=jbar[s:e])
+    return jbar, inv_fro, jc_fro, _task_scale(jt2, active, passive, lower_inv_t, upper)
 
 
 def _internal_parts(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.intp],
@@ -1824,9 +1884,10 @@ def analyze(
         On mismatched shapes, non-finite entries, bad active indices, weights that
         are not SPD, or a tolerance outside ``[0, 1)``.
     """
-    j_c = check_matrix_stack(J_C, "J_C")
-    j_t = check_matrix_stack(J_T, "J_T")
-    j_c, j_t = _broadcast_inputs(j_c, j_t)
+    # the analysis's own copies, made while the entries are checked
+    own_c = check_matrix_stack(J_C, "J_C", copy=True)
+    own_t = check_matrix_stack(J_T, "J_T", copy=True)
+    j_c, j_t = _broadcast_inputs(own_c, own_t)
     n = j_c.shape[-1]
     idx = check_active(active, n)
     wa = check_spd(active_weight, len(idx), "active_weight")
@@ -1835,7 +1896,9 @@ def analyze(
     labels = check_labels(task_labels, j_t.shape[-2], "task_labels")
     if not (structure is None or structure == "auto" or isinstance(structure, ChainStructure)):
         raise InputError(f"structure must be a ChainStructure, 'auto' or None; got {structure!r}")
-    return Analysis(_frozen(np.array(j_c)), _frozen(np.array(j_t)), idx, active_weight=wa,
+    j_c = own_c if j_c.shape == own_c.shape else np.array(j_c)
+    j_t = own_t if j_t.shape == own_t.shape else np.array(j_t)
+    return Analysis(_frozen(j_c), _frozen(j_t), idx, active_weight=wa,
                     task_weight=wt, rtol=tol, task_labels=labels, structure=structure)
 
 
