@@ -61,6 +61,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .blocks import BlockClass, ChainBlocks
+from .structure import index_run
 
 FloatArray = NDArray[np.float64]
 
@@ -203,9 +204,8 @@ def _dense_plan(r: int, width: int, p: int) -> tuple[_Step, ...]:
 
 def _index(idx: NDArray[np.intp]) -> slice | NDArray[np.intp]:
     """``idx`` as a slice where it is a run of consecutive indices (a view, no gather)."""
-    if len(idx) and np.all(np.diff(idx) == 1):
-        return slice(int(idx[0]), int(idx[-1]) + 1)
-    return idx
+    run = index_run(idx)
+    return idx if run is None else run
 
 
 def _buffer(work: dict[Any, FloatArray], name: Any, shape: tuple[int, ...],

@@ -1379,13 +1379,6 @@ def _task_scale(jt2: FloatArray, active: NDArray[np.intp], passive: NDArray[np.i
     return out
 
 
-def _columns(idx: NDArray[np.intp]) -> slice | NDArray[np.intp]:
-    """``idx`` as a slice where it is a run of consecutive columns (a view, no gather)."""
-    if idx.size and np.array_equal(idx, np.arange(idx[0], idx[0] + idx.size)):
-        return slice(int(idx[0]), int(idx[0]) + idx.size)
-    return idx
-
-
 def _dense_regular(jc2: FloatArray, jt2: FloatArray, active: NDArray[np.intp],
                    passive: NDArray[np.intp], lower_inv_t: FloatArray, upper: FloatArray, *,
                    chunk: int | None = None
@@ -1401,7 +1394,7 @@ def _dense_regular(jc2: FloatArray, jt2: FloatArray, active: NDArray[np.intp],
     count = jc2.shape[0]
     m, n_a = jt2.shape[-2], len(active)
     step = DENSE_CHUNK if chunk is None else max(1, int(chunk))
-    cols_a, cols_p = _columns(active), _columns(passive)
+    cols_a, cols_p = (_blockelim._index(active), _blockelim._index(passive))
     weighted_a = not np.array_equal(lower_inv_t, np.eye(n_a))
     weighted_t = not np.array_equal(upper, np.eye(m))
     jbar = np.empty((count, m, n_a))

@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 
 IntArray = NDArray[np.intp]
 
-__all__ = ["ChainStructure", "detect_chains", "pattern_of"]
+__all__ = ["ChainStructure", "detect_chains", "index_run", "pattern_of"]
 
 #: Below this many constraint rows the dense path is cheap enough; no detection.
 MIN_ROWS = 8
@@ -85,6 +85,14 @@ class ChainStructure:
         s = len(self.shared)
         return float(sum(len(r) * len(c) ** 2 + len(r) ** 2 * s
                          for r, c in zip(self.rows, self.columns, strict=True)) + s**3)
+
+
+def index_run(idx: IntArray) -> slice | None:
+    """``idx`` as a slice where it is a non-empty run of consecutive indices (so that
+    indexing with it is a view, not a gather); ``None`` otherwise."""
+    if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
+        return slice(int(idx[0]), int(idx[0]) + len(idx))
+    return None
 
 
 def pattern_of(j_cp: NDArray[np.float64], chunk: int = 4096) -> NDArray[np.bool_]:

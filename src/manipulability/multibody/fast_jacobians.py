@@ -55,7 +55,7 @@ from numpy.typing import NDArray
 from ..blocks import BlockClass, ChainBlocks, touched_active
 from ..spatial import exp_rotation_batch_last as _exp
 from ..spatial import log_transform, right_jacobian
-from ..structure import ChainStructure, detect_chains
+from ..structure import ChainStructure, detect_chains, index_run
 
 if TYPE_CHECKING:
     from .compiled import CompiledMechanism
@@ -422,13 +422,6 @@ def block_jacobians(cm: CompiledMechanism, q: FloatArray, active: NDArray[np.boo
     return blocks, j_t, np.sqrt(res2)
 
 
-def _run(idx: IntArray) -> slice | None:
-    """``idx`` as a slice where it is a run of consecutive indices, else ``None``."""
-    if len(idx) and int(idx[-1]) - int(idx[0]) == len(idx) - 1 and np.all(np.diff(idx) == 1):
-        return slice(int(idx[0]), int(idx[-1]) + 1)
-    return None
-
-
 @dataclass(frozen=True, eq=False)
 class _ClassLayout:
     rows: IntArray          # (G, r) rows of J_C
@@ -460,7 +453,7 @@ class _Layout:
         hit = self.cache.get(key)
         if hit is None:
             _, _, rp, cp = self.destination(rows, cols)
-            rs = _run(rp)
+            rs = index_run(rp)
             out: list[tuple[slice, slice, slice]] | None = None
             if rs is not None:
                 out = []
