@@ -51,6 +51,7 @@ def enabled() -> bool:
 def _load() -> None:
     """Import numba and compile the helpers the kernels call (once)."""
     global numba, _scale_lanes_c, _pivot_order_c, _permute_rows_c, _jacobi_block_c, _tail_lanes_c
+    global _rotate6_c, _sweep6_c
     if numba is not None:
         return
     import numba as nb
@@ -58,6 +59,9 @@ def _load() -> None:
     _pivot_order_c = nb.njit(cache=True)(_pivot_order)
     _permute_rows_c = nb.njit(cache=True)(_permute_rows)
     _jacobi_block_c = nb.njit(cache=True, error_model="numpy")(_jacobi_block)
+    _rotate6_c = nb.njit(inline="always", error_model="numpy", fastmath={"contract"})(_rotate6)
+    globals()["_rotate6_c"] = _rotate6_c          # the name _sweep6 compiles against
+    _sweep6_c = nb.njit(cache=True, error_model="numpy", fastmath={"contract"})(_sweep6)
     _scale_lanes_c = nb.njit(cache=True)(_scale_lanes)
     _tail_lanes_c = nb.njit(cache=True, error_model="numpy",
                             fastmath={"contract"})(_tail_lanes)
@@ -537,6 +541,8 @@ MAX_MULTIPLIER = 8.0
 _pivot_order_c: Any = _pivot_order
 _permute_rows_c: Any = _permute_rows
 _jacobi_block_c: Any = None
+_rotate6_c: Any = None
+_sweep6_c: Any = None
 _scale_lanes_c: Any = None
 _tail_lanes_c: Any = None
 _jitted_lanes: Any = None
@@ -670,6 +676,164 @@ def _jacobi_block(a: Any, v: Any, c: Any, s: Any) -> bool:  # pragma: no cover -
     return False
 
 
+#: configurations per block of :func:`gram_eigh` for Gram matrices of size ≤ 6 (padded
+#: to :data:`_M6`): one sweep of Jacobi rotations is one loop over them
+_L6 = 8
+#: the size those Gram matrices are padded to (zero rows: exact zero eigenvalues that
+#: no rotation touches, dropped afterwards)
+_M6 = 6
+#: offset of the eigenvectors in the flat work buffer of :func:`_sweep6`
+_V6 = _M6 * _M6 * _L6
+
+
+def _rotate6(w: Any, lane: int, p: int, q: int) -> None:  # pragma: no cover - compiled
+    """The Jacobi rotation zeroing entry ``(p, q)`` of matrix ``lane`` of the flat work
+    buffer ``w`` of :func:`_sweep6` — the rotation of :func:`_jacobi_block`, the same
+    arithmetic, on the upper triangle; inlined with constant ``p < q``, every index is a
+    constant offset (unsigned: no negative-index wraparound to hide it) and the loop
+    over the lanes compiles to vector instructions."""
+    kpp = np.uint64((p * _M6 + p) * _L6 + lane)
+    kqq = np.uint64((q * _M6 + q) * _L6 + lane)
+    kpq = np.uint64((p * _M6 + q) * _L6 + lane)
+    app = w[kpp]
+    aqq = w[kqq]
+    apq = w[kpq]
+    h = aqq - app
+    two = 2.0 * apq
+    den = abs(h) + np.sqrt(h * h + two * two)
+    den = den if den > 1e-300 else 1e-300
+    t = two / den if h >= 0.0 else -two / den
+    c = 1.0 / np.sqrt(1.0 + t * t)
+    s = t * c
+    w[kpp] = app - t * apq
+    w[kqq] = aqq + t * apq
+    w[kpq] = 0.0
+    for r in range(_M6):          # entries (r, p), (r, q) where they are stored
+        if r != p and r != q:
+            ip = np.uint64(((r * _M6 + p) if r < p else (p * _M6 + r)) * _L6 + lane)
+            iq = np.uint64(((r * _M6 + q) if r < q else (q * _M6 + r)) * _L6 + lane)
+            x = w[ip]
+            y = w[iq]
+            w[ip] = c * x - s * y
+            w[iq] = s * x + c * y
+    for r in range(_M6):          # the eigenvectors
+        ip = np.uint64(_V6 + (r * _M6 + p) * _L6 + lane)
+        iq = np.uint64(_V6 + (r * _M6 + q) * _L6 + lane)
+        x = w[ip]
+        y = w[iq]
+        w[ip] = c * x - s * y
+        w[iq] = s * x + c * y
+
+
+def _sweep6(w: Any) -> float:  # pragma: no cover - compiled
+    """One cyclic Jacobi sweep (row by row, as :func:`_jacobi_block`) over the
+    :data:`_L6` matrices of the flat buffer ``w``: upper triangles of the
+    :data:`_M6` × :data:`_M6` matrices, entry ``(i, j)`` of lane ``l`` at
+    ``(i·M + j)·L + l``, then their eigenvectors from :data:`_V6` on. One loop over the
+    lanes, the fifteen rotations in it with constant indices (in registers, as vector
+    instructions). Returns the largest off-diagonal entry after the sweep."""
+    for lane in range(_L6):
+        _rotate6_c(w, lane, 0, 1)
+        _rotate6_c(w, lane, 2, 5)
+        _rotate6_c(w, lane, 3, 4)
+        _rotate6_c(w, lane, 0, 2)
+        _rotate6_c(w, lane, 1, 3)
+        _rotate6_c(w, lane, 4, 5)
+        _rotate6_c(w, lane, 0, 3)
+        _rotate6_c(w, lane, 2, 4)
+        _rotate6_c(w, lane, 1, 5)
+        _rotate6_c(w, lane, 0, 4)
+        _rotate6_c(w, lane, 3, 5)
+        _rotate6_c(w, lane, 1, 2)
+        _rotate6_c(w, lane, 0, 5)
+        _rotate6_c(w, lane, 1, 4)
+        _rotate6_c(w, lane, 2, 3)
+    off = 0.0
+    for p in range(_M6 - 1):
+        for q in range(p + 1, _M6):
+            for lane in range(_L6):
+                x = abs(w[(p * _M6 + q) * _L6 + lane])
+                off = x if x > off else off
+    return off
+
+
+def _gram_eigh6_kernel(g: Any, w_out: Any, v_out: Any) -> None:  # pragma: no cover
+    """:func:`_gram_eigh_kernel` for ``m ≤`` :data:`_M6`: blocks of :data:`_L6`
+    configurations, each Gram matrix padded to :data:`_M6` with zero rows, swept by
+    :func:`_sweep6` until no off-diagonal entry exceeds :data:`_OFF_TOL` (the
+    convergence test of :func:`_jacobi_block`)."""
+    count, m, n = g.shape
+    lanes = _L6
+    nb = (count + lanes - 1) // lanes
+    per = 16                                         # blocks per task: scratch once
+    for task in numba.prange((nb + per - 1) // per):
+        w = np.empty(2 * _V6)
+        gl = np.empty((_M6, n, lanes))
+        expo = np.zeros(lanes, dtype=np.int64)
+        order = np.empty(m, dtype=np.int64)
+        ws = np.empty(m)
+        for b in range(task * per, min((task + 1) * per, nb)):
+            lo = b * lanes
+            nl = min(lanes, count - lo)
+            for i in range(_M6):
+                for k in range(n):
+                    for lane in range(lanes):
+                        gl[i, k, lane] = 0.0
+            for lane in range(nl):                       # scaled copy, batch last
+                big = 0.0
+                for i in range(m):
+                    for k in range(n):
+                        x = abs(g[lo + lane, i, k])
+                        big = x if x > big else big
+                e = math.frexp(big)[1] if big > 0.0 else 0
+                expo[lane] = e
+                sc = math.ldexp(1.0, -e)                 # exact: a power of two
+                for i in range(m):
+                    for k in range(n):
+                        gl[i, k, lane] = sc * g[lo + lane, i, k]
+            off = 0.0
+            for i in range(_M6):                         # the Gram matrix, upper triangle
+                for j in range(i, _M6):
+                    base = (i * _M6 + j) * lanes
+                    for lane in range(lanes):
+                        w[base + lane] = 0.0
+                    for k in range(n):
+                        for lane in range(lanes):
+                            w[base + lane] += gl[i, k, lane] * gl[j, k, lane]
+                    if j > i:
+                        for lane in range(lanes):
+                            x = abs(w[base + lane])
+                            off = x if x > off else off
+                for j in range(_M6):
+                    base = _V6 + (i * _M6 + j) * lanes
+                    for lane in range(lanes):
+                        w[base + lane] = 1.0 if i == j else 0.0
+            converged = off <= _OFF_TOL
+            for _sweep in range(_MAX_SWEEPS):
+                if converged:
+                    break
+                converged = _sweep6_c(w) <= _OFF_TOL
+            for lane in range(nl):
+                row = lo + lane
+                for i in range(m):
+                    ws[i] = math.ldexp(w[(i * _M6 + i) * lanes + lane], 2 * expo[lane])
+                    order[i] = i
+                for i in range(m):                       # descending (m ≤ 6: selection)
+                    best = i
+                    for j in range(i + 1, m):
+                        if ws[order[j]] > ws[order[best]]:
+                            best = j
+                    tmp = order[i]
+                    order[i] = order[best]
+                    order[best] = tmp
+                for i in range(m):
+                    w_out[row, i] = ws[order[i]]
+                    for r in range(m):
+                        v_out[row, r, i] = w[_V6 + (r * _M6 + order[i]) * lanes + lane]
+                if not converged:
+                    w_out[row, 0] = np.nan
+
+
 def _gram_eigh_kernel(g: Any, w_out: Any, v_out: Any) -> None:  # pragma: no cover - compiled
     """Eigen-decomposition of ``g gᵀ`` for each matrix of ``g`` (count, m, n): cyclic
     Jacobi rotations over blocks of :data:`_LANES` configurations, ``prange`` over the
@@ -745,6 +909,7 @@ def _gram_eigh_kernel(g: Any, w_out: Any, v_out: Any) -> None:  # pragma: no cov
 
 
 _jitted_gram_eigh: Any = None
+_jitted_gram_eigh6: Any = None
 
 
 def gram_eigh(g: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -754,16 +919,23 @@ def gram_eigh(g: FloatArray) -> tuple[FloatArray, FloatArray]:
     like it (eigenvalue errors of order ``ε ‖g‖²``, eigenvectors orthonormal to a few
     ``ε``). A block that does not converge (never seen) gets NaN eigenvalues, which
     send its configurations to the SVD fallback."""
-    global _jitted_gram_eigh
+    global _jitted_gram_eigh, _jitted_gram_eigh6
     _load()
-    if _jitted_gram_eigh is None:
-        _jitted_gram_eigh = numba.njit(parallel=True, cache=True, error_model="numpy")(
-            _gram_eigh_kernel)
     count, m = g.shape[0], g.shape[1]
     w = np.empty((count, m))
     v = np.empty((count, m, m))
-    if count:
-        _jitted_gram_eigh(np.ascontiguousarray(g, dtype=float), w, v)
+    if not count:
+        return w, v
+    if m <= _M6:
+        if _jitted_gram_eigh6 is None:
+            _jitted_gram_eigh6 = numba.njit(parallel=True, cache=True, error_model="numpy")(
+                _gram_eigh6_kernel)
+        _jitted_gram_eigh6(np.ascontiguousarray(g, dtype=float), w, v)
+        return w, v
+    if _jitted_gram_eigh is None:
+        _jitted_gram_eigh = numba.njit(parallel=True, cache=True, error_model="numpy")(
+            _gram_eigh_kernel)
+    _jitted_gram_eigh(np.ascontiguousarray(g, dtype=float), w, v)
     return w, v
 
 
