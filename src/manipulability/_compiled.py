@@ -769,16 +769,22 @@ def _gram_eigh6_kernel(g: Any, w_out: Any, v_out: Any) -> None:  # pragma: no co
     for task in numba.prange((nb + per - 1) // per):
         w = np.empty(2 * _V6)
         gl = np.empty((_M6, n, lanes))
-        expo = np.zeros(lanes, dtype=np.int64)
+        for i in range(_M6):                         # the padding rows stay zero
+            for k in range(n):
+                for lane in range(lanes):
+                    gl[i, k, lane] = 0.0
+        expo = np.empty(lanes, dtype=np.int64)
+        pw = np.empty(lanes)
         order = np.empty(m, dtype=np.int64)
         ws = np.empty(m)
         for b in range(task * per, min((task + 1) * per, nb)):
             lo = b * lanes
             nl = min(lanes, count - lo)
-            for i in range(_M6):
-                for k in range(n):
-                    for lane in range(lanes):
-                        gl[i, k, lane] = 0.0
+            if nl < lanes:                               # the last block: zero lanes
+                for i in range(_M6):
+                    for k in range(n):
+                        for lane in range(nl, lanes):
+                            gl[i, k, lane] = 0.0
             for lane in range(nl):                       # scaled copy, batch last
                 big = 0.0
                 for i in range(m):
@@ -787,6 +793,7 @@ def _gram_eigh6_kernel(g: Any, w_out: Any, v_out: Any) -> None:  # pragma: no co
                         big = x if x > big else big
                 e = math.frexp(big)[1] if big > 0.0 else 0
                 expo[lane] = e
+                pw[lane] = math.ldexp(1.0, e)
                 sc = math.ldexp(1.0, -e)                 # exact: a power of two
                 for i in range(m):
                     for k in range(n):
@@ -815,8 +822,13 @@ def _gram_eigh6_kernel(g: Any, w_out: Any, v_out: Any) -> None:  # pragma: no co
                 converged = _sweep6_c(w) <= _OFF_TOL
             for lane in range(nl):
                 row = lo + lane
+                e = expo[lane]
+                f = pw[lane]
+                tame = abs(e) < 1000
                 for i in range(m):
-                    ws[i] = math.ldexp(w[(i * _M6 + i) * lanes + lane], 2 * expo[lane])
+                    x = w[(i * _M6 + i) * lanes + lane]
+                    # × 2^(2e): twice 2^e, exact but for over/underflow, as one ldexp
+                    ws[i] = x * f * f if tame else math.ldexp(x, 2 * e)
                     order[i] = i
                 for i in range(m):                       # descending (m ≤ 6: selection)
                     best = i
