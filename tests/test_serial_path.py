@@ -123,6 +123,61 @@ def test_compiled_gram_eigh_matches_lapack(monkeypatch) -> None:
     assert w.shape == (0, 6) and v.shape == (0, 6, 6)
 
 
+def test_compiled_gram_eigh_scales_exactly_by_powers_of_two(monkeypatch) -> None:
+    """Each matrix is scaled by a power of two and its eigenvalues scaled back: ``2^k g``
+    has exactly ``4^k`` times the eigenvalues of ``g`` (one rounding, into the subnormal
+    range too), and beyond the range of the floats infinity and zero as ``ldexp``."""
+    _numba(monkeypatch)
+    rng = np.random.default_rng(11)
+    g = rng.normal(size=(21, 6, 7))                 # two blocks of 8 and a remainder
+    g[:, 5] = 0.0                                   # an exactly zero eigenvalue
+    w, v = _compiled.gram_eigh(g)
+    for k in (-530, -300, 7, 400):
+        wk, vk = _compiled.gram_eigh(np.ldexp(g, k))
+        np.testing.assert_array_equal(wk, np.ldexp(w, 2 * k))
+        np.testing.assert_array_equal(vk, v)
+    for k, top in ((1000, np.inf), (-1000, 0.0)):
+        wk, _ = _compiled.gram_eigh(np.ldexp(g, k))
+        np.testing.assert_array_equal(wk[:, :5], top)
+        np.testing.assert_array_equal(wk[:, 5], 0.0)
+
+
+def test_compiled_motion_side_equals_numpy(monkeypatch) -> None:
+    """The compiled steps of the motion side (singular values from the Gram eigenvalues,
+    the test for the SVD fallback, the decision and the lengths) give numpy's arrays bit
+    for bit: NaN, negative and signed-zero eigenvalues, ``rtol = 0``, fallbacks."""
+    pytest.importorskip("numba")
+    rng = np.random.default_rng(12)
+    g = rng.normal(size=(100, 6, 7))
+    g[:10, 5] = g[:10, 4] * (1 + 1e-9)             # ill-conditioned: the SVD fallback
+    g[10:20, 5] = 0.0
+    g[20:30] *= 1e-3
+
+    def lapack_left_svd(x):
+        u, s, _ = np.linalg.svd(x, full_matrices=False)
+        return s, u
+
+    monkeypatch.setattr(_an, "_left_svd", lapack_left_svd)   # one fallback for both
+    for rtol in (1e-9, 0.0, 1e-3):
+        out = []
+        for flag in ("0", "1"):
+            monkeypatch.setenv("MANIPULABILITY_NUMBA", flag)
+            w, v = np.linalg.eigh(g @ np.swapaxes(g, 1, 2))
+            w, v = np.ascontiguousarray(w[:, ::-1]), np.ascontiguousarray(v[:, :, ::-1])
+            w[40, 0], w[41, -1], w[42, -1] = np.nan, -0.0, -1e-20
+            scale = np.sqrt(np.maximum(w[:, 0], 0.0))
+            d_u = mp.linalg.decide_rank("d_u", np.zeros((100, 0)), rtol, scale=scale)
+            out.append(_an._regular_motion(g, d_u, rtol, scale, (w, v)))
+        a, b = out
+        for x, y in ((a.lengths, b.lengths), (a.axes_s, b.axes_s)):
+            np.testing.assert_array_equal(x, y)
+            np.testing.assert_array_equal(np.signbit(x), np.signbit(y))
+        for name in ("singular_values", "scale", "tol", "rank"):
+            x, y = getattr(a.d_m, name), getattr(b.d_m, name)
+            np.testing.assert_array_equal(x, y)
+            assert x.dtype == y.dtype
+
+
 def test_compiled_left_svd_matches_lapack(monkeypatch) -> None:
     """The SVD fallback of the compiled path (one-sided Jacobi) against LAPACK: singular
     values to a few ulps of the largest, orthonormal left vectors, the same singular
@@ -250,6 +305,36 @@ def test_panda_batch_agrees_with_the_dense_engine(monkeypatch, compiled: bool) -
     assert res.is_singular[0] and res.is_singular[1] and not res.is_singular[3]
     for i in range(q.shape[0]):
         agree(res, i, mp.analyze(system.J_C[i], system.J_T[i], np.arange(7), structure=None))
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_aligned_axes_and_random_chains_agree_with_the_dense_engine(monkeypatch,
+                                                                   compiled: bool) -> None:
+    """Configurations at and near the Panda's singularity of aligned axes (q₂ = q₄ = 0:
+    joints 1, 3 and 5 on one line), at distances across the rank threshold, and random
+    chains with prismatic joints: the serial path against the dense engine, in batches
+    that are not whole blocks of the compiled kernel."""
+    if compiled:
+        _numba(monkeypatch)
+    rng = np.random.default_rng(13)
+    q = rng.uniform(-2.8, 2.8, size=(40, 7))
+    q[:, 1] = 0.0
+    q[:, 3] = 0.0
+    for i, d in enumerate((0.0, 1e-13, 1e-11, 1e-9, 1e-7, 1e-5, 1e-3, 1e-1)):
+        q[5 * i:5 * i + 5, [1, 3]] += d * rng.uniform(-1, 1, size=(5, 2))
+    chain = panda()
+    system = chain.system(q)
+    res = system.analyze()
+    assert res.is_singular[:5].all() and not res.is_singular[-5:].any()
+    for i in range(q.shape[0]):
+        agree(res, i, mp.analyze(system.J_C[i], system.J_T[i], np.arange(7), structure=None))
+    for kind in ("standard", "screws"):
+        chain = random_chain(rng, kind)
+        system = chain.system(rng.uniform(-2, 2, size=(19, 7)))
+        res = system.analyze()
+        for i in range(19):
+            agree(res, i, mp.analyze(system.J_C[i], system.J_T[i], np.arange(7),
+                                     structure=None))
 
 
 @pytest.mark.parametrize("case", ["weights", "permuted", "components", "short chain"])

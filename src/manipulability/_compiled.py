@@ -731,7 +731,8 @@ def _sweep6(w: Any) -> float:  # pragma: no cover - compiled
     :data:`_M6` × :data:`_M6` matrices, entry ``(i, j)`` of lane ``l`` at
     ``(i·M + j)·L + l``, then their eigenvectors from :data:`_V6` on. One loop over the
     lanes, the fifteen rotations in it with constant indices (in registers, as vector
-    instructions). Returns the largest off-diagonal entry after the sweep."""
+    instructions), the lanes' largest off-diagonal entries after the sweep stored from
+    ``2·``:data:`_V6` on; returns the largest of them."""
     for lane in range(_L6):
         _rotate6_c(w, lane, 0, 1)
         _rotate6_c(w, lane, 2, 5)
@@ -748,12 +749,16 @@ def _sweep6(w: Any) -> float:  # pragma: no cover - compiled
         _rotate6_c(w, lane, 0, 5)
         _rotate6_c(w, lane, 1, 4)
         _rotate6_c(w, lane, 2, 3)
+        big = 0.0                 # the largest off-diagonal entry of this lane
+        for p in range(_M6 - 1):
+            for q in range(p + 1, _M6):
+                x = abs(w[np.uint64((p * _M6 + q) * _L6 + lane)])
+                big = x if x > big else big
+        w[np.uint64(2 * _V6 + lane)] = big
     off = 0.0
-    for p in range(_M6 - 1):
-        for q in range(p + 1, _M6):
-            for lane in range(_L6):
-                x = abs(w[(p * _M6 + q) * _L6 + lane])
-                off = x if x > off else off
+    for lane in range(_L6):
+        x = w[2 * _V6 + lane]
+        off = x if x > off else off
     return off
 
 
@@ -767,7 +772,7 @@ def _gram_eigh6_kernel(g: Any, w_out: Any, v_out: Any) -> None:  # pragma: no co
     nb = (count + lanes - 1) // lanes
     per = 16                                         # blocks per task: scratch once
     for task in numba.prange((nb + per - 1) // per):
-        w = np.empty(2 * _V6)
+        w = np.empty(2 * _V6 + _L6)                  # + the lanes' largest entries
         gl = np.empty((_M6, n, lanes))
         for i in range(_M6):                         # the padding rows stay zero
             for k in range(n):
@@ -1167,3 +1172,92 @@ def left_svd(g: FloatArray) -> tuple[FloatArray, FloatArray]:
     if count:
         _jitted_left_svd(np.ascontiguousarray(g, dtype=float), s, u)
     return s, u
+
+
+# --------------------------------------------------- the motion side of regular records
+def _nan_max(a: float, b: float) -> float:  # pragma: no cover - compiled
+    """``np.maximum(a, b)`` of two floats, numpy's own test (NaN if either is NaN)."""
+    return a if (a >= b or a != a) else b
+
+
+def _motion_start_kernel(w: Any, jt_scale: Any, rtol: float, floor: float, cond: float,
+                         margin: float, s: Any, ok: Any) -> None:  # pragma: no cover
+    """From the Gram eigenvalues ``w`` (descending): the singular values
+    ``s = √max(w, 0)`` and where the Gram matrix's are accurate and clear of the
+    threshold, the test of :func:`manipulability.analysis._regular_motion`, one pass."""
+    count, m = w.shape
+    for c in range(count):
+        for i in range(m):
+            x = w[c, i]
+            s[c, i] = np.sqrt(_nan_max_c(x, 0.0))
+        scale = _nan_max_c(jt_scale[c], s[c, 0] * floor / rtol) if rtol > 0 else jt_scale[c]
+        lo = s[c, m - 1]
+        ok[c] = (lo * cond > s[c, 0]) and (lo > margin * rtol * scale) and np.isfinite(s[c, 0])
+
+
+def _motion_finish_kernel(s: Any, jt_scale: Any, rtol: float, floor: float, scale: Any,
+                          tol: Any, rank: Any, lengths: Any) -> None:  # pragma: no cover
+    """The decision on the singular values ``s`` of ``J̄`` and the ellipsoid's lengths
+    (the rank's trailing ones zero), as :func:`manipulability.analysis._regular_motion`
+    computes them with numpy, one pass."""
+    count, m = s.shape
+    for c in range(count):
+        sc = _nan_max_c(jt_scale[c], s[c, 0] * floor / rtol) if rtol > 0 else jt_scale[c]
+        scale[c] = sc
+        t = rtol * sc
+        tol[c] = t
+        r = 0
+        for i in range(m):
+            if s[c, i] > t:
+                r += 1
+        rank[c] = r
+        for i in range(m):
+            lengths[c, i] = 0.0 if i >= r else s[c, i]
+
+
+_nan_max_c: Any = None
+_jitted_motion: Any = None
+
+
+def _motion_kernels() -> tuple[Any, Any]:
+    global _nan_max_c, _jitted_motion
+    _load()
+    if _jitted_motion is None:
+        _nan_max_c = numba.njit(inline="always")(_nan_max)
+        globals()["_nan_max_c"] = _nan_max_c
+        _jitted_motion = (numba.njit(cache=True, error_model="numpy")(_motion_start_kernel),
+                          numba.njit(cache=True, error_model="numpy")(_motion_finish_kernel))
+    return _jitted_motion
+
+
+def motion_start(w: FloatArray, jt_scale: FloatArray, rtol: float, floor: float, cond: float,
+                 margin: float) -> tuple[FloatArray, NDArray[np.bool_]]:
+    """The compiled twin of the first steps of
+    :func:`manipulability.analysis._regular_motion` (the same operations, the same
+    results): singular values from the Gram eigenvalues ``w`` (count, m) and where the
+    Gram matrix's are used."""
+    start, _ = _motion_kernels()
+    count, m = w.shape
+    s = np.empty((count, m))
+    ok = np.empty(count, dtype=np.bool_)
+    if count:
+        start(np.ascontiguousarray(w, dtype=float), np.ascontiguousarray(jt_scale, dtype=float),
+              float(rtol), float(floor), float(cond), float(margin), s, ok)
+    return s, ok
+
+
+def motion_finish(s: FloatArray, jt_scale: FloatArray, rtol: float, floor: float
+                  ) -> tuple[FloatArray, FloatArray, NDArray[np.intp], FloatArray]:
+    """The compiled twin of the last steps of
+    :func:`manipulability.analysis._regular_motion`: ``scale``, ``tol``, ``rank`` and the
+    lengths from the singular values ``s`` (count, m)."""
+    _, finish = _motion_kernels()
+    count, m = s.shape
+    scale = np.empty(count)
+    tol = np.empty(count)
+    rank = np.empty(count, dtype=np.intp)
+    lengths = np.empty((count, m))
+    if count:
+        finish(np.ascontiguousarray(s, dtype=float), np.ascontiguousarray(jt_scale, dtype=float),
+               float(rtol), float(floor), scale, tol, rank, lengths)
+    return scale, tol, rank, lengths

@@ -1622,17 +1622,22 @@ def _regular_motion(g: FloatArray, d_u: RankDecision, rtol: float, jt_scale: Flo
     if not (0 < m <= min(n_a, GRAM_MAX_M)) or count == 0:
         return _bounded_part(g, zeros_mm, d_u, rtol, jt_scale, dims)
     w, v = _gram_eigh(g) if eig is None else eig
-    s = np.sqrt(np.maximum(w, 0.0))
     floor = 100.0 * max(m, n_a) * np.finfo(float).eps
+    compiled = _compiled.enabled()       # the same operations in one pass, compiled
 
     def scale_of(sv: FloatArray) -> FloatArray:
         # σ_max(J_T), raised to the round-off floor of J̄ (as in :func:`_bounded_part`)
         return (np.maximum(jt_scale, sv[..., 0] * floor / rtol) if rtol > 0
                 else np.array(jt_scale, dtype=float))
 
-    scale = scale_of(s)
-    ok = ((s[..., -1] * GRAM_MAX_COND > s[..., 0]) & (s[..., -1] > FAST_PATH_MARGIN * rtol * scale)
-          & np.isfinite(s[..., 0]))
+    if compiled:
+        s, ok = _compiled.motion_start(w, jt_scale, rtol, floor, GRAM_MAX_COND,
+                                       FAST_PATH_MARGIN)
+    else:
+        s = np.sqrt(np.maximum(w, 0.0))
+        scale = scale_of(s)
+        ok = ((s[..., -1] * GRAM_MAX_COND > s[..., 0])
+              & (s[..., -1] > FAST_PATH_MARGIN * rtol * scale) & np.isfinite(s[..., 0]))
     axes = np.ascontiguousarray(v)
     bad = np.flatnonzero(~ok)
     if bad.size:
@@ -1642,10 +1647,14 @@ def _regular_motion(g: FloatArray, d_u: RankDecision, rtol: float, jt_scale: Flo
         if not axes.flags.writeable:
             axes = np.array(axes)
         s[bad], axes[bad] = s_b, u_b
-        scale = scale_of(s)
-    tol = rtol * scale
-    rank = np.sum(s > tol[..., None], axis=-1).astype(np.intp)
-    lengths = np.where(np.arange(m) >= rank[..., None], 0.0, s)
+        if not compiled:
+            scale = scale_of(s)
+    if compiled:
+        scale, tol, rank, lengths = _compiled.motion_finish(s, jt_scale, rtol, floor)
+    else:
+        tol = rtol * scale
+        rank = np.sum(s > tol[..., None], axis=-1).astype(np.intp)
+        lengths = np.where(np.arange(m) >= rank[..., None], 0.0, s)
     d_m = RankDecision(_D_NAMES["d_m"], s, scale, float(rtol), tol, rank)
     for a in (d_m.singular_values, d_m.scale, d_m.tol, d_m.rank):
         a.setflags(write=False)
