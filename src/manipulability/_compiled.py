@@ -60,7 +60,6 @@ def _load() -> None:
     _permute_rows_c = nb.njit(cache=True)(_permute_rows)
     _jacobi_block_c = nb.njit(cache=True, error_model="numpy")(_jacobi_block)
     _rotate6_c = nb.njit(inline="always", error_model="numpy", fastmath={"contract"})(_rotate6)
-    globals()["_rotate6_c"] = _rotate6_c          # the name _sweep6 compiles against
     _sweep6_c = nb.njit(cache=True, error_model="numpy", fastmath={"contract"})(_sweep6)
     _scale_lanes_c = nb.njit(cache=True)(_scale_lanes)
     _tail_lanes_c = nb.njit(cache=True, error_model="numpy",
@@ -1224,7 +1223,6 @@ def _motion_kernels() -> tuple[Any, Any]:
     _load()
     if _jitted_motion is None:
         _nan_max_c = numba.njit(inline="always")(_nan_max)
-        globals()["_nan_max_c"] = _nan_max_c
         _jitted_motion = (numba.njit(cache=True, error_model="numpy")(_motion_start_kernel),
                           numba.njit(cache=True, error_model="numpy")(_motion_finish_kernel))
     return _jitted_motion
