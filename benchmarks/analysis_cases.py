@@ -490,7 +490,8 @@ def general_builder_cases(n: int, repeat: int, rng: np.random.Generator,
     us_g, us_d = 1e6 * float(np.median(t_gen)), 1e6 * float(np.median(t_ded))
     rows.append(Row(f"general builder GS-6-6 vs dedicated, N={n}", f"{us_g / us_d:.2f}x",
                     "≤ 3x", us_g / us_d <= 3,
-                    f"Jacobians + analyze: general (21 rates, {share} fast path) {us_g:.1f} "
+                    f"Jacobians + analyze: general (21 rates, the builder's block form, {share} "
+                    f"fast path) {us_g:.1f} "
                     f"µs/conf, dedicated GoughStewart (42 rates) {us_d:.1f} µs/conf; same "
                     "lengths and flags"))
 
@@ -518,8 +519,8 @@ def general_builder_cases(n: int, repeat: int, rng: np.random.Generator,
                     "≤ 3x", us_g / us_c <= 3,
                     f"no dedicated Delta builder in the library: baseline the classical "
                     f"J_x⁻¹ J_θ + SVD, vectorised ({us_c:.2f} µs/conf, same lengths and flags); "
-                    f"general (24 rates, {share} on the passive-internal-motion fast path: J_Cp "
-                    f"{k}x{n_p}, the rods spin) "
+                    f"general (24 rates, the builder's block form, {share} on the "
+                    f"passive-internal-motion fast path: J_Cp {k}x{n_p}, the rods spin) "
                     f"{us_g:.1f} µs/conf"))
     return rows
 
