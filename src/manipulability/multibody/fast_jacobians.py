@@ -24,10 +24,15 @@ run with the batch as the *last* axis, on chunks of :data:`CHUNK` configurations
   the cut-joint frame for a spherical cut joint, so ``W_v`` is ``Ra`` itself),
   applied to the runs' twists ``[ω; v]`` by one ``einsum``; a half of ``W`` that
   is zero (the rows of one kind of constraint) is skipped;
-* the chunk's blocks reach the batch-first ``(B, k, n)`` / ``(B, m, n)`` outputs
-  through a small buffer of :data:`FLUSH` configurations that stays in cache and
-  keeps zeros where no block writes (:func:`_flush`): one contiguous copy per
-  buffer instead of strided writes into memory.
+* where the builder's structural pattern of ``J_Cp`` (:func:`structural_pattern`)
+  has a chain structure, :func:`block_jacobians` writes the rows straight into the
+  block form (:class:`~manipulability.blocks.ChainBlocks`, the layout found once,
+  :func:`block_layout`) and ``J_T`` batch last: no dense ``J_C`` at all;
+* otherwise (:func:`jacobians`) the chunk's blocks reach the batch-first
+  ``(B, k, n)`` / ``(B, m, n)`` outputs through a small buffer of :data:`FLUSH`
+  configurations that stays in cache and keeps zeros where no block writes
+  (:func:`_flush`): one contiguous copy per buffer instead of strided writes into
+  memory.
 
 The formulas are those of :mod:`.compiled` (the batch-first path stays the
 reference and serves the assembly, ``residual``, ``forward`` and
