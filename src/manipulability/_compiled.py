@@ -37,6 +37,10 @@ numba: Any = None
 
 FloatArray = NDArray[np.float64]
 
+#: an index into the batch axis as an unsigned integer: numba then skips the wraparound
+#: of negative indices, which would turn every load over the lanes into a gather
+_u = np.uint64
+
 
 def available() -> bool:
     """Whether numba is installed (found without importing it)."""
@@ -133,7 +137,7 @@ def _lanes_kernel(vals: Any, free: Any, act: Any, colj: Any, shj: Any, actj: Any
                 for j in range(wd):
                     if sym[i, j]:
                         for lane in range(nl):
-                            x = vals[src, j, g, c0 + lane]
+                            x = vals[src, j, g, _u(c0 + lane)]
                             mat[i, j, lane] = x
                             dl[lane] += x * x
                     else:
@@ -225,7 +229,7 @@ def _lanes_kernel(vals: Any, free: Any, act: Any, colj: Any, shj: Any, actj: Any
                         for j in range(t + 1):
                             col = colj[g, j]
                             for lane in range(nl):
-                                vmat[qq, t, lane] += jtl[qq, col, c0 + lane] * uinv[j, t, lane]
+                                vmat[qq, t, lane] += jtl[qq, col, _u(c0 + lane)] * uinv[j, t, lane]
                 for i in range(p):
                     for t in range(s):
                         if sym[i, p + t]:
@@ -259,19 +263,19 @@ def _lanes_kernel(vals: Any, free: Any, act: Any, colj: Any, shj: Any, actj: Any
                 dl[lane] = 0.0
             for j in range(s + n_a):
                 for lane in range(nl):
-                    dl[lane] += free[i, j, c0 + lane] * free[i, j, c0 + lane]
+                    dl[lane] += free[i, j, _u(c0 + lane)] * free[i, j, _u(c0 + lane)]
             for lane in range(nl):
                 dl[lane] = np.sqrt(dl[lane])
                 if dl[lane] == 0.0:
                     dl[lane] = 1.0
             for j in range(s):
                 for lane in range(nl):
-                    x = free[i, j, c0 + lane] / dl[lane]
+                    x = free[i, j, _u(c0 + lane)] / dl[lane]
                     aug[q, j, lane] = x
                     sp[lane] += x * x
             for j in range(n_a):
                 for lane in range(nl):
-                    x = free[i, s + j, c0 + lane] / dl[lane]
+                    x = free[i, s + j, _u(c0 + lane)] / dl[lane]
                     rhs[q, j, lane] = x
                     sa[lane] += x * x
             q += 1
@@ -319,11 +323,11 @@ def _lanes_kernel(vals: Any, free: Any, act: Any, colj: Any, shj: Any, actj: Any
         for qq in range(m):                    # J̄ = J_Ta + (J_Ts − Σ V Y_B) x_s − Σ V Y_A
             for j in range(n_a):
                 for lane in range(nl):
-                    jbl[qq, j, lane] = jtl[qq, actj[j], c0 + lane] - acc_a[qq, j, lane]
+                    jbl[qq, j, lane] = jtl[qq, actj[j], _u(c0 + lane)] - acc_a[qq, j, lane]
                 for t in range(s):
                     col = shj[t]
                     for lane in range(nl):
-                        jbl[qq, j, lane] += ((jtl[qq, col, c0 + lane] - acc_s[qq, t, lane])
+                        jbl[qq, j, lane] += ((jtl[qq, col, _u(c0 + lane)] - acc_s[qq, t, lane])
                                              * xs[t, j, lane])
         for lane in range(nl):
             c = c0 + lane
@@ -397,7 +401,7 @@ def _tail_lanes(jbl: Any, jtl: Any, j0: int, c0: int, actj: Any, lit: Any, up: A
         for i in range(m):
             for j in range(i, m):
                 for lane in range(nl):
-                    gram[i, j, lane] += jtl[i, col, j0 + lane] * jtl[j, col, j0 + lane]
+                    gram[i, j, lane] += jtl[i, col, _u(j0 + lane)] * jtl[j, col, _u(j0 + lane)]
     if weighted_a:
         for j in range(n_a):
             for i in range(m):
@@ -405,7 +409,7 @@ def _tail_lanes(jbl: Any, jtl: Any, j0: int, c0: int, actj: Any, lit: Any, up: A
                     tmp[i, 0, lane] = 0.0
                 for t in range(n_a):
                     for lane in range(nl):
-                        tmp[i, 0, lane] += jtl[i, actj[t], j0 + lane] * lit[t, j]
+                        tmp[i, 0, lane] += jtl[i, actj[t], _u(j0 + lane)] * lit[t, j]
             for i in range(m):
                 for t in range(i, m):
                     for lane in range(nl):
