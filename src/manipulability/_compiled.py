@@ -55,9 +55,12 @@ def enabled() -> bool:
 def _load() -> None:
     """Import numba and compile the helpers the kernels call (once)."""
     global numba, _scale_lanes_c, _pivot_order_c, _permute_rows_c, _jacobi_block_c, _tail_lanes_c
+    global _prefetch_c
     if numba is not None:
         return
     import numba as nb
+
+    _prefetch_c = _prefetch_intrinsic()
 
     _pivot_order_c = nb.njit(cache=True)(_pivot_order)
     _permute_rows_c = nb.njit(cache=True)(_permute_rows)
@@ -66,6 +69,43 @@ def _load() -> None:
     _tail_lanes_c = nb.njit(cache=True, error_model="numpy",
                             fastmath={"contract"})(_tail_lanes)
     numba = nb
+
+
+def _prefetch(a: Any, offset: int) -> None:  # pragma: no cover - replaced when compiled
+    """Ask for the cache line of element ``offset`` of ``a`` (flat, C order) into the
+    caches: no effect on any value (an intrinsic when compiled, see
+    :func:`_prefetch_intrinsic`)."""
+
+
+def _prefetch_intrinsic() -> Any:
+    """``_prefetch(a, offset)`` as an LLVM ``llvm.prefetch`` (read, into L2 and
+    outward, data): a hint only, it never faults, and it changes no value. The lanes
+    kernel reads each block's values from about 350 places 800 kB apart (one per
+    structural nonzero and entry of ``J_T``), more streams than the hardware
+    prefetchers follow, so it asks for the next block's while it works on this one."""
+    from llvmlite import ir
+    from numba.core import cgutils, types
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def prefetch(typingctx: Any, arr: Any, offset: Any) -> Any:
+        if not isinstance(arr, types.Array) or not isinstance(offset, types.Integer):
+            return None
+
+        def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+            ary = context.make_array(signature.args[0])(context, builder, args[0])
+            ptr = cgutils.gep(builder, ary.data, args[1])
+            i8p = ir.IntType(8).as_pointer()
+            i32 = ir.IntType(32)
+            fn = cgutils.get_or_insert_function(
+                builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]),
+                "llvm.prefetch.p0")
+            builder.call(fn, [builder.bitcast(ptr, i8p), i32(0), i32(2), i32(1)])
+            return context.get_dummy_value()
+
+        return types.void(arr, offset), codegen
+
+    return prefetch
 
 
 def _lanes_kernel(vals: Any, free: Any, act: Any, colj: Any, shj: Any, actj: Any,
@@ -91,8 +131,10 @@ def _lanes_kernel(vals: Any, free: Any, act: Any, colj: Any, shj: Any, actj: Any
     m = jtl.shape[0]
     n_a = actj.shape[0]
     n_blocks = count // nl
+    n_jt = jtl.shape[1]
     for b in numba.prange(n_blocks):
         c0 = b * nl
+        nxt = nl >= 8 and b + 1 < n_blocks
         mat = np.empty((r, wd, nl))
         order = np.empty(r, dtype=np.int64)
         sord = np.empty(max(s, 1), dtype=np.int64)
@@ -130,6 +172,17 @@ def _lanes_kernel(vals: Any, free: Any, act: Any, colj: Any, shj: Any, actj: Any
             _pivot_order_c(work, p, order)
             for i in range(r):                 # load in that order and equilibrate
                 src = order[i]
+                if nxt:                        # the next block's row i, while this loads
+                    for j in range(wd):
+                        if pat[i, j]:
+                            base = ((i * wd + j) * n_g + g) * count + c0 + nl
+                            for k in range(0, nl, 8):
+                                _prefetch_c(vals, base + k)
+                    if i < m:                  # and a share of its J_T
+                        for col in range(g * n_jt // n_g, (g + 1) * n_jt // n_g):
+                            base = (i * n_jt + col) * count + c0 + nl
+                            for k in range(0, nl, 8):
+                                _prefetch_c(jtl, base + k)
                 for j in range(wd):            # the structure, in that order
                     sym[i, j] = pat[src, j]
                 for lane in range(nl):
@@ -259,6 +312,11 @@ def _lanes_kernel(vals: Any, free: Any, act: Any, colj: Any, shj: Any, actj: Any
                         rhs[q, col, lane] = mat[p + t, p + s + j, lane]
                 q += 1
         for i in range(n_free):
+            if nxt:
+                for j in range(s + n_a):
+                    base = (i * (s + n_a) + j) * count + c0 + nl
+                    for k in range(0, nl, 8):
+                        _prefetch_c(free, base + k)
             for lane in range(nl):
                 dl[lane] = 0.0
             for j in range(s + n_a):
@@ -539,6 +597,7 @@ LANES = 64
 #: the threshold of the static pivoting order (as :data:`manipulability._blockelim.MAX_MULTIPLIER`)
 MAX_MULTIPLIER = 8.0
 _pivot_order_c: Any = _pivot_order
+_prefetch_c: Any = _prefetch
 _permute_rows_c: Any = _permute_rows
 _jacobi_block_c: Any = None
 _scale_lanes_c: Any = None
