@@ -391,3 +391,24 @@ def test_importing_the_library_does_not_import_numba():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stdout.strip() == "False"
+
+
+@pytest.mark.parametrize("size", [0, 1, 3, 6])
+def test_zero_decision_is_decide_rank_on_zeros(size: int) -> None:
+    """The regular path's decisions on known-zero singular values
+    (:func:`manipulability.analysis._zero_decision`) are ``decide_rank``'s, field by
+    field, whatever the scale (negative, zero, infinite, NaN)."""
+    from manipulability.linalg import decide_rank
+
+    scale = np.array([1.0, 0.0, -2.0, np.inf, -np.inf, np.nan, 1e-300, 3.5])
+    for rtol in (1e-10, 0.0, 0.5):
+        with np.errstate(invalid="ignore"):           # 0 · inf, as decide_rank's
+            ref = decide_rank("d", np.zeros((scale.size, size)), rtol, scale=scale)
+            got = _an._zero_decision("d", scale.size, size, rtol, scale)
+        assert got.name == ref.name and got.rtol == ref.rtol
+        for f in ("singular_values", "scale", "tol", "rank"):
+            a, b = getattr(got, f), getattr(ref, f)
+            np.testing.assert_array_equal(a, b)
+            assert a.dtype == b.dtype and a.shape == b.shape
+            assert not a.flags.writeable and a.flags.c_contiguous
+        assert not np.shares_memory(got.scale, scale)

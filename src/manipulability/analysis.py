@@ -1593,15 +1593,28 @@ def _regular_records(jbar_s: FloatArray, d_c: RankDecision, d_p: RankDecision,
     c = _JcpFactors(d_c=d_c, d_p=d_p, jbar_s=jbar_s,
                     y_m=np.broadcast_to(np.zeros((k, k)), (count, k, k)))
     if d_u is None:
-        d_u = decide_rank(_D_NAMES["d_u"], np.zeros((count, min(m, n_p))), rtol,
-                          scale=jt_scale)
+        d_u = _zero_decision(_D_NAMES["d_u"], count, min(m, n_p), rtol, jt_scale)
     mo = _regular_motion(jbar_s, d_u, rtol, jt_scale, eig, dim_k=dim_k)
     p_z = min(k, n_a)
-    d_z = decide_rank(_D_NAMES["d_z"], np.zeros((count, p_z)), rtol, scale=d_c.scale)
+    d_z = _zero_decision(_D_NAMES["d_z"], count, p_z, rtol, d_c.scale)
     fo = _ForceSide(uz=np.broadcast_to(np.eye(k), (count, k, k)),
                     sz=np.broadcast_to(np.zeros(p_z), (count, p_z)),
                     vhz=np.broadcast_to(np.eye(n_a), (count, n_a, n_a)), d_z=d_z)
     return _Engine(jcp=c, motion=mo, force=fo, regular=np.ones(count, dtype=bool))
+
+
+def _zero_decision(name: str, count: int, size: int, rtol: float,
+                   scale: FloatArray) -> RankDecision:
+    """``decide_rank(name, np.zeros((count, size)), rtol, scale=scale)`` without its
+    passes over the zeros: the same arrays (fresh, C-contiguous, read-only), the rank
+    ``size`` where ``0 > tol`` and 0 elsewhere, as the comparison gives."""
+    s = np.zeros((count, size))
+    scale = np.array(scale, dtype=float)
+    tol = rtol * scale
+    rank = np.where(tol < 0, size, 0).astype(np.intp)
+    for a in (s, scale, tol, rank):
+        a.setflags(write=False)
+    return RankDecision(name, s, scale, float(rtol), tol, rank)
 
 
 def _regular_motion(g: FloatArray, d_u: RankDecision, rtol: float, jt_scale: FloatArray,
