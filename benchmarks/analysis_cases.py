@@ -205,8 +205,14 @@ def _compiled_row(system: mp.System, jc: np.ndarray, jt: np.ndarray, active: np.
     return Row("GS-42 compiled path (numba), µs/pose", f"{best:.1f}", "≤ 1", best <= 1,
                f"{us1:.1f} µs with one thread, {us2:.1f} µs with "
                f"{numba.config.NUMBA_NUM_THREADS}; one fused kernel on the block form, SIMD over "
-               "64 configurations (equilibration, elimination, bounds, J̄_T, Gram "
+               f"{_compiled_lanes()} configurations (equilibration, elimination, bounds, J̄_T, Gram "
                "eigen-decomposition); records in numpy")
+
+
+def _compiled_lanes() -> int:
+    from manipulability import _compiled
+
+    return _compiled.LANES
 
 
 class _Numba:

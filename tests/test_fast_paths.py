@@ -281,7 +281,7 @@ def _paper_batch(seed, n):
     return GoughStewart.paper_iv_c().constrained_jacobians(pos, rot), rng
 
 
-@pytest.mark.parametrize("n", [5, 64, 131])
+@pytest.mark.parametrize("n", [5, 64, 131, 259])
 def test_compiled_block_kernel_agrees_with_the_numpy_block_path(n):
     """The compiled block kernel (SIMD lanes with the static pivoting order, and the
     one-at-a-time fallback) against :func:`_blockelim.regular_solve`: J̄_T, the squared
@@ -334,7 +334,9 @@ def test_fused_compiled_regular_path_agrees_with_the_dense_engine(monkeypatch, w
 
     rng = np.random.default_rng(8)
     plat = GoughStewart.paper_iv_c()
-    n = 70                    # a whole block of SIMD lanes and a remainder
+    from manipulability import _compiled
+
+    n = _compiled.LANES + 6   # a whole block of SIMD lanes and a remainder
     pos = GoughStewart.paper_iv_c_home_position(1.0) + rng.uniform(-0.1, 0.1, size=(n, 3))
     rot = rotation_about(rng.normal(size=(n, 3)), rng.uniform(-0.2, 0.2, size=n))
     system = plat.constrained_jacobians(pos, rot)

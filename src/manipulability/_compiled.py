@@ -592,8 +592,9 @@ def _permute_rows(aug: Any, rhs: Any, s: int, order: Any) -> None:  # pragma: no
                 rhs[i, j, lane] = r2[i, j, lane]
 
 
-#: configurations per SIMD block of :func:`_lanes_kernel`
-LANES = 64
+#: configurations per SIMD block of :func:`_lanes_kernel` (128: about 10 % faster than
+#: 64 at N = 10⁵ on a 2-core Sapphire Rapids, 32 and 256 slower)
+LANES = 128
 #: the threshold of the static pivoting order (as :data:`manipulability._blockelim.MAX_MULTIPLIER`)
 MAX_MULTIPLIER = 8.0
 _pivot_order_c: Any = _pivot_order
