@@ -283,7 +283,7 @@ def _paper_batch(seed, n):
     return GoughStewart.paper_iv_c().constrained_jacobians(pos, rot), rng
 
 
-@pytest.mark.parametrize("n", [5, 64, 131])
+@pytest.mark.parametrize("n", [5, 64, 131, 259])
 def test_compiled_block_kernel_agrees_with_the_numpy_block_path(n):
     """The compiled block kernel (SIMD lanes with the static pivoting order, and the
     one-at-a-time fallback) against :func:`_blockelim.regular_solve`: J̄_T, the squared
@@ -336,7 +336,9 @@ def test_fused_compiled_regular_path_agrees_with_the_dense_engine(monkeypatch, w
 
     rng = np.random.default_rng(8)
     plat = GoughStewart.paper_iv_c()
-    n = 70                    # a whole block of SIMD lanes and a remainder
+    from manipulability import _compiled
+
+    n = _compiled.LANES + 6   # a whole block of SIMD lanes and a remainder
     pos = GoughStewart.paper_iv_c_home_position(1.0) + rng.uniform(-0.1, 0.1, size=(n, 3))
     rot = rotation_about(rng.normal(size=(n, 3)), rng.uniform(-0.2, 0.2, size=n))
     system = plat.constrained_jacobians(pos, rot)
@@ -480,3 +482,24 @@ def test_dense_regular_solve_in_chunks_is_the_unchunked_solve():
         part = _an._dense_regular(jc, jt, active, passive, lit, up, chunk=chunk)
         for a, b in zip(part, whole, strict=True):
             np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("size", [0, 1, 3, 6])
+def test_zero_decision_is_decide_rank_on_zeros(size: int) -> None:
+    """The regular path's decisions on known-zero singular values
+    (:func:`manipulability.analysis._zero_decision`) are ``decide_rank``'s, field by
+    field, whatever the scale (negative, zero, infinite, NaN)."""
+    from manipulability.linalg import decide_rank
+
+    scale = np.array([1.0, 0.0, -2.0, np.inf, -np.inf, np.nan, 1e-300, 3.5])
+    for rtol in (1e-10, 0.0, 0.5):
+        with np.errstate(invalid="ignore"):           # 0 · inf, as decide_rank's
+            ref = decide_rank("d", np.zeros((scale.size, size)), rtol, scale=scale)
+            got = _an._zero_decision("d", scale.size, size, rtol, scale)
+        assert got.name == ref.name and got.rtol == ref.rtol
+        for f in ("singular_values", "scale", "tol", "rank"):
+            a, b = getattr(got, f), getattr(ref, f)
+            np.testing.assert_array_equal(a, b)
+            assert a.dtype == b.dtype and a.shape == b.shape
+            assert not a.flags.writeable and a.flags.c_contiguous
+        assert not np.shares_memory(got.scale, scale)
