@@ -99,9 +99,11 @@ def _prefetch_intrinsic() -> Any:
             ptr = cgutils.gep(builder, ary.data, args[1])
             i8p = ir.IntType(8).as_pointer()
             i32 = ir.IntType(32)
+            # the intrinsic's name carries its pointer type: "p0" where llvmlite's
+            # pointers are opaque ("ptr"), "p0i8" where they are typed ("i8*")
+            name = "llvm.prefetch.p0" if str(i8p) == "ptr" else "llvm.prefetch.p0i8"
             fn = cgutils.get_or_insert_function(
-                builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]),
-                "llvm.prefetch.p0")
+                builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]), name)
             builder.call(fn, [builder.bitcast(ptr, i8p), i32(0), i32(2), i32(1)])
             return context.get_dummy_value()
 
