@@ -164,3 +164,16 @@ def test_analyze_keeps_its_own_copies_made_while_checking(batch_t):
     jt[...] = 0.0
     np.testing.assert_array_equal(res.velocity_ellipsoid.lengths, before)
     assert res.J_C.any() and res.J_T.any()
+
+
+def test_analyze_copies_an_array_subclass_it_was_given(tmp_path):
+    """A memory map (an ndarray subclass: the general check hands back a view of its
+    memory) is copied too, so that writing the file afterwards changes nothing."""
+    rng = np.random.default_rng(3)
+    jc = rng.normal(size=(5, 3, 6))
+    mm = np.memmap(tmp_path / "jc.dat", dtype=float, mode="w+", shape=jc.shape)
+    mm[:] = jc
+    res = mp.analyze(mm, rng.normal(size=(5, 2, 6)), [0, 1, 2])
+    assert not np.shares_memory(res.J_C, mm)
+    mm[:] = 0.0
+    np.testing.assert_array_equal(res.J_C, jc)

@@ -358,7 +358,8 @@ def check_matrix_stack(x: ArrayLike, name: str, *, rows: int | None = None,
     tops = _stack_tops(x, name, fresh)
     if tops is None:
         arr = check_finite_array(x, name)
-        if copy and arr is x:
+        # (an ndarray subclass, a memory map say, comes back as a view of its memory)
+        if copy and (arr is x or (isinstance(x, np.ndarray) and np.may_share_memory(arr, x))):
             arr = np.array(arr)
     else:
         arr = np.asarray(x) if fresh is None else fresh
