@@ -278,3 +278,21 @@ def test_delta_blocks_feed_the_internal_motion_path_without_the_dense_matrix():
         one = mp.analyze(system.J_C[i], system.J_T[i], system.active)
         np.testing.assert_allclose(lengths[i], one.velocity_ellipsoid.lengths, rtol=1e-9)
         assert bool(res.is_singular[i]) == bool(one.is_singular)
+
+
+@pytest.mark.parametrize("name", SPATIAL)
+def test_block_form_analyses_agree_with_the_dense_engine(name, monkeypatch):
+    """The analysis of a general-builder System carrying its block form, configuration
+    by configuration against the dense reference engine on the same matrices."""
+    from test_fast_paths import agree
+
+    monkeypatch.setattr(fj, "MIN_BATCH", 1)
+    problem = models.get(name)
+    mech = problem.mechanism
+    rng = np.random.default_rng(len(name) + 1)
+    q = np.asarray(problem.q) + 0.02 * rng.standard_normal((6, mech.n))
+    system = mech.jacobians(q)
+    res = system.analyze()
+    jc, jt = np.asarray(system.J_C), np.asarray(system.J_T)
+    for i in range(q.shape[0]):
+        agree(res, i, mp.analyze(jc[i], jt[i], system.active))
