@@ -121,6 +121,8 @@ def test_compiled_gram_eigh_matches_lapack(monkeypatch) -> None:
         np.testing.assert_array_equal(w, _an._gram_eigh(g)[0])   # the same dispatch
     w, v = _compiled.gram_eigh(np.zeros((0, 6, 7)))
     assert w.shape == (0, 6) and v.shape == (0, 6, 6)
+    with pytest.raises(ValueError, match="m ≤ 6"):
+        _compiled.gram_eigh(np.zeros((3, 7, 8)))
 
 
 def test_compiled_gram_eigh_scales_exactly_by_powers_of_two(monkeypatch) -> None:

@@ -61,7 +61,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .blocks import BlockClass, ChainBlocks
-from .structure import index_run
+from .structure import as_index
 
 FloatArray = NDArray[np.float64]
 
@@ -202,12 +202,6 @@ def _dense_plan(r: int, width: int, p: int) -> tuple[_Step, ...]:
                        slice(j + 1, p) if j + 1 < p else None, 0, j) for j in range(p))
 
 
-def _index(idx: NDArray[np.intp]) -> slice | NDArray[np.intp]:
-    """``idx`` as a slice where it is a run of consecutive indices (a view, no gather)."""
-    run = index_run(idx)
-    return idx if run is None else run
-
-
 def _buffer(work: dict[Any, FloatArray], name: Any, shape: tuple[int, ...],
             zeroed: bool = False) -> FloatArray:
     """A scratch array of ``shape`` kept in ``work`` from chunk to chunk: each chunk
@@ -287,8 +281,8 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
     # S⁻¹ in the last block
     aug = _buffer(work, "aug", (s + m, e + s, cn))
     aug.fill(0.0)
-    aug[s:, :s] = jt[:, _index(sh)]
-    aug[s:, s:e] = jt[:, _index(active)]
+    aug[s:, :s] = jt[:, as_index(sh)]
+    aug[s:, s:e] = jt[:, as_index(active)]
     sq_p = np.zeros(cn)
     sq_a = np.zeros(cn)
     linv_max = np.ones(cn)

@@ -662,10 +662,6 @@ def block_regular(blocks: Any, jt: FloatArray, lower_inv_t: FloatArray, upper: F
 
 
 # ------------------------------------------------------------------- serial chains
-#: configurations per block of :func:`gram_eigh`: every Jacobi rotation runs over the
-#: block's configurations as vector instructions (the block is the last, contiguous
-#: axis of its arrays)
-_LANES = 16
 #: Jacobi sweeps of :func:`gram_eigh` before it gives up on a block (NaN eigenvalues:
 #: the caller's SVD fallback takes those configurations); cyclic Jacobi converges
 #: quadratically, six sweeps for a 6×6 Gram matrix
@@ -827,8 +823,10 @@ def _sweep6(w: Any) -> float:  # pragma: no cover - compiled
 
 
 def _gram_eigh6_kernel(g: Any, w_out: Any, v_out: Any) -> None:  # pragma: no cover
-    """:func:`_gram_eigh_kernel` for ``m ≤`` :data:`_M6`: blocks of :data:`_L6`
-    configurations, each Gram matrix padded to :data:`_M6` with zero rows, swept by
+    """Eigen-decomposition of ``g gᵀ`` for each matrix of ``g`` (count, m, n), ``m ≤``
+    :data:`_M6`, into ``w_out`` (descending) and the columns of ``v_out``: blocks of
+    :data:`_L6` configurations, each Gram matrix padded to :data:`_M6` with zero rows,
+    swept by
     :func:`_sweep6` until no off-diagonal entry exceeds :data:`_OFF_TOL` (the
     convergence test of :func:`_jacobi_block`)."""
     count, m, n = g.shape
@@ -915,81 +913,6 @@ def _gram_eigh6_kernel(g: Any, w_out: Any, v_out: Any) -> None:  # pragma: no co
                     w_out[row, 0] = np.nan
 
 
-def _gram_eigh_kernel(g: Any, w_out: Any, v_out: Any) -> None:  # pragma: no cover - compiled
-    """Eigen-decomposition of ``g gᵀ`` for each matrix of ``g`` (count, m, n): cyclic
-    Jacobi rotations over blocks of :data:`_LANES` configurations, ``prange`` over the
-    blocks. Eigenvalues descending into ``w_out``, eigenvectors into the columns of
-    ``v_out``. Each matrix is scaled by a power of two first (exact; no overflow or
-    underflow in the Gram matrix)."""
-    count, m, n = g.shape
-    lanes = _LANES
-    nb = (count + lanes - 1) // lanes
-    per = 8                                          # blocks per task: scratch once
-    for task in numba.prange((nb + per - 1) // per):
-        a = np.empty((m, m, lanes))
-        v = np.empty((m, m, lanes))
-        gl = np.empty((m, n, lanes))
-        c = np.empty(lanes)
-        s = np.empty(lanes)
-        expo = np.zeros(lanes, dtype=np.int64)
-        order = np.empty(m, dtype=np.int64)
-        ws = np.empty(m)
-        for b in range(task * per, min((task + 1) * per, nb)):
-            lo = b * lanes
-            nl = min(lanes, count - lo)
-            for lane in range(lanes):                    # scaled copy, batch last
-                if lane >= nl:
-                    for i in range(m):
-                        for k in range(n):
-                            gl[i, k, lane] = 0.0
-                    continue
-                big = 0.0
-                for i in range(m):
-                    for k in range(n):
-                        x = abs(g[lo + lane, i, k])
-                        big = x if x > big else big
-                e = math.frexp(big)[1] if big > 0.0 else 0
-                expo[lane] = e
-                sc = math.ldexp(1.0, -e)                 # exact: a power of two
-                for i in range(m):
-                    for k in range(n):
-                        gl[i, k, lane] = sc * g[lo + lane, i, k]
-            for i in range(m):                           # the Gram matrix, upper triangle
-                for j in range(i, m):
-                    for lane in range(lanes):
-                        a[i, j, lane] = 0.0
-                    for k in range(n):
-                        for lane in range(lanes):
-                            a[i, j, lane] += gl[i, k, lane] * gl[j, k, lane]
-                for j in range(m):
-                    for lane in range(lanes):
-                        v[i, j, lane] = 0.0
-            for i in range(m):
-                for lane in range(lanes):
-                    v[i, i, lane] = 1.0
-            converged = _jacobi_block_c(a, v, c, s)
-            for lane in range(nl):
-                row = lo + lane
-                for i in range(m):
-                    ws[i] = math.ldexp(a[i, i, lane], 2 * expo[lane])
-                    order[i] = i
-                for i in range(m):                       # descending (m ≤ 6: selection)
-                    best = i
-                    for j in range(i + 1, m):
-                        if ws[order[j]] > ws[order[best]]:
-                            best = j
-                    tmp = order[i]
-                    order[i] = order[best]
-                    order[best] = tmp
-                for i in range(m):
-                    w_out[row, i] = ws[order[i]]
-                    for r in range(m):
-                        v_out[row, r, i] = v[r, order[i], lane]
-                if not converged:
-                    w_out[row, 0] = np.nan
-
-
-_jitted_gram_eigh: Any = None
 _jitted_gram_eigh6: Any = None
 
 
@@ -1000,23 +923,19 @@ def gram_eigh(g: FloatArray) -> tuple[FloatArray, FloatArray]:
     like it (eigenvalue errors of order ``ε ‖g‖²``, eigenvectors orthonormal to a few
     ``ε``). A block that does not converge (never seen) gets NaN eigenvalues, which
     send its configurations to the SVD fallback."""
-    global _jitted_gram_eigh, _jitted_gram_eigh6
+    global _jitted_gram_eigh6
     _load()
     count, m = g.shape[0], g.shape[1]
+    if m > _M6:
+        raise ValueError(f"gram_eigh takes m ≤ {_M6} rows (GRAM_MAX_M); got {m}")
     w = np.empty((count, m))
     v = np.empty((count, m, m))
     if not count:
         return w, v
-    if m <= _M6:
-        if _jitted_gram_eigh6 is None:
-            _jitted_gram_eigh6 = numba.njit(parallel=True, cache=True, error_model="numpy")(
-                _gram_eigh6_kernel)
-        _jitted_gram_eigh6(np.ascontiguousarray(g, dtype=float), w, v)
-        return w, v
-    if _jitted_gram_eigh is None:
-        _jitted_gram_eigh = numba.njit(parallel=True, cache=True, error_model="numpy")(
-            _gram_eigh_kernel)
-    _jitted_gram_eigh(np.ascontiguousarray(g, dtype=float), w, v)
+    if _jitted_gram_eigh6 is None:
+        _jitted_gram_eigh6 = numba.njit(parallel=True, cache=True, error_model="numpy")(
+            _gram_eigh6_kernel)
+    _jitted_gram_eigh6(np.ascontiguousarray(g, dtype=float), w, v)
     return w, v
 
 

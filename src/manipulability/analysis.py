@@ -69,7 +69,7 @@ from .linalg import (
     svd,
 )
 from .structure import MIN_ROWS as MIN_CHAIN_ROWS
-from .structure import ChainStructure, detect_chains, pattern_of
+from .structure import ChainStructure, as_index, detect_chains, pattern_of
 
 FloatArray = NDArray[np.float64]
 
@@ -1316,7 +1316,7 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
     elif 0 < k < n_p and count:
         # J_Cp wide: passive internal motions (module _internal)
         for idx, part in _internal_parts(jc2, jt2, active, passive, lower_inv_t, upper, rtol,
-                                         detect=detect, blocks=blocks):
+                                         k=k, detect=detect, blocks=blocks):
             fast[idx] = True
             parts.append((idx, part))
     irr = np.flatnonzero(~fast)
@@ -1394,7 +1394,7 @@ def _dense_regular(jc2: FloatArray, jt2: FloatArray, active: NDArray[np.intp],
     count = jc2.shape[0]
     m, n_a = jt2.shape[-2], len(active)
     step = DENSE_CHUNK if chunk is None else max(1, int(chunk))
-    cols_a, cols_p = (_blockelim._index(active), _blockelim._index(passive))
+    cols_a, cols_p = as_index(active), as_index(passive)
     weighted_a = not np.array_equal(lower_inv_t, np.eye(n_a))
     weighted_t = not np.array_equal(upper, np.eye(m))
     jbar = np.empty((count, m, n_a))
@@ -1419,7 +1419,7 @@ def _dense_regular(jc2: FloatArray, jt2: FloatArray, active: NDArray[np.intp],
 
 def _internal_parts(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.intp],
                     passive: NDArray[np.intp], lower_inv_t: FloatArray, upper: FloatArray,
-                    rtol: float, *, detect: bool, rounds: int = 3,
+                    rtol: float, *, k: int, detect: bool, rounds: int = 3,
                     blocks: ChainBlocks | None = None
                     ) -> list[tuple[NDArray[np.intp], _Engine]]:
     """The records of the configurations of a flat batch with a wide ``J_Cp``
@@ -1438,11 +1438,6 @@ def _internal_parts(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.
     decision proved by ``u`` (its first singular value, the others NaN, so its margin
     is a lower bound) and ``dim N(J_Cp) = n_p − k``."""
     count, m, _ = jt2.shape
-    if jc2 is None:
-        assert blocks is not None, "the internal path needs J_C or its blocks"
-        k = blocks.shape[0]
-    else:
-        k = jc2.shape[-2]
     n_a, n_p = len(active), len(passive)
     d = n_p - k
 

@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 
 IntArray = NDArray[np.intp]
 
-__all__ = ["ChainStructure", "detect_chains", "index_run", "pattern_of"]
+__all__ = ["ChainStructure", "as_index", "detect_chains", "index_run", "pattern_of"]
 
 #: Below this many constraint rows the dense path is cheap enough; no detection.
 MIN_ROWS = 8
@@ -93,6 +93,13 @@ def index_run(idx: IntArray) -> slice | None:
     if len(idx) and np.array_equal(idx, np.arange(idx[0], idx[0] + len(idx))):
         return slice(int(idx[0]), int(idx[0]) + len(idx))
     return None
+
+
+def as_index(idx: IntArray) -> slice | IntArray:
+    """``idx`` for indexing: the slice of :func:`index_run` where it is a run (a view),
+    else ``idx`` itself (a gather)."""
+    run = index_run(idx)
+    return idx if run is None else run
 
 
 def pattern_of(j_cp: NDArray[np.float64], chunk: int = 4096) -> NDArray[np.bool_]:

@@ -393,9 +393,9 @@ def block_jacobians(cm: CompiledMechanism, q: FloatArray, active: NDArray[np.boo
         return None
     nb, n = q.shape
     m = len(cm.task_rows)
-    vals = [np.zeros((cl.rows.shape[1], cl.width, cl.rows.shape[0], nb))
+    vals = [np.zeros((*cl.pattern.shape, cl.rows.shape[0], nb))
             for cl in layout.classes]
-    free = np.zeros((len(layout.structure.free_rows), layout.free_width, nb))
+    free = np.zeros((len(layout.structure.free_rows), len(layout.free_pos), nb))
     j_t = np.zeros((m, n, nb))
     res2 = np.zeros(nb)
 
@@ -433,7 +433,6 @@ class _ClassLayout:
     cols: IntArray          # (G, p) private columns (indices into the passive joints)
     act: IntArray           # (G, a) active columns touched (indices into the active joints)
     pattern: NDArray[np.bool_]   # (r, p + s + a) structural nonzeros, every chain
-    width: int
 
 
 @dataclass(frozen=True, eq=False)
@@ -444,7 +443,6 @@ class _Layout:
     active: IntArray
     passive: IntArray
     classes: tuple[_ClassLayout, ...]
-    free_width: int
     row_dest: IntArray      # (k, 3): class (−1: a free row), chain in the class, row in it
     col_pos: tuple[tuple[dict[int, int], ...], ...]   # per class, chain: column → position
     free_pos: dict[int, int]
@@ -547,13 +545,12 @@ def _make_layout(pat: NDArray[np.bool_], structure: ChainStructure, act_j: IntAr
             row_dest[rows[g], 2] = np.arange(rows.shape[1])
             pattern |= pat[np.ix_(rows[g], colidx)]
         col_pos.append(tuple(pos))
-        classes.append(_ClassLayout(rows=rows, cols=cols, act=act, pattern=pattern,
-                                    width=pattern.shape[1]))
+        classes.append(_ClassLayout(rows=rows, cols=cols, act=act, pattern=pattern))
     free = structure.free_rows
     row_dest[free, 2] = np.arange(len(free))
     fcols = np.concatenate([sh_j, act_j])
     return _Layout(structure=structure, active=act_j, passive=pas_j, classes=tuple(classes),
-                   free_width=len(fcols), row_dest=row_dest, col_pos=tuple(col_pos),
+                   row_dest=row_dest, col_pos=tuple(col_pos),
                    free_pos={int(j): i for i, j in enumerate(fcols)}, cache={})
 
 
