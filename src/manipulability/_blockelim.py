@@ -316,32 +316,23 @@ def _chunk(blocks: ChainBlocks, jt: FloatArray, sl: slice, pivot: bool,
         mt = m if jtp.any() else 0
         buf = _buffer(work, ("rows", ci, mt), (r + mt, width, g_n, cn))
         if order is not None and order.ndim == 1:
-            # one order for the class: the squared row norms from the values, then each
-            # row copied and divided in one pass (row by row: no gather)
-            d2 = np.einsum("rwgc,rwgc->rgc", vals, vals)[order].reshape(r, mb)
-            va = vals[:, p + s:]
-            da2 = np.einsum("rwgc,rwgc->rgc", va, va)[order].reshape(r, mb)
-            rd = 1.0 / np.sqrt(d2)
-            rd[d2 == 0] = 1.0
-            rdg = rd.reshape(r, g_n, cn)
-            for i, o in enumerate(order):
-                np.multiply(vals[o], rdg[i, None], out=buf[i])
-            mat = buf.reshape(r + mt, width, mb)
-            rows = mat[:r]
+            for i, o in enumerate(order):   # row by row: no gather
+                buf[i] = vals[o]
+        elif order is None:
+            buf[:r] = vals
         else:
-            if order is None:
-                buf[:r] = vals
-            else:
-                for g in range(g_n):
-                    for i in range(r):
-                        buf[i, :, g] = vals[order[i, g], :, g]
-            mat = buf.reshape(r + mt, width, mb)
-            rows = mat[:r]
-            d2 = np.einsum("rwM,rwM->rM", rows, rows)
-            da2 = np.einsum("rwM,rwM->rM", rows[:, p + s:], rows[:, p + s:])
-            rd = 1.0 / np.sqrt(d2)
-            rd[d2 == 0] = 1.0
-            rows *= rd[:, None]
+            for g in range(g_n):
+                for i in range(r):
+                    buf[i, :, g] = vals[order[i, g], :, g]
+        # the squared row norms from the copy (contiguous, in the cache), then the rows
+        # divided in place
+        mat = buf.reshape(r + mt, width, mb)
+        rows = mat[:r]
+        d2 = np.einsum("rwM,rwM->rM", rows, rows)
+        da2 = np.einsum("rwM,rwM->rM", rows[:, p + s:], rows[:, p + s:])
+        rd = 1.0 / np.sqrt(d2)
+        rd[d2 == 0] = 1.0
+        rows *= rd[:, None]
         if mt:
             buf[r:, :p] = jtp
         rd *= rd
