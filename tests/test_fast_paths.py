@@ -503,3 +503,55 @@ def test_zero_decision_is_decide_rank_on_zeros(size: int) -> None:
             assert a.dtype == b.dtype and a.shape == b.shape
             assert not a.flags.writeable and a.flags.c_contiguous
         assert not np.shares_memory(got.scale, scale)
+
+
+# ------------------------------------------------------- merging the engines' parts
+def test_parts_merge_into_batch_order():
+    """The records of the engines' parts land in batch order: by slices over long runs
+    (a fast path that answered all but a few configurations), by indexing otherwise;
+    a value broadcast over every part stays one broadcast value."""
+    from manipulability.analysis import _scatter
+
+    rng = np.random.default_rng(2)
+    count = 1000
+    holes = np.sort(rng.choice(count, 7, replace=False))
+    for idx0, idx1 in ((np.setdiff1d(np.arange(count), holes), holes),
+                       (np.sort(rng.permutation(count)[:600]), None)):
+        idx1 = np.setdiff1d(np.arange(count), idx0) if idx1 is None else idx1
+        a0, a1 = rng.normal(size=(len(idx0), 3, 2)), rng.normal(size=(len(idx1), 3, 2))
+        out = _scatter([(idx0, a0), (idx1, a1)], count, (10, 100))
+        ref = np.empty((count, 3, 2))
+        ref[idx0], ref[idx1] = a0, a1
+        np.testing.assert_array_equal(out, ref.reshape(10, 100, 3, 2))
+        assert not out.flags.writeable
+    zeros = [(i, np.broadcast_to(np.zeros((4, 4)), (len(i), 4, 4))) for i in (idx0, idx1)]
+    out = _scatter(zeros, count, (count,))
+    assert out.shape == (count, 4, 4) and out.strides[0] == 0 and not out.any()
+    nan = [(i, np.broadcast_to(np.full(2, np.nan), (len(i), 2))) for i in (idx0, idx1)]
+    assert np.isnan(_scatter(nan, count, (count,))).all()
+    mixed = [(idx0, np.broadcast_to(np.zeros(2), (len(idx0), 2))),
+             (idx1, np.broadcast_to(np.ones(2), (len(idx1), 2)))]
+    out = _scatter(mixed, count, (count,))
+    assert (out[idx0] == 0).all() and (out[idx1] == 1).all()
+
+
+def test_a_large_batch_with_a_few_singular_poses_agrees_with_the_dense_engine():
+    """Hundreds of regular poses and a few singular ones: the fast path's records and
+    the dense engine's, merged, are each configuration's own."""
+    from manipulability.mechanisms.stewart import GoughStewart
+    from manipulability.spatial import rotation_about
+
+    rng = np.random.default_rng(12)
+    plat = GoughStewart.paper_iv_c()
+    n = 400
+    pos = GoughStewart.paper_iv_c_home_position(1.0) + rng.uniform(-0.1, 0.1, size=(n, 3))
+    rot = rotation_about(rng.normal(size=(n, 3)), rng.uniform(-0.2, 0.2, size=n))
+    system = plat.constrained_jacobians(pos, rot)
+    jc, jt = np.array(system.J_C), np.array(system.J_T)
+    active = np.flatnonzero(system.active)
+    bad = [17, 18, 250]
+    jc[bad, :, 10] = 0.0
+    res = mp.analyze(jc, jt, active, structure=system.chains)
+    assert not res._engine.regular[bad].any() and res._engine.regular.sum() == n - len(bad)
+    for i in (0, 16, 17, 18, 19, 249, 250, 251, n - 1):
+        agree(res, i, mp.analyze(jc[i], jt[i], active))

@@ -223,21 +223,29 @@ def chained_wide(draw):
                          count=6), sizes
 
 
-@SETTINGS
-@given(chained_wide())
-def test_block_form_of_wide_mechanisms_agrees_with_the_dense_engine(sample):
+def _block_system(jc, jt, structure):
+    """The System of ``(jc, jt)`` with their block form for ``structure`` (the first
+    columns active), and its active indices."""
     from manipulability.blocks import ChainBlocks
     from manipulability.system import System
-    from test_fast_paths import agree
 
-    (jc, jt, structure), _ = sample
     n = jc.shape[-1]
     n_a = n - sum(len(c) for c in structure.columns) - len(structure.shared)
     active = np.arange(n_a)
     blocks = ChainBlocks.from_dense(jc, active, np.arange(n_a, n), structure)
     mask = np.zeros(n, dtype=bool)
     mask[:n_a] = True
-    system = System(J_C=jc, J_T=jt, active=mask, blocks=blocks)
+    return System(J_C=jc, J_T=jt, active=mask, blocks=blocks), active
+
+
+@SETTINGS
+@given(chained_wide())
+def test_block_form_of_wide_mechanisms_agrees_with_the_dense_engine(sample):
+    from test_fast_paths import agree
+
+    (jc, jt, structure), _ = sample
+    system, active = _block_system(jc, jt, structure)
+    n_a = len(active)
     res = system.analyze()
     for i in range(jc.shape[0]):
         agree(res, i, mp.analyze(jc[i], jt[i], active))
@@ -245,7 +253,7 @@ def test_block_form_of_wide_mechanisms_agrees_with_the_dense_engine(sample):
     np.testing.assert_array_equal(res._engine.regular,
                                   mp.analyze(jc, jt, active)._engine.regular)
     # and with weights
-    rng = np.random.default_rng(n)
+    rng = np.random.default_rng(jc.shape[-1])
     kw = {"active_weight": rng.uniform(0.5, 2.0, n_a),
           "task_weight": rng.uniform(0.5, 2.0, jt.shape[-2])}
     res = system.analyze(**kw)
@@ -276,3 +284,83 @@ def test_square_blocks_move_shared_and_private_internal_columns():
     np.testing.assert_array_equal(sq.structure.free_rows, [8, 6, 7])
     # every chain losing them: no block form of the square problem
     assert _internal.square_blocks(blocks, np.arange(7)) is None
+
+
+# ------------------------------------------------------------ the compiled twin
+@pytest.mark.parametrize("weighted", [False, True])
+def test_the_delta_on_the_compiled_path_agrees_with_the_dense_engine(monkeypatch, weighted):
+    """With numba the Delta robot's square problem (one class of chains) runs through the
+    fused kernel, which also hands over the eigen-decomposition of ``J̄_X``: every
+    configuration against the dense engine, over whole blocks of SIMD lanes and a
+    remainder, and the same records as the pure path to round-off."""
+    pytest.importorskip("numba")
+    from manipulability import _compiled
+    from test_fast_paths import agree
+
+    problem = models.get("delta")
+    mech = problem.mechanism
+    q0 = np.asarray(problem.q)
+    act = mech.active_mask
+    rng = np.random.default_rng(5)
+    count = _compiled.LANES + 7
+    av = q0[act] + 0.05 * rng.standard_normal((count, int(act.sum())))
+    asm = mech.assemble(q0, active_values=av)
+    assert np.all(asm.converged)
+    system = mech.jacobians(np.asarray(asm.q))
+    assert system.blocks is not None
+    jc, jt = np.array(system.J_C), np.array(system.J_T)
+    active = np.flatnonzero(system.active)
+    kw = ({"active_weight": rng.uniform(0.5, 2.0, len(active)),
+           "task_weight": rng.uniform(0.5, 2.0, jt.shape[-2])} if weighted else {})
+    calls = []
+    real = _compiled.block_regular
+
+    def counted(*a, **k):
+        calls.append(k.get("eig_cols"))
+        return real(*a, **k)
+
+    monkeypatch.setattr(_compiled, "block_regular", counted)
+    pure = system.analyze(**kw)
+    lengths = pure.velocity_ellipsoid.lengths
+    assert not calls
+    monkeypatch.setenv("MANIPULABILITY_NUMBA", "1")
+    res = system.analyze(**kw)
+    assert res._engine.regular.all()
+    assert calls and calls[0] == len(active)        # the eigen-decomposition of J̄_X
+    np.testing.assert_allclose(res.velocity_ellipsoid.lengths, lengths, rtol=1e-12)
+    np.testing.assert_array_equal(res.is_singular, pure.is_singular)
+    for i in (0, 1, 63, 127, 128, count - 1):
+        agree(res, i, mp.analyze(jc[i], jt[i], active, **kw))
+
+
+@SETTINGS
+@given(chained_wide())
+def test_block_form_of_wide_mechanisms_on_the_compiled_path(sample):
+    """Random chain-structured wide mechanisms (rank-deficient chain blocks, visible
+    internal motions, rescaled rows, free rows) whose square problem is one class of
+    chains, through the fused kernel over a whole block of lanes, against the dense
+    engine."""
+    pytest.importorskip("numba")
+    import os
+
+    from manipulability import _compiled
+    from test_fast_paths import agree
+
+    (jc, jt, structure), _ = sample
+    reps = -(-(_compiled.LANES + 2) // jc.shape[0])
+    rng = np.random.default_rng(jc.shape[-1])
+    jc = np.concatenate([jc] * reps)
+    jc[jc.shape[0] // 2:] *= 1 + 1e-3 * rng.normal(size=jc[jc.shape[0] // 2:].shape)
+    jt = np.concatenate([jt] * reps)
+    system, active = _block_system(jc, jt, structure)
+    old = os.environ.get("MANIPULABILITY_NUMBA")
+    os.environ["MANIPULABILITY_NUMBA"] = "1"
+    try:
+        res = system.analyze()
+        for i in (0, 1, 2, 3, jc.shape[0] // 2, jc.shape[0] - 1):
+            agree(res, i, mp.analyze(jc[i], jt[i], active))
+    finally:
+        if old is None:
+            del os.environ["MANIPULABILITY_NUMBA"]
+        else:
+            os.environ["MANIPULABILITY_NUMBA"] = old

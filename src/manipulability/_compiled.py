@@ -114,7 +114,7 @@ def _prefetch_intrinsic() -> Any:
 
 def _lanes_kernel(vals: Any, free: Any, act: Any, colj: Any, shj: Any, actj: Any,
                   lit: Any, up: Any, weighted_a: bool, weighted_t: bool, pat: Any, jtl: Any,
-                  tau: float, nl: int, jbar: Any, bound: Any, sq_p: Any, sq_a: Any,
+                  tau: float, nl: int, n_e: int, jbar: Any, bound: Any, sq_p: Any, sq_a: Any,
                   jt_scale: Any, w_out: Any, v_out: Any,
                   redo: Any) -> None:  # pragma: no cover - compiled
     """:func:`manipulability._blockelim.regular_solve` fused with the rest of the regular
@@ -126,7 +126,8 @@ def _lanes_kernel(vals: Any, free: Any, act: Any, colj: Any, shj: Any, actj: Any
     the block's first configuration on its equilibrated rows, kept while every multiplier
     stays within ``tau`` (threshold pivoting, as :mod:`manipulability._blockelim`); a
     configuration where one does not is flagged in ``redo``. With ``nl = 1`` that order
-    is the configuration's own: partial pivoting. Only whole blocks of ``nl``."""
+    is the configuration's own: partial pivoting. Only whole blocks of ``nl``. The
+    eigen-decomposition is of ``J̄_T``'s first ``n_e`` columns."""
     r, wd, n_g, count = vals.shape
     p = colj.shape[1]
     s = shj.shape[0]
@@ -400,8 +401,8 @@ def _lanes_kernel(vals: Any, free: Any, act: Any, colj: Any, shj: Any, actj: Any
             redo[c] = not (lmax[lane] <= tau)
             sq_p[c] = sp[lane]
             sq_a[c] = sa[lane]
-        _tail_lanes_c(jbl, jtl, c0, c0, actj, lit, up, weighted_a, weighted_t, jbar, jt_scale,
-                      w_out, v_out)
+        _tail_lanes_c(jbl, jtl, c0, c0, actj, lit, up, weighted_a, weighted_t, n_e, jbar,
+                      jt_scale, w_out, v_out)
 
 
 def _scale_lanes(a: Any, expo: Any) -> None:  # pragma: no cover - compiled
@@ -424,10 +425,12 @@ def _scale_lanes(a: Any, expo: Any) -> None:  # pragma: no cover - compiled
 
 
 def _tail_lanes(jbl: Any, jtl: Any, j0: int, c0: int, actj: Any, lit: Any, up: Any,
-                weighted_a: bool, weighted_t: bool, jbar: Any, jt_scale: Any, w_out: Any,
-                v_out: Any) -> None:  # pragma: no cover - compiled
-    """:func:`_tail` for the lanes ``c0 … c0 + lanes − 1`` at once: ``jbl`` (m, n_a,
-    lanes) is ``J̄_T``, ``jtl`` (m, n, count) ``J_T`` batch last."""
+                weighted_a: bool, weighted_t: bool, n_e: int, jbar: Any, jt_scale: Any,
+                w_out: Any, v_out: Any) -> None:  # pragma: no cover - compiled
+    """The weights, ``σ_max(J_T)`` and the eigen-decomposition of the regular path for
+    the lanes ``c0 … c0 + lanes − 1`` at once: ``jbl`` (m, n_a,
+    lanes) is ``J̄_T``, ``jtl`` (m, n, count) ``J_T`` batch last; the eigen-decomposition
+    is of the Gram matrix of the weighted ``J̄_T``'s first ``n_e`` columns."""
     m, n_a, nl = jbl.shape
     n = jtl.shape[1]
     tmp = np.empty((m, n_a, nl))
@@ -512,7 +515,7 @@ def _tail_lanes(jbl: Any, jtl: Any, j0: int, c0: int, actj: Any, lit: Any, up: A
         for j in range(i, m):
             for lane in range(nl):
                 g2[i, j, lane] = 0.0
-            for t in range(n_a):
+            for t in range(n_e):
                 for lane in range(nl):
                     g2[i, j, lane] += jbs[i, t, lane] * jbs[j, t, lane]
             for lane in range(nl):
@@ -613,13 +616,15 @@ _jitted_lanes: Any = None
 
 
 def block_regular(blocks: Any, jt: FloatArray, lower_inv_t: FloatArray, upper: FloatArray,
-                  *, weighted_a: bool, weighted_t: bool) -> tuple[FloatArray, ...]:
+                  *, weighted_a: bool, weighted_t: bool,
+                  eig_cols: int | None = None) -> tuple[FloatArray, ...]:
     """The regular path on the block form (one class of chains), compiled.
 
     Returns ``(jbar, inv_bound, sq_p, sq_a, jt_scale, w, v)``: ``J̄_T`` (count, m, n_a)
     weighted, the bound of ``‖J̃_Cp⁻¹‖₂`` and the squared norms of
     :func:`manipulability._blockelim.regular_solve`, ``σ_max`` of the weighted ``J_T``
-    and the eigenvalues (descending) and eigenvectors of ``J̄_T J̄_Tᵀ``."""
+    and the eigenvalues (descending) and eigenvectors of ``J̄_T J̄_Tᵀ`` — of its first
+    ``eig_cols`` columns where given (the passive-internal-motion path's ``J̄_X``)."""
     global _jitted_lanes
     _load()
     if _jitted_lanes is None:
@@ -630,6 +635,7 @@ def block_regular(blocks: Any, jt: FloatArray, lower_inv_t: FloatArray, upper: F
     (cls,) = blocks.classes
     count, m, _ = jt.shape
     n_a = len(blocks.active)
+    n_e = n_a if eig_cols is None else int(eig_cols)
     out = (np.empty((count, m, n_a)), np.empty(count), np.empty(count), np.empty(count),
            np.empty(count), np.empty((count, m)), np.empty((count, m, m)))
     # J_T batch last: a view where the builder wrote it so (the Gough–Stewart one does)
@@ -642,7 +648,7 @@ def block_regular(blocks: Any, jt: FloatArray, lower_inv_t: FloatArray, upper: F
     redo = np.zeros(count, dtype=np.bool_)
     full = count // LANES * LANES
     if full:
-        _jitted_lanes(*args, jtl, MAX_MULTIPLIER, LANES, *out, redo)
+        _jitted_lanes(*args, jtl, MAX_MULTIPLIER, LANES, n_e, *out, redo)
     redo[full:] = True                  # the last, partial block
     idx = np.flatnonzero(redo)
     if idx.size:                        # one lane each: partial pivoting of their own
@@ -652,7 +658,7 @@ def block_regular(blocks: Any, jt: FloatArray, lower_inv_t: FloatArray, upper: F
         still = np.zeros(idx.size, dtype=np.bool_)
         _jitted_lanes(np.ascontiguousarray(scls.values), np.ascontiguousarray(sub.free),
                       *args[2:], np.ascontiguousarray(jtl[..., idx]), MAX_MULTIPLIER,
-                      1, *again, still)
+                      1, n_e, *again, still)
         for o, a in zip(out, again, strict=True):
             o[idx] = a
         # a multiplier of partial pivoting above the threshold cannot occur (|l| ≤ 1 but

@@ -1283,36 +1283,17 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
                       count, batch)
     parts: list[tuple[NDArray[np.intp], _Engine]] = []
     fast = np.zeros(count, dtype=bool)
-    compiled = (structure is not None and _compiled.enabled() and 0 < m <= GRAM_MAX_M
-                and k == n_p and count > 0 and len(structure.classes()) == 1)
-    if compiled:
-        assert structure is not None
-        if blocks is None:
-            assert jc2 is not None
-            blocks = ChainBlocks.from_dense(jc2, active, passive, structure)
-        weighted_a = not np.array_equal(lower_inv_t, np.eye(n_a))
-        jbar, inv_bound, sq_p, sq_a, jt_scale, w, v = _compiled.block_regular(
-            blocks, jt2, lower_inv_t, upper, weighted_a=weighted_a,
-            weighted_t=not np.array_equal(upper, np.eye(m)))
-        la = float(np.linalg.norm(lower_inv_t, 2)) if weighted_a else 1.0
-        fast, d_c, d_p = _proved_regular(jbar, inv_bound, np.sqrt(sq_p + sq_a * la * la), k,
-                                         rtol)
-        idx = np.flatnonzero(fast)
-        if idx.size:
-            sub = _take_decision
-            parts.append((idx, _regular_records(_take(jbar, idx), sub(d_c, idx),
-                                                sub(d_p, idx), _take(jt_scale, idx), rtol, k,
-                                                n_p, (_take(w, idx), _take(v, idx)))))
-    elif k == n_p and count:
-        jbar, inv_bound, jc_fro, jt_scale = _regular_solve(jc2, jt2, active, passive,
-                                                           lower_inv_t, upper, structure, blocks)
+    if k == n_p and count:
+        jbar, inv_bound, jc_fro, jt_scale, eig = _regular_solve(
+            jc2, jt2, active, passive, lower_inv_t, upper, structure, blocks)
         fast, d_c, d_p = _proved_regular(jbar, inv_bound, jc_fro, k, rtol)
         idx = np.flatnonzero(fast)
         if idx.size:
             sub = _take_decision
+            eig_f = None if eig is None else (_take(eig[0], idx), _take(eig[1], idx))
             parts.append((idx, _regular_records(_take(jbar, idx), sub(d_c, idx),
                                                 sub(d_p, idx), _take(jt_scale, idx), rtol, k,
-                                                n_p)))
+                                                n_p, eig_f)))
     elif 0 < k < n_p and count:
         # J_Cp wide: passive internal motions (module _internal)
         for idx, part in _internal_parts(jc2, jt2, active, passive, lower_inv_t, upper, rtol,
@@ -1335,18 +1316,38 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
 
 def _regular_solve(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.intp],
                    passive: NDArray[np.intp], lower_inv_t: FloatArray, upper: FloatArray,
-                   structure: ChainStructure | None, blocks: ChainBlocks | None
-                   ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """``(J̄_T, bound of ‖J̃_Cp⁻¹‖₂, ‖J̃_C‖_F, σ_max(J_T))`` of a flat batch with a
+                   structure: ChainStructure | None, blocks: ChainBlocks | None, *,
+                   eig_cols: int | None = None
+                   ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray,
+                              tuple[FloatArray, FloatArray] | None]:
+    """``(J̄_T, bound of ‖J̃_Cp⁻¹‖₂, ‖J̃_C‖_F, σ_max(J_T), eig)`` of a flat batch with a
     square ``J_Cp``, scaled (``R J̄_T L⁻ᵀ``; the bound ``inf`` or NaN where the
     elimination broke down): chain by chain on the block form where a structure is
-    given (:mod:`manipulability._blockelim`), else :func:`_dense_regular`."""
+    given (:mod:`manipulability._blockelim`, or its compiled twin
+    :func:`manipulability._compiled.block_regular` for one class of chains and
+    ``m ≤`` :data:`GRAM_MAX_M`), else :func:`_dense_regular`. ``eig``: where the
+    compiled twin ran, the eigenvalues (descending) and eigenvectors of the Gram
+    matrix of ``J̄_T``'s first ``eig_cols`` columns (all by default), fresh arrays;
+    else None."""
     n_a = len(active)
     m = jt2.shape[-2]
     if structure is None:
         assert jc2 is not None
-        return _dense_regular(jc2, jt2, active, passive, lower_inv_t, upper)
-    unweighted = np.array_equal(lower_inv_t, np.eye(n_a)) and np.array_equal(upper, np.eye(m))
+        return (*_dense_regular(jc2, jt2, active, passive, lower_inv_t, upper), None)
+    weighted_a = not np.array_equal(lower_inv_t, np.eye(n_a))
+    weighted_t = not np.array_equal(upper, np.eye(m))
+    # ‖D⁻¹ J_Ca L⁻ᵀ‖_F ≤ ‖D⁻¹ J_Ca‖_F ‖L⁻ᵀ‖₂ (equality without weights)
+    la = float(np.linalg.norm(lower_inv_t, 2)) if weighted_a else 1.0
+    one_class = (len(blocks.classes) if blocks is not None else len(structure.classes())) == 1
+    if _compiled.enabled() and 0 < m <= GRAM_MAX_M and len(passive) and jt2.shape[0] and one_class:
+        if blocks is None:
+            assert jc2 is not None
+            blocks = ChainBlocks.from_dense(jc2, active, passive, structure)
+        jbar, inv_bound, sq_p, sq_a, jt_scale, w, v = _compiled.block_regular(
+            blocks, jt2, lower_inv_t, upper, weighted_a=weighted_a, weighted_t=weighted_t,
+            eig_cols=eig_cols)
+        return jbar, inv_bound, np.sqrt(sq_p + sq_a * la * la), jt_scale, (w, v)
+    unweighted = not (weighted_a or weighted_t)
     if len(passive) and unweighted:
         jt_scale = _spectral_pair(jt2, jt2[..., :0])       # σ_max(J_T), no gathers
     else:
@@ -1359,10 +1360,7 @@ def _regular_solve(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.i
     if not unweighted:      # (configurations it could not eliminate: not finite)
         with np.errstate(invalid="ignore", over="ignore"):
             jbar = upper @ jbar @ lower_inv_t
-    # ‖D⁻¹ J_Ca L⁻ᵀ‖_F ≤ ‖D⁻¹ J_Ca‖_F ‖L⁻ᵀ‖₂ (equality without weights)
-    la = 1.0 if np.array_equal(lower_inv_t, np.eye(n_a)) else float(
-        np.linalg.norm(lower_inv_t, 2))
-    return jbar, inv_bound, np.sqrt(sq_p + sq_a * la * la), jt_scale
+    return jbar, inv_bound, np.sqrt(sq_p + sq_a * la * la), jt_scale, None
 
 
 def _task_scale(jt2: FloatArray, active: NDArray[np.intp], passive: NDArray[np.intp],
@@ -1485,8 +1483,8 @@ def _internal_parts(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.
             structure = (detect_chains(pattern_of(jc_t[..., pas2]))
                          if detect and r == 0 and k >= MIN_CHAIN_ROWS else None)
         structured = structure is not None
-        jbar2, inv_bound, jc_fro, jt_scale = _regular_solve(jc_t, jt_t, act2, pas2, lit, upper,
-                                                            structure, sq_blocks)
+        jbar2, inv_bound, jc_fro, jt_scale, eig = _regular_solve(
+            jc_t, jt_t, act2, pas2, lit, upper, structure, sq_blocks, eig_cols=n_a)
         ok, d_c, d_p = _proved_regular(jbar2, inv_bound, jc_fro, k, rtol)
         m_hat = jbar2[..., n_a:]
         u = _internal.invisible_bound(m_hat, jt_scale, inv_bound, k)
@@ -1505,8 +1503,9 @@ def _internal_parts(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.
                 a.setflags(write=False)
             sub = _take_decision
             jbar_x = np.ascontiguousarray(_take(jbar2, idx)[:, :, :n_a])
-            rec = _regular_records(jbar_x, sub(d_c, idx),
-                                   sub(d_p, idx), scale, rtol, k, n_p, d_u=d_u, dim_k=d)
+            eig_x = None if eig is None else (_take(eig[0], idx), _take(eig[1], idx))
+            rec = _regular_records(jbar_x, sub(d_c, idx), sub(d_p, idx), scale, rtol, k, n_p,
+                                   eig_x, d_u=d_u, dim_k=d)
             out.append((todo[idx], rec))
         todo = todo[~ok]
     return out
@@ -1816,11 +1815,36 @@ def _scatter(vals: list[tuple[NDArray[np.intp], Any]], count: int,
     if len(vals) == 1:   # one engine covered the whole batch, in order
         arr = np.asarray(first)
         return arr.reshape(*batch, *arr.shape[1:])
-    arr = np.empty((count, *np.shape(first)[1:]), dtype=np.asarray(first).dtype)
-    for idx, v in vals:
-        arr[idx] = v
+    arrs = [np.asarray(v) for _, v in vals]
+    tail = arrs[0].shape[1:]
+    filled = [a for a in arrs if a.shape[0]]
+    if filled and all(a.strides[0] == 0 and a.shape[1:] == tail and a.dtype == arrs[0].dtype
+                      and np.array_equal(a[0], filled[0][0], equal_nan=True) for a in filled):
+        # one value broadcast over every part (the zeros of a known-zero block): stays one
+        return np.broadcast_to(filled[0][0], (*batch, *tail))
+    arr = np.empty((count, *tail), dtype=arrs[0].dtype)
+    for (idx, _), v in zip(vals, arrs, strict=True):
+        _put_rows(arr, idx, v)
     arr.setflags(write=False)
     return arr.reshape(*batch, *arr.shape[1:])
+
+
+def _put_rows(arr: NDArray[Any], idx: NDArray[np.intp], v: Any) -> None:
+    """``arr[idx] = v``: one slice copy per run of consecutive indices where the runs
+    are long (a fast path that answered all but a few configurations: indexing row by
+    row costs more than the copy itself), else by indexing."""
+    n = idx.shape[0]
+    if n >= 256:
+        brk = np.flatnonzero(idx[1:] != idx[:-1] + 1) + 1
+        if 16 * (brk.size + 1) <= n:
+            v = np.asarray(v)
+            lo = 0
+            for hi in (*brk.tolist(), n):
+                start = int(idx[lo])
+                arr[start:start + hi - lo] = v[lo:hi]
+                lo = hi
+            return
+    arr[idx] = v
 
 
 def _num(value: Any) -> float | str:
