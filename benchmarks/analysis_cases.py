@@ -516,10 +516,19 @@ def general_builder_cases(n: int, repeat: int, rng: np.random.Generator,
     np.testing.assert_allclose(lg, lc, rtol=1e-8)
     np.testing.assert_array_equal(sg, sc)
     share = _fast_share(mech.jacobians(q).analyze())
-    t_gen, t_cf = [], []
+    numba_ok = importlib.util.find_spec("numba") is not None
+    if numba_ok:             # the analysis's compiled twin (the Jacobians stay numpy)
+        with _Numba():
+            (ln, sn) = delta_general()
+        np.testing.assert_allclose(ln, lc, rtol=1e-8)
+        np.testing.assert_array_equal(sn, sc)
+    t_gen, t_cf, t_nb = [], [], []
     for _ in range(repeat):
         t_gen.append(_median(delta_general, 1) / n)
         t_cf.append(_median(lambda: delta_closed_form(theta, p), 1) / n)
+        if numba_ok:
+            with _Numba():
+                t_nb.append(_median(delta_general, 1) / n)
     us_g, us_c = 1e6 * float(np.median(t_gen)), 1e6 * float(np.median(t_cf))
     rows.append(Row(f"general builder delta vs closed form, N={n}", f"{us_g / us_c:.1f}x",
                     "≤ 3x", us_g / us_c <= 3,
@@ -528,6 +537,15 @@ def general_builder_cases(n: int, repeat: int, rng: np.random.Generator,
                     f"general (24 rates, the builder's block form, {share} on the "
                     f"passive-internal-motion fast path: J_Cp {k}x{n_p}, the rods spin) "
                     f"{us_g:.1f} µs/conf"))
+    name = f"general builder delta (numba) vs closed form, N={n}"
+    if not numba_ok:
+        rows.append(Row(name, "—", "≤ 3x", None,
+                        "not measured: numba not installed (pip install 'manipulability[fast]')"))
+    else:
+        us_n = 1e6 * float(np.median(t_nb))
+        rows.append(Row(name, f"{us_n / us_c:.1f}x", "≤ 3x", us_n / us_c <= 3,
+                        f"the same, the analysis on the compiled path (the fused kernel on "
+                        f"the square problem's blocks, default threads) {us_n:.1f} µs/conf"))
     return rows
 
 
