@@ -1338,8 +1338,8 @@ def _regular_solve(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.i
     weighted_t = not np.array_equal(upper, np.eye(m))
     # ‖D⁻¹ J_Ca L⁻ᵀ‖_F ≤ ‖D⁻¹ J_Ca‖_F ‖L⁻ᵀ‖₂ (equality without weights)
     la = float(np.linalg.norm(lower_inv_t, 2)) if weighted_a else 1.0
-    one_class = (len(blocks.classes) if blocks is not None else len(structure.classes())) == 1
-    if _compiled.enabled() and 0 < m <= GRAM_MAX_M and len(passive) and jt2.shape[0] and one_class:
+    if (_compiled.enabled() and 0 < m <= GRAM_MAX_M and len(passive) and jt2.shape[0]
+            and (len(blocks.classes) if blocks is not None else len(structure.classes())) == 1):
         if blocks is None:
             assert jc2 is not None
             blocks = ChainBlocks.from_dense(jc2, active, passive, structure)
