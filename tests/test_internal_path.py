@@ -331,14 +331,22 @@ def test_the_delta_on_the_compiled_path_agrees_with_the_dense_engine(monkeypatch
     np.testing.assert_array_equal(res.is_singular, pure.is_singular)
     for i in (0, 1, 63, 127, 128, count - 1):
         agree(res, i, mp.analyze(jc[i], jt[i], active, **kw))
+    # the same matrices given densely, numba on (the structure detected from the
+    # square problem's pattern decides whether the kernel runs)
+    dense = mp.analyze(jc, jt, active, **kw)
+    assert dense._engine.regular.all()
+    np.testing.assert_allclose(dense.velocity_ellipsoid.lengths, lengths, rtol=1e-12)
+    for i in (0, 127, count - 1):
+        agree(dense, i, mp.analyze(jc[i], jt[i], active, **kw))
 
 
 @SETTINGS
 @given(chained_wide())
 def test_block_form_of_wide_mechanisms_on_the_compiled_path(sample):
     """Random chain-structured wide mechanisms (rank-deficient chain blocks, visible
-    internal motions, rescaled rows, free rows) whose square problem is one class of
-    chains, through the fused kernel over a whole block of lanes, against the dense
+    internal motions, rescaled rows, free rows), with and without weights, with numba
+    on: where the square problem is one class of chains it goes through the fused
+    kernel (checked) over a whole block of lanes; every path against the dense
     engine."""
     pytest.importorskip("numba")
     import os
@@ -353,13 +361,35 @@ def test_block_form_of_wide_mechanisms_on_the_compiled_path(sample):
     jc[jc.shape[0] // 2:] *= 1 + 1e-3 * rng.normal(size=jc[jc.shape[0] // 2:].shape)
     jt = np.concatenate([jt] * reps)
     system, active = _block_system(jc, jt, structure)
+    # the kernel must run wherever the square problem is one class of chains
+    calls, one_class = [], []
+    real_kernel, real_square = _compiled.block_regular, _internal.square_blocks
+
+    def kernel(*a, **k):
+        calls.append(k.get("eig_cols"))
+        return real_kernel(*a, **k)
+
+    def square(*a, **k):
+        out = real_square(*a, **k)
+        one_class.append(out is not None and len(out.classes) == 1)
+        return out
+
     old = os.environ.get("MANIPULABILITY_NUMBA")
     os.environ["MANIPULABILITY_NUMBA"] = "1"
+    _compiled.block_regular, _internal.square_blocks = kernel, square
     try:
-        res = system.analyze()
-        for i in (0, 1, 2, 3, jc.shape[0] // 2, jc.shape[0] - 1):
-            agree(res, i, mp.analyze(jc[i], jt[i], active))
+        kw = {"active_weight": rng.uniform(0.5, 2.0, len(active)),
+              "task_weight": rng.uniform(0.5, 2.0, jt.shape[-2])}
+        for weights in ({}, kw):
+            calls.clear()
+            one_class.clear()
+            res = system.analyze(**weights)
+            for i in (0, 1, 2, 3, jc.shape[0] // 2, jc.shape[0] - 1):
+                agree(res, i, mp.analyze(jc[i], jt[i], active, **weights))
+            if one_class and one_class[0]:
+                assert calls and calls[0] == len(active)
     finally:
+        _compiled.block_regular, _internal.square_blocks = real_kernel, real_square
         if old is None:
             del os.environ["MANIPULABILITY_NUMBA"]
         else:

@@ -505,12 +505,12 @@ def _tail_lanes(jbl: Any, jtl: Any, j0: int, c0: int, actj: Any, lit: Any, up: A
     ok = _jacobi_block_c(gram, vv, cs, sn)
     for lane in range(nl):
         big = gram[0, 0, lane]
-        tr = 0.0
         for i in range(m):
             big = max(big, gram[i, i, lane])
-            tr += gram[i, i, lane]
-        # not converged (never seen): the Frobenius norm, an upper bound
-        jt_scale[c0 + lane] = np.sqrt(math.ldexp(max(big if ok else tr, 0.0), expo[lane]))
+        # not converged (never seen): NaN, and the caller leaves the configuration to
+        # the dense engine (an estimate would move the decisions' thresholds)
+        jt_scale[c0 + lane] = (np.sqrt(math.ldexp(max(big, 0.0), expo[lane])) if ok
+                               else np.nan)
     for i in range(m):                      # the Gram matrix of J̄_s, eigen-decomposed
         for j in range(i, m):
             for lane in range(nl):
@@ -664,6 +664,8 @@ def block_regular(blocks: Any, jt: FloatArray, lower_inv_t: FloatArray, upper: F
         # a multiplier of partial pivoting above the threshold cannot occur (|l| ≤ 1 but
         # for rounding); should it, the dense engine decides that configuration
         out[1][idx[still]] = np.inf
+    # σ_max(J_T) not found (its Jacobi sweeps did not converge): not proved here
+    out[1][~np.isfinite(out[4])] = np.inf
     return out
 
 

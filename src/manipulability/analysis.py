@@ -1830,9 +1830,10 @@ def _scatter(vals: list[tuple[NDArray[np.intp], Any]], count: int,
 
 
 def _put_rows(arr: NDArray[Any], idx: NDArray[np.intp], v: Any) -> None:
-    """``arr[idx] = v``: one slice copy per run of consecutive indices where the runs
-    are long (a fast path that answered all but a few configurations: indexing row by
-    row costs more than the copy itself), else by indexing."""
+    """``arr[idx] = v`` for non-negative indices (flat batch indices): one slice copy
+    per run of consecutive indices where the runs are long (a fast path that answered
+    all but a few configurations: indexing row by row costs more than the copy
+    itself), else by indexing."""
     n = idx.shape[0]
     if n >= 256:
         brk = np.flatnonzero(idx[1:] != idx[:-1] + 1) + 1
