@@ -55,7 +55,7 @@ def enabled() -> bool:
 def _load() -> None:
     """Import numba and compile the helpers the kernels call (once)."""
     global numba, _scale_lanes_c, _pivot_order_c, _permute_rows_c, _jacobi_block_c, _tail_lanes_c
-    global _rotate6_c, _sweep6_c, _prefetch_c
+    global _rotate6_c, _sweep6_c, _prefetch_c, _rotation_c
     if numba is not None:
         return
     import numba as nb
@@ -64,6 +64,7 @@ def _load() -> None:
 
     _pivot_order_c = nb.njit(cache=True)(_pivot_order)
     _permute_rows_c = nb.njit(cache=True)(_permute_rows)
+    _rotation_c = nb.njit(inline="always", error_model="numpy")(_rotation)
     _jacobi_block_c = nb.njit(cache=True, error_model="numpy")(_jacobi_block)
     _rotate6_c = nb.njit(inline="always", error_model="numpy", fastmath={"contract"})(_rotate6)
     _sweep6_c = nb.njit(cache=True, error_model="numpy", fastmath={"contract"})(_sweep6)
@@ -609,6 +610,7 @@ _prefetch_c: Any = _prefetch
 _permute_rows_c: Any = _permute_rows
 _jacobi_block_c: Any = None
 _rotate6_c: Any = None
+_rotation_c: Any = None
 _sweep6_c: Any = None
 _scale_lanes_c: Any = None
 _tail_lanes_c: Any = None
@@ -680,6 +682,20 @@ _MAX_SWEEPS = 30
 _OFF_TOL = 1e-18
 
 
+def _rotation(app: float, aqq: float, apq: float) -> tuple[float, float]:  # pragma: no cover
+    """The Jacobi rotation zeroing ``apq`` of the symmetric 2 × 2 block
+    ``[[app, apq], [apq, aqq]]``: its tangent ``t`` (the smaller root, so that
+    ``|t| ≤ 1``) and cosine ``c`` (entries of order one: ``h² + (2 apq)²`` neither
+    overflows nor, where it matters, underflows). One formula for every Jacobi solver
+    here (:func:`_jacobi_block`, :func:`_rotate6`)."""
+    h = aqq - app
+    two = 2.0 * apq
+    den = abs(h) + np.sqrt(h * h + two * two)
+    den = den if den > 1e-300 else 1e-300
+    t = two / den if h >= 0.0 else -two / den
+    return t, 1.0 / np.sqrt(1.0 + t * t)
+
+
 def _jacobi_block(a: Any, v: Any, c: Any, s: Any) -> bool:  # pragma: no cover - compiled
     """Cyclic Jacobi sweeps on a stack of symmetric matrices ``a`` (m, m, lanes), their
     upper triangles stored (overwritten: the eigenvalues end on the diagonal), every
@@ -705,12 +721,7 @@ def _jacobi_block(a: Any, v: Any, c: Any, s: Any) -> bool:  # pragma: no cover -
                     app = a[p, p, lane]
                     aqq = a[q, q, lane]
                     apq = a[p, q, lane]
-                    h = aqq - app
-                    two = 2.0 * apq
-                    den = abs(h) + np.sqrt(h * h + two * two)
-                    den = den if den > 1e-300 else 1e-300
-                    t = two / den if h >= 0.0 else -two / den
-                    cc = 1.0 / np.sqrt(1.0 + t * t)
+                    t, cc = _rotation_c(app, aqq, apq)
                     c[lane] = cc
                     s[lane] = t * cc
                     a[p, p, lane] = app - t * apq
@@ -766,12 +777,7 @@ def _rotate6(w: Any, lane: int, p: int, q: int) -> None:  # pragma: no cover - c
     app = w[kpp]
     aqq = w[kqq]
     apq = w[kpq]
-    h = aqq - app
-    two = 2.0 * apq
-    den = abs(h) + np.sqrt(h * h + two * two)
-    den = den if den > 1e-300 else 1e-300
-    t = two / den if h >= 0.0 else -two / den
-    c = 1.0 / np.sqrt(1.0 + t * t)
+    t, c = _rotation_c(app, aqq, apq)
     s = t * c
     w[kpp] = app - t * apq
     w[kqq] = aqq + t * apq
