@@ -93,6 +93,18 @@ def naive_loop(jc: np.ndarray, jt: np.ndarray, active: np.ndarray) -> list[np.nd
     return out
 
 
+def naive_loop_from_poses(plat: GoughStewart, pos: np.ndarray, rot: np.ndarray
+                          ) -> list[np.ndarray]:
+    """The naive loop as the issue measured it: per pose, ``J_C`` and ``J_T`` built
+    (the builder called on one pose), then :func:`naive_loop`'s steps."""
+    out = []
+    for p, r in zip(pos, rot, strict=True):
+        s = plat.constrained_jacobians(p, r)
+        out.extend(naive_loop(np.asarray(s.J_C)[None], np.asarray(s.J_T)[None],
+                              s.active_indices))
+    return out
+
+
 def classical_closed_form(plat: GoughStewart, pos: np.ndarray, rot: np.ndarray) -> np.ndarray:
     """The classical vectorised 6×6 path: J_inv, its inverse, 3×3 eigenvalues."""
     jinv = plat.inverse_jacobian(pos, rot)
@@ -149,7 +161,7 @@ def gough_stewart_cases(n: int, repeat: int, rng: np.random.Generator, quick: bo
     np.testing.assert_allclose(np.sort(classical_closed_form(plat, pos[:5], rot[:5]), axis=-1),
                                np.sort(res.velocity_ellipsoid.lengths[:5], axis=-1), rtol=1e-9)
     t: dict[str, list[float]] = {"analysis": [], "dense_structured": [], "dense": [],
-                                 "full": [], "closed": [], "naive": []}
+                                 "full": [], "closed": [], "naive": [], "naive_poses": []}
     for _ in range(repeat):      # interleaved
         t["analysis"].append(_median(analysis, 1) / n)
         t["dense_structured"].append(_median(dense_structured, 1) / n)
@@ -157,6 +169,8 @@ def gough_stewart_cases(n: int, repeat: int, rng: np.random.Generator, quick: bo
         t["full"].append(_median(full_path, 1) / n)
         t["closed"].append(_median(lambda: classical_closed_form(plat, pos, rot), 1) / n)
         t["naive"].append(_median(lambda: naive_loop(jc[:n_loop], jt[:n_loop], active), 1) / n_loop)
+        t["naive_poses"].append(_median(lambda: naive_loop_from_poses(plat, pos[:n_loop],
+                                                                      rot[:n_loop]), 1) / n_loop)
     us = {k: 1e6 * float(np.median(v)) for k, v in t.items()}
     fast = float(np.mean(res._engine.regular))
     return [
@@ -165,7 +179,10 @@ def gough_stewart_cases(n: int, repeat: int, rng: np.random.Generator, quick: bo
             f"dense J_C given: {us['dense_structured']:.1f} µs structured, "
             f"{us['dense']:.1f} µs without structure"),
         Row("GS-42 analysis vs naive paper loop", f"{us['naive'] / us['analysis']:.0f}x",
-            "≥ 130x", us["naive"] / us["analysis"] >= 130, f"naive {us['naive']:.0f} µs/pose"),
+            "≥ 130x", us["naive"] / us["analysis"] >= 130,
+            f"naive {us['naive']:.0f} µs/pose on the same J_C; {us['naive_poses']:.0f} µs "
+            f"building J_C per pose as well (the builder on one pose), "
+            f"{us['naive_poses'] / us['full']:.0f}x the full path"),
         Row("GS-42 analysis vs classical 6x6 closed form", f"{us['analysis'] / us['closed']:.1f}x slower",
             "≤ 1.3x", us["analysis"] / us["closed"] <= 1.3, f"closed form {us['closed']:.2f} µs/pose"),
         _compiled_row(system, jc, jt, active, n, repeat),

@@ -15,8 +15,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import manipulability as mp
+from manipulability import _blockelim, models
 from manipulability import analysis as _an
-from manipulability import models
 from manipulability.structure import ChainStructure, detect_chains, pattern_of
 from manipulability.system import System
 from test_core import SETTINGS, check_decisions, mechanisms, shape_matrix, singular_or_general_mechanisms
@@ -290,7 +290,7 @@ def test_compiled_block_kernel_agrees_with_the_numpy_block_path(n):
     norms and, where both are finite, the bound (computed with other pivot orders, it
     bounds the same quantity)."""
     pytest.importorskip("numba")
-    from manipulability import _blockelim, _compiled
+    from manipulability import _compiled
     from manipulability.blocks import ChainBlocks
 
     system, _ = _paper_batch(6, n)
@@ -318,6 +318,43 @@ def test_compiled_block_kernel_agrees_with_the_numpy_block_path(n):
     np.testing.assert_allclose(out[4], np.linalg.norm(jt, ord=2, axis=(-2, -1)), rtol=1e-12)
     gram = out[0] @ np.swapaxes(out[0], -1, -2)
     np.testing.assert_allclose(out[5][ok], np.linalg.eigvalsh(gram[ok])[:, ::-1], rtol=1e-10)
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_a_jbar_that_is_not_finite_is_never_proved(monkeypatch, compiled):
+    """``_regular_solve``'s bound is ``inf`` wherever ``J̄_T`` is not finite, on every
+    path: the fast path proves nothing there. A NaN planted in one structural nonzero
+    of one pose's block (past the validation, which refuses it in user input) reaches
+    ``J̄_T`` while the factors' norms stay finite."""
+    import dataclasses
+
+    from manipulability.mechanisms.stewart import GoughStewart
+    from manipulability.spatial import rotation_about
+
+    if compiled:
+        _compiled_on(monkeypatch)
+    else:
+        monkeypatch.setenv("MANIPULABILITY_NUMBA", "0")
+    rng = np.random.default_rng(3)
+    n = 136                   # a whole block of SIMD lanes and a remainder
+    pos = GoughStewart.paper_iv_c_home_position(1.0) + rng.uniform(-0.1, 0.1, size=(n, 3))
+    rot = rotation_about(rng.normal(size=(n, 3)), rng.uniform(-0.2, 0.2, size=n))
+    system = GoughStewart.paper_iv_c().constrained_jacobians(pos, rot)
+    blocks = system.blocks
+    (cls,) = blocks.classes
+    assert _blockelim._pattern(cls)[6, 12]
+    values = np.array(cls.values)
+    values[6, 12, 2, 3] = np.nan             # pose 3, chain 2: a reduced row's active entry
+    planted = dataclasses.replace(blocks, classes=(dataclasses.replace(cls, values=values),))
+    jt = np.asarray(system.J_T)
+    for b in (blocks, planted):
+        jbar, bound = _an._regular_solve(None, jt, system.active_indices,
+                                         system.passive_indices, np.eye(6), np.eye(3),
+                                         blocks.structure, b)[:2]
+        bad = ~np.all(np.isfinite(jbar), axis=(-2, -1))
+        assert np.all(np.isinf(bound[bad]))
+        assert np.all(np.isfinite(bound[~bad]))
+        assert list(np.flatnonzero(bad)) == ([] if b is blocks else [3])
 
 
 def _compiled_on(monkeypatch):

@@ -404,6 +404,14 @@ def _lanes_kernel(vals: Any, free: Any, act: Any, colj: Any, shj: Any, actj: Any
             sq_a[c] = sa[lane]
         _tail_lanes_c(jbl, jtl, c0, c0, actj, lit, up, weighted_a, weighted_t, n_e, jbar,
                       jt_scale, w_out, v_out)
+        for lane in range(nl):                 # J̄_T not finite (overflow): not proved
+            c = c0 + lane
+            x = 0.0
+            for qq in range(m):
+                for j in range(n_a):
+                    x += jbar[c, qq, j] * 0.0
+            if x != 0.0:                       # NaN: some entry was not finite
+                bound[c] = np.inf
 
 
 def _scale_lanes(a: Any, expo: Any) -> None:  # pragma: no cover - compiled

@@ -1286,7 +1286,7 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
     if k == n_p and count:
         jbar, inv_bound, jc_fro, jt_scale, eig = _regular_solve(
             jc2, jt2, active, passive, lower_inv_t, upper, structure, blocks)
-        fast, d_c, d_p = _proved_regular(jbar, inv_bound, jc_fro, k, rtol)
+        fast, d_c, d_p = _proved_regular(inv_bound, jc_fro, k, rtol)
         idx = np.flatnonzero(fast)
         if idx.size:
             sub = _take_decision
@@ -1322,7 +1322,7 @@ def _regular_solve(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.i
                               tuple[FloatArray, FloatArray] | None]:
     """``(J̄_T, bound of ‖J̃_Cp⁻¹‖₂, ‖J̃_C‖_F, σ_max(J_T), eig)`` of a flat batch with a
     square ``J_Cp``, scaled (``R J̄_T L⁻ᵀ``; the bound ``inf`` or NaN where the
-    elimination broke down): chain by chain on the block form where a structure is
+    elimination broke down or ``J̄_T`` is not finite): chain by chain on the block form where a structure is
     given (:mod:`manipulability._blockelim`, or its compiled twin
     :func:`manipulability._compiled.block_regular` for one class of chains and
     ``m ≤`` :data:`GRAM_MAX_M`), else :func:`_dense_regular`. ``eig``: where the
@@ -1333,7 +1333,9 @@ def _regular_solve(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.i
     m = jt2.shape[-2]
     if structure is None:
         assert jc2 is not None
-        return (*_dense_regular(jc2, jt2, active, passive, lower_inv_t, upper), None)
+        jbar, inv_bound, jc_fro, jt_scale = _dense_regular(jc2, jt2, active, passive,
+                                                           lower_inv_t, upper)
+        return jbar, _unproved_where_infinite(jbar, inv_bound), jc_fro, jt_scale, None
     weighted_a = not np.array_equal(lower_inv_t, np.eye(n_a))
     weighted_t = not np.array_equal(upper, np.eye(m))
     # ‖D⁻¹ J_Ca L⁻ᵀ‖_F ≤ ‖D⁻¹ J_Ca‖_F ‖L⁻ᵀ‖₂ (equality without weights)
@@ -1360,7 +1362,15 @@ def _regular_solve(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.i
     if not unweighted:      # (configurations it could not eliminate: not finite)
         with np.errstate(invalid="ignore", over="ignore"):
             jbar = upper @ jbar @ lower_inv_t
-    return jbar, inv_bound, np.sqrt(sq_p + sq_a * la * la), jt_scale, None
+    return (jbar, _unproved_where_infinite(jbar, inv_bound), np.sqrt(sq_p + sq_a * la * la),
+            jt_scale, None)
+
+
+def _unproved_where_infinite(jbar: FloatArray, bound: FloatArray) -> FloatArray:
+    """``bound``, ``inf`` where ``J̄_T`` (count, m, n_a) has an entry that is not finite
+    (an overflow): such a configuration is not proved (the compiled twin marks them
+    in its kernel)."""
+    return np.where(np.all(np.isfinite(jbar), axis=(-2, -1)), bound, np.inf)
 
 
 def _task_scale(jt2: FloatArray, active: NDArray[np.intp], passive: NDArray[np.intp],
@@ -1485,7 +1495,7 @@ def _internal_parts(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.
         structured = structure is not None
         jbar2, inv_bound, jc_fro, jt_scale, eig = _regular_solve(
             jc_t, jt_t, act2, pas2, lit, upper, structure, sq_blocks, eig_cols=n_a)
-        ok, d_c, d_p = _proved_regular(jbar2, inv_bound, jc_fro, k, rtol)
+        ok, d_c, d_p = _proved_regular(inv_bound, jc_fro, k, rtol)
         m_hat = jbar2[..., n_a:]
         u = _internal.invisible_bound(m_hat, jt_scale, inv_bound, k)
         with np.errstate(invalid="ignore", over="ignore"):
@@ -1567,15 +1577,16 @@ def _left_svd(g: FloatArray) -> tuple[FloatArray, FloatArray]:
     return s, u
 
 
-def _proved_regular(jbar: FloatArray, inv_fro: FloatArray, jc_fro: FloatArray, k: int,
-                    rtol: float) -> tuple[NDArray[np.bool_], RankDecision, RankDecision]:
+def _proved_regular(inv_fro: FloatArray, jc_fro: FloatArray, k: int, rtol: float
+                    ) -> tuple[NDArray[np.bool_], RankDecision, RankDecision]:
     """Which configurations a fast path proved regular, and the proved decisions:
     ``σ_min(J_Cp) ≥ 1/‖J_Cp⁻¹‖_F`` against ``σ_max(J_C) ≤ ‖J_C‖_F``, clear of the
-    threshold by :data:`FAST_PATH_MARGIN`."""
+    threshold by :data:`FAST_PATH_MARGIN` (``inv_fro``: the bound of :func:`_regular_solve`,
+    ``inf`` where ``J̄_T`` is not finite)."""
     with np.errstate(divide="ignore", invalid="ignore"):
         lower = 1.0 / inv_fro
-        fast = (np.isfinite(inv_fro) & np.all(np.isfinite(jbar), axis=(-2, -1))
-                & (lower > FAST_PATH_MARGIN * rtol * jc_fro) & (lower > 0))
+        fast = (np.isfinite(inv_fro) & (lower > FAST_PATH_MARGIN * rtol * jc_fro)
+                & (lower > 0))
     d_c = _certified_full_rank(_D_NAMES["d_c"], k, lower, jc_fro, rtol)
     # the same proved values (read-only arrays, shared)
     return fast, d_c, dataclasses.replace(d_c, name=_D_NAMES["d_p"])
