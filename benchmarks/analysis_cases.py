@@ -95,7 +95,7 @@ def naive_loop(jc: np.ndarray, jt: np.ndarray, active: np.ndarray) -> list[np.nd
 
 def naive_loop_from_poses(plat: GoughStewart, pos: np.ndarray, rot: np.ndarray
                           ) -> list[np.ndarray]:
-    """The naive loop as the issue measured it: per pose, ``J_C`` and ``J_T`` built
+    """The naive loop as the speed targets were first measured: per pose, ``J_C`` and ``J_T`` built
     (the builder called on one pose), then :func:`naive_loop`'s steps."""
     out = []
     for p, r in zip(pos, rot, strict=True):
