@@ -26,8 +26,13 @@ COUNTS = ("n_unstable", "n_degenerate", "n_passive_internal", "n_infeasible_acti
           "is_under_constrained")
 
 
-def agree(res: mp.Analysis, i: int, one: mp.Analysis) -> None:
-    """Configuration ``i`` of a batched analysis equals the dense engine's analysis."""
+def agree(res: mp.Analysis, i: int, one: mp.Analysis, *, any_units: bool = False) -> None:
+    """Configuration ``i`` of a batched analysis equals the dense engine's analysis.
+
+    ``any_units``: for a task in extreme units, the ellipsoid's shape is that of the
+    lengths over the largest (their squares would overflow or underflow), ``J̄_T`` is
+    compared relative to its own size, and so are the task-side decisions' values (the
+    absolute floors of :func:`check_decisions` say nothing at 1e-250)."""
     flat = int(np.prod(res.batch_shape))
     for name in COUNTS:
         assert np.asarray(getattr(res, name)).reshape(flat)[i] == getattr(one, name), name
@@ -37,15 +42,29 @@ def agree(res: mp.Analysis, i: int, one: mp.Analysis) -> None:
     np.testing.assert_array_equal(np.isinf(eb), np.isinf(e1))
     np.testing.assert_array_equal(eb == 0.0, e1 == 0.0)
     fin = np.isfinite(e1) & (e1 > 0)
+    e_max = e1[fin].max(initial=0)
     # 1e-9 relative, or the round-off level of any SVD of the generator (ε σ_max)
-    np.testing.assert_allclose(eb[fin], e1[fin], rtol=1e-9, atol=1e-13 * e1[fin].max(initial=0))
+    np.testing.assert_allclose(eb[fin], e1[fin], rtol=1e-9, atol=1e-13 * e_max)
     axes = res.velocity_ellipsoid.axes.reshape(flat, *one.velocity_ellipsoid.axes.shape)[i]
-    sub = mp.Ellipsoid(axes, eb)
-    big = 1 + np.abs(shape_matrix(one.velocity_ellipsoid)).max()
-    np.testing.assert_allclose(shape_matrix(sub), shape_matrix(one.velocity_ellipsoid),
-                               rtol=1e-8, atol=1e-10 * big)
+    unit = (e_max or 1.0) if any_units else 1.0
+    sub = mp.Ellipsoid(axes, eb / unit)
+    ref = mp.Ellipsoid(one.velocity_ellipsoid.axes, e1 / unit)
+    big = 1 + np.abs(shape_matrix(ref)).max()
+    np.testing.assert_allclose(shape_matrix(sub), shape_matrix(ref), rtol=1e-8,
+                               atol=1e-10 * big)
     jb = res.jbar.reshape(flat, *one.jbar.shape)[i]
-    np.testing.assert_allclose(jb, one.jbar, rtol=1e-7, atol=1e-9 * (1 + np.abs(one.jbar).max()))
+    floor = np.abs(one.jbar).max() + (0.0 if any_units else 1.0)
+    np.testing.assert_allclose(jb, one.jbar, rtol=1e-7, atol=1e-9 * floor)
+    if not any_units:
+        return
+    for key in ("unstable", "manipulability"):
+        dec, d1 = res.decisions[key], one.decisions[key]
+        np.testing.assert_allclose(dec.scale.reshape(-1)[i], d1.scale, rtol=1e-9, err_msg=key)
+    d1 = one.decisions["manipulability"]
+    sv = res.decisions["manipulability"].singular_values.reshape(
+        -1, d1.singular_values.shape[-1])[i]
+    np.testing.assert_allclose(sv, d1.singular_values, rtol=1e-9,
+                               atol=1e-13 * d1.singular_values.max(), err_msg="manipulability")
 
 
 def check_batch(jc, jt, active, **kw):
@@ -320,14 +339,9 @@ def test_compiled_block_kernel_agrees_with_the_numpy_block_path(n):
     np.testing.assert_allclose(out[5][ok], np.linalg.eigvalsh(gram[ok])[:, ::-1], rtol=1e-10)
 
 
-@pytest.mark.parametrize("compiled", [False, True])
-def test_a_jbar_that_is_not_finite_is_never_proved(monkeypatch, compiled):
-    """``_regular_solve``'s bound is ``inf`` wherever ``J̄_T`` is not finite, on every
-    path: the fast path proves nothing there. A NaN planted in one structural nonzero
-    of one pose's block (past the validation, which refuses it in user input) reaches
-    ``J̄_T`` while the factors' norms stay finite."""
-    import dataclasses
-
+def _platform_batch(monkeypatch, compiled: bool, seed: int):
+    """The paper's platform at 136 random poses (a whole block of SIMD lanes and a
+    remainder), on the compiled path or the pure one: ``(rng, System)``."""
     from manipulability.mechanisms.stewart import GoughStewart
     from manipulability.spatial import rotation_about
 
@@ -335,11 +349,23 @@ def test_a_jbar_that_is_not_finite_is_never_proved(monkeypatch, compiled):
         _compiled_on(monkeypatch)
     else:
         monkeypatch.setenv("MANIPULABILITY_NUMBA", "0")
-    rng = np.random.default_rng(3)
-    n = 136                   # a whole block of SIMD lanes and a remainder
+    rng = np.random.default_rng(seed)
+    n = 136
     pos = GoughStewart.paper_iv_c_home_position(1.0) + rng.uniform(-0.1, 0.1, size=(n, 3))
     rot = rotation_about(rng.normal(size=(n, 3)), rng.uniform(-0.2, 0.2, size=n))
-    system = GoughStewart.paper_iv_c().constrained_jacobians(pos, rot)
+    return rng, GoughStewart.paper_iv_c().constrained_jacobians(pos, rot)
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_a_jbar_that_is_not_finite_is_never_proved(monkeypatch, compiled):
+    """``_regular_solve``'s bound is ``inf`` wherever ``J̄_T`` is not finite, on every
+    path: the fast path proves nothing there. A NaN planted in one structural nonzero
+    of one pose's block (past the validation, which refuses it in user input) reaches
+    ``J̄_T`` while the factors' norms stay finite; one in another pose's ``J_T`` reaches
+    only ``J̄_T``."""
+    import dataclasses
+
+    _, system = _platform_batch(monkeypatch, compiled, 3)
     blocks = system.blocks
     (cls,) = blocks.classes
     assert _blockelim._pattern(cls)[6, 12]
@@ -347,14 +373,53 @@ def test_a_jbar_that_is_not_finite_is_never_proved(monkeypatch, compiled):
     values[6, 12, 2, 3] = np.nan             # pose 3, chain 2: a reduced row's active entry
     planted = dataclasses.replace(blocks, classes=(dataclasses.replace(cls, values=values),))
     jt = np.asarray(system.J_T)
-    for b in (blocks, planted):
-        jbar, bound = _an._regular_solve(None, jt, system.active_indices,
+    jt_nan = np.array(jt)
+    jt_nan[7, 0, 10] = np.nan                # and one in pose 7's J_T: its factors are fine
+    for b, t, expected in ((blocks, jt, []), (planted, jt_nan, [3, 7])):
+        jbar, bound = _an._regular_solve(None, t, system.active_indices,
                                          system.passive_indices, np.eye(6), np.eye(3),
                                          blocks.structure, b)[:2]
         bad = ~np.all(np.isfinite(jbar), axis=(-2, -1))
         assert np.all(np.isinf(bound[bad]))
         assert np.all(np.isfinite(bound[~bad]))
-        assert list(np.flatnonzero(bad)) == ([] if b is blocks else [3])
+        assert list(np.flatnonzero(bad)) == expected
+
+
+@pytest.mark.parametrize("scale", [1e-250, 1e-160, 1e170, 1e250])
+@pytest.mark.parametrize("compiled", [False, True])
+def test_a_task_in_extreme_units_on_every_fast_path(monkeypatch, compiled, scale):
+    """``J_T`` in units where its Gram matrix would overflow (entries beyond 1e154) or
+    lose digits to subnormals (below 1e-154): every fast path takes the SVD there
+    (``linalg.GRAM_RANGE``) — no exception, and the dense engine's answer to 1e-9.
+    Before, the Gough–Stewart batch raised ``LinAlgError`` at 1e170 and its lengths
+    were off by 3e-4 at 1e-160. The Gough–Stewart platform (chains, and without the
+    structure), a serial arm (``k = 0``) and the Delta (passive internal motions)."""
+    rng, system = _platform_batch(monkeypatch, compiled, 11)
+    jc, jt = np.asarray(system.J_C), np.asarray(system.J_T) * scale
+    active = system.active_indices
+    for structure in (system.chains, None):
+        res = mp.analyze(jc, jt, active, structure=structure,
+                         task_weight=[1.0, 2.0, 0.5] if structure is None else None)
+        for i in (0, 1, 127, 128, 135):
+            one = mp.analyze(jc[i], jt[i], active,
+                             task_weight=[1.0, 2.0, 0.5] if structure is None else None)
+            agree(res, i, one, any_units=True)
+    arm = rng.normal(size=(20, 6, 7)) * scale          # serial: no constraints
+    res = mp.analyze(np.zeros((20, 0, 7)), arm, np.arange(7))
+    assert res._engine.regular.all()
+    for i in (0, 7, 19):
+        agree(res, i, mp.analyze(np.zeros((0, 7)), arm[i], np.arange(7)), any_units=True)
+    delta = models.get("delta")            # assembled near its configuration
+    mech, q0 = delta.mechanism, np.asarray(delta.q)
+    act = mech.active_mask
+    asm = mech.assemble(q0, active_values=q0[act] + 0.02 * rng.standard_normal((6, act.sum())))
+    assert np.all(asm.converged)
+    dsys = mech.jacobians(np.asarray(asm.q))
+    djc, djt = np.asarray(dsys.J_C), np.asarray(dsys.J_T) * scale
+    res = mp.analyze(djc, djt, dsys.active_indices)
+    assert res.n_passive_internal.min() == 6
+    for i in range(6):
+        agree(res, i, mp.analyze(djc[i], djt[i], dsys.active_indices), any_units=True)
 
 
 def _compiled_on(monkeypatch):

@@ -30,6 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _blockelim
+from .linalg import sigma_usable
 
 #: numba, imported on first use of a kernel (importing it costs about 0.3 s, which
 #: every ``import manipulability`` would otherwise pay)
@@ -674,8 +675,9 @@ def block_regular(blocks: Any, jt: FloatArray, lower_inv_t: FloatArray, upper: F
         # a multiplier of partial pivoting above the threshold cannot occur (|l| ≤ 1 but
         # for rounding); should it, the dense engine decides that configuration
         out[1][idx[still]] = np.inf
-    # σ_max(J_T) not found (its Jacobi sweeps did not converge): not proved here
-    out[1][~np.isfinite(out[4])] = np.inf
+    # σ_max(J_T) not found (its Jacobi sweeps did not converge), or its Gram matrix
+    # beyond its range (a task in extreme units): not proved here
+    out[1][~sigma_usable(out[4])] = np.inf
     return out
 
 

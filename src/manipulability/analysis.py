@@ -63,9 +63,12 @@ from .linalg import (
     RankDecision,
     column_mask,
     decide_rank,
+    finite_grams,
     gram_eigh_batch_last,
+    gram_usable,
     masked_pinv,
     orth,
+    sigma_usable,
     svd,
 )
 from .structure import MIN_ROWS as MIN_CHAIN_ROWS
@@ -1538,6 +1541,9 @@ def _serial_engine(jt: FloatArray, active: NDArray[np.intp], lower_inv_t: FloatA
     if 0 < m <= GRAM_MAX_M:
         eig = _gram_eigh(jta)
         jt_scale = np.sqrt(np.maximum(eig[0][:, 0], 0.0))
+        far = np.flatnonzero(~gram_usable(eig[0][:, 0]))
+        if far.size:        # units beyond the Gram matrix's range: the SVD of J_T
+            jt_scale[far] = _spectral(jta[far])
     else:
         jt_scale = _spectral(jta)
     d_c = decide_rank(_D_NAMES["d_c"], np.zeros((count, 0)), rtol)
@@ -1550,14 +1556,24 @@ def _gram_eigh(g: FloatArray) -> tuple[FloatArray, FloatArray]:
     the Gram matrices ``g gᵀ`` of a stack ``g`` (count, m, n), ``m ≤`` :data:`GRAM_MAX_M`:
     one batched LAPACK ``syevd`` (numpy), or the compiled Jacobi kernel
     (:func:`manipulability._compiled.gram_eigh`) where the compiled path is enabled.
-    Both are backward stable: eigenvalue errors of order ``ε ‖g‖²``."""
+    Both are backward stable: eigenvalue errors of order ``ε ‖g‖²``. Where the Gram
+    matrix is not finite the eigenvalues are NaN; callers take the SVD of ``g`` wherever
+    :func:`~manipulability.linalg.gram_usable` fails."""
     if _compiled.enabled():
         return _compiled.gram_eigh(g)
     if g.shape[-2] <= JACOBI_MAX_M:
         w, v = gram_eigh_batch_last(g.transpose(1, 2, 0))
         assert v is not None
         return w.T, v.transpose(2, 0, 1)
-    w, v = np.linalg.eigh(g @ _t(g))
+    with np.errstate(over="ignore", invalid="ignore"):
+        gram = g @ _t(g)
+    fin = finite_grams(gram)
+    if fin.all():
+        w, v = np.linalg.eigh(gram)
+    else:                   # entries beyond 1e154: NaN (callers test gram_usable)
+        w = np.full(gram.shape[:-1], np.nan)
+        v = np.full(gram.shape, np.nan)
+        w[fin], v[fin] = np.linalg.eigh(gram[fin])
     return np.ascontiguousarray(w[..., ::-1]), np.ascontiguousarray(v[..., ::-1])
 
 
@@ -1568,7 +1584,8 @@ def _left_svd(g: FloatArray) -> tuple[FloatArray, FloatArray]:
     enabled (LAPACK again for any matrix it did not converge on)."""
     if _compiled.enabled():
         s, u = _compiled.left_svd(g)
-        redo = np.flatnonzero(~np.isfinite(s[:, 0]))
+        # (its row products are Gram entries: outside their range, LAPACK's scaled SVD)
+        redo = np.flatnonzero(~sigma_usable(s[:, 0]))
         if redo.size:
             u2, s2, _ = np.linalg.svd(g[redo], full_matrices=False)
             s[redo], u[redo] = s2, u2
@@ -1623,7 +1640,8 @@ def _certified_full_rank(name: str, size: int, lower: FloatArray, scale: FloatAr
 
 def _spectral_pair(a: FloatArray, b: FloatArray) -> FloatArray:
     """``σ_max([a | b])`` for a stack (the Gram matrix's largest eigenvalue for
-    ``m ≤ 6``: relative accuracy ``m ε``)."""
+    ``m ≤ 6``: relative accuracy ``m ε``; the SVD where that eigenvalue is outside
+    :data:`~manipulability.linalg.GRAM_RANGE`)."""
     m = a.shape[-2]
     if m == 0:
         return np.zeros(a.shape[:-2])
@@ -1631,10 +1649,20 @@ def _spectral_pair(a: FloatArray, b: FloatArray) -> FloatArray:
         return _spectral(np.concatenate([a, b], axis=-1))
     if m <= JACOBI_MAX_M and not _compiled.enabled():
         ab = a if b.shape[-1] == 0 else np.concatenate([a, b], axis=-1)
-        return np.sqrt(np.maximum(gram_eigh_batch_last(ab.transpose(1, 2, 0),
-                                                       vectors=False)[0][0], 0.0))
-    gram = a @ _t(a) + b @ _t(b)
-    return np.sqrt(np.maximum(np.linalg.eigvalsh(gram)[..., -1], 0.0))
+        lam = gram_eigh_batch_last(ab.transpose(1, 2, 0), vectors=False)[0][0]
+    else:
+        with np.errstate(over="ignore", invalid="ignore"):
+            gram = a @ _t(a) + b @ _t(b)
+        fin = finite_grams(gram)
+        lam = np.full(gram.shape[:-2], np.nan)
+        lam[fin] = np.linalg.eigvalsh(gram[fin])[..., -1]
+    out = np.sqrt(np.maximum(lam, 0.0))
+    far = np.flatnonzero(~gram_usable(lam))
+    if far.size:            # units beyond the Gram matrix's range: the SVD itself
+        ab_far = np.concatenate([a[far], b[far]], axis=-1)
+        fin = np.all(np.isfinite(ab_far), axis=(-2, -1))    # (NaN stays NaN)
+        out[far[fin]] = _spectral(ab_far[fin])
+    return out
 
 
 def _safe_inv(a: FloatArray) -> FloatArray:
@@ -1734,6 +1762,7 @@ def _regular_motion(g: FloatArray, d_u: RankDecision, rtol: float, jt_scale: Flo
         scale = scale_of(s)
         ok = ((s[..., -1] * GRAM_MAX_COND > s[..., 0])
               & (s[..., -1] > FAST_PATH_MARGIN * rtol * scale) & np.isfinite(s[..., 0]))
+    ok &= gram_usable(w[..., 0])        # units beyond the Gram matrix's range: the SVD
     axes = np.ascontiguousarray(v)
     bad = np.flatnonzero(~ok)
     if bad.size:

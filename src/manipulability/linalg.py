@@ -249,6 +249,34 @@ def orth(a: FloatArray, *, rtol: float = DEFAULT_RTOL, scale: float | None = Non
     return np.ascontiguousarray(u[:, : int(dec.rank)])
 
 
+#: where a Gram matrix ``g gᵀ`` may stand in for ``g``: its largest eigenvalue
+#: (``σ_max(g)²``) in this range keeps every entry of the Gram matrix, and every
+#: eigenvalue a fast path uses (``σ_min ≥ σ_max /`` ``GRAM_MAX_COND``), a normal number —
+#: no overflow, no digits lost to subnormals. A task in extreme units (entries beyond
+#: about ``1e135`` or below ``1e-135``) takes the SVD of ``g`` itself, which LAPACK scales.
+GRAM_RANGE = (2.0 ** -900, 2.0 ** 900)
+
+
+def gram_usable(w_max: FloatArray) -> NDArray[np.bool_]:
+    """Which largest Gram eigenvalues ``w_max`` (``σ_max²``) lie in :data:`GRAM_RANGE`
+    (NaN: not)."""
+    with np.errstate(invalid="ignore"):
+        return (w_max >= GRAM_RANGE[0]) & (w_max <= GRAM_RANGE[1])
+
+
+def sigma_usable(s_max: FloatArray) -> NDArray[np.bool_]:
+    """:func:`gram_usable` of ``s_max²``, for singular values (no overflow in the test)."""
+    with np.errstate(invalid="ignore"):
+        return (s_max >= np.sqrt(GRAM_RANGE[0])) & (s_max <= np.sqrt(GRAM_RANGE[1]))
+
+
+def finite_grams(gram: FloatArray) -> NDArray[np.bool_]:
+    """Which Gram matrices of a stack (…, m, m) are finite: their diagonals are, since
+    every entry is bounded by its row's and column's diagonal entries."""
+    with np.errstate(invalid="ignore"):
+        return np.isfinite(np.einsum("...ii->...", gram))
+
+
 #: configurations per block of :func:`gram_eigh_batch_last`: the block's matrices stay
 #: in the cache through all the sweeps
 _EIG_BLOCK = 4096
@@ -293,7 +321,9 @@ def gram_eigh_batch_last(g: FloatArray, *, vectors: bool = True
     errors of a few units in the last place of the largest; eigenvectors orthonormal
     to a few ε). The rotations are those of the compiled kernel
     (:func:`manipulability._compiled.gram_eigh`). Any matrix that has not converged
-    after :data:`_EIG_SWEEPS` sweeps, or is not finite, is decomposed by LAPACK.
+    after :data:`_EIG_SWEEPS` sweeps is decomposed by LAPACK; a Gram matrix that is not
+    finite (entries of ``g`` beyond about ``1e154``) gets NaN, which callers test with
+    :func:`gram_usable`.
     """
     m, _, count = g.shape
     w = np.empty((m, count))
@@ -322,7 +352,13 @@ def gram_eigh_batch_last(g: FloatArray, *, vectors: bool = True
             v[:, :, sl] = vb
         bad = np.flatnonzero(~ok)
         if bad.size:                # LAPACK for the matrices Jacobi did not finish
-            gram = np.einsum("ikc,jkc->cij", gb[..., bad], gb[..., bad])
+            with np.errstate(over="ignore", invalid="ignore"):
+                gram = np.einsum("ikc,jkc->cij", gb[..., bad], gb[..., bad])
+            fin = finite_grams(gram)
+            w[:, s0 + bad[~fin]] = np.nan
+            if v is not None:
+                v[:, :, s0 + bad[~fin]] = np.nan
+            bad, gram = bad[fin], gram[fin]
             if v is not None:
                 wl, vl = np.linalg.eigh(gram)
                 v[:, :, s0 + bad] = vl[..., ::-1].transpose(1, 2, 0)
