@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import manipulability as mp
-from manipulability import Ellipsoid
+from manipulability import Ellipsoid, models
 
 
 def rotated(lengths, seed=0):
@@ -130,3 +130,25 @@ def test_from_generators_records_its_rank_decisions() -> None:
     axes, lengths = np.eye(2), np.array([2.0, 1.0])
     e2 = Ellipsoid(axes, lengths)
     assert e2.decisions == () and axes.flags.writeable and not e2.axes.flags.writeable
+
+
+@pytest.mark.parametrize("scale", [1e-20, 1e-100, 1e-250, 1e100, 1e250])
+def test_infinite_axes_leave_a_bounded_part_in_any_units_its_own_lengths(scale) -> None:
+    """The marker that separates the infinite directions in one SVD is relative to the
+    bounded generator: in small units an absolute one swamped it (lengths of
+    ``G · 1e-20`` came out 2.4× off, and the 3-RPR at its Fig. 7 singularity with its
+    task in units of 1e-100 gave 0.4714 for 0.5774)."""
+    rng = np.random.default_rng(0)
+    g, h = rng.standard_normal((3, 4)), rng.standard_normal((3, 1))
+    ref = Ellipsoid.from_generators(g, h)
+    out = Ellipsoid.from_generators(g * scale, h)
+    np.testing.assert_array_equal(np.isinf(out.lengths), np.isinf(ref.lengths))
+    fin = np.isfinite(ref.lengths)
+    np.testing.assert_allclose(out.lengths[fin] / scale, ref.lengths[fin], rtol=1e-12)
+    s = models.get("3rpr-fig7")
+    ref = mp.analyze(s.J_C, s.J_T, s.active_indices)
+    out = mp.analyze(s.J_C, s.J_T * scale, s.active_indices)
+    assert out.n_unstable == ref.n_unstable == 1
+    fin = np.isfinite(ref.velocity_ellipsoid.lengths)
+    np.testing.assert_allclose(out.velocity_ellipsoid.lengths[fin] / scale,
+                               ref.velocity_ellipsoid.lengths[fin], rtol=1e-12)

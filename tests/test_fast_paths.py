@@ -657,3 +657,39 @@ def test_a_large_batch_with_a_few_singular_poses_agrees_with_the_dense_engine():
     assert not res._engine.regular[bad].any() and res._engine.regular.sum() == n - len(bad)
     for i in (0, 16, 17, 18, 19, 249, 250, 251, n - 1):
         agree(res, i, mp.analyze(jc[i], jt[i], active))
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e-160, 1e-250])
+@pytest.mark.parametrize("compiled", [False, True])
+def test_internal_motions_the_task_sees_are_seen_in_any_units(monkeypatch, compiled, scale):
+    """The Delta with a task its rods' spin moves (``J_T`` perturbed): unstable, and the
+    passive-internal-motion path must not prove otherwise in small units. Before,
+    ``‖M̂‖_F`` underflowed to zero below about 1e-155 and the batch reported the pose
+    stable with finite lengths."""
+    if compiled:
+        _compiled_on(monkeypatch)
+    else:
+        monkeypatch.setenv("MANIPULABILITY_NUMBA", "0")
+    delta = models.get("delta")
+    rng = np.random.default_rng(0)
+    jc = np.asarray(delta.J_C)
+    jt = np.asarray(delta.J_T) * (1 + 1e-3 * rng.standard_normal(delta.J_T.shape)) * scale
+    one = mp.analyze(jc, jt, delta.active_indices)
+    res = mp.analyze(np.stack([jc, jc]), np.stack([jt, jt]), delta.active_indices)
+    assert int(one.n_unstable) == 1
+    for i in range(2):
+        agree(res, i, one, any_units=True)
+
+
+def test_frobenius_norms_neither_overflow_nor_underflow():
+    from manipulability.linalg import frobenius
+
+    rng = np.random.default_rng(1)
+    a = rng.normal(size=(5, 3, 4))
+    ref = np.linalg.norm(a, axis=(-2, -1))
+    scales = np.array([1.0, 1e-200, 1e200, 1e-320, 0.0])
+    out = frobenius(a * scales[:, None, None])
+    np.testing.assert_allclose(out[:3], ref[:3] * scales[:3], rtol=1e-14)
+    np.testing.assert_allclose(out[3], ref[3] * 1e-320, rtol=1e-3)   # subnormal entries
+    assert out[4] == 0.0
+    assert np.isnan(frobenius(np.full((1, 2, 2), np.nan)))[0]

@@ -121,3 +121,14 @@ def test_general_builder_three_finger_grasp():
     st = a.forces_from_torques(cs[0].T @ lam)
     assert np.allclose(np.asarray(s.J_C)[:, s.active].T @ f_c, cs[0].T @ lam)
     assert np.linalg.norm(w) > 0 and st.residual < 1e-9
+
+
+@pytest.mark.parametrize("scale", [1e-12, 1e-10, 1e6])
+def test_the_torque_limited_epsilon_scales_with_the_limits(scale):
+    """ε of the torque-limited wrench space is linear in the finger torque limits (it
+    was 0 for limits of 1e-10: the polytope's vertices were merged by an absolute
+    tolerance)."""
+    grasp = models.get("two-finger-grasp")
+    ref = torque_limited_epsilon(grasp, limits=1.0)
+    assert ref > 0
+    assert torque_limited_epsilon(grasp, limits=scale) == pytest.approx(ref * scale, rel=1e-9)

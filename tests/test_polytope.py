@@ -330,3 +330,15 @@ def test_unilateral_contacts_at_an_unmanipulable_pose_give_a_half_line():
     assert push.support([1.0]) == np.inf and push.support([-1.0]) == pytest.approx(2.0)
     assert push.inscribed_radius == pytest.approx(2.0) and push.volume == np.inf
     assert push.capability([-1.0]) == pytest.approx(2.0)
+
+
+@pytest.mark.parametrize("scale", [1e-10, 1e10])
+def test_limits_in_any_units_scale_the_polytopes(scale):
+    """Vertices are merged relative to the polytope's own size: with an absolute floor
+    the planar arm's polytopes collapsed to a point for limits of 1e-10."""
+    s = models.get("planar-2r")
+    for build in (velocity_polytope, force_polytope):
+        ref, out = build(s, limits=1.0), build(s, limits=scale)
+        assert out.dim == ref.dim == 2
+        assert out.vertices.shape == ref.vertices.shape
+        assert out.volume == pytest.approx(ref.volume * scale ** 2, rel=1e-9)

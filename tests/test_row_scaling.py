@@ -167,3 +167,22 @@ def test_weights_are_units_and_do_change_the_answer():
     w[0] = 100.0
     weighted = mp.analyze(jc, jt, active, task_weight=w).velocity_ellipsoid.lengths
     assert not np.allclose(weighted, base)
+
+
+@pytest.mark.parametrize("scale", [1e-200, 1e200])
+def test_residuals_of_statics_are_computed_in_any_units(scale):
+    """The residuals of statics and of ``forces_from_torques`` are norms taken without
+    overflow or underflow (a task wrench of 1e200 gave an infinite residual for an
+    exact balance)."""
+    s = models.get("gough-stewart-paper-case1")
+    for res in (mp.analyze(s.J_C, s.J_T, s.active_indices),
+                mp.analyze(np.stack([s.J_C] * 2), np.stack([s.J_T] * 2), s.active_indices)):
+        f = np.array([1.0, 2.0, 3.0])
+        ref, out = res.statics(f), res.statics(f * scale)
+        big = np.abs(ref.tau).max()
+        np.testing.assert_allclose(out.tau, ref.tau * scale, rtol=1e-12, atol=1e-14 * big * scale)
+        assert np.all(np.isfinite(out.residual))
+        assert np.all(out.residual <= 1e-12 * scale * big)
+        tau = np.arange(1.0, 7.0)
+        ref, out = res.forces_from_torques(tau), res.forces_from_torques(tau * scale)
+        np.testing.assert_allclose(out.residual, ref.residual * scale, rtol=1e-9)

@@ -214,8 +214,11 @@ def invisible_bound(m_hat: FloatArray, jt_scale: FloatArray, inv_bound: FloatArr
     ``‖J_T‖_F ≤ √m σ_max(J_T)``. ``inv_bound`` bounds ``‖B̃⁻¹‖₂``; ``inf``/NaN give
     ``inf``/NaN (never proved).
     """
+    from .linalg import frobenius
+
     m = m_hat.shape[-2]
     eps = np.finfo(float).eps
     with np.errstate(over="ignore", invalid="ignore"):
         delta = k * eps * np.sqrt(m) * jt_scale * (1.0 + np.sqrt(k) * inv_bound)
-        return np.sqrt(np.sum(m_hat * m_hat, axis=(-2, -1))) + delta
+        # (no underflow: a task in units of 1e-160 must not prove its motions invisible)
+        return frobenius(m_hat) + delta

@@ -64,6 +64,7 @@ from .linalg import (
     column_mask,
     decide_rank,
     finite_grams,
+    frobenius,
     gram_eigh_batch_last,
     gram_usable,
     masked_pinv,
@@ -842,7 +843,7 @@ class Analysis:
         tau_s = tau0 - excess
         lhs_a = (_t(s.jt[..., :n_a]) @ res_s[..., None])[..., 0] + (_t(jca) @ f_c[..., None])[..., 0]
         lhs_p = (_t(jtp) @ res_s[..., None])[..., 0] + (_t(jcp) @ f_c[..., None])[..., 0]
-        residual = np.sqrt(np.sum((lhs_a - tau_s) ** 2, axis=-1) + np.sum(lhs_p**2, axis=-1))
+        residual = frobenius(np.concatenate([lhs_a - tau_s, lhs_p], axis=-1)[..., None, :])
         tau = (s.L @ tau_s[..., None])[..., 0]
         unres = (_t(s.R) @ unres_s[..., None])[..., 0]
         return Statics(_ro(f), _ro(tau), _ro(self._forces_to_original(f_c)), _ro(unres),
@@ -870,7 +871,7 @@ class Analysis:
         u, sv, vh = svd(q)
         dec = decide_rank("rank of [J_Tᵀ J_Cᵀ]", sv, self._rtol)
         x = (masked_pinv(u, sv, vh, dec.rank) @ rhs[..., None])[..., 0]
-        residual = np.linalg.norm((q @ x[..., None])[..., 0] - rhs, axis=-1)
+        residual = frobenius(((q @ x[..., None])[..., 0] - rhs)[..., None, :])
         f_s, f_c = x[..., :m], x[..., m:]
         f_t = (_t(s.R) @ f_s[..., None])[..., 0]
         return ForceSolution(_ro(t_in), _ro(f_t), _ro(self._forces_to_original(f_c)),
@@ -1503,7 +1504,7 @@ def _internal_parts(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.
         u = _internal.invisible_bound(m_hat, jt_scale, inv_bound, k)
         with np.errstate(invalid="ignore", over="ignore"):
             limit = rtol * jt_scale / FAST_PATH_MARGIN
-            ambiguity = np.sqrt(_sq(m_hat, (-2, -1))) * inv_bound * jc_fro
+            ambiguity = frobenius(m_hat) * inv_bound * jc_fro
             ok &= (u <= limit) & (ambiguity <= limit)
         idx = np.flatnonzero(ok)
         if idx.size:
@@ -1687,10 +1688,6 @@ def _dense_solve(jcp: FloatArray, jca: FloatArray) -> tuple[FloatArray, FloatArr
     jc_fro = np.sqrt(np.einsum("...ij,...ij->...", jcp, jcp)
                      + np.einsum("...ij,...ij->...", jca, jca))
     return x, inv_fro, jc_fro
-
-
-def _sq(a: FloatArray, axes: tuple[int, ...]) -> FloatArray:
-    return np.sum(a * a, axis=axes)
 
 
 def _regular_records(jbar_s: FloatArray, d_c: RankDecision, d_p: RankDecision,

@@ -392,7 +392,9 @@ def _decided_axes(g: FloatArray, u_inf: FloatArray, n_inf: NDArray[np.intp],
     m = g.shape[-2]
     gp = g - u_inf @ (np.swapaxes(u_inf, -1, -2) @ g)
     gnorm = spectral_norm(gp) if gp.shape[-1] else np.zeros(gp.shape[:-2])
-    marker = 2.0 * (gnorm + 1.0)
+    # relative to g' alone (an absolute term would swamp a g' in small units: the
+    # SVD's errors are ε times the marker)
+    marker = np.where(gnorm > 0, 2.0 * gnorm, 1.0)
     stacked = np.concatenate([gp, marker[..., None, None] * u_inf], axis=-1)
     if stacked.shape[-1] == 0:
         stacked = np.zeros((*g.shape[:-1], 1))

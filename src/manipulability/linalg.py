@@ -277,6 +277,23 @@ def finite_grams(gram: FloatArray) -> NDArray[np.bool_]:
         return np.isfinite(np.einsum("...ii->...", gram))
 
 
+def frobenius(a: FloatArray) -> FloatArray:
+    """``‖a‖_F`` of each matrix of a stack (…, r, c) without overflow or underflow: the
+    plain sum of squares where it lies in :data:`GRAM_RANGE` (or is an exact zero of a
+    zero matrix), the matrix divided by its largest entry first elsewhere."""
+    with np.errstate(over="ignore", under="ignore"):
+        sq = np.asarray(np.einsum("...ij,...ij->...", a, a))
+    out = np.sqrt(sq).reshape(-1)
+    bad = np.flatnonzero(~gram_usable(sq).reshape(-1))
+    if bad.size:
+        flat = a.reshape(-1, *a.shape[-2:])[bad]
+        amax = np.max(np.abs(flat), axis=(-2, -1), initial=0.0)
+        safe = np.where(amax > 0, amax, 1.0)
+        unit = flat / safe[:, None, None]
+        out[bad] = amax * np.sqrt(np.einsum("kij,kij->k", unit, unit))
+    return out.reshape(sq.shape)
+
+
 #: configurations per block of :func:`gram_eigh_batch_last`: the block's matrices stay
 #: in the cache through all the sweeps
 _EIG_BLOCK = 4096

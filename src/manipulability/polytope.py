@@ -571,7 +571,8 @@ def polyhedron_image(P: ArrayLike, M: ArrayLike, *, lower: ArrayLike, upper: Arr
             if off.shape[1]:
                 rays = rays - off @ (off.T @ rays)
         pts, _ = _lp_image(p_, m_, lo, hi, cc, rays, off, tol, acc)
-    return Polytope.from_vertices(_dedupe(pts, tol * max(1.0, float(np.max(np.abs(pts))))),
+    # (relative to the points: an absolute floor merged every vertex in small units)
+    return Polytope.from_vertices(_dedupe(pts, tol * float(np.max(np.abs(pts), initial=0.0))),
                                   lineality=lin, rays=rays, rtol=tol, kind=kind,
                                   labels=labels, notes=notes)
 
