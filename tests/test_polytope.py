@@ -342,3 +342,22 @@ def test_limits_in_any_units_scale_the_polytopes(scale):
         assert out.dim == ref.dim == 2
         assert out.vertices.shape == ref.vertices.shape
         assert out.volume == pytest.approx(ref.volume * scale ** 2, rel=1e-9)
+
+
+def test_the_hull_of_many_points_takes_memory_of_the_points_not_of_their_square():
+    """The affine hull of a point cloud from the right singular vectors alone: the full
+    SVD formed a U of points × points (6.7 GiB for the 30000 points here; 3.4 GiB for
+    the three-finger grasp's torque-limited wrench space). Run under a 3 GiB address
+    space limit."""
+    import subprocess
+    import sys
+
+    code = ("import resource; resource.setrlimit(resource.RLIMIT_AS, (3 << 30, 3 << 30))\n"
+            "import numpy as np\n"
+            "from manipulability.polytope import Polytope\n"
+            "p = Polytope.from_vertices(np.random.default_rng(0).normal(size=(30000, 3)))\n"
+            "print(p.dim)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr[-500:]
+    assert out.stdout.strip() == "3"

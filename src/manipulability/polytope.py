@@ -347,7 +347,8 @@ def _build(pts: FloatArray, lin: FloatArray, rtol: float, kind: str,
         cloud = pts
     center = cloud.mean(axis=0)
     centred = cloud - center
-    _, s, vh = np.linalg.svd(centred, full_matrices=True)
+    # (the right singular vectors only: full_matrices would form a U of points × points)
+    _, s, vh = np.linalg.svd(centred, full_matrices=False)
     d = int(np.sum(s > rtol * 10 * max(scale, s[0] if s.size else 0.0))) if s.size else 0
     basis = vh[:d].T  # (m, d)
     y = centred @ basis
@@ -710,7 +711,9 @@ def _lp_image(p_: FloatArray, m_: FloatArray, lo: FloatArray, hi: FloatArray, cc
         reach = 2.0 * size
         cloud = np.vstack([arr] + [arr + reach * r for r in rays.T]) if rays.shape[1] else arr
         centre = cloud.mean(axis=0)
-        _, s, vh = np.linalg.svd((cloud - centre) @ free, full_matrices=True)
+        # every right singular vector (the null directions too), never U of points × points
+        pc = (cloud - centre) @ free
+        _, s, vh = np.linalg.svd(pc, full_matrices=pc.shape[0] < pc.shape[1])
         d = int(np.sum(s > 1e3 * rtol * size))
         normals = np.array([sg * (free @ vh[i]) for i in range(d, free.shape[1])
                             for sg in (1.0, -1.0)]).reshape(-1, m)
