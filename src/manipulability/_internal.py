@@ -59,6 +59,8 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
+from .linalg import frobenius
+
 if TYPE_CHECKING:
     from .blocks import ChainBlocks
 
@@ -214,8 +216,6 @@ def invisible_bound(m_hat: FloatArray, jt_scale: FloatArray, inv_bound: FloatArr
     ``‖J_T‖_F ≤ √m σ_max(J_T)``. ``inv_bound`` bounds ``‖B̃⁻¹‖₂``; ``inf``/NaN give
     ``inf``/NaN (never proved).
     """
-    from .linalg import frobenius
-
     m = m_hat.shape[-2]
     eps = np.finfo(float).eps
     with np.errstate(over="ignore", invalid="ignore"):

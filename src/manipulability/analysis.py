@@ -1326,8 +1326,8 @@ def _regular_solve(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.i
                               tuple[FloatArray, FloatArray] | None]:
     """``(J̄_T, bound of ‖J̃_Cp⁻¹‖₂, ‖J̃_C‖_F, σ_max(J_T), eig)`` of a flat batch with a
     square ``J_Cp``, scaled (``R J̄_T L⁻ᵀ``; the bound ``inf`` or NaN where the
-    elimination broke down or ``J̄_T`` is not finite): chain by chain on the block form where a structure is
-    given (:mod:`manipulability._blockelim`, or its compiled twin
+    elimination broke down or ``J̄_T`` is not finite): chain by chain on the block
+    form where a structure is given (:mod:`manipulability._blockelim`, or its compiled twin
     :func:`manipulability._compiled.block_regular` for one class of chains and
     ``m ≤`` :data:`GRAM_MAX_M`), else :func:`_dense_regular`. ``eig``: where the
     compiled twin ran, the eigenvalues (descending) and eigenvectors of the Gram

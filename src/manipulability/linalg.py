@@ -279,8 +279,8 @@ def finite_grams(gram: FloatArray) -> NDArray[np.bool_]:
 
 def frobenius(a: FloatArray) -> FloatArray:
     """``‖a‖_F`` of each matrix of a stack (…, r, c) without overflow or underflow: the
-    plain sum of squares where it lies in :data:`GRAM_RANGE` (or is an exact zero of a
-    zero matrix), the matrix divided by its largest entry first elsewhere."""
+    plain sum of squares where it lies in :data:`GRAM_RANGE`, the matrix divided by its
+    largest entry first elsewhere (a zero matrix: 0; NaN stays NaN)."""
     with np.errstate(over="ignore", under="ignore"):
         sq = np.asarray(np.einsum("...ij,...ij->...", a, a))
     out = np.sqrt(sq).reshape(-1)
