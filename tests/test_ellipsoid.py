@@ -135,8 +135,8 @@ def test_from_generators_records_its_rank_decisions() -> None:
 @pytest.mark.parametrize("scale", [1e-20, 1e-100, 1e-250, 1e100, 1e250])
 def test_infinite_axes_leave_a_bounded_part_in_any_units_its_own_lengths(scale) -> None:
     """The marker that separates the infinite directions in one SVD is relative to the
-    bounded generator: in small units an absolute one swamped it (lengths of
-    ``G · 1e-20`` came out 2.4× off, and the 3-RPR at its Fig. 7 singularity with its
+    bounded generator: in small units an absolute one swamped it (the smallest length
+    of ``G · 1e-20`` came out 31% low, and the 3-RPR at its Fig. 7 singularity with its
     task in units of 1e-100 gave 0.4714 for 0.5774)."""
     rng = np.random.default_rng(0)
     g, h = rng.standard_normal((3, 4)), rng.standard_normal((3, 1))
