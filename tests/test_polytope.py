@@ -361,3 +361,16 @@ def test_the_hull_of_many_points_takes_memory_of_the_points_not_of_their_square(
                          timeout=120)
     assert out.returncode == 0, out.stderr[-500:]
     assert out.stdout.strip() == "3"
+
+
+@pytest.mark.parametrize("factor", [1e-12, 1e12])
+def test_a_constraint_row_in_other_units_leaves_the_velocity_polytope(factor):
+    """``N(J_C)`` is decided on the equilibrated rows, as every rank decision of the
+    analysis (the 3-RPR's area came out 4.11 or 1.15 for 4.62 with one closure row
+    ×1e±12)."""
+    s = models.get("3rpr-fig6")
+    jc = np.array(s.J_C)
+    jc[0] *= factor
+    scaled = System(J_C=jc, J_T=np.asarray(s.J_T), active=np.asarray(s.active))
+    ref = velocity_polytope(s)
+    assert velocity_polytope(scaled).volume == pytest.approx(ref.volume, rel=1e-9)

@@ -807,8 +807,13 @@ def _velocity_one(system: System, *, limits: Any, lower: Any, upper: Any,
     n_a = int(system.active.sum())
     lo, hi = _limits(limits, lower, upper, n_a, "rate")
     res = system.analyze(rtol=tol)
+    from .analysis import row_norms
+
     jc, jt = np.asarray(system.J_C), np.asarray(system.J_T)
-    nb = null_space(jc, rtol=tol) if jc.shape[0] else np.eye(system.n)
+    # N(J_C) decided on the equilibrated rows, as every rank decision of the analysis:
+    # a constraint row in other units changes nothing
+    nb = (null_space(jc / row_norms(jc)[:, None], rtol=tol) if jc.shape[0]
+          else np.eye(system.n))
     na = nb[system.active]
     unstable = np.asarray(res.unstable_directions)
     notes = []
