@@ -374,3 +374,17 @@ def test_a_constraint_row_in_other_units_leaves_the_velocity_polytope(factor):
     scaled = System(J_C=jc, J_T=np.asarray(s.J_T), active=np.asarray(s.active))
     ref = velocity_polytope(s)
     assert velocity_polytope(scaled).volume == pytest.approx(ref.volume, rel=1e-9)
+
+
+@pytest.mark.parametrize("factor", [1e-100, 1e100])
+def test_a_task_in_extreme_units_scales_the_velocity_polytope(factor):
+    """The convex hull is taken in units of the points' own size: with the Gough–Stewart
+    task in units of 1e100 Qhull reported a flat initial simplex."""
+    s = models.get("gough-stewart-3-3")
+    scaled = System(J_C=np.asarray(s.J_C), J_T=np.asarray(s.J_T) * factor,
+                    active=np.asarray(s.active))
+    ref, out = velocity_polytope(s), velocity_polytope(scaled)
+    assert out.dim == ref.dim == 3
+    assert out.vertices.shape == ref.vertices.shape
+    assert out.volume == pytest.approx(ref.volume * factor ** 3, rel=1e-9)
+    np.testing.assert_allclose(np.sort(out.b) / factor, np.sort(ref.b), rtol=1e-9)

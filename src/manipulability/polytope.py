@@ -370,7 +370,9 @@ def _build(pts: FloatArray, lin: FloatArray, rtol: float, kind: str,
         faces = ((0, 1),)
     else:
         try:
-            hull = ConvexHull(y)
+            # in units of the points' size: Qhull's own tolerances and its products of
+            # coordinates are absolute (points of 1e100 left it a "flat" simplex)
+            hull = ConvexHull(y / scale)
         except QhullError as exc:  # pragma: no cover - reduced to the affine hull first
             raise ManipulabilityError(f"convex hull failed after reduction to dimension "
                                       f"{d}: {exc}") from None
@@ -383,8 +385,9 @@ def _build(pts: FloatArray, lin: FloatArray, rtol: float, kind: str,
         _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
         inverse = np.asarray(inverse).reshape(-1)
         a_d = eq[first, :-1]
-        b_d = -eq[first, -1]
-        vol = float(hull.volume)
+        b_d = -eq[first, -1] * scale
+        with np.errstate(over="ignore"):
+            vol = float(hull.volume * scale ** d)
         index = {int(v): i for i, v in enumerate(order)}
         if d == 2:
             faces = (tuple(range(len(order))),)
