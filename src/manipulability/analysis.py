@@ -63,7 +63,7 @@ from .linalg import (
     RankDecision,
     column_mask,
     decide_rank,
-    finite_grams,
+    eigh_finite,
     frobenius,
     gram_eigh_batch_last,
     gram_usable,
@@ -1294,10 +1294,9 @@ def _batched_engine(j_c: FloatArray | None, j_t: FloatArray, active: NDArray[np.
         idx = np.flatnonzero(fast)
         if idx.size:
             sub = _take_decision
-            eig_f = None if eig is None else (_take(eig[0], idx), _take(eig[1], idx))
             parts.append((idx, _regular_records(_take(jbar, idx), sub(d_c, idx),
                                                 sub(d_p, idx), _take(jt_scale, idx), rtol, k,
-                                                n_p, eig_f)))
+                                                n_p, _take_eig(eig, idx))))
     elif 0 < k < n_p and count:
         # J_Cp wide: passive internal motions (module _internal)
         for idx, part in _internal_parts(jc2, jt2, active, passive, lower_inv_t, upper, rtol,
@@ -1517,9 +1516,8 @@ def _internal_parts(jc2: FloatArray | None, jt2: FloatArray, active: NDArray[np.
                 a.setflags(write=False)
             sub = _take_decision
             jbar_x = np.ascontiguousarray(_take(jbar2, idx)[:, :, :n_a])
-            eig_x = None if eig is None else (_take(eig[0], idx), _take(eig[1], idx))
             rec = _regular_records(jbar_x, sub(d_c, idx), sub(d_p, idx), scale, rtol, k, n_p,
-                                   eig_x, d_u=d_u, dim_k=d)
+                                   _take_eig(eig, idx), d_u=d_u, dim_k=d)
             out.append((todo[idx], rec))
         todo = todo[~ok]
     return out
@@ -1541,10 +1539,7 @@ def _serial_engine(jt: FloatArray, active: NDArray[np.intp], lower_inv_t: FloatA
     eig = None
     if 0 < m <= GRAM_MAX_M:
         eig = _gram_eigh(jta)
-        jt_scale = np.sqrt(np.maximum(eig[0][:, 0], 0.0))
-        far = np.flatnonzero(~gram_usable(eig[0][:, 0]))
-        if far.size:        # units beyond the Gram matrix's range: the SVD of J_T
-            jt_scale[far] = _spectral(jta[far])
+        jt_scale = _sigma_from_gram(eig[0][:, 0], jta)
     else:
         jt_scale = _spectral(jta)
     d_c = decide_rank(_D_NAMES["d_c"], np.zeros((count, 0)), rtol)
@@ -1568,13 +1563,8 @@ def _gram_eigh(g: FloatArray) -> tuple[FloatArray, FloatArray]:
         return w.T, v.transpose(2, 0, 1)
     with np.errstate(over="ignore", invalid="ignore"):
         gram = g @ _t(g)
-    fin = finite_grams(gram)
-    if fin.all():
-        w, v = np.linalg.eigh(gram)
-    else:                   # entries beyond 1e154: NaN (callers test gram_usable)
-        w = np.full(gram.shape[:-1], np.nan)
-        v = np.full(gram.shape, np.nan)
-        w[fin], v[fin] = np.linalg.eigh(gram[fin])
+    w, v = eigh_finite(gram)                # (NaN where not finite: callers test gram_usable)
+    assert v is not None
     return np.ascontiguousarray(w[..., ::-1]), np.ascontiguousarray(v[..., ::-1])
 
 
@@ -1613,6 +1603,12 @@ def _proved_regular(inv_fro: FloatArray, jc_fro: FloatArray, k: int, rtol: float
 def _take(a: Any, idx: NDArray[np.intp]) -> Any:
     """``a[idx]``, without a copy where ``idx`` is every configuration in order."""
     return a if idx.shape[0] == a.shape[0] else a[idx]
+
+
+def _take_eig(eig: tuple[FloatArray, FloatArray] | None, idx: NDArray[np.intp]
+              ) -> tuple[FloatArray, FloatArray] | None:
+    """:func:`_take` of an eigen-decomposition ``(w, v)`` handed over by a fast path."""
+    return None if eig is None else (_take(eig[0], idx), _take(eig[1], idx))
 
 
 def _take_decision(d: RankDecision, idx: NDArray[np.intp]) -> RankDecision:
@@ -1654,15 +1650,22 @@ def _spectral_pair(a: FloatArray, b: FloatArray) -> FloatArray:
     else:
         with np.errstate(over="ignore", invalid="ignore"):
             gram = a @ _t(a) + b @ _t(b)
-        fin = finite_grams(gram)
-        lam = np.full(gram.shape[:-2], np.nan)
-        lam[fin] = np.linalg.eigvalsh(gram[fin])[..., -1]
+        lam = eigh_finite(gram, vectors=False)[0][..., -1]
+    return _sigma_from_gram(lam, a, b)
+
+
+def _sigma_from_gram(lam: FloatArray, a: FloatArray, b: FloatArray | None = None
+                     ) -> FloatArray:
+    """``σ_max([a | b])`` from ``lam``, the largest eigenvalue of its Gram matrix, and
+    from the SVD where ``lam`` is outside :data:`~manipulability.linalg.GRAM_RANGE`
+    (units beyond the Gram matrix's range; a matrix that is not finite stays NaN)."""
     out = np.sqrt(np.maximum(lam, 0.0))
     far = np.flatnonzero(~gram_usable(lam))
-    if far.size:            # units beyond the Gram matrix's range: the SVD itself
-        ab_far = np.concatenate([a[far], b[far]], axis=-1)
-        fin = np.all(np.isfinite(ab_far), axis=(-2, -1))    # (NaN stays NaN)
-        out[far[fin]] = _spectral(ab_far[fin])
+    if far.size:
+        ab = a[far] if b is None or not b.shape[-1] else np.concatenate([a[far], b[far]],
+                                                                        axis=-1)
+        fin = np.all(np.isfinite(ab), axis=(-2, -1))
+        out[far[fin]] = _spectral(ab[fin])
     return out
 
 
@@ -1758,8 +1761,9 @@ def _regular_motion(g: FloatArray, d_u: RankDecision, rtol: float, jt_scale: Flo
         s = np.sqrt(np.maximum(w, 0.0))
         scale = scale_of(s)
         ok = ((s[..., -1] * GRAM_MAX_COND > s[..., 0])
-              & (s[..., -1] > FAST_PATH_MARGIN * rtol * scale) & np.isfinite(s[..., 0]))
-    ok &= gram_usable(w[..., 0])        # units beyond the Gram matrix's range: the SVD
+              & (s[..., -1] > FAST_PATH_MARGIN * rtol * scale))
+    # (and finite) units within the Gram matrix's range; elsewhere the SVD
+    ok &= gram_usable(w[..., 0])
     axes = np.ascontiguousarray(v)
     bad = np.flatnonzero(~ok)
     if bad.size:

@@ -277,6 +277,27 @@ def finite_grams(gram: FloatArray) -> NDArray[np.bool_]:
         return np.isfinite(np.einsum("...ii->...", gram))
 
 
+def eigh_finite(gram: FloatArray, *, vectors: bool = True
+                ) -> tuple[FloatArray, FloatArray | None]:
+    """LAPACK's ``eigh`` (``eigvalsh`` without ``vectors``) of a stack of Gram matrices
+    (…, m, m), ascending; NaN for the matrices that are not finite
+    (:func:`finite_grams`: entries beyond about ``1e154``), where LAPACK would raise."""
+    fin = finite_grams(gram)
+    if not vectors:
+        if fin.all():
+            return np.asarray(np.linalg.eigvalsh(gram), dtype=float), None
+        w = np.full(gram.shape[:-1], np.nan)
+        w[fin] = np.linalg.eigvalsh(gram[fin])
+        return w, None
+    if fin.all():
+        wa, va = np.linalg.eigh(gram)
+        return np.asarray(wa, dtype=float), np.asarray(va, dtype=float)
+    w = np.full(gram.shape[:-1], np.nan)
+    v = np.full(gram.shape, np.nan)
+    w[fin], v[fin] = np.linalg.eigh(gram[fin])
+    return w, v
+
+
 def frobenius(a: FloatArray) -> FloatArray:
     """``‖a‖_F`` of each matrix of a stack (…, r, c) without overflow or underflow: the
     plain sum of squares where it lies in :data:`GRAM_RANGE`, the matrix divided by its
@@ -371,16 +392,9 @@ def gram_eigh_batch_last(g: FloatArray, *, vectors: bool = True
         if bad.size:                # LAPACK for the matrices Jacobi did not finish
             with np.errstate(over="ignore", invalid="ignore"):
                 gram = np.einsum("ikc,jkc->cij", gb[..., bad], gb[..., bad])
-            fin = finite_grams(gram)
-            w[:, s0 + bad[~fin]] = np.nan
-            if v is not None:
-                v[:, :, s0 + bad[~fin]] = np.nan
-            bad, gram = bad[fin], gram[fin]
-            if v is not None:
-                wl, vl = np.linalg.eigh(gram)
+            wl, vl = eigh_finite(gram, vectors=v is not None)
+            if v is not None and vl is not None:
                 v[:, :, s0 + bad] = vl[..., ::-1].transpose(1, 2, 0)
-            else:
-                wl = np.linalg.eigvalsh(gram)
             w[:, s0 + bad] = wl[..., ::-1].T
     return w, v
 

@@ -52,6 +52,7 @@ from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, HalfspaceIntersection, QhullError
 
 from ._validation import check_rtol, check_vector, readonly
+from .analysis import row_norms
 from .contacts import ContactModel, linearized_cone
 from .errors import InputError, ManipulabilityError
 from .linalg import DEFAULT_RTOL, null_space, orth, svd
@@ -810,8 +811,6 @@ def _velocity_one(system: System, *, limits: Any, lower: Any, upper: Any,
     n_a = int(system.active.sum())
     lo, hi = _limits(limits, lower, upper, n_a, "rate")
     res = system.analyze(rtol=tol)
-    from .analysis import row_norms
-
     jc, jt = np.asarray(system.J_C), np.asarray(system.J_T)
     # N(J_C) decided on the equilibrated rows, as every rank decision of the analysis:
     # a constraint row in other units changes nothing
